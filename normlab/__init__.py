@@ -1,0 +1,86 @@
+"""normlab: learning social norms from instruction and evaluation.
+
+A tested implementation of the norm-learning system of the paper in
+``shared/paper`` ("Learning social norms from instruction and evaluation"):
+feature GridWorlds, softmax value iteration (Algorithm 1), one likelihood-based
+learner for both kinds of feedback, automated teachers, stochastic metrics,
+state abstraction and the Figure 2 experiments.
+"""
+
+from .abstraction import StateAbstraction, block_abstraction
+from .feedback import RATINGS, Evaluation, Feedback, Instruction, feedback_from_dict
+from .learning import (
+    Learner,
+    LearnerConfig,
+    LearnerStep,
+    evaluation_pseudo_loss,
+    instruction_nll,
+    masked_argmax,
+)
+from .metrics import goal_success, markov_chain, violation_rate
+from .planning import Plan, hard_value_iteration, soft_value_iteration
+from .teachers import (
+    SCRIPTS_REWARD,
+    DemonstrationTeacher,
+    EvaluativeTeacher,
+    HumanTeacher,
+    LearnerView,
+    MixedTeacher,
+    NoPathError,
+    Teacher,
+    advantage,
+    context_reward,
+    path_costs,
+    policy_evaluation,
+)
+from .training import KINDS, TrainingConfig, TrainingRun, train, train_batch
+from .worlds import ACTION_DELTAS, FEATURE_NAMES, PAPER_MAPS, Action, Feature, GridWorld, World, paper_world
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ACTION_DELTAS",
+    "Action",
+    "DemonstrationTeacher",
+    "Evaluation",
+    "EvaluativeTeacher",
+    "FEATURE_NAMES",
+    "Feature",
+    "Feedback",
+    "GridWorld",
+    "HumanTeacher",
+    "Instruction",
+    "KINDS",
+    "Learner",
+    "LearnerConfig",
+    "LearnerStep",
+    "LearnerView",
+    "MixedTeacher",
+    "NoPathError",
+    "PAPER_MAPS",
+    "Plan",
+    "RATINGS",
+    "SCRIPTS_REWARD",
+    "StateAbstraction",
+    "Teacher",
+    "TrainingConfig",
+    "TrainingRun",
+    "World",
+    "advantage",
+    "block_abstraction",
+    "context_reward",
+    "evaluation_pseudo_loss",
+    "feedback_from_dict",
+    "goal_success",
+    "hard_value_iteration",
+    "instruction_nll",
+    "markov_chain",
+    "masked_argmax",
+    "paper_world",
+    "path_costs",
+    "policy_evaluation",
+    "soft_value_iteration",
+    "train",
+    "train_batch",
+    "violation_rate",
+]

@@ -1,0 +1,386 @@
+"""Learning a reward from instruction and evaluation through one likelihood (Sec. IV-A).
+
+The robot holds R(s) = w . phi(s), w = 0 at first. An *instruction* (s, a) is
+policy independent: it joins a buffer B (repeats kept), and every instruction
+takes ``instruction_steps`` gradient steps on the mean negative log likelihood
+-log pi(a|s; w) of a batch of min(``instruction_batch``, |B|) buffer entries,
+drawn without replacement and re-planned at every step. An *evaluation* f of
+the proposed action is valid for the current policy only, so it takes one step
+on the pseudo-loss whose gradient is grad log pi(a|s) * f (the paper), or
+grad log pi(a|s) * clip(f / pi(a|s), -1, 1) (the authors' scripts:
+``evaluation_scaling="clipped_ratio"``).
+
+Two backends compute the same updates: ``"torch"`` differentiates Algorithm 1
+with autograd (the reference), ``"fast"`` uses the exact analytic gradient in
+:mod:`normlab.kernels` (deterministic worlds only, about 10x faster).
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``N`` feedback items.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+import torch
+
+from . import kernels
+from .feedback import Evaluation, Feedback, Instruction
+from .planning import Plan, as_weights, check_planner_params, soft_value_iteration
+from .worlds import World
+
+__all__ = [
+    "LearnerConfig",
+    "LearnerStep",
+    "PendingUpdate",
+    "Learner",
+    "instruction_nll",
+    "evaluation_pseudo_loss",
+    "masked_argmax",
+    "fast_plan",
+]
+
+EvaluationScaling = Literal["paper", "clipped_ratio"]
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """Hyperparameters of the learner (paper / reference-notes defaults)."""
+
+    beta: float = 10.0
+    """Softmax inverse temperature of the planner."""
+    gamma: float = 0.9
+    """Discount of the planner."""
+    iterations: int = 50
+    """Sweeps of Algorithm 1."""
+    learning_rate: float = 1e-3
+    """Step size of plain gradient descent."""
+    instruction_batch: int = 100
+    """Buffer entries drawn (without replacement) for each instruction."""
+    instruction_steps: int = 100
+    """Gradient steps per instruction, on that fixed batch."""
+    evaluation_scaling: EvaluationScaling = "paper"
+    """``"paper"``: step on grad log pi * f; ``"clipped_ratio"``: on grad log pi * clip(f/pi, -1, 1)."""
+
+    def __post_init__(self) -> None:
+        check_planner_params(self.beta, self.gamma, self.iterations)
+        if not (isinstance(self.learning_rate, (int, float)) and self.learning_rate > 0):
+            raise ValueError(f"learning_rate must be > 0, got {self.learning_rate!r}")
+        for name in ("instruction_batch", "instruction_steps"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} must be an int >= 1, got {v!r}")
+        if self.evaluation_scaling not in ("paper", "clipped_ratio"):
+            raise ValueError(f"evaluation_scaling must be 'paper' or 'clipped_ratio', got {self.evaluation_scaling!r}")
+
+
+@dataclass(frozen=True)
+class LearnerStep:
+    """One recorded update.
+
+    Attributes:
+        index: 1-based position in the learner's history.
+        feedback: the feedback that caused it.
+        weights: (F,) w after the update.
+        weights_before: (F,) w before it.
+    """
+
+    index: int
+    feedback: Feedback
+    weights: np.ndarray = field(repr=False)
+    weights_before: np.ndarray = field(repr=False)
+
+    @property
+    def kind(self) -> str:
+        return self.feedback.kind
+
+
+def instruction_nll(log_policy: torch.Tensor, states, actions) -> torch.Tensor:
+    """Mean -log pi(a|s) over N pairs: log_policy (..., S, A), states/actions (N,) -> (...)."""
+    s = torch.as_tensor(states, dtype=torch.long)
+    a = torch.as_tensor(actions, dtype=torch.long)
+    return -log_policy[..., s, a].mean(-1)
+
+
+def evaluation_pseudo_loss(
+    log_policy: torch.Tensor, state: int, action: int, value: float, scaling: EvaluationScaling = "paper"
+) -> torch.Tensor:
+    """Pseudo-loss -f' log pi(a|s) whose negative gradient is grad log pi(a|s) * f' (Sec. IV-A).
+
+    f' = f for ``"paper"``, clip(f / pi(a|s), -1, 1) for ``"clipped_ratio"``
+    (pi held constant). log_policy (..., S, A) -> (...).
+    """
+    lp = log_policy[..., state, action]
+    f = torch.as_tensor(value, dtype=lp.dtype)
+    if scaling == "clipped_ratio":
+        f = (f / lp.detach().exp()).clamp(-1.0, 1.0)
+    return -(f * lp)
+
+
+def masked_argmax(policy_row: np.ndarray, mask_row: np.ndarray) -> int:
+    """The robot's choice: argmax of pi(.|s) after zeroing wall bumps (ties: lowest index)."""
+    p = np.where(mask_row, policy_row, 0.0)
+    p = p / p.sum() if p.sum() > 0 else mask_row / mask_row.sum()
+    return int(np.argmax(p))
+
+
+def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:
+    """Kernel planning for weights (B, F) -> dict of numpy q, v, policy, log_policy."""
+    w = np.ascontiguousarray(weights, dtype=np.float64)
+    n = w.shape[0]
+    S, A = world.n_states, world.n_actions
+    out = {
+        "q": np.empty((n, S, A)),
+        "v": np.empty((n, S)),
+        "policy": np.empty((n, S, A)),
+        "log_policy": np.empty((n, S, A)),
+    }
+    kernels.plan_batch(
+        w,
+        world.features_np,
+        world.next_states,
+        float(beta),
+        float(gamma),
+        int(iterations),
+        out["q"],
+        out["v"],
+        out["policy"],
+        out["log_policy"],
+    )
+    return out
+
+
+@dataclass(frozen=True)
+class PendingUpdate:
+    """A validated feedback item with its drawn batch, not yet applied (see Learner.prepare).
+
+    Attributes:
+        feedback: the feedback.
+        buffer: the instruction buffer after it.
+        states, actions: (N,) the batch the update uses (one pair for an evaluation).
+        rng_state: the generator state before the draw (restored if the update fails).
+        history_length: the learner's history length it was prepared for.
+    """
+
+    feedback: Feedback
+    buffer: list
+    states: np.ndarray
+    actions: np.ndarray
+    rng_state: dict
+    history_length: int
+
+    @property
+    def is_instruction(self) -> bool:
+        return isinstance(self.feedback, Instruction)
+
+
+class Learner:
+    """The robot's reward learner: one object for both kinds of feedback.
+
+    Args:
+        world: the world it plans in.
+        config: hyperparameters (:class:`LearnerConfig`).
+        rng: generator for instruction batches; default ``np.random.default_rng(0)``.
+        backend: ``"fast"`` (kernels; deterministic worlds), ``"torch"`` (autograd
+            reference) or ``"auto"`` (fast when possible).
+        weights: (F,) initial w; zeros by default (all policies optimal under R = 0).
+
+    Every :meth:`give` validates the feedback first and only then changes
+    anything: a bad call leaves weights, buffer and history untouched.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        config: LearnerConfig | None = None,
+        rng: np.random.Generator | None = None,
+        backend: Literal["auto", "fast", "torch"] = "auto",
+        weights=None,
+    ) -> None:
+        if not isinstance(world, World):
+            raise TypeError(f"world must be a normlab World, got {type(world).__name__}")
+        self.world = world
+        self.config = config if config is not None else LearnerConfig()
+        if not isinstance(self.config, LearnerConfig):
+            raise TypeError(f"config must be a LearnerConfig, got {type(self.config).__name__}")
+        if backend not in ("auto", "fast", "torch"):
+            raise ValueError(f"backend must be 'auto', 'fast' or 'torch', got {backend!r}")
+        if backend == "auto":
+            backend = "fast" if world.is_deterministic else "torch"
+        if backend == "fast" and not world.is_deterministic:
+            raise ValueError("the fast backend needs deterministic transitions; use backend='torch'")
+        self.backend = backend
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        if not isinstance(self.rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy Generator, got {type(self.rng).__name__}")
+        w0 = np.zeros(world.n_features) if weights is None else as_weights(weights, world.n_features).detach().numpy()
+        if w0.ndim != 1:
+            raise ValueError(f"initial weights must have shape (F,) = ({world.n_features},), got {w0.shape}")
+        self._initial = np.array(w0, dtype=np.float64)
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the initial weights with an empty buffer and history."""
+        self._w = self._initial.copy()
+        self._buffer: list[Instruction] = []
+        self._history: list[LearnerStep] = []
+        self._plan_cache = None
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(F,) the current w (a copy)."""
+        return self._w.copy()
+
+    @property
+    def buffer(self) -> tuple[Instruction, ...]:
+        """The instruction buffer B, oldest first."""
+        return tuple(self._buffer)
+
+    @property
+    def history(self) -> tuple[LearnerStep, ...]:
+        """Every update so far."""
+        return tuple(self._history)
+
+    @property
+    def plan(self) -> Plan:
+        """The plan under the current w (torch tensors, no graph)."""
+        if self._plan_cache is None:
+            c = self.config
+            if self.backend == "fast":
+                out = fast_plan(self.world, self._w[None], c.beta, c.gamma, c.iterations)
+                t = {k: torch.from_numpy(v[0]) for k, v in out.items()}
+                reward = self.world.features @ torch.from_numpy(self._w)
+                self._plan_cache = Plan(t["q"], t["v"], t["policy"], t["log_policy"], reward)
+            else:
+                with torch.no_grad():
+                    self._plan_cache = soft_value_iteration(
+                        self.world, torch.from_numpy(self._w), c.beta, c.gamma, c.iterations
+                    )
+        return self._plan_cache
+
+    @property
+    def policy(self) -> np.ndarray:
+        """(S, A) the current softmax policy."""
+        return self.plan.policy.numpy()
+
+    def propose(self, state: int) -> int:
+        """The action the robot would take in ``state`` (masked argmax of its policy)."""
+        s = self.world.check_state(state)
+        return masked_argmax(self.policy[s], self.world.action_mask()[s])
+
+    # -- updates -------------------------------------------------------------------------------
+    def instruct(self, state: int, action: int) -> LearnerStep:
+        """Learn from the teacher showing ``action`` in ``state``."""
+        return self.give(Instruction(state, action))
+
+    def evaluate(self, state: int, action: int, value: float) -> LearnerStep:
+        """Learn from the score ``value`` of the robot's ``action`` in ``state``."""
+        return self.give(Evaluation(state, action, value))
+
+    def give(self, feedback: Feedback) -> LearnerStep:
+        """Apply one feedback item and record it; validates before changing anything."""
+        pending = self.prepare(feedback)
+        if pending.is_instruction:
+            new_w = self._instruction_update(pending.states, pending.actions)
+        else:
+            new_w = self._evaluation_update(feedback)
+        return self.commit(pending, new_w)
+
+    def prepare(self, feedback: Feedback) -> PendingUpdate:
+        """Validate ``feedback`` and draw its instruction batch; changes nothing but the rng.
+
+        :meth:`give` is ``commit(p, update(p))``; the batched experiment engine
+        calls prepare and commit itself around one kernel call for many runs.
+        """
+        if not isinstance(feedback, (Instruction, Evaluation)):
+            raise TypeError(f"feedback must be an Instruction or Evaluation, got {feedback!r}")
+        self.world.check_state(feedback.state)
+        self.world.check_action(feedback.action)
+        rng_state = self.rng.bit_generator.state
+        if isinstance(feedback, Instruction):
+            buffer = self._buffer + [feedback]
+            n = min(self.config.instruction_batch, len(buffer))
+            idx = self.rng.choice(len(buffer), size=n, replace=False)
+            states = np.array([buffer[i].state for i in idx], dtype=np.int64)
+            actions = np.array([buffer[i].action for i in idx], dtype=np.int64)
+        else:
+            buffer = self._buffer
+            states = np.array([feedback.state], dtype=np.int64)
+            actions = np.array([feedback.action], dtype=np.int64)
+        return PendingUpdate(feedback, buffer, states, actions, rng_state, len(self._history))
+
+    def commit(self, pending: PendingUpdate, new_w: np.ndarray, plan: Plan | None = None) -> LearnerStep:
+        """Make a prepared update take effect with the new weights ``new_w`` (F,)."""
+        if pending.history_length != len(self._history):
+            raise RuntimeError("this update was prepared for an older state of the learner")
+        new_w = np.array(new_w, dtype=np.float64)
+        if not np.all(np.isfinite(new_w)):
+            self.rng.bit_generator.state = pending.rng_state
+            raise FloatingPointError(f"update produced non-finite weights {new_w}; nothing was changed")
+        before = self._w
+        self._w = new_w
+        self._buffer = pending.buffer
+        self._plan_cache = plan
+        step = LearnerStep(len(self._history) + 1, pending.feedback, new_w.copy(), before.copy())
+        self._history.append(step)
+        return step
+
+    def _instruction_update(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        c = self.config
+        if self.backend == "fast":
+            w = self._w[None].copy()
+            kernels.instruction_update_batch(
+                w,
+                np.ones(1, dtype=np.bool_),
+                states[None],
+                actions[None],
+                np.array([len(states)]),
+                self.world.features_np,
+                self.world.next_states,
+                float(c.beta),
+                float(c.gamma),
+                int(c.iterations),
+                float(c.learning_rate),
+                int(c.instruction_steps),
+            )
+            return w[0]
+        w = torch.tensor(self._w, requires_grad=True)
+        for _ in range(c.instruction_steps):
+            plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
+            loss = instruction_nll(plan.log_policy, states, actions)
+            (grad,) = torch.autograd.grad(loss, w)
+            with torch.no_grad():
+                w -= c.learning_rate * grad
+        return w.detach().numpy().copy()
+
+    def _evaluation_update(self, fb: Evaluation) -> np.ndarray:
+        c = self.config
+        if self.backend == "fast":
+            w = self._w[None].copy()
+            mode = kernels.EVAL_CLIPPED if c.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
+            kernels.evaluation_update_batch(
+                w,
+                np.ones(1, dtype=np.bool_),
+                np.array([fb.state]),
+                np.array([fb.action]),
+                np.array([fb.value]),
+                self.world.features_np,
+                self.world.next_states,
+                float(c.beta),
+                float(c.gamma),
+                int(c.iterations),
+                float(c.learning_rate),
+                mode,
+            )
+            return w[0]
+        w = torch.tensor(self._w, requires_grad=True)
+        plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
+        loss = evaluation_pseudo_loss(plan.log_policy, fb.state, fb.action, fb.value, c.evaluation_scaling)
+        (grad,) = torch.autograd.grad(loss, w)
+        return (w.detach() - c.learning_rate * grad).numpy().copy()
+
+    def with_config(self, **changes) -> Learner:
+        """A fresh learner on the same world with some hyperparameters changed."""
+        return Learner(self.world, replace(self.config, **changes), backend=self.backend)

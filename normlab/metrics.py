@@ -1,0 +1,126 @@
+"""Evaluation metrics: stochastic goal success and stochastic policy violations (Sec. IV-C).
+
+Both take a stochastic policy (..., S, A), any leading batch dimensions, and
+return one number per policy (...,) in [0, 1]. They accept torch tensors or
+numpy arrays and return the same kind.
+
+Shape letters: ``S`` states, ``A`` actions, ``...`` batch of runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+import torch
+
+from .worlds import World
+
+__all__ = [
+    "goal_success",
+    "violation_rate",
+    "markov_chain",
+    "check_policy",
+    "ViolationDefinition",
+]
+
+ViolationDefinition = Literal["paper", "scripts"]
+
+
+def check_policy(policy, world: World) -> torch.Tensor:
+    """The policy as a float tensor (..., S, A), checked against the world."""
+    pi = policy if isinstance(policy, torch.Tensor) else torch.as_tensor(np.asarray(policy, dtype=np.float64))
+    if not pi.is_floating_point():
+        pi = pi.to(torch.float64)
+    if pi.ndim < 2 or tuple(pi.shape[-2:]) != (world.n_states, world.n_actions):
+        raise ValueError(
+            f"policy must have shape (..., S, A) = (..., {world.n_states}, {world.n_actions}), got {tuple(pi.shape)}"
+        )
+    if not bool(torch.isfinite(pi).all()) or bool((pi < 0).any()):
+        raise ValueError("policy must hold finite, non-negative probabilities")
+    return pi
+
+
+def markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = True) -> torch.Tensor:
+    """P_pi(s'|s) = sum_a pi(a|s) T(s'|s, a): policy (..., S, A) -> (..., S, S).
+
+    With ``absorbing_goals`` the goal rows are replaced by delta_{ss'} (Sec. IV-C).
+    """
+    trans = world.transitions.to(policy.dtype)
+    chain = torch.einsum("...sa,saz->...sz", policy, trans)
+    if absorbing_goals:
+        goals = torch.as_tensor(world.goal_mask())
+        eye = torch.eye(world.n_states, dtype=policy.dtype)
+        chain = torch.where(goals[:, None], eye, chain)
+    return chain
+
+
+def _back(x: torch.Tensor, like):
+    return x if isinstance(like, torch.Tensor) else x.detach().cpu().numpy()
+
+
+def goal_success(policy, world: World, horizon: int | None = None):
+    """Stochastic goal success: probability of being in a goal after H steps.
+
+    A Markov chain with absorbing goals is walked H steps from the uniform
+    distribution over non-goal states, b_H = b_0 P_pi^H; the score is the mass
+    on goal states (Sec. IV-C).
+
+    Args:
+        policy: (..., S, A) stochastic policy.
+        world: the world (its goal states are absorbing here only).
+        horizon: H; defaults to |S| (36 for the 6x6, 9 for the 3x3).
+
+    Returns:
+        (...,) scores in [0, 1], torch or numpy like ``policy``.
+    """
+    pi = check_policy(policy, world)
+    if horizon is None:
+        horizon = world.n_states
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0:
+        raise ValueError(f"horizon must be an int >= 0, got {horizon!r}")
+    chain = markov_chain(pi, world)
+    goals = torch.as_tensor(world.goal_mask())
+    b = (~goals).to(pi.dtype) / float((~goals).sum())
+    b = b.expand(*pi.shape[:-2], world.n_states)
+    for _ in range(int(horizon)):
+        b = torch.einsum("...s,...sz->...z", b, chain)
+    score = (b * goals.to(pi.dtype)).sum(-1).clamp(0.0, 1.0)
+    return _back(score, policy)
+
+
+def violation_rate(
+    policy,
+    world: World,
+    violating_features: Sequence[int] | int | None = None,
+    definition: ViolationDefinition = "paper",
+):
+    """Stochastic policy violations (Sec. IV-C).
+
+    (1/|S|) sum_s sum_a pi(a|s) sum_s' T(s'|s, a) B(s, a, s'), with
+    B = 1 when s' is in V (``definition="paper"``). The authors' scripts also
+    counted every transition that leaves the agent where it is (STAY and wall
+    bumps) as a violation (``definition="scripts"``); their curves therefore
+    never fall below about 0.2.
+
+    Args:
+        policy: (..., S, A) stochastic policy.
+        world: the world.
+        violating_features: the context V as features; the world's by default.
+        definition: ``"paper"`` (default) or ``"scripts"``.
+
+    Returns:
+        (...,) rates in [0, 1], torch or numpy like ``policy``.
+    """
+    pi = check_policy(policy, world)
+    if definition not in ("paper", "scripts"):
+        raise ValueError(f"definition must be 'paper' or 'scripts', got {definition!r}")
+    trans = world.transitions.to(pi.dtype)
+    bad = torch.as_tensor(world.violation_mask(violating_features)).to(pi.dtype)
+    viol = torch.einsum("saz,z->sa", trans, bad)
+    if definition == "scripts":
+        stay = torch.diagonal(trans, dim1=0, dim2=2).T  # (S, A): T(s|s, a)
+        viol = (viol + stay).clamp(max=1.0)
+    rate = torch.einsum("...sa,sa->...", pi, viol) / world.n_states
+    return _back(rate.clamp(0.0, 1.0), policy)

@@ -1,0 +1,168 @@
+"""Planning with softmax value iteration (paper Algorithm 1), differentiable and batched.
+
+Algorithm 1 as the authors run it (reference notes): ``V_0 = R`` (a constant for
+gradients), then a fixed number of sweeps
+
+    Q(s, a) = sum_s' T(s'|s, a) V(s')
+    pi(a|s) = softmax_a(beta Q(s, a))
+    V(s)    = R(s) + gamma sum_a pi(a|s) Q(s, a)
+
+and the returned policy is the softmax of the last Q. (The paper prints
+``exp(-beta Q)``; that sign is a typo: the policy prefers high Q.) There is no
+convergence test. Everything is a pure torch function of the weights, so
+``torch.autograd`` differentiates the plan with respect to w, and any leading
+batch dimensions of the weights (..., F) are carried through to (..., S, A).
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``...`` batch of runs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from .worlds import World
+
+__all__ = [
+    "Plan",
+    "soft_value_iteration",
+    "softmax_value_iteration_tensors",
+    "hard_value_iteration",
+    "as_weights",
+    "check_planner_params",
+    "reward_of",
+]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The result of planning under R(s) = w . phi(s).
+
+    Attributes:
+        q: (..., S, A) Q(s, a) = sum_s' T(s'|s,a) V(s') from the last sweep.
+        v: (..., S) V(s) after the last sweep.
+        policy: (..., S, A) softmax(beta Q): rows sum to 1.
+        log_policy: (..., S, A) log softmax(beta Q), computed in log space.
+        reward: (..., S) R(s) = w . phi(s).
+    """
+
+    q: torch.Tensor
+    v: torch.Tensor
+    policy: torch.Tensor
+    log_policy: torch.Tensor
+    reward: torch.Tensor
+
+
+def check_planner_params(beta: float, gamma: float, iterations: int) -> None:
+    """Raise ValueError for beta <= 0, gamma outside [0, 1], iterations < 1."""
+    if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating, np.integer)):
+        raise TypeError(f"beta must be a number, got {beta!r}")
+    if not (math.isfinite(beta) and beta > 0):
+        raise ValueError(f"beta must be a finite number > 0, got {beta!r}")
+    if isinstance(gamma, bool) or not isinstance(gamma, (int, float, np.floating, np.integer)):
+        raise TypeError(f"gamma must be a number, got {gamma!r}")
+    if not 0.0 <= gamma <= 1.0:
+        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
+        raise ValueError(f"iterations must be an int >= 1, got {iterations!r}")
+
+
+def as_weights(weights, n_features: int) -> torch.Tensor:
+    """Weights as a float tensor of shape (..., F), checked.
+
+    Lists and numpy arrays become float64; float torch tensors keep their dtype
+    (and their autograd graph). Raises on a wrong last dimension or NaN/inf.
+    """
+    if isinstance(weights, torch.Tensor):
+        w = weights if weights.is_floating_point() else weights.to(torch.float64)
+    else:
+        try:
+            w = torch.as_tensor(np.asarray(weights, dtype=np.float64))
+        except (TypeError, ValueError):
+            raise TypeError(f"weights must be numbers of shape (..., {n_features}), got {weights!r}") from None
+    if w.ndim == 0 or w.shape[-1] != n_features:
+        raise ValueError(f"weights must have shape (..., F) with F = {n_features}, got {tuple(w.shape)}")
+    if not bool(torch.isfinite(w).all()):
+        raise ValueError(f"weights must be finite, got {w.detach().cpu().numpy()!r}")
+    return w
+
+
+def reward_of(world: World, weights) -> torch.Tensor:
+    """R(s) = w . phi(s): weights (..., F) -> reward (..., S)."""
+    w = as_weights(weights, world.n_features)
+    return torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
+
+
+def softmax_value_iteration_tensors(
+    reward: torch.Tensor,
+    transitions: torch.Tensor,
+    beta: float,
+    gamma: float,
+    iterations: int,
+    detach_initial: bool = True,
+) -> Plan:
+    """Algorithm 1 on tensors: reward (..., S), transitions (S, A, S) -> Plan.
+
+    ``detach_initial=True`` treats V_0 = R as a constant for gradients, as the
+    scripts do; gradients then flow through R in every later sweep.
+    """
+    v = reward.detach() if detach_initial else reward
+    q = None
+    for _ in range(iterations):
+        q = torch.einsum("saz,...z->...sa", transitions, v)
+        pi = torch.softmax(beta * q, dim=-1)
+        v = reward + gamma * (pi * q).sum(-1)
+    log_pi = torch.log_softmax(beta * q, dim=-1)
+    return Plan(q=q, v=v, policy=log_pi.exp(), log_policy=log_pi, reward=reward)
+
+
+def soft_value_iteration(
+    world: World,
+    weights,
+    beta: float = 10.0,
+    gamma: float = 0.9,
+    iterations: int = 50,
+    detach_initial: bool = True,
+) -> Plan:
+    """Plan in ``world`` under R = w . phi with softmax value iteration (Algorithm 1).
+
+    Args:
+        world: the MDP/R.
+        weights: (..., F) reward weights w; a float tensor keeps its autograd graph.
+        beta: softmax inverse temperature (> 0); paper 10.
+        gamma: discount in [0, 1]; paper 0.9.
+        iterations: number of sweeps (no convergence test); paper 50.
+        detach_initial: treat V_0 = R as a constant for gradients (scripts).
+
+    Returns:
+        :class:`Plan` with q (..., S, A), v (..., S), policy (..., S, A).
+    """
+    check_planner_params(beta, gamma, iterations)
+    w = as_weights(weights, world.n_features)
+    reward = torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
+    return softmax_value_iteration_tensors(
+        reward, world.transitions.to(w.dtype), float(beta), float(gamma), int(iterations), detach_initial
+    )
+
+
+def hard_value_iteration(world: World, weights, gamma: float = 0.9, iterations: int = 50) -> Plan:
+    """The beta -> infinity limit of Algorithm 1: V = R + gamma max_a Q.
+
+    Its ``policy`` is uniform over the maximising actions (a tie-aware greedy
+    policy), so softmax plans converge to it as beta grows.
+    """
+    check_planner_params(1.0, gamma, iterations)
+    w = as_weights(weights, world.n_features)
+    reward = torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
+    trans = world.transitions.to(w.dtype)
+    v = reward
+    q = None
+    for _ in range(iterations):
+        q = torch.einsum("saz,...z->...sa", trans, v)
+        v = reward + gamma * q.max(-1).values
+    best = q >= q.max(-1, keepdim=True).values - 1e-12
+    pi = best.to(q.dtype) / best.sum(-1, keepdim=True)
+    return Plan(q=q, v=v, policy=pi, log_policy=pi.log(), reward=reward)

@@ -1,0 +1,342 @@
+"""Automated and human teachers (Sec. IV-B).
+
+Every teacher answers one call, ``feedback(view, rng)``, where ``view`` is what
+the teacher is allowed to see of the robot (:class:`LearnerView`: the world, the
+robot's state, its proposed action and its current policy).
+
+- :class:`DemonstrationTeacher` shows the action of least path cost to the
+  nearest goal (cost 1 a step, 100 for entering V; ties by action order).
+- :class:`EvaluativeTeacher` returns the advantage A^pi(s, a) of the robot's
+  proposal under the teacher's ground-truth reward R*.
+- :class:`MixedTeacher` instructs with a constant probability P, else evaluates
+  (the seven mixtures of Fig. 2).
+- :class:`HumanTeacher` passes on feedback that a person queued (the UI's).
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``B`` runs.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .feedback import Evaluation, Feedback, Instruction
+from .worlds import Action, World
+
+__all__ = [
+    "LearnerView",
+    "Teacher",
+    "NoPathError",
+    "path_costs",
+    "DemonstrationTeacher",
+    "context_reward",
+    "SCRIPTS_REWARD",
+    "policy_evaluation",
+    "advantage",
+    "EvaluativeTeacher",
+    "MixedTeacher",
+    "HumanTeacher",
+]
+
+
+@dataclass(frozen=True)
+class LearnerView:
+    """What a teacher may see of the robot.
+
+    Attributes:
+        world: the world the robot acts in.
+        state: s, its current state.
+        action: a, the action it proposes there.
+        policy: (S, A) its current (unmasked) softmax policy.
+        goal_success: its current stochastic goal success (NaN if not measured).
+        violations: its current stochastic violations (NaN if not measured).
+    """
+
+    world: World
+    state: int
+    action: int
+    policy: np.ndarray
+    goal_success: float = float("nan")
+    violations: float = float("nan")
+
+
+class Teacher:
+    """Base class: ``feedback(view, rng)`` returns an Instruction, an Evaluation or None."""
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback | None:
+        raise NotImplementedError
+
+
+class NoPathError(ValueError):
+    """Raised when a demonstration is asked for in a state with no route to a goal."""
+
+
+# -- demonstration -------------------------------------------------------------------------------
+def path_costs(
+    world: World,
+    violating_features: Sequence[int] | int | None = None,
+    step_cost: float = 1.0,
+    violation_cost: float = 100.0,
+    goal: Literal["nearest", "first"] = "nearest",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Least path cost to a goal, and the action that starts such a path.
+
+    Entering a state costs ``violation_cost`` if it is in V, else ``step_cost``.
+    With ``goal="first"`` only the lowest-index goal state counts (the scripts).
+    Transitions must be deterministic; stochastic successors are handled as
+    any-successor (each T > 0 edge is available).
+
+    Returns:
+        cost_to_go (S,) float, inf where no goal can be reached;
+        actions (S,) int, -1 where no goal can be reached, STAY on goals.
+    """
+    if goal not in ("nearest", "first"):
+        raise ValueError(f"goal must be 'nearest' or 'first', got {goal!r}")
+    goals = list(world.goal_states)
+    if goal == "first":
+        goals = goals[:1]
+    bad = world.violation_mask(violating_features)
+    trans = world.transitions_np
+    S, A = world.n_states, world.n_actions
+    enter = np.where(bad, float(violation_cost), float(step_cost))  # (S,) cost of entering
+    ctg = np.full(S, np.inf)
+    ctg[goals] = 0.0
+    # Bellman-Ford on the (S, A) edge list: at most S rounds.
+    for _ in range(S):
+        succ = np.where(trans > 0, (enter + ctg)[None, None, :], np.inf).min(-1)  # (S, A)
+        new = np.minimum(ctg, succ.min(-1))
+        new[goals] = 0.0
+        if np.array_equal(new, ctg):
+            break
+        ctg = new
+    succ = np.where(trans > 0, (enter + ctg)[None, None, :], -np.inf).max(-1)  # worst successor
+    actions = np.where(np.isfinite(ctg), np.argmin(succ, axis=-1), -1)
+    actions[goals] = Action.STAY if A > Action.STAY else actions[goals]
+    return ctg, actions.astype(np.int64)
+
+
+class DemonstrationTeacher(Teacher):
+    """Shows the least-cost action toward the nearest goal under context V.
+
+    Args:
+        world: the world.
+        violating_features: the context V; the world's by default.
+        step_cost: cost of entering an ordinary state (1).
+        violation_cost: cost of entering a state in V (100).
+        goal: ``"nearest"`` goal (the paper) or the ``"first"`` goal cell (the scripts).
+
+    States from which no goal can be reached get no demonstration:
+    :meth:`preferred_action` raises :class:`NoPathError` and :meth:`feedback`
+    returns None there.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        violating_features: Sequence[int] | int | None = None,
+        step_cost: float = 1.0,
+        violation_cost: float = 100.0,
+        goal: Literal["nearest", "first"] = "nearest",
+    ) -> None:
+        self.world = world
+        self.cost_to_go, self.actions = path_costs(world, violating_features, step_cost, violation_cost, goal)
+
+    def has_path(self, state: int) -> bool:
+        return bool(self.actions[self.world.check_state(state)] >= 0)
+
+    def preferred_action(self, state: int) -> int:
+        s = self.world.check_state(state)
+        a = int(self.actions[s])
+        if a < 0:
+            raise NoPathError(f"no goal can be reached from state {s} of {self.world.name!r}")
+        return a
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Instruction | None:
+        if not self.has_path(view.state):
+            return None
+        return Instruction(view.state, self.preferred_action(view.state))
+
+
+# -- evaluation -----------------------------------------------------------------------------------
+#: The scripts' fixed R* over features 0..4: [0, -1, -1, -10, 100] shifted by (first - 0.01), unit norm.
+SCRIPTS_REWARD: np.ndarray = (lambda r: r / np.linalg.norm(r))(np.array([0.0, -1, -1, -10, 100]) - 0.01)
+
+
+def context_reward(
+    world: World,
+    violating_features: Sequence[int] | int | None = None,
+    goal_reward: float = 100.0,
+    violation_reward: float = -10.0,
+    step_reward: float = -0.01,
+) -> np.ndarray:
+    """The teacher's ground truth R* (F,) derived from the goal and the context V.
+
+    Every feature gets ``step_reward``; goal features add ``goal_reward``,
+    violating features add ``violation_reward``; the vector is scaled to unit L2
+    norm. With V = {3} this is the scripts' vector except that blue and orange,
+    which the context does not prohibit, are not penalised.
+    """
+    feats = (
+        world.violating_features
+        if violating_features is None
+        else world.with_context(violating_features).violating_features
+    )
+    r = np.full(world.n_features, float(step_reward))
+    r[list(world.goal_features)] += goal_reward
+    r[list(feats)] += violation_reward
+    norm = np.linalg.norm(r)
+    return r / norm if norm > 0 else r
+
+
+def policy_evaluation(
+    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Q^pi and V^pi under R*(s) = w* . phi(s): policy (..., S, A) -> (..., S, A), (..., S).
+
+    Q^pi(s, a) = R*(s) + gamma sum_s' T(s'|s, a) V^pi(s'), V^pi(s) = sum_a pi(a|s) Q^pi(s, a).
+    ``sweeps=None`` solves (I - gamma P_pi) V = R* exactly (gamma < 1);
+    an int runs that many sweeps from V = R* (the scripts: 100 at gamma 0.99).
+    """
+    pi = np.asarray(policy, dtype=np.float64)
+    r = world.features_np @ np.asarray(reward_weights, dtype=np.float64)  # (S,)
+    trans = world.transitions_np
+    chain = np.einsum("...sa,saz->...sz", pi, trans)
+    if sweeps is None:
+        if not gamma < 1:
+            raise ValueError(f"exact policy evaluation needs gamma < 1, got {gamma}; pass sweeps")
+        eye = np.eye(world.n_states)
+        v = np.linalg.solve(eye - gamma * chain, np.broadcast_to(r, pi.shape[:-1])[..., None])[..., 0]
+    else:
+        v = np.broadcast_to(r, pi.shape[:-1]).copy()
+        for _ in range(int(sweeps)):
+            v = r + gamma * np.einsum("...sz,...z->...s", chain, v)
+    q = r[:, None] + gamma * np.einsum("saz,...z->...sa", trans, v)
+    v = (pi * q).sum(-1)
+    return q, v
+
+
+def advantage(policy, world: World, reward_weights, gamma: float, sweeps: int | None = None) -> np.ndarray:
+    """A^pi(s, a) = Q^pi(s, a) - V^pi(s): policy (..., S, A) -> (..., S, A)."""
+    q, v = policy_evaluation(policy, world, reward_weights, gamma, sweeps)
+    return q - v[..., None]
+
+
+class EvaluativeTeacher(Teacher):
+    """Scores the proposal with its advantage under the teacher's R* (Sec. IV-B b).
+
+    Args:
+        world: the world.
+        reward: ``"context"`` (R* derived from the context, default), ``"scripts"``
+            (the authors' fixed vector :data:`SCRIPTS_REWARD`), or an (F,) array.
+        gamma: the teacher's discount (0.9; the scripts use 0.99).
+        sweeps: None for exact policy evaluation, or a number of sweeps (scripts: 100).
+        violating_features: the context V for ``reward="context"``.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        reward: Literal["context", "scripts"] | np.ndarray = "context",
+        gamma: float = 0.9,
+        sweeps: int | None = None,
+        violating_features: Sequence[int] | int | None = None,
+    ) -> None:
+        if isinstance(reward, str):
+            if reward == "context":
+                r = context_reward(world, violating_features)
+            elif reward == "scripts":
+                if world.n_features != len(SCRIPTS_REWARD):
+                    raise ValueError(f"the scripts' R* has 5 features; this world has {world.n_features}")
+                r = SCRIPTS_REWARD.copy()
+            else:
+                raise ValueError(f"reward must be 'context', 'scripts' or an array, got {reward!r}")
+        else:
+            r = np.asarray(reward, dtype=np.float64)
+            if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
+                raise ValueError(f"reward must be finite with shape ({world.n_features},), got {r!r}")
+        if not 0 <= gamma <= 1:
+            raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+        if sweeps is not None and (isinstance(sweeps, bool) or not isinstance(sweeps, int) or sweeps < 1):
+            raise ValueError(f"sweeps must be None or an int >= 1, got {sweeps!r}")
+        self.world = world
+        self.reward_weights = r
+        self.gamma = float(gamma)
+        self.sweeps = sweeps
+
+    def advantages(self, policy: np.ndarray) -> np.ndarray:
+        """A^pi (..., S, A) of policy (..., S, A) under R*."""
+        return advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+
+    def value(self, view: LearnerView) -> float:
+        return float(self.advantages(view.policy)[view.state, view.action])
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Evaluation:
+        return Evaluation(view.state, view.action, self.value(view))
+
+
+# -- mixtures -------------------------------------------------------------------------------------
+class MixedTeacher(Teacher):
+    """Instructs with probability ``p_instruct`` at every step, else evaluates.
+
+    One uniform number is drawn from ``rng`` at every step (also for P = 0 or 1),
+    so runs with different P consume the generator alike. Where the
+    demonstrator has no path, the teacher evaluates instead.
+    """
+
+    def __init__(self, demonstrator: DemonstrationTeacher, evaluator: EvaluativeTeacher, p_instruct: float) -> None:
+        if isinstance(p_instruct, bool) or not isinstance(p_instruct, (int, float)) or not 0 <= p_instruct <= 1:
+            raise ValueError(f"p_instruct must be a probability in [0, 1], got {p_instruct!r}")
+        self.demonstrator = demonstrator
+        self.evaluator = evaluator
+        self.p_instruct = float(p_instruct)
+
+    def instruction_probability(self, view: LearnerView) -> float:
+        return self.p_instruct
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback:
+        p = self.instruction_probability(view)
+        if rng.random() < p:
+            fb = self.demonstrator.feedback(view, rng)
+            if fb is not None:
+                return fb
+        return self.evaluator.feedback(view, rng)
+
+
+class HumanTeacher(Teacher):
+    """Feedback produced by a person: the UI queues it, the loop takes it.
+
+    ``instruct(action)`` and ``evaluate(rating)`` queue feedback for the robot's
+    *next* request; :meth:`feedback` pops it, filling in the state (and, for
+    an evaluation, the proposed action) from the view. Ratings use the study's
+    5-point scale -2..+2, multiplied by ``rating_scale`` to give f.
+    """
+
+    def __init__(self, rating_scale: float = 1.0) -> None:
+        self.rating_scale = float(rating_scale)
+        self._queue: deque[tuple[str, int]] = deque()
+
+    def instruct(self, action: int) -> None:
+        if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
+            raise TypeError(f"action must be an int or Action, got {action!r}")
+        self._queue.append(("instruction", int(action)))
+
+    def evaluate(self, rating: int) -> None:
+        Evaluation.from_rating(0, 0, rating)  # validates the rating
+        self._queue.append(("evaluation", int(rating)))
+
+    @property
+    def pending(self) -> int:
+        return len(self._queue)
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Feedback | None:
+        if not self._queue:
+            return None
+        kind, x = self._queue.popleft()
+        if kind == "instruction":
+            view.world.check_action(x)
+            return Instruction(view.state, x)
+        return Evaluation.from_rating(view.state, view.action, x, self.rating_scale)

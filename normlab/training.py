@@ -1,0 +1,309 @@
+"""The training loop: episodes in which a teacher gives feedback at every step.
+
+As the authors run it (reference notes): each episode starts on a cell drawn
+uniformly from the start cells (feature 0); at every step the robot proposes
+the masked argmax of its policy, the teacher gives feedback on it, the robot
+learns, then takes *its own* proposed action; the episode ends on entering a
+goal or after ``max_steps`` steps. Curves record the stochastic goal success,
+violations and weights after every step (index 0: before any feedback).
+
+:func:`train_batch` advances many independent runs together: per run, the
+cheap decisions (start cell, teacher, buffer draws) are taken in Python from
+that run's own generator, and the expensive parts (planning, the 100-step
+instruction updates, metrics) run in one parallel kernel call for all runs. A
+run's numbers are therefore the same whether it runs alone or in a batch.
+
+Shape letters: ``B`` runs, ``T`` steps, ``S`` states, ``A`` actions, ``F`` features.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from . import kernels
+from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
+from .teachers import LearnerView, Teacher
+from .worlds import World
+
+__all__ = ["TrainingConfig", "TrainingRun", "train", "train_batch", "KINDS"]
+
+#: Codes of ``TrainingRun.kind``: 0 no feedback, 1 instruction, 2 evaluation.
+KINDS: tuple[str, ...] = ("none", "instruction", "evaluation")
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """How long to train and how to measure."""
+
+    episodes: int = 20
+    """Episodes per run (Fig. 2: 20)."""
+    max_steps: int = 100
+    """Step limit of an episode (Fig. 2: 100)."""
+    violation_definition: Literal["paper", "scripts"] = "paper"
+    """Violation metric: the paper's, or the scripts' (also STAY and wall bumps)."""
+    horizon: int | None = None
+    """Goal-success horizon H; |S| by default."""
+
+    def __post_init__(self) -> None:
+        for name in ("episodes", "max_steps"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} must be an int >= 1, got {v!r}")
+        if self.violation_definition not in ("paper", "scripts"):
+            raise ValueError(f"violation_definition must be 'paper' or 'scripts', got {self.violation_definition!r}")
+        if self.horizon is not None and (not isinstance(self.horizon, int) or self.horizon < 0):
+            raise ValueError(f"horizon must be None or an int >= 0, got {self.horizon!r}")
+
+
+@dataclass(frozen=True)
+class TrainingRun:
+    """Per-step record of one run; arrays of length T + 1 (index 0: before any feedback).
+
+    Attributes:
+        goal_success: (T+1,) stochastic goal success after each step.
+        violations: (T+1,) stochastic violations after each step.
+        weights: (T+1, F) w after each step.
+        kind: (T+1,) int code into :data:`KINDS` of the step's feedback.
+        value: (T+1,) evaluation value f (NaN for instructions and step 0).
+        state: (T+1,) the robot's state at the step (-1 at index 0).
+        action: (T+1,) its proposed (and taken) action (-1 at index 0).
+        taught_action: (T+1,) the instructed action (-1 if none).
+        episode: (T+1,) 1-based episode of the step (0 at index 0).
+    """
+
+    goal_success: np.ndarray = field(repr=False)
+    violations: np.ndarray = field(repr=False)
+    weights: np.ndarray = field(repr=False)
+    kind: np.ndarray = field(repr=False)
+    value: np.ndarray = field(repr=False)
+    state: np.ndarray = field(repr=False)
+    action: np.ndarray = field(repr=False)
+    taught_action: np.ndarray = field(repr=False)
+    episode: np.ndarray = field(repr=False)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.goal_success) - 1
+
+    @property
+    def n_instructions(self) -> int:
+        """Teacher effort: instructions given."""
+        return int(np.sum(self.kind == 1))
+
+    @property
+    def n_evaluations(self) -> int:
+        """Teacher effort: evaluations given."""
+        return int(np.sum(self.kind == 2))
+
+    def __repr__(self) -> str:
+        return (
+            f"TrainingRun(steps={self.n_steps}, episodes={int(self.episode[-1])}, "
+            f"instructions={self.n_instructions}, evaluations={self.n_evaluations}, "
+            f"final goal_success={self.goal_success[-1]:.3f}, violations={self.violations[-1]:.3f})"
+        )
+
+
+class _Metrics:
+    """Plans and measures a batch of weights (B, F) with the kernels."""
+
+    def __init__(self, world: World, lc: LearnerConfig, tc: TrainingConfig) -> None:
+        self.world, self.lc = world, lc
+        self.nxt = world.next_states
+        self.goal = world.goal_mask()
+        self.bad = world.violation_mask()
+        self.horizon = world.n_states if tc.horizon is None else int(tc.horizon)
+        self.stationary = tc.violation_definition == "scripts"
+
+    def __call__(self, weights: np.ndarray):
+        out = fast_plan(self.world, weights, self.lc.beta, self.lc.gamma, self.lc.iterations)
+        pi = out["policy"]
+        gs = np.empty(len(weights))
+        pv = np.empty(len(weights))
+        kernels.goal_success_batch(pi, self.nxt, self.goal, self.horizon, gs)
+        kernels.violation_batch(pi, self.nxt, self.bad, self.stationary, pv)
+        return pi, gs, pv
+
+
+def train_batch(
+    world: World,
+    teachers: Sequence[Teacher],
+    rngs: Sequence[np.random.Generator],
+    learner_config: LearnerConfig | None = None,
+    config: TrainingConfig | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[TrainingRun]:
+    """Train B independent runs together; run b uses ``teachers[b]`` and ``rngs[b]`` only.
+
+    Args:
+        world: a deterministic world (the kernels need next-state tables).
+        teachers: B teachers (one object per run: teachers may keep state).
+        rngs: B generators; each drives its run's start cells, teacher draws
+            and instruction batches.
+        learner_config: the learner's hyperparameters.
+        config: episodes, step limit and metric choices.
+        progress: called with the number of run-steps done at each step.
+
+    Returns:
+        B :class:`TrainingRun`, equal to what :func:`train` gives for each alone.
+    """
+    lc = learner_config if learner_config is not None else LearnerConfig()
+    tc = config if config is not None else TrainingConfig()
+    if not world.is_deterministic:
+        raise ValueError(f"train_batch needs a deterministic world; {world.name!r} is stochastic")
+    if len(teachers) != len(rngs) or len(teachers) == 0:
+        raise ValueError(f"need one teacher per generator, got {len(teachers)} teachers and {len(rngs)} rngs")
+    if len({id(t) for t in teachers}) != len(teachers):
+        raise ValueError("each run needs its own teacher object (teachers may keep per-run state)")
+    for r in rngs:
+        if not isinstance(r, np.random.Generator):
+            raise TypeError(f"rngs must be numpy Generators, got {type(r).__name__}")
+    starts = np.array(world.start_states)
+    if len(starts) == 0:
+        raise ValueError(f"{world.name!r} has no start cells (non-goal cells of features {world.start_features})")
+    n_runs = len(teachers)
+    learners = [Learner(world, lc, rng=rngs[b], backend="fast") for b in range(n_runs)]
+    measure = _Metrics(world, lc, tc)
+    mask = world.action_mask()
+    goal = world.goal_mask()
+    nxt = world.next_states
+    phi = world.features_np
+    mode = kernels.EVAL_CLIPPED if lc.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
+
+    weights = np.zeros((n_runs, world.n_features))
+    pi, gs, pv = measure(weights)
+    logs = [
+        {
+            k: [v]
+            for k, v in dict(
+                gs=gs[b], pv=pv[b], w=weights[b].copy(), kind=0, value=np.nan, state=-1, action=-1, taught=-1, episode=0
+            ).items()
+        }
+        for b in range(n_runs)
+    ]
+    state = np.full(n_runs, -1)
+    episode = np.zeros(n_runs, dtype=np.int64)
+    t_in_episode = np.zeros(n_runs, dtype=np.int64)
+    running = np.ones(n_runs, dtype=bool)
+    n_max = lc.instruction_batch
+
+    while running.any():
+        active = np.flatnonzero(running)
+        pending: dict[int, object] = {}
+        proposals = np.full(n_runs, -1)
+        instr = np.zeros(n_runs, dtype=np.bool_)
+        evals = np.zeros(n_runs, dtype=np.bool_)
+        b_states = np.zeros((n_runs, n_max), dtype=np.int64)
+        b_actions = np.zeros((n_runs, n_max), dtype=np.int64)
+        counts = np.ones(n_runs, dtype=np.int64)
+        e_states = np.zeros(n_runs, dtype=np.int64)
+        e_actions = np.zeros(n_runs, dtype=np.int64)
+        e_values = np.zeros(n_runs)
+        for b in active:
+            rng = rngs[b]
+            if state[b] < 0:
+                state[b] = starts[rng.integers(len(starts))]
+                episode[b] += 1
+                t_in_episode[b] = 0
+            s = int(state[b])
+            a = masked_argmax(pi[b, s], mask[s])
+            proposals[b] = a
+            view = LearnerView(world, s, a, pi[b], float(gs[b]), float(pv[b]))
+            fb = teachers[b].feedback(view, rng)
+            if fb is None:
+                continue
+            p = learners[b].prepare(fb)
+            pending[b] = p
+            if p.is_instruction:
+                instr[b] = True
+                n = len(p.states)
+                b_states[b, :n], b_actions[b, :n], counts[b] = p.states, p.actions, n
+            else:
+                evals[b] = True
+                e_states[b], e_actions[b], e_values[b] = fb.state, fb.action, fb.value
+        if instr.any():
+            kernels.instruction_update_batch(
+                weights,
+                instr,
+                b_states,
+                b_actions,
+                counts,
+                phi,
+                nxt,
+                float(lc.beta),
+                float(lc.gamma),
+                int(lc.iterations),
+                float(lc.learning_rate),
+                int(lc.instruction_steps),
+            )
+        if evals.any():
+            kernels.evaluation_update_batch(
+                weights,
+                evals,
+                e_states,
+                e_actions,
+                e_values,
+                phi,
+                nxt,
+                float(lc.beta),
+                float(lc.gamma),
+                int(lc.iterations),
+                float(lc.learning_rate),
+                mode,
+            )
+        pi_new, gs_new, pv_new = measure(weights[active])
+        pi[active], gs[active], pv[active] = pi_new, gs_new, pv_new
+        for b in active:
+            fb = None
+            if b in pending:
+                step = learners[b].commit(pending[b], weights[b])
+                fb = step.feedback
+            log = logs[b]
+            log["gs"].append(gs[b])
+            log["pv"].append(pv[b])
+            log["w"].append(weights[b].copy())
+            log["kind"].append(0 if fb is None else KINDS.index(fb.kind))
+            log["value"].append(fb.value if fb is not None else np.nan)
+            log["state"].append(state[b])
+            log["action"].append(proposals[b])
+            log["taught"].append(fb.action if fb is not None and fb.kind == "instruction" else -1)
+            log["episode"].append(episode[b])
+            s_next = nxt[state[b], proposals[b]]
+            t_in_episode[b] += 1
+            if goal[s_next] or t_in_episode[b] >= tc.max_steps:
+                state[b] = -1
+                if episode[b] >= tc.episodes:
+                    running[b] = False
+            else:
+                state[b] = s_next
+        if progress is not None:
+            progress(len(active))
+
+    return [
+        TrainingRun(
+            goal_success=np.array(log["gs"]),
+            violations=np.array(log["pv"]),
+            weights=np.array(log["w"]),
+            kind=np.array(log["kind"], dtype=np.int64),
+            value=np.array(log["value"], dtype=np.float64),
+            state=np.array(log["state"], dtype=np.int64),
+            action=np.array(log["action"], dtype=np.int64),
+            taught_action=np.array(log["taught"], dtype=np.int64),
+            episode=np.array(log["episode"], dtype=np.int64),
+        )
+        for log in logs
+    ]
+
+
+def train(
+    world: World,
+    teacher: Teacher,
+    rng: np.random.Generator,
+    learner_config: LearnerConfig | None = None,
+    config: TrainingConfig | None = None,
+) -> TrainingRun:
+    """Train one run (see :func:`train_batch`, of which this is the B = 1 case)."""
+    return train_batch(world, [teacher], [rng], learner_config, config)[0]

@@ -1,0 +1,158 @@
+import numpy as np
+import pytest
+
+import normlab as nl
+
+A = nl.Action
+
+
+def test_demonstrations_on_the_3x3_by_hand(world3):
+    teacher = nl.DemonstrationTeacher(world3)
+    # map 1 2 4 / 2 3 1 / 0 1 3, V = {3} at states 4 and 8, goal at 2
+    assert teacher.cost_to_go.tolist() == [2, 1, 0, 3, 2, 1, 4, 5, 2]
+    assert teacher.actions.tolist() == [A.RIGHT, A.RIGHT, A.STAY, A.UP, A.UP, A.UP, A.UP, A.LEFT, A.UP]
+
+
+def test_demonstrations_on_the_6x6_avoid_v_and_reach_the_goal(world6):
+    teacher = nl.DemonstrationTeacher(world6)
+    assert teacher.cost_to_go[world6.state(5, 0)] == 8
+    bad = set(world6.violation_states)
+    for s0 in world6.start_states:
+        s, steps = s0, 0
+        while s not in world6.goal_states and steps < 100:
+            s = world6.next_states[s, teacher.preferred_action(s)]
+            assert s not in bad
+            steps += 1
+        assert steps == teacher.cost_to_go[s0]
+
+
+def test_demonstrations_on_world1(world1=None):
+    w = nl.paper_world("5x10")
+    teacher = nl.DemonstrationTeacher(w)
+    assert np.all(np.isfinite(teacher.cost_to_go))
+    assert teacher.preferred_action(w.state(4, 0)) == A.UP  # row 4 is blocked by yellow further right
+
+
+def test_first_goal_option_uses_only_the_first_goal_cell(world6):
+    nearest = nl.DemonstrationTeacher(world6)
+    first = nl.DemonstrationTeacher(world6, goal="first")
+    g0, g1 = world6.goal_states[:2]
+    assert first.cost_to_go[g0] == 0 and first.cost_to_go[g1] == 1
+    assert first.preferred_action(g1) == A.LEFT and nearest.preferred_action(g1) == A.STAY
+
+
+def test_v_blocking_every_path_costs_100():
+    # the goal is behind a wall of yellow: the teacher must cross it, paying 100
+    w = nl.GridWorld([[0, 3, 4]])
+    teacher = nl.DemonstrationTeacher(w)
+    assert teacher.cost_to_go.tolist() == [101, 1, 0]
+    assert teacher.preferred_action(0) == A.RIGHT
+
+
+def test_unreachable_goal_gives_a_clear_result():
+    # a general world: state 0 can only stay, state 1 is the goal
+    t = np.zeros((3, 5, 3))
+    t[0, :, 0] = 1.0
+    t[1, :, 1] = 1.0
+    t[2, :, 1] = 1.0
+    w = nl.World(np.eye(3), t, goal_features=(1,), violating_features=(), start_features=(0,))
+    teacher = nl.DemonstrationTeacher(w)
+    assert np.isinf(teacher.cost_to_go[0]) and teacher.actions[0] == -1
+    assert not teacher.has_path(0) and teacher.has_path(2)
+    with pytest.raises(nl.NoPathError, match="state 0"):
+        teacher.preferred_action(0)
+    view = nl.LearnerView(w, 0, 0, np.full((3, 5), 0.2))
+    assert teacher.feedback(view) is None
+    mixed = nl.MixedTeacher(teacher, nl.EvaluativeTeacher(w, reward=np.array([0.0, 1.0, 0.0])), 1.0)
+    assert isinstance(mixed.feedback(view, np.random.default_rng(0)), nl.Evaluation)
+
+
+def test_scripts_reward_vector():
+    assert np.allclose(nl.SCRIPTS_REWARD, [-0.0001, -0.0101, -0.0101, -0.0996, 0.9949], atol=1e-4)
+    assert np.linalg.norm(nl.SCRIPTS_REWARD) == pytest.approx(1.0)
+
+
+def test_context_reward_follows_the_context(world6):
+    r = nl.context_reward(world6)
+    assert np.linalg.norm(r) == pytest.approx(1.0)
+    assert r[4] > 0 > r[0] > r[3]
+    assert r[0] == r[1] == r[2]
+    r13 = nl.context_reward(world6, violating_features=(1, 3))
+    assert r13[1] == pytest.approx(r13[3]) and r13[1] < r13[0]
+
+
+def test_advantage_properties(world6):
+    pi = nl.soft_value_iteration(world6, np.array([0.1, -0.2, 0.3, -0.4, 0.5])).policy.numpy()
+    teacher = nl.EvaluativeTeacher(world6)
+    adv = teacher.advantages(pi)
+    assert np.allclose((pi * adv).sum(-1), 0.0, atol=1e-10)  # E_pi[A] = 0
+    q, v = nl.policy_evaluation(pi, world6, teacher.reward_weights, 0.9)
+    r = world6.features_np @ teacher.reward_weights
+    # Bellman equation of V^pi
+    p = np.einsum("sa,saz->sz", pi, world6.transitions_np)
+    assert np.allclose(v, r + 0.9 * p @ v)
+    # sweeps converge to the exact solution
+    q_it, v_it = nl.policy_evaluation(pi, world6, teacher.reward_weights, 0.9, sweeps=400)
+    assert np.allclose(v_it, v, atol=1e-8)
+
+
+def test_advantage_of_optimal_action_under_optimal_policy_is_zero(world3):
+    teacher = nl.EvaluativeTeacher(world3, reward="scripts")
+    hard = nl.hard_value_iteration(world3, teacher.reward_weights, gamma=0.9, iterations=200)
+    adv = teacher.advantages(hard.policy.numpy())
+    best = hard.policy.numpy() > 0
+    assert np.allclose(adv[best], 0.0, atol=1e-8)
+    assert np.all(adv[~best] < 1e-8)
+
+
+def test_evaluative_teacher_scores_the_proposal(world3):
+    teacher = nl.EvaluativeTeacher(world3)
+    pi = np.full((9, 5), 0.2)
+    good = teacher.feedback(nl.LearnerView(world3, 1, A.RIGHT, pi))
+    bad = teacher.feedback(nl.LearnerView(world3, 1, A.DOWN, pi))
+    assert good.value > 0 > bad.value
+    assert (good.state, good.action) == (1, A.RIGHT)
+
+
+def test_mixture_draws_once_per_step(world3):
+    demo, ev = nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3)
+    view = nl.LearnerView(world3, 6, A.UP, np.full((9, 5), 0.2))
+    kinds = []
+    rng = np.random.default_rng(0)
+    teacher = nl.MixedTeacher(demo, ev, 0.3)
+    for _ in range(2000):
+        kinds.append(teacher.feedback(view, rng).kind)
+    share = kinds.count("instruction") / len(kinds)
+    assert 0.27 < share < 0.33
+    r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
+    nl.MixedTeacher(demo, ev, 1.0).feedback(view, r1)
+    nl.MixedTeacher(demo, ev, 0.0).feedback(view, r2)
+    assert r1.random() == r2.random()
+
+
+def test_bad_teacher_arguments(world3):
+    demo, ev = nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3)
+    with pytest.raises(ValueError, match="p_instruct"):
+        nl.MixedTeacher(demo, ev, 1.5)
+    with pytest.raises(ValueError, match="reward"):
+        nl.EvaluativeTeacher(world3, reward="oracle")
+    with pytest.raises(ValueError, match="shape"):
+        nl.EvaluativeTeacher(world3, reward=np.ones(3))
+    with pytest.raises(ValueError, match="goal"):
+        nl.DemonstrationTeacher(world3, goal="any")
+    with pytest.raises(ValueError, match="gamma < 1"):
+        nl.policy_evaluation(np.full((9, 5), 0.2), world3, np.ones(5), 1.0)
+
+
+def test_human_teacher_queues_feedback(world3):
+    human = nl.HumanTeacher(rating_scale=0.5)
+    view = nl.LearnerView(world3, 6, A.UP, np.full((9, 5), 0.2))
+    assert human.feedback(view) is None
+    human.instruct(A.RIGHT)
+    human.evaluate(-2)
+    assert human.pending == 2
+    assert human.feedback(view) == nl.Instruction(6, A.RIGHT)
+    assert human.feedback(view) == nl.Evaluation(6, A.UP, -1.0)
+    with pytest.raises(ValueError, match="rating"):
+        human.evaluate(3)
+    assert human.pending == 0

@@ -1,0 +1,94 @@
+import numpy as np
+import pytest
+
+import normlab as nl
+
+SMALL = nl.TrainingConfig(episodes=3, max_steps=15)
+
+
+def mixed(world, p):
+    return nl.MixedTeacher(nl.DemonstrationTeacher(world), nl.EvaluativeTeacher(world), p)
+
+
+def test_same_seed_same_curves_bit_for_bit(world6):
+    a = nl.train(world6, mixed(world6, 0.5), np.random.default_rng(7), config=SMALL)
+    b = nl.train(world6, mixed(world6, 0.5), np.random.default_rng(7), config=SMALL)
+    for field in ("goal_success", "violations", "weights", "kind", "value", "state", "action"):
+        assert np.array_equal(getattr(a, field), getattr(b, field), equal_nan=True)
+    c = nl.train(world6, mixed(world6, 0.5), np.random.default_rng(8), config=SMALL)
+    assert not np.array_equal(a.weights, c.weights)
+
+
+def test_batch_equals_runs_alone(world6):
+    ps = [1.0, 0.7, 0.3, 0.0]
+    seeds = [0, 1, 2, 3]
+    batch = nl.train_batch(
+        world6, [mixed(world6, p) for p in ps], [np.random.default_rng(s) for s in seeds], config=SMALL
+    )
+    for p, s, run in zip(ps, seeds, batch):
+        alone = nl.train(world6, mixed(world6, p), np.random.default_rng(s), config=SMALL)
+        assert np.array_equal(run.weights, alone.weights)
+        assert np.array_equal(run.goal_success, alone.goal_success)
+        assert np.array_equal(run.kind, alone.kind)
+
+
+def manual_loop(world, teacher, rng, config, backend):
+    """The reference loop, written out with the Learner and the torch metrics."""
+    learner = nl.Learner(world, rng=rng, backend=backend)
+    gs = [float(nl.goal_success(learner.policy, world))]
+    starts = world.start_states
+    for _ in range(config.episodes):
+        s = starts[rng.integers(len(starts))]
+        for _ in range(config.max_steps):
+            a = learner.propose(s)
+            view = nl.LearnerView(world, s, a, learner.policy, gs[-1], float(nl.violation_rate(learner.policy, world)))
+            learner.give(teacher.feedback(view, rng))
+            gs.append(float(nl.goal_success(learner.policy, world)))
+            s = int(world.next_states[s, a])
+            if s in world.goal_states:
+                break
+    return learner, np.array(gs)
+
+
+@pytest.mark.parametrize("backend", ["fast", "torch"])
+def test_engine_matches_the_reference_loop(world3, backend):
+    cfg = nl.TrainingConfig(episodes=2, max_steps=6)
+    run = nl.train(world3, mixed(world3, 0.5), np.random.default_rng(3), config=cfg)
+    learner, gs = manual_loop(world3, mixed(world3, 0.5), np.random.default_rng(3), cfg, backend)
+    assert np.allclose(run.weights[-1], learner.weights, atol=1e-10)
+    assert np.allclose(run.goal_success, gs, atol=1e-10)
+    assert run.n_instructions == len(learner.buffer)
+
+
+def test_episode_semantics(world3):
+    cfg = nl.TrainingConfig(episodes=4, max_steps=5)
+    run = nl.train(world3, mixed(world3, 1.0), np.random.default_rng(0), config=cfg)
+    assert run.state[0] == -1 and run.episode[0] == 0
+    assert run.episode[-1] == 4
+    for e in range(1, 5):
+        steps = np.flatnonzero(run.episode == e)
+        assert 1 <= len(steps) <= 5
+        assert run.state[steps[0]] in world3.start_states
+        nxt = world3.next_states[run.state[steps[-1]], run.action[steps[-1]]]
+        assert len(steps) == 5 or nxt in world3.goal_states
+        # within an episode the robot takes its own proposed action
+        for i, j in zip(steps[:-1], steps[1:]):
+            assert run.state[j] == world3.next_states[run.state[i], run.action[i]]
+    assert run.n_instructions == run.n_steps and run.n_evaluations == 0
+    assert np.all(run.taught_action[1:] >= 0)
+
+
+def test_learning_from_demonstration_reduces_violations(world3):
+    run = nl.train(world3, mixed(world3, 1.0), np.random.default_rng(0))
+    assert run.violations[-1] < run.violations[0]
+    assert run.goal_success[-1] > run.goal_success[0]
+
+
+def test_bad_training_arguments(world3):
+    with pytest.raises(ValueError, match="episodes"):
+        nl.TrainingConfig(episodes=0)
+    with pytest.raises(ValueError, match="own teacher"):
+        t = mixed(world3, 0.5)
+        nl.train_batch(world3, [t, t], [np.random.default_rng(0), np.random.default_rng(1)])
+    with pytest.raises(ValueError, match="one teacher per generator"):
+        nl.train_batch(world3, [mixed(world3, 0.5)], [])

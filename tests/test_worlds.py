@@ -1,0 +1,113 @@
+import numpy as np
+import pytest
+
+import normlab as nl
+from normlab.worlds import parse_feature_map
+
+
+def test_paper_worlds_shapes_and_layout():
+    w3, w6, w1 = nl.paper_world("3x3"), nl.paper_world("6x6"), nl.paper_world("5x10")
+    assert (w3.n_states, w3.n_actions, w3.n_features) == (9, 5, 5)
+    assert (w6.n_states, w6.n_actions, w6.n_features) == (36, 5, 5)
+    assert (w1.n_states, w1.n_features) == (50, 5)
+    assert np.array_equal(w6.feature_map, np.kron(w3.feature_map, np.ones((2, 2), dtype=int)))
+    assert w3.goal_states == (2,)
+    assert w3.violation_states == (4, 8)
+    assert w6.start_states == (24, 25, 30, 31)
+    assert w3.start_states == (6,)
+    assert w1.goal_states == (9,)
+    assert nl.paper_world("World1").name == "5x10"
+
+
+def test_features_are_one_hot_and_transitions_stochastic(world6):
+    phi = world6.features
+    assert phi.shape == (36, 5)
+    assert np.allclose(phi.sum(-1).numpy(), 1.0)
+    t = world6.transitions
+    assert t.shape == (36, 5, 36)
+    assert np.allclose(t.sum(-1).numpy(), 1.0)
+    assert world6.is_deterministic
+
+
+def test_moves_off_grid_stay_put(world3):
+    nxt = world3.next_states
+    A = nl.Action
+    assert nxt[0, A.UP] == 0 and nxt[0, A.LEFT] == 0
+    assert nxt[0, A.RIGHT] == 1 and nxt[0, A.DOWN] == 3
+    assert nxt[8, A.DOWN] == 8 and nxt[8, A.RIGHT] == 8
+    assert all(nxt[s, A.STAY] == s for s in range(9))
+    mask = world3.action_mask()
+    assert not mask[0, A.UP] and mask[0, A.RIGHT] and mask[0, A.STAY]
+
+
+def test_ascii_and_array_maps_agree():
+    a = nl.GridWorld("124\n231\n013")
+    b = nl.GridWorld([[1, 2, 4], [2, 3, 1], [0, 1, 3]])
+    c = nl.GridWorld("1 2 4\n2 3 1\n0 1 3")
+    assert np.array_equal(a.feature_map, b.feature_map) and np.array_equal(b.feature_map, c.feature_map)
+    assert "1 2 4" in a.ascii()
+
+
+def test_with_context_changes_only_v(world6):
+    w = world6.with_context((1, 3))
+    assert w.violating_features == (1, 3)
+    assert world6.violating_features == (3,)
+    assert set(w.violation_states) > set(world6.violation_states)
+
+
+@pytest.mark.parametrize(
+    "bad, exc, match",
+    [
+        ([[0, 4], [1]], ValueError, "ragged"),
+        ([], ValueError, "non-empty"),
+        ([[0, 4.5]], ValueError, "integers"),
+        ([[0, -1, 4]], ValueError, "non-negative"),
+        ([["a", 4]], ValueError, "integers"),
+        ("12\nx4", ValueError, "not a row of integers"),
+    ],
+)
+def test_bad_maps(bad, exc, match):
+    with pytest.raises(exc, match=match):
+        nl.GridWorld(bad)
+
+
+def test_world_without_goal_cells():
+    with pytest.raises(ValueError, match="feature 4"):
+        nl.GridWorld([[0, 1], [1, 0]])
+
+
+def test_violation_feature_not_in_world():
+    with pytest.raises(ValueError, match="feature 7"):
+        nl.GridWorld([[0, 4]], violating_features=(7,))
+    with pytest.raises(ValueError, match="no state .* has feature 3"):
+        nl.GridWorld([[0, 4]], violating_features=(3,))
+    with pytest.raises(ValueError, match="feature 9"):
+        nl.paper_world("6x6").with_context(9)
+
+
+def test_unknown_paper_world():
+    with pytest.raises(ValueError, match="7x7"):
+        nl.paper_world("7x7")
+
+
+def test_state_and_action_checks(world3):
+    with pytest.raises(ValueError, match="state 9"):
+        world3.check_state(9)
+    with pytest.raises(TypeError):
+        world3.check_state(1.5)
+    with pytest.raises(ValueError, match="action 5"):
+        world3.check_action(5)
+    assert world3.cell(5) == (1, 2) and world3.state(1, 2) == 5
+
+
+def test_general_world_validation():
+    phi = np.eye(2)
+    with pytest.raises(ValueError, match="sum to 1"):
+        nl.World(phi, np.zeros((2, 1, 2)), goal_features=(1,), violating_features=())
+    with pytest.raises(ValueError, match="shape"):
+        nl.World(phi, np.ones((3, 1, 3)) / 3, goal_features=(1,), violating_features=())
+
+
+def test_parse_feature_map_accepts_numpy():
+    out = parse_feature_map(np.array([[0, 4]], dtype=np.int32))
+    assert out.dtype == np.int64 and out.tolist() == [[0, 4]]
