@@ -3,8 +3,9 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+PYTEST := $(BIN)/python -m pytest -p no:cacheprovider
 
-.PHONY: setup test unit lint book live bench reproduce clean
+.PHONY: setup test unit lint format book book-assets live nbval browser bench reproduce clean
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -16,23 +17,46 @@ $(STAMP): requirements.txt pyproject.toml
 ## setup: create .venv/ with everything normlab, its tests and its book need
 setup: $(STAMP)
 
-## test: set up, then run every test (unit tests, lint)
-test: setup
-	$(BIN)/ruff check normlab tests benchmarks
-	$(BIN)/python -m pytest -q
-
-unit: setup
-	$(BIN)/python -m pytest -q tests
+## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests
+test: lint unit book nbval browser
 
 lint: setup
 	$(BIN)/ruff check normlab tests benchmarks
-	$(BIN)/ruff format --check normlab tests benchmarks
+
+format: setup
+	$(BIN)/ruff format normlab tests benchmarks
+
+unit: setup
+	$(PYTEST) -q tests --ignore=tests/browser
+
+## book: set up and build the Jupyter Book (offline) into _build/html
+book: setup book-assets
+	$(BIN)/jupyter-book build --all -W -n --keep-going .
+	@echo "The book is at $(CURDIR)/_build/html/index.html"
+
+## book-assets: vendor MathJax, require.js and the widgets html-manager (npm) for offline pages
+book-assets:
+	bash tools/vendor_assets.sh
+
+## live: open the book's notebooks in JupyterLab with working widgets
+live: setup
+	$(BIN)/jupyter lab --ip=127.0.0.1 --no-browser --allow-root book/
+
+## nbval: run every chapter notebook as a test against its committed outputs
+nbval: setup
+	$(PYTEST) -q --nbval book --nbval-sanitize-with book/sanitize.cfg
+
+## browser: headless Chromium (Debian) + Playwright against the built book and a live JupyterLab
+browser: setup
+	$(PYTEST) -q tests/browser
 
 bench: setup
-	$(BIN)/python benchmarks/bench_planner.py
+	$(BIN)/python benchmarks/bench_updates.py
+	$(BIN)/python benchmarks/bench_scaling.py
+	$(BIN)/python benchmarks/bench_figure2.py
 
 reproduce: setup
 	$(BIN)/normlab reproduce --out results/fig2
 
 clean:
-	rm -rf _build .pytest_cache
+	rm -rf _build
