@@ -23,6 +23,9 @@ import numpy as np
 from numba import njit, prange
 
 __all__ = [
+    "plan_one",
+    "instruction_update_one",
+    "evaluation_update_one",
     "plan_batch",
     "instruction_update_batch",
     "evaluation_update_batch",
@@ -134,93 +137,112 @@ def _reward(w, phi, out):
         out[s] = acc
 
 
+@njit(cache=True)
+def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
+    """Plan one run: w (F,) -> q (S, A), v (S,), policy and log policy (S, A)."""
+    n_states, n_actions = nxt.shape
+    qs = np.empty((n_sweeps, n_states, n_actions))
+    pis = np.empty((n_sweeps, n_states, n_actions))
+    reward = np.empty(n_states)
+    _reward(w, phi, reward)
+    _forward(reward, nxt, beta, gamma, qs, pis, v_out)
+    q_out[:] = qs[n_sweeps - 1]
+    for s in range(n_states):
+        _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[s])
+        for a in range(n_actions):
+            pi_out[s, a] = math.exp(logpi_out[s, a])
+
+
 @njit(cache=True, parallel=True)
 def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
     """Plan B runs: weights (B, F) -> q (B, S, A), v (B, S), policy and log policy (B, S, A)."""
-    n_runs = weights.shape[0]
+    for b in prange(weights.shape[0]):
+        plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
+
+
+@njit(cache=True)
+def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
+    """Gradient descent on the mean NLL of the N pairs (states, actions), w (F,) in place.
+
+    Each of ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
+    """
+    n_features = w.shape[0]
     n_states, n_actions = nxt.shape
-    for b in prange(n_runs):
-        qs = np.empty((n_sweeps, n_states, n_actions))
-        pis = np.empty((n_sweeps, n_states, n_actions))
-        reward = np.empty(n_states)
-        _reward(weights[b], phi, reward)
-        _forward(reward, nxt, beta, gamma, qs, pis, v_out[b])
-        q_out[b] = qs[n_sweeps - 1]
-        for s in range(n_states):
-            _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[b, s])
+    qs = np.empty((n_sweeps, n_states, n_actions))
+    pis = np.empty((n_sweeps, n_states, n_actions))
+    reward = np.empty(n_states)
+    v = np.empty(n_states)
+    g_q = np.empty((n_states, n_actions))
+    g_w = np.empty(n_features)
+    n = states.shape[0]
+    scale = beta / n
+    last = n_sweeps - 1
+    for _ in range(n_steps):
+        _reward(w, phi, reward)
+        _forward(reward, nxt, beta, gamma, qs, pis, v)
+        g_q[:] = 0.0
+        for i in range(n):
+            s = states[i]
             for a in range(n_actions):
-                pi_out[b, s, a] = math.exp(logpi_out[b, s, a])
+                g_q[s, a] += scale * pis[last, s, a]
+            g_q[s, actions[i]] -= scale
+        _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+        for f in range(n_features):
+            w[f] -= lr * g_w[f]
 
 
 @njit(cache=True, parallel=True)
 def instruction_update_batch(weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
-    """Gradient descent on the mean instruction NLL, in place, for the active runs.
+    """:func:`instruction_update_one` for every active run, in parallel.
 
     weights (B, F) updated in place; active (B,) bool; states, actions (B, N)
-    with the first counts[b] entries of run b forming its fixed batch. Each of
-    ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
+    with the first counts[b] entries of run b forming its fixed batch.
     """
-    n_runs, n_features = weights.shape
+    for b in prange(weights.shape[0]):
+        if active[b]:
+            n = counts[b]
+            instruction_update_one(
+                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            )
+
+
+@njit(cache=True)
+def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mode):
+    """One evaluative step on w (F,) in place: ``w += lr * grad log pi(a|s) * f'``.
+
+    f' = f (``mode=0``, the paper) or clip(f / pi(a|s), -1, 1) (``mode=1``, the
+    scripts), with pi(a|s) held constant.
+    """
+    n_features = w.shape[0]
     n_states, n_actions = nxt.shape
-    for b in prange(n_runs):
-        if not active[b]:
-            continue
-        qs = np.empty((n_sweeps, n_states, n_actions))
-        pis = np.empty((n_sweeps, n_states, n_actions))
-        reward = np.empty(n_states)
-        v = np.empty(n_states)
-        g_q = np.empty((n_states, n_actions))
-        g_w = np.empty(n_features)
-        n = counts[b]
-        scale = beta / n
-        for _ in range(n_steps):
-            _reward(weights[b], phi, reward)
-            _forward(reward, nxt, beta, gamma, qs, pis, v)
-            g_q[:] = 0.0
-            last = n_sweeps - 1
-            for i in range(n):
-                s = states[b, i]
-                for a in range(n_actions):
-                    g_q[s, a] += scale * pis[last, s, a]
-                g_q[s, actions[b, i]] -= scale
-            _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
-            for f in range(n_features):
-                weights[b, f] -= lr * g_w[f]
+    qs = np.empty((n_sweeps, n_states, n_actions))
+    pis = np.empty((n_sweeps, n_states, n_actions))
+    reward = np.empty(n_states)
+    v = np.empty(n_states)
+    g_q = np.zeros((n_states, n_actions))
+    g_w = np.empty(n_features)
+    _reward(w, phi, reward)
+    _forward(reward, nxt, beta, gamma, qs, pis, v)
+    last = n_sweeps - 1
+    if mode == EVAL_CLIPPED:
+        f = min(1.0, max(-1.0, f / pis[last, s, act]))
+    # loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
+    for c in range(n_actions):
+        g_q[s, c] = f * beta * pis[last, s, c]
+    g_q[s, act] -= f * beta
+    _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+    for k in range(n_features):
+        w[k] -= lr * g_w[k]
 
 
 @njit(cache=True, parallel=True)
 def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
-    """One evaluative step in place: ``w += lr * grad log pi(a|s) * f'`` for the active runs.
-
-    f' = f (``mode=0``, the paper) or clip(f / pi(a|s), -1, 1) (``mode=1``, the
-    scripts), with pi(a|s) held constant. Returns nothing; weights (B, F).
-    """
-    n_runs, n_features = weights.shape
-    n_states, n_actions = nxt.shape
-    for b in prange(n_runs):
-        if not active[b]:
-            continue
-        qs = np.empty((n_sweeps, n_states, n_actions))
-        pis = np.empty((n_sweeps, n_states, n_actions))
-        reward = np.empty(n_states)
-        v = np.empty(n_states)
-        g_q = np.zeros((n_states, n_actions))
-        g_w = np.empty(n_features)
-        _reward(weights[b], phi, reward)
-        _forward(reward, nxt, beta, gamma, qs, pis, v)
-        s = states[b]
-        act = actions[b]
-        last = n_sweeps - 1
-        f = values[b]
-        if mode == EVAL_CLIPPED:
-            f = min(1.0, max(-1.0, f / pis[last, s, act]))
-        # loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
-        for c in range(n_actions):
-            g_q[s, c] = f * beta * pis[last, s, c]
-        g_q[s, act] -= f * beta
-        _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
-        for k in range(n_features):
-            weights[b, k] -= lr * g_w[k]
+    """:func:`evaluation_update_one` for every active run, in parallel; weights (B, F)."""
+    for b in prange(weights.shape[0]):
+        if active[b]:
+            evaluation_update_one(
+                weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode
+            )
 
 
 @njit(cache=True, parallel=True)

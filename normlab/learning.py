@@ -136,18 +136,11 @@ def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iter
         "policy": np.empty((n, S, A)),
         "log_policy": np.empty((n, S, A)),
     }
-    kernels.plan_batch(
-        w,
-        world.features_np,
-        world.next_states,
-        float(beta),
-        float(gamma),
-        int(iterations),
-        out["q"],
-        out["v"],
-        out["policy"],
-        out["log_policy"],
-    )
+    args = (world.features_np, world.next_states, float(beta), float(gamma), int(iterations))
+    if n == 1:  # serial: no thread start-up for the single run of an interactive learner
+        kernels.plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
+    else:
+        kernels.plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
     return out
 
 
@@ -330,13 +323,11 @@ class Learner:
     def _instruction_update(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
         c = self.config
         if self.backend == "fast":
-            w = self._w[None].copy()
-            kernels.instruction_update_batch(
+            w = self._w.copy()
+            kernels.instruction_update_one(
                 w,
-                np.ones(1, dtype=np.bool_),
-                states[None],
-                actions[None],
-                np.array([len(states)]),
+                states,
+                actions,
                 self.world.features_np,
                 self.world.next_states,
                 float(c.beta),
@@ -345,7 +336,7 @@ class Learner:
                 float(c.learning_rate),
                 int(c.instruction_steps),
             )
-            return w[0]
+            return w
         w = torch.tensor(self._w, requires_grad=True)
         for _ in range(c.instruction_steps):
             plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
@@ -358,14 +349,13 @@ class Learner:
     def _evaluation_update(self, fb: Evaluation) -> np.ndarray:
         c = self.config
         if self.backend == "fast":
-            w = self._w[None].copy()
+            w = self._w.copy()
             mode = kernels.EVAL_CLIPPED if c.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
-            kernels.evaluation_update_batch(
+            kernels.evaluation_update_one(
                 w,
-                np.ones(1, dtype=np.bool_),
-                np.array([fb.state]),
-                np.array([fb.action]),
-                np.array([fb.value]),
+                int(fb.state),
+                int(fb.action),
+                float(fb.value),
                 self.world.features_np,
                 self.world.next_states,
                 float(c.beta),
@@ -374,7 +364,7 @@ class Learner:
                 float(c.learning_rate),
                 mode,
             )
-            return w[0]
+            return w
         w = torch.tensor(self._w, requires_grad=True)
         plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
         loss = evaluation_pseudo_loss(plan.log_policy, fb.state, fb.action, fb.value, c.evaluation_scaling)

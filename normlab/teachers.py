@@ -40,6 +40,7 @@ __all__ = [
     "EvaluativeTeacher",
     "MixedTeacher",
     "HumanTeacher",
+    "LearnerSensitiveTeacher",
 ]
 
 
@@ -144,6 +145,19 @@ class DemonstrationTeacher(Teacher):
     ) -> None:
         self.world = world
         self.cost_to_go, self.actions = path_costs(world, violating_features, step_cost, violation_cost, goal)
+        self._enter = np.where(world.violation_mask(violating_features), float(violation_cost), float(step_cost))
+
+    def is_optimal(self, state: int, action: int) -> bool:
+        """Whether ``action`` starts a least-cost path from ``state`` (ties count)."""
+        s = self.world.check_state(state)
+        a = self.world.check_action(action)
+        if not np.isfinite(self.cost_to_go[s]):
+            return False
+        if s in self.world.goal_states:
+            return a == self.actions[s]
+        trans = self.world.transitions_np[s, a]
+        cost = float(np.sum(trans * (self._enter + np.where(np.isfinite(self.cost_to_go), self.cost_to_go, 1e18))))
+        return bool(np.isclose(cost, self.cost_to_go[s]))
 
     def has_path(self, state: int) -> bool:
         return bool(self.actions[self.world.check_state(state)] >= 0)
@@ -304,6 +318,77 @@ class MixedTeacher(Teacher):
             if fb is not None:
                 return fb
         return self.evaluator.feedback(view, rng)
+
+
+class LearnerSensitiveTeacher(MixedTeacher):
+    """A teacher whose choice of method follows the learner, as people's did (Sec. III-A).
+
+    The study found that people instruct at the start of a session and right
+    after a surprising setback, and evaluate once they have evidence of the
+    robot's emerging competence: an appropriate proposal in the last trial
+    raised the chance of evaluating next (z = 3.85), so did a higher
+    accumulated performance score (z = 8.4), and the more success had
+    accumulated, the more an inappropriate proposal led to instructing (z = 5.5).
+
+    ``rule="findings"`` (default) turns those three effects into a logistic model.
+    After every step the teacher judges the robot's proposal appropriate when it
+    starts a least-cost path of the demonstrator (ties count), and keeps
+    ``score``, an exponentially weighted mean of appropriateness (0 at the start,
+    ``memory`` the weight of the past). The next step instructs with probability
+
+        sigmoid(bias - w_last * good_last - w_score * score + w_setback * score * bad_last)
+
+    so it starts near sigmoid(bias) = 0.88, falls toward sigmoid(-3) = 0.05 with
+    sustained good proposals, and after a bad proposal rises to
+    sigmoid(2 + score), up to 0.95: the more success had accumulated, the more
+    a setback brings instruction back (w_setback > w_score). The weights are not fitted (the
+    paper reports only z-scores); they are parameters to explore.
+
+    ``rule="scripts"`` is the authors' unreported rule: instruct with probability
+    clip(1 - 6 gs + 2 pv, 0, 1) from the learner's current stochastic goal success
+    and violations (the view must carry them).
+    """
+
+    def __init__(
+        self,
+        demonstrator: DemonstrationTeacher,
+        evaluator: EvaluativeTeacher,
+        rule: Literal["findings", "scripts"] = "findings",
+        bias: float = 2.0,
+        w_last: float = 1.0,
+        w_score: float = 4.0,
+        w_setback: float = 5.0,
+        memory: float = 0.9,
+    ) -> None:
+        super().__init__(demonstrator, evaluator, 1.0)
+        if rule not in ("findings", "scripts"):
+            raise ValueError(f"rule must be 'findings' or 'scripts', got {rule!r}")
+        if not 0 <= memory < 1:
+            raise ValueError(f"memory must lie in [0, 1), got {memory!r}")
+        self.rule = rule
+        self.bias, self.w_last, self.w_score, self.w_setback = bias, w_last, w_score, w_setback
+        self.memory = memory
+        self.score = 0.0
+        self.last_good: bool | None = None
+
+    def instruction_probability(self, view: LearnerView) -> float:
+        if self.rule == "scripts":
+            if not (np.isfinite(view.goal_success) and np.isfinite(view.violations)):
+                raise ValueError("rule='scripts' needs the view's goal_success and violations")
+            return float(np.clip(1 - 6 * view.goal_success + 2 * view.violations, 0.0, 1.0))
+        if self.last_good is None:
+            logit = self.bias
+        else:
+            good, bad = float(self.last_good), float(not self.last_good)
+            logit = self.bias - self.w_last * good - self.w_score * self.score + self.w_setback * self.score * bad
+        return float(1.0 / (1.0 + np.exp(-logit)))
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback:
+        fb = super().feedback(view, rng)
+        good = self.demonstrator.is_optimal(view.state, view.action)
+        self.score = self.memory * self.score + (1 - self.memory) * float(good)
+        self.last_good = good
+        return fb
 
 
 class HumanTeacher(Teacher):

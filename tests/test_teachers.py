@@ -156,3 +156,39 @@ def test_human_teacher_queues_feedback(world3):
     with pytest.raises(ValueError, match="rating"):
         human.evaluate(3)
     assert human.pending == 0
+
+
+def test_learner_sensitive_teacher_follows_the_findings(world3):
+    demo, ev = nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3)
+    teacher = nl.LearnerSensitiveTeacher(demo, ev)
+    pi = np.full((9, 5), 0.2)
+    good = nl.LearnerView(world3, 6, A.UP, pi)  # UP from 6 starts a least-cost path
+    bad = nl.LearnerView(world3, 6, A.RIGHT, pi)
+    rng = np.random.default_rng(0)
+    p_start = teacher.instruction_probability(good)
+    assert p_start == pytest.approx(1 / (1 + np.exp(-2.0)))  # instructs at the start
+    for _ in range(30):
+        teacher.feedback(good, rng)
+    p_competent = teacher.instruction_probability(good)
+    assert p_competent < 0.1  # evaluates once competence is evident
+    teacher.feedback(bad, rng)
+    p_setback = teacher.instruction_probability(good)
+    assert p_setback > 0.8  # a surprising setback brings instruction back
+    fresh = nl.LearnerSensitiveTeacher(demo, ev)
+    fresh.feedback(bad, rng)
+    assert fresh.instruction_probability(good) < p_setback  # the setback effect grows with the score
+
+
+def test_learner_sensitive_scripts_rule(world3):
+    t = nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3), rule="scripts")
+    view = nl.LearnerView(world3, 6, A.UP, np.full((9, 5), 0.2), goal_success=0.1, violations=0.2)
+    assert t.instruction_probability(view) == pytest.approx(0.8)
+    with pytest.raises(ValueError, match="goal_success"):
+        t.instruction_probability(nl.LearnerView(world3, 6, A.UP, np.full((9, 5), 0.2)))
+
+
+def test_is_optimal_counts_ties(world6):
+    demo = nl.DemonstrationTeacher(world6)
+    s = world6.state(1, 0)
+    assert demo.is_optimal(s, A.RIGHT)
+    assert not demo.is_optimal(s, A.DOWN)

@@ -1,0 +1,122 @@
+"""Command line: ``normlab reproduce`` (also ``python -m normlab reproduce``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import fields
+
+from .experiments import PAPER_MIXTURES, ExperimentConfig, run_figure2, write_results
+
+__all__ = ["main", "build_parser"]
+
+
+def _floats(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(x.strip() for x in text.split(",") if x.strip())
+
+
+def _ints(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="normlab", description="normlab: learning norms from instruction and evaluation"
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    rp = sub.add_parser("reproduce", help="rerun the paper's Figure 2 and write curves, summary and figure")
+    d = ExperimentConfig()
+    rp.add_argument("--worlds", type=_names, default=d.worlds, help="paper worlds (default 6x6,3x3)")
+    rp.add_argument(
+        "--mixtures", type=_floats, default=PAPER_MIXTURES, help="P(instruct) values (default the seven of Fig. 2)"
+    )
+    rp.add_argument("--no-sensitive", action="store_true", help="leave out the learner-sensitive teacher")
+    rp.add_argument("--seeds", type=int, default=d.seeds)
+    rp.add_argument("--seed", type=int, default=d.seed, help="base seed")
+    rp.add_argument("--episodes", type=int, default=d.episodes)
+    rp.add_argument("--max-steps", type=int, default=d.max_steps)
+    rp.add_argument(
+        "--preset",
+        choices=("paper", "reference"),
+        default=d.preset,
+        help="paper (default) or the authors' scripts' choices",
+    )
+    rp.add_argument("--beta", type=float, default=d.beta)
+    rp.add_argument("--gamma", type=float, default=d.gamma)
+    rp.add_argument("--iterations", type=int, default=d.iterations)
+    rp.add_argument("--learning-rate", type=float, default=d.learning_rate)
+    rp.add_argument("--instruction-batch", type=int, default=d.instruction_batch)
+    rp.add_argument("--instruction-steps", type=int, default=d.instruction_steps)
+    rp.add_argument("--violating-features", type=_ints, default=d.violating_features, help="the context V (default 3)")
+    rp.add_argument("--config", help="a config.json to rerun (other options are ignored)")
+    rp.add_argument("--out", required=True, help="output folder")
+    rp.add_argument("--no-figure", action="store_true", help="skip figure2.png/.pdf")
+    prog = rp.add_mutually_exclusive_group()
+    prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
+    prog.add_argument("--quiet", dest="progress", action="store_false", help="no progress bar")
+    return parser
+
+
+def _config_from_args(args) -> ExperimentConfig:
+    if args.config:
+        from .experiments import load_config
+
+        return load_config(args.config)
+    names = {f.name for f in fields(ExperimentConfig)}
+    values = {k: v for k, v in vars(args).items() if k in names}
+    values["sensitive"] = not args.no_sensitive
+    return ExperimentConfig(**values)
+
+
+def reproduce(args) -> int:
+    try:
+        cfg = _config_from_args(args)
+    except (ValueError, TypeError, OSError) as e:
+        print(f"normlab reproduce: {e}", file=sys.stderr)
+        return 2
+    total = len(cfg.worlds) * len(cfg.teacher_labels()) * cfg.seeds * cfg.episodes * cfg.max_steps
+    show = args.progress if args.progress is not None else (sys.stderr.isatty() and total >= 20_000)
+    bar = None
+    if show:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="step", desc="Figure 2 (upper bound)", file=sys.stderr)
+    result = run_figure2(cfg, progress=bar.update if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    paths = write_results(result, args.out)
+    if not args.no_figure:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .figures import plot_abstraction, plot_figure2
+
+        fig = plot_figure2(result)
+        for ext in ("png", "pdf"):
+            fig.savefig(paths["curves"].parent / f"figure2.{ext}", dpi=150)
+        if any(c.ground_goal_success is not None for c in result.conditions):
+            plot_abstraction(result).savefig(paths["curves"].parent / "abstraction.png", dpi=150)
+    print(json.dumps({"seconds": round(result.seconds, 1), "out": str(paths["curves"].parent)}))
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "reproduce":
+        return reproduce(args)
+    return 2  # pragma: no cover - argparse enforces the sub-command
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,121 @@
+import json
+
+import numpy as np
+import pytest
+
+import normlab as nl
+from normlab import experiments as ex
+
+TINY = dict(seeds=2, episodes=2, max_steps=8)
+
+
+def test_batched_experiment_equals_runs_alone():
+    cfg = ex.ExperimentConfig(worlds=("3x3",), mixtures=(1.0, 0.5, 0.0), **TINY)
+    result = ex.run_figure2(cfg)
+    for label in cfg.teacher_labels():
+        cond = result.condition("3x3", label)
+        for i, run in enumerate(cond.runs):
+            world = nl.paper_world("3x3")
+            alone = nl.train(
+                world,
+                ex.make_teacher(world, label),
+                np.random.default_rng([cfg.seed, i]),
+                cfg.learner_config(),
+                cfg.training_config(),
+            )
+            assert np.array_equal(run.weights, alone.weights)
+            assert np.array_equal(run.violations, alone.violations)
+
+
+def test_abstract_world_is_also_measured_on_the_ground():
+    cfg = ex.ExperimentConfig(worlds=("6x6", "3x3"), mixtures=(0.5,), sensitive=False, **TINY)
+    result = ex.run_figure2(cfg)
+    assert result.condition("6x6", "0.5").ground_goal_success is None
+    cond = result.condition("3x3", "0.5")
+    ground = nl.paper_world("6x6")
+    w = cond.runs[0].weights[-1]
+    pi = nl.soft_value_iteration(ground, w).policy
+    assert cond.ground_goal_success[0][-1] == pytest.approx(float(nl.goal_success(pi, ground)))
+    assert cond.ground_violations[0][-1] == pytest.approx(float(nl.violation_rate(pi, ground)))
+
+
+def test_reference_preset_switches_every_scripts_choice():
+    cfg = ex.ExperimentConfig(preset="reference", **TINY)
+    assert cfg.learner_config().evaluation_scaling == "clipped_ratio"
+    assert cfg.training_config().violation_definition == "scripts"
+    world = nl.paper_world("6x6")
+    t = ex.make_teacher(world, "0.5", "reference")
+    assert np.allclose(t.evaluator.reward_weights, nl.SCRIPTS_REWARD)
+    assert t.evaluator.gamma == 0.99 and t.evaluator.sweeps == 100
+    assert t.demonstrator.cost_to_go[world.goal_states[1]] == 1  # first goal cell only
+    p = ex.make_teacher(world, "0.5")
+    assert p.evaluator.sweeps is None and p.demonstrator.cost_to_go[world.goal_states[1]] == 0
+
+
+def test_pad_curves_repeats_the_last_value():
+    out = ex.pad_curves([np.array([1.0, 2.0]), np.array([3.0, 4.0, 5.0])])
+    assert out.tolist() == [[1, 2, 2], [3, 4, 5]]
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match="preset"):
+        ex.ExperimentConfig(preset="authors")
+    with pytest.raises(ValueError, match="7x7"):
+        ex.ExperimentConfig(worlds=("7x7",))
+    with pytest.raises(ValueError, match="mixtures"):
+        ex.ExperimentConfig(mixtures=(1.2,))
+
+
+def test_cli_smoke(tmp_path, capsys):
+    from normlab.cli import main
+
+    out = tmp_path / "fig"
+    code = main(
+        [
+            "reproduce",
+            "--worlds",
+            "6x6,3x3",
+            "--mixtures",
+            "1,0",
+            "--seeds",
+            "2",
+            "--episodes",
+            "2",
+            "--max-steps",
+            "5",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
+    assert code == 0
+    for name in (
+        "curves.csv",
+        "mean_curves.csv",
+        "summary.json",
+        "config.json",
+        "figure2.png",
+        "figure2.pdf",
+        "abstraction.png",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    lines = (out / "curves.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[:5] == ["world", "teacher", "p_instruct", "seed", "step"] and header[-1] == "w_4"
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["conditions"]) == {f"{w}/{t}" for w in ("6x6", "3x3") for t in ("1", "0", "sensitive")}
+    cfg = ex.load_config(out / "config.json")
+    assert cfg.mixtures == (1.0, 0.0) and cfg.max_steps == 5
+    # config.json reproduces the run exactly
+    again = tmp_path / "again"
+    assert main(["reproduce", "--config", str(out / "config.json"), "--out", str(again), "--no-figure", "--quiet"]) == 0
+    assert (again / "curves.csv").read_text() == (out / "curves.csv").read_text()
+
+
+def test_cli_bad_input(tmp_path, capsys):
+    from normlab.cli import main
+
+    assert main(["reproduce", "--preset", "paper", "--worlds", "9x9", "--out", str(tmp_path)]) == 2
+    assert "9x9" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--mixtures", "a,b", "--out", str(tmp_path)])
