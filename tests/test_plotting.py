@@ -1,0 +1,145 @@
+"""normlab.plotting: what each function draws (matplotlib Agg, no display)."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
+from matplotlib.patches import Circle, FancyArrow, Rectangle  # noqa: E402
+
+import normlab as nl  # noqa: E402
+from normlab import plotting  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+def _cells(ax):
+    return {p.get_gid(): p for p in ax.patches if isinstance(p, Rectangle) and (p.get_gid() or "").startswith("cell-")}
+
+
+def test_plotting_is_not_imported_by_normlab():
+    import subprocess
+    import sys
+
+    code = "import sys, normlab; print('normlab.plotting' in sys.modules, 'matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
+
+
+def test_draw_world_colours_numbers_and_hatching():
+    world = nl.paper_world("3x3")
+    fig, ax0 = plt.subplots()
+    ax = plotting.draw_world(world, ax=ax0, title="3x3")
+    assert ax is ax0
+    cells = _cells(ax)
+    assert len(cells) == 9
+    for s, f in enumerate(world.state_features):
+        cell = cells[f"cell-{s}"]
+        assert to_hex(cell.get_facecolor()) == plotting.FEATURE_COLOURS[f]
+        assert (cell.get_hatch() == "//") == (s in world.violation_states)
+    assert to_hex(cells["cell-2"].get_facecolor()) == "#5cb85c"  # the green goal, top right
+    assert cells["cell-2"].get_linewidth() > cells["cell-0"].get_linewidth()
+    assert [t.get_text() for t in ax.texts] == [str(f) for f in world.state_features]
+    assert ax.get_title() == "3x3"
+    # row 0 at the top
+    assert ax.get_ylim()[0] > ax.get_ylim()[1]
+
+
+def test_draw_world_without_numbers_with_robot_new_axes():
+    world = nl.paper_world("6x6")
+    ax = plotting.draw_world(world, numbers=False, robot=world.state(5, 0))
+    assert len(_cells(ax)) == 36 and not ax.texts
+    robots = [p for p in ax.patches if p.get_gid() == "robot"]
+    assert len(robots) == 1 and robots[0].center == pytest.approx((0.0, 5.22))
+    with pytest.raises(ValueError):
+        plotting.draw_world(world, robot=36)
+
+
+def test_draw_world_rejects_non_grid():
+    w = nl.paper_world("3x3")
+    plain = nl.World(w.features_np, w.transitions_np)
+    with pytest.raises(TypeError, match="GridWorld"):
+        plotting.draw_world(plain)
+
+
+def test_draw_policy_arrows_and_stay_dots():
+    world = nl.paper_world("3x3")
+    pi = np.zeros((9, 5))
+    pi[:, nl.Action.RIGHT] = 1.0
+    pi[4] = [0.25, 0.0, 0.25, 0.0, 0.5]  # centre: up, down and stay
+    ax = plotting.draw_policy(world, pi)
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrow)]
+    dots = [p for p in ax.patches if isinstance(p, Circle) and (p.get_gid() or "").startswith("stay-")]
+    assert len(arrows) == 8 + 2
+    assert [d.get_gid() for d in dots] == ["stay-4"]
+    assert {a.get_gid() for a in arrows} >= {"arrow-0-1", "arrow-4-0", "arrow-4-2"}
+    # length grows with probability: the full-probability arrow is longer than the 0.25 one
+    full = next(a for a in arrows if a.get_gid() == "arrow-0-1").get_path().get_extents().width
+    quarter = next(a for a in arrows if a.get_gid() == "arrow-4-0").get_path().get_extents().height
+    assert full > 2 * quarter
+
+
+def test_draw_policy_accepts_a_plan_tensor_and_checks_shape():
+    world = nl.paper_world("3x3")
+    plan = nl.soft_value_iteration(world, np.zeros(5))
+    ax = plotting.draw_policy(world, plan.policy, threshold=0.0)
+    assert sum(isinstance(p, FancyArrow) for p in ax.patches) == 9 * 4
+    with pytest.raises(ValueError, match="shape"):
+        plotting.draw_policy(world, np.ones((8, 5)) / 5)
+
+
+def test_draw_values_image_and_labels():
+    world = nl.paper_world("3x3")
+    values = np.arange(9.0)
+    ax = plotting.draw_values(world, values)
+    assert len(ax.images) == 1
+    assert ax.images[0].get_array().shape == (3, 3)
+    assert np.allclose(ax.images[0].get_array()[1], [3, 4, 5])
+    assert [t.get_text() for t in ax.texts] == [f"{v:.2f}" for v in values]
+    assert len(ax.figure.axes) == 2  # the heat map and its colour bar
+    with pytest.raises(ValueError):
+        plotting.draw_values(world, np.zeros(8))
+
+
+def test_plot_weights_one_line_per_feature_in_feature_colours():
+    w = np.cumsum(np.ones((7, 5)), axis=0) * np.arange(5)
+    ax = plotting.plot_weights(w)
+    lines = ax.get_lines()[:5]
+    assert [to_hex(line.get_color()) for line in lines] == list(plotting.LINE_COLOURS)
+    assert np.allclose(lines[3].get_ydata(), w[:, 3])
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["0 white", "1 blue", "2 orange", "3 yellow", "4 green"]
+    with pytest.raises(ValueError):
+        plotting.plot_weights(np.zeros(5))
+
+
+def test_plot_curves_labels_and_limits():
+    fig, ax0 = plt.subplots()
+    ax = plotting.plot_curves({"a": [0, 0.5, 1.0], "b": np.zeros(5)}, ax=ax0, ylabel="goal success", ylim=(0, 1))
+    assert ax is ax0
+    assert [line.get_label() for line in ax.get_lines()] == ["a", "b"]
+    assert len(ax.get_lines()[1].get_xdata()) == 5
+    assert ax.get_ylabel() == "goal success" and ax.get_ylim() == (0, 1)
+    with pytest.raises(ValueError):
+        plotting.plot_curves({})
+
+
+def test_policy_for_beta_titles_goal_success():
+    world = nl.paper_world("3x3")
+    ax = plotting.policy_for_beta(world, nl.context_reward(world), beta=10.0)
+    plan = nl.soft_value_iteration(world, nl.context_reward(world), beta=10.0)
+    assert ax.get_title() == f"beta = 10: goal success {float(nl.goal_success(plan.policy, world)):.3f}"
+
+
+def test_feature_colour():
+    assert plotting.feature_colour(3) == "#f7e03c"
+    assert plotting.feature_colour(0, line=True) == "#8c8c8c"
+    assert plotting.feature_colour(7).startswith("#")
+    with pytest.raises(ValueError):
+        plotting.feature_colour(-1)
