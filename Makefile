@@ -52,6 +52,7 @@ browser: setup
 
 bench: setup
 	$(BIN)/python benchmarks/bench_updates.py
+	$(BIN)/python benchmarks/bench_click.py
 	$(BIN)/python benchmarks/bench_scaling.py
 	$(BIN)/python benchmarks/bench_figure2.py
 

@@ -19,6 +19,7 @@ from .learning import (
 )
 from .metrics import goal_success, markov_chain, violation_rate
 from .planning import Plan, hard_value_iteration, soft_value_iteration
+from .session import TeachingSession
 from .teachers import (
     SCRIPTS_REWARD,
     DemonstrationTeacher,
@@ -65,6 +66,7 @@ __all__ = [
     "SCRIPTS_REWARD",
     "StateAbstraction",
     "Teacher",
+    "TeachingSession",
     "TrainingConfig",
     "TrainingRun",
     "World",

@@ -109,7 +109,8 @@ def block_abstraction(ground: GridWorld, block=2, rule: str = "uniform") -> Stat
 
     Each room takes its cells' feature: ``rule="uniform"`` requires every room
     to be of one feature (as the paper's 6x6 -> 3x3), ``"majority"`` takes the
-    most common one (ties: the lowest feature). Goal, context and start
+    most common one (ties: the lowest feature), except that a room holding a
+    goal cell is a goal room, so that no vote loses the goal. Goal, context and start
     features carry over (a violating feature no room keeps drops out).
     """
     if not isinstance(ground, GridWorld):
@@ -127,6 +128,10 @@ def block_abstraction(ground: GridWorld, block=2, rule: str = "uniform") -> Stat
             counts = Counter(cells.tolist())
             if rule == "uniform" and len(counts) > 1:
                 raise ValueError(f"room ({i}, {j}) mixes features {sorted(counts)}; use rule='majority'")
+            goals = [f for f in counts if f in ground.goal_features]
+            if goals:  # a room holding a goal cell is a goal room: a vote must not lose the goal
+                fmap[i, j] = min(goals)
+                continue
             top = max(counts.values())
             fmap[i, j] = min(f for f, c in counts.items() if c == top)
     # a violating feature that no room keeps (under "majority") drops out of the context

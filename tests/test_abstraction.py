@@ -46,3 +46,10 @@ def test_majority_rule_and_errors():
         nl.StateAbstraction(g, abst.abstract, [0, 1])
     with pytest.raises(ValueError, match="no ground state"):
         nl.StateAbstraction(g, abst.abstract, [0] * 8)
+
+
+def test_majority_rule_keeps_the_goal():
+    world1 = nl.paper_world("5x10")  # one goal cell at (0, 9), outvoted in any block
+    abst = nl.block_abstraction(world1, (5, 5), rule="majority")
+    assert abst.abstract.feature_map.tolist() == [[0, 4]]
+    assert abst.abstract.goal_states == (1,)

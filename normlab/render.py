@@ -1,0 +1,285 @@
+"""SVG pictures for the teaching panel: the grid, the robot, its plan, and small line plots.
+
+Plain strings, no plotting library: a click re-renders in well under a
+millisecond, and the strings live in ``ipywidgets.HTML`` values, so the static
+book page shows them from the saved widget state. Colours are the paper's
+(Fig. 1): feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green.
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from html import escape
+
+import numpy as np
+
+from .worlds import ACTION_DELTAS, FEATURE_NAMES, Action, GridWorld
+
+__all__ = [
+    "FEATURE_COLOURS",
+    "LINE_COLOURS",
+    "ACTION_ARROWS",
+    "grid_svg",
+    "line_plot_svg",
+    "weights_svg",
+    "metrics_svg",
+    "counters_html",
+]
+
+#: Cell fill of features 0..4 (Fig. 1: white, blue, orange, yellow, green).
+FEATURE_COLOURS: tuple[str, ...] = ("#ffffff", "#4f8fd6", "#f39c3d", "#f7dc4a", "#5cb85c")
+#: Line colour of each feature's weight (white drawn grey so that it shows).
+LINE_COLOURS: tuple[str, ...] = ("#8c8c8c", "#2f6fb8", "#e07b12", "#c9a800", "#3d9a3d")
+#: One arrow glyph per :class:`Action` (for buttons and labels).
+ACTION_ARROWS: tuple[str, ...] = ("\u2191", "\u2192", "\u2193", "\u2190", "\u25cf")
+
+
+def _colour(f: int, palette: Sequence[str]) -> str:
+    return palette[f] if 0 <= f < len(palette) else "#cccccc"
+
+
+def _arrow(x: float, y: float, dx: float, dy: float, width: float, colour: str, opacity: float = 1.0) -> str:
+    """A line from (x, y) by (dx, dy) with a triangular head, as SVG elements."""
+    length = math.hypot(dx, dy)
+    if length < 1e-9:
+        return ""
+    ux, uy = dx / length, dy / length
+    head = min(length * 0.45, 3.2 * width + 2)
+    bx, by = x + dx - ux * head, y + dy - uy * head
+    px, py = -uy * head * 0.55, ux * head * 0.55
+    return (
+        f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{bx:.1f}" y2="{by:.1f}" stroke="{colour}" '
+        f'stroke-width="{width:.1f}" stroke-linecap="round" opacity="{opacity:.2f}"/>'
+        f'<polygon points="{x + dx:.1f},{y + dy:.1f} {bx + px:.1f},{by + py:.1f} {bx - px:.1f},{by - py:.1f}" '
+        f'fill="{colour}" opacity="{opacity:.2f}"/>'
+    )
+
+
+def grid_svg(
+    world: GridWorld,
+    state: int | None = None,
+    action: int | None = None,
+    policy: np.ndarray | None = None,
+    cell: int = 46,
+    title: str | None = None,
+) -> str:
+    """The grid as SVG: coloured cells with feature numbers, prohibited cells marked.
+
+    Args:
+        world: a :class:`GridWorld` (its context V is drawn as red-bordered cells with "no").
+        state: where the robot is (a dark disc), or None.
+        action: its proposed move from ``state`` (a red arrow; STAY a red ring), or None.
+        policy: (S, A) optional softmax policy, drawn as grey arrows of length pi(a|s) in every cell.
+        cell: cell size in pixels.
+        title: a caption above the grid.
+    """
+    if not isinstance(world, GridWorld):
+        raise TypeError(f"grid_svg needs a GridWorld, got {type(world).__name__}")
+    rows, cols = world.shape
+    top = 18 if title else 0
+    width, height = max(cols * cell + 2, 7 * len(title or "") + 4), rows * cell + 2 + top
+    bad = world.violation_mask()
+    goal = world.goal_mask()
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+        f'viewBox="0 0 {width} {height}" class="normlab-grid" role="img" '
+        f'aria-label="{escape(world.name)} grid" style="font-family:sans-serif">'
+    ]
+    if title:
+        out.append(f'<text x="1" y="13" font-size="12" fill="#333">{escape(title)}</text>')
+    feats = world.feature_map
+    for s in range(world.n_states):
+        r, c = divmod(s, cols)
+        x, y = 1 + c * cell, 1 + top + r * cell
+        f = int(feats[r, c])
+        out.append(
+            f'<rect x="{x}" y="{y}" width="{cell}" height="{cell}" fill="{_colour(f, FEATURE_COLOURS)}" '
+            f'stroke="#555" stroke-width="1"><title>state {s}: feature {f} '
+            f"({FEATURE_NAMES[f] if f < len(FEATURE_NAMES) else f})"
+            f"{', prohibited' if bad[s] else ''}{', goal' if goal[s] else ''}</title></rect>"
+        )
+        if bad[s]:
+            out.append(
+                f'<rect x="{x + 2.5}" y="{y + 2.5}" width="{cell - 5}" height="{cell - 5}" fill="none" '
+                f'stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3"/>'
+            )
+        out.append(f'<text x="{x + 4}" y="{y + 13}" font-size="11" fill="#222">{f}</text>')
+        if goal[s]:
+            out.append(f'<text x="{x + cell - 14}" y="{y + 13}" font-size="10" fill="#222">G</text>')
+    if policy is not None:
+        pi = np.asarray(policy, dtype=np.float64)
+        if pi.shape != (world.n_states, world.n_actions):
+            raise ValueError(f"policy must have shape (S, A) = ({world.n_states}, {world.n_actions}), got {pi.shape}")
+        mask = world.action_mask()
+        for s in range(world.n_states):
+            if goal[s]:
+                continue
+            r, c = divmod(s, cols)
+            cx, cy = 1 + c * cell + cell / 2, 1 + top + r * cell + cell / 2
+            for a in range(world.n_actions):
+                p = float(pi[s, a]) if mask[s, a] else 0.0
+                if p < 0.05:
+                    continue
+                if a == Action.STAY:
+                    out.append(
+                        f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{2 + 5 * p:.1f}" fill="none" '
+                        f'stroke="#444" stroke-width="1.2" opacity="{0.3 + 0.6 * p:.2f}"/>'
+                    )
+                else:
+                    dr, dc = ACTION_DELTAS[a]
+                    L = 0.42 * cell * p
+                    out.append(_arrow(cx, cy, dc * L, dr * L, 1.6, "#444", 0.3 + 0.6 * p))
+    if state is not None:
+        s = world.check_state(state)
+        r, c = divmod(s, cols)
+        cx, cy = 1 + c * cell + cell / 2, 1 + top + r * cell + cell / 2
+        out.append(
+            f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.2:.1f}" fill="#222" stroke="#fff" '
+            f'stroke-width="2" class="normlab-robot"><title>robot in state {s}</title></circle>'
+        )
+        if action is not None:
+            a = world.check_action(action)
+            if a == Action.STAY:
+                out.append(
+                    f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.32:.1f}" fill="none" stroke="#d62728" '
+                    f'stroke-width="3" class="normlab-proposal"/>'
+                )
+            else:
+                dr, dc = ACTION_DELTAS[a]
+                out.append(
+                    _arrow(
+                        cx + dc * cell * 0.2, cy + dr * cell * 0.2, dc * cell * 0.62, dr * cell * 0.62, 3.5, "#d62728"
+                    )
+                )
+    out.append("</svg>")
+    return "".join(out)
+
+
+def line_plot_svg(
+    series: Sequence[tuple[str, Sequence[float], str]],
+    width: int = 300,
+    height: int = 150,
+    y_range: tuple[float, float] | None = None,
+    title: str = "",
+    x_label: str = "step",
+) -> str:
+    """A small line plot: ``series`` of (label, values (T,), colour), x = 0..T-1, with a legend.
+
+    NaN values leave gaps. ``y_range`` defaults to the data's range (padded).
+    """
+    left, right, top, bottom = 40, 8, 18, 30
+    pw, ph = width - left - right, height - top - bottom
+    data = [(str(lbl), np.asarray(v, dtype=np.float64).ravel(), str(col)) for lbl, v, col in series]
+    n = max((len(v) for _, v, _ in data), default=0)
+    finite = np.concatenate([v[np.isfinite(v)] for _, v, _ in data]) if data else np.array([])
+    if y_range is None:
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1e-3) * 0.5
+        lo, hi = lo - pad, hi + pad
+    else:
+        lo, hi = map(float, y_range)
+    if not hi > lo:
+        hi = lo + 1.0
+    x_max = max(n - 1, 1)
+
+    def X(i: float) -> float:
+        return left + pw * i / x_max
+
+    def Y(v: float) -> float:
+        return top + ph * (1.0 - (v - lo) / (hi - lo))
+
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+        f'viewBox="0 0 {width} {height}" class="normlab-plot" style="font-family:sans-serif">',
+        f'<text x="{left}" y="12" font-size="12" fill="#333">{escape(title)}</text>',
+        f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="#fafafa" stroke="#999"/>',
+    ]
+    for v in (lo, (lo + hi) / 2, hi):
+        out.append(
+            f'<text x="{left - 3}" y="{Y(v) + 4:.1f}" font-size="9" text-anchor="end" fill="#555">{v:.2g}</text>'
+        )
+    if lo < 0 < hi:
+        out.append(
+            f'<line x1="{left}" x2="{left + pw}" y1="{Y(0):.1f}" y2="{Y(0):.1f}" stroke="#bbb" stroke-dasharray="3,3"/>'
+        )
+    out.append(f'<text x="{left}" y="{height - 14}" font-size="9" fill="#555">0</text>')
+    out.append(
+        f'<text x="{left + pw}" y="{height - 14}" font-size="9" text-anchor="end" fill="#555">{n - 1 if n else 0}</text>'
+    )
+    out.append(
+        f'<text x="{left + pw / 2:.0f}" y="{height - 14}" font-size="9" text-anchor="middle" fill="#555">{escape(x_label)}</text>'
+    )
+    for k, (lbl, v, col) in enumerate(data):
+        segments, cur = [], []
+        for i, y in enumerate(v):
+            if math.isfinite(y):
+                cur.append(f"{X(i):.1f},{Y(min(max(y, lo), hi)):.1f}")
+            elif cur:
+                segments.append(cur)
+                cur = []
+        if cur:
+            segments.append(cur)
+        for seg in segments:
+            if len(seg) == 1:
+                x, y = seg[0].split(",")
+                out.append(f'<circle cx="{x}" cy="{y}" r="1.8" fill="{col}"/>')
+            else:
+                out.append(f'<polyline points="{" ".join(seg)}" fill="none" stroke="{col}" stroke-width="1.6"/>')
+        lx = left + 4 + (k % 5) * (pw / 5)
+        ly = height - 3 - 0 * (k // 5)
+        out.append(f'<rect x="{lx:.1f}" y="{ly - 7}" width="8" height="3" fill="{col}"/>')
+        out.append(f'<text x="{lx + 10:.1f}" y="{ly - 3}" font-size="9" fill="#333">{escape(lbl)}</text>')
+    out.append("</svg>")
+    return "".join(out)
+
+
+def weights_svg(weights, width: int = 300, height: int = 150, title: str = "reward weights w") -> str:
+    """The weights per step: weights (T+1, F), one line per feature in its paper colour."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.ndim != 2:
+        raise ValueError(f"weights must have shape (T+1, F), got {w.shape}")
+    series = [(f"w{f}", w[:, f], _colour(f, LINE_COLOURS)) for f in range(w.shape[1])]
+    return line_plot_svg(series, width, height, title=title)
+
+
+def metrics_svg(
+    goal_success,
+    violations,
+    ground_goal_success=None,
+    ground_violations=None,
+    width: int = 300,
+    height: int = 150,
+    title: str = "goal success / violations",
+) -> str:
+    """Goal success (green) and violations (red) per step (T+1,), and the ground world's dashed-lighter if given."""
+    series = [("goal", goal_success, "#2e8b57"), ("viol.", violations, "#c0392b")]
+    if ground_goal_success is not None:
+        series.append(("goal 6x6", ground_goal_success, "#8fd19e"))
+    if ground_violations is not None:
+        series.append(("viol. 6x6", ground_violations, "#f1948a"))
+    return line_plot_svg(series, width, height, y_range=(0.0, 1.0), title=title)
+
+
+def counters_html(
+    step: int, episode: int, instructions: int, evaluations: int, skips: int, weights, metrics: dict | None = None
+) -> str:
+    """The panel's counter line: step, episode, feedback counts, current w (and metrics)."""
+    w = np.asarray(weights, dtype=np.float64).ravel()
+    ws = ", ".join(f"{x:+.3f}" for x in w)
+    parts = [
+        f'<span class="normlab-step">step {int(step)}</span>',
+        f"episode {int(episode)}",
+        f"instructions {int(instructions)}",
+        f"evaluations {int(evaluations)}",
+        f"skips {int(skips)}",
+    ]
+    html = " &middot; ".join(parts) + f'<br><span class="normlab-w">w = [{ws}]</span>'
+    if metrics:
+        m = " &middot; ".join(
+            f"{escape(k.replace('_', ' '))} {v:.3f}" for k, v in metrics.items() if v is not None and math.isfinite(v)
+        )
+        html += f"<br>{m}"
+    return f'<div style="font-family:monospace;font-size:12px">{html}</div>'

@@ -1,0 +1,166 @@
+import datetime
+import json
+import re
+
+import pytest
+
+pytest.importorskip("ipywidgets")
+
+import normlab as nl  # noqa: E402
+from normlab.session import TeachingSession  # noqa: E402
+from normlab.ui import TeachingPanel, teach  # noqa: E402
+
+FAST = nl.LearnerConfig(instruction_steps=10)
+
+
+def step_shown(panel) -> int:
+    return int(re.search(r"step (\d+)", panel.counters.value).group(1))
+
+
+def weights_shown(panel) -> str:
+    return re.search(r"w = \[([^\]]*)\]", panel.counters.value).group(1)
+
+
+@pytest.fixture
+def panel():
+    return TeachingPanel(TeachingSession("6x6", config=FAST))
+
+
+def is_error(panel) -> bool:
+    return "not done" in panel.status.value
+
+
+def test_import_normlab_does_not_import_ipywidgets():
+    import subprocess
+    import sys
+
+    code = "import sys, normlab, normlab.session, normlab.render; print('ipywidgets' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
+def test_panel_shows_the_session(panel):
+    assert step_shown(panel) == 0
+    assert 'class="normlab-robot"' in panel.grid.value
+    assert panel.weights_plot.value.startswith("<svg") and panel.metrics_plot.value.startswith("<svg")
+    assert "proposes" in panel.proposal_label.value
+    assert "ready" in panel.status.value
+
+
+def test_instruct_click_updates_view(panel):
+    grid, plot, w = panel.grid.value, panel.weights_plot.value, weights_shown(panel)
+    panel.instruct_buttons[nl.Action.UP].click()
+    assert not is_error(panel), panel.status.value
+    assert step_shown(panel) == 1 and panel.session.n_instructions == 1
+    assert weights_shown(panel) != w and panel.weights_plot.value != plot
+    assert panel.grid.value != grid  # the robot moved
+    assert "instructions 1" in panel.counters.value
+    assert panel.last_update_ms > 0
+
+
+def test_evaluate_click_updates_view(panel):
+    prop = panel.session.proposal
+    w = weights_shown(panel)
+    panel.evaluate_buttons[-2].click()
+    assert not is_error(panel)
+    rec = panel.session.history[-1]
+    assert rec.kind == "evaluation" and rec.rating == -2 and rec.proposal == prop
+    assert weights_shown(panel) != w and "evaluations 1" in panel.counters.value
+
+
+def test_skip_undo_reset_teacher(panel):
+    panel.skip_button.click()
+    panel.instruct_buttons[nl.Action.RIGHT].click()
+    assert step_shown(panel) == 2
+    panel.undo_button.click()
+    assert step_shown(panel) == 1 and "undid step 2" in panel.status.value
+    panel.teacher_steps.value = 4
+    panel.teacher_p.value = 1.0
+    panel.teacher_button.click()
+    assert step_shown(panel) == 5 and panel.session.n_instructions == 4
+    old = panel.session
+    panel.reset_button.click()
+    assert step_shown(panel) == 0 and panel.previous_session is old and old.n_steps == 5
+
+
+def test_misuse_shows_message_and_keeps_session(panel, tmp_path):
+    panel.instruct_buttons[nl.Action.UP].click()
+    before = panel.session.to_json()
+    panel.session.undo()
+    panel.refresh()
+    panel.undo_button.click()  # nothing to undo
+    assert is_error(panel) and "nothing to undo" in panel.status.value
+    panel.path.value = str(tmp_path / "missing.json")
+    panel.load_button.click()
+    assert is_error(panel) and "no session file" in panel.status.value
+    (tmp_path / "junk.json").write_text("not json at all")
+    panel.path.value = str(tmp_path / "junk.json")
+    panel.load_button.click()
+    assert is_error(panel) and "not JSON" in panel.status.value
+    panel.path.value = ""
+    panel.save_button.click()
+    assert is_error(panel) and "file name" in panel.status.value
+    panel.world_choice.value = "3x3"
+    panel.rooms_choice.value = True
+    panel.new_button.click()  # the 3x3 has no 2x2 rooms
+    assert is_error(panel) and "divide" in panel.status.value
+    panel.session.instruct(nl.Action.UP)
+    assert panel.session.to_json() == before  # intact through all of it
+
+
+def test_save_load_and_upload(panel, tmp_path):
+    panel.instruct_buttons[nl.Action.UP].click()
+    panel.evaluate_buttons[1].click()
+    saved = panel.session.to_json()
+    path = tmp_path / "s.json"
+    panel.path.value = str(path)
+    panel.save_button.click()
+    assert "saved 2 steps" in panel.status.value and json.loads(path.read_text())["n_steps"] == 2
+    panel.new_button.click()
+    assert step_shown(panel) == 0
+    panel.load_button.click()
+    assert step_shown(panel) == 2 and panel.session.to_json() == saved
+
+    other = TeachingSession("3x3", context=(1, 3), config=FAST)
+    other.run_teacher(3)
+    panel.upload.value = (
+        {
+            "name": "x.json",
+            "type": "application/json",
+            "size": 1,
+            "content": memoryview(other.to_json().encode()),
+            "last_modified": datetime.datetime(2024, 1, 1, tzinfo=datetime.timezone.utc),
+        },
+    )
+    assert step_shown(panel) == 3 and panel.session.ground.name == "3x3"
+    assert panel.world_choice.value == "3x3" and panel.context_toggles[1].value and panel.context_toggles[3].value
+    panel.upload.value = (
+        {
+            "name": "y.json",
+            "type": "",
+            "size": 1,
+            "content": memoryview(b"{}"),
+            "last_modified": datetime.datetime(2024, 1, 1, tzinfo=datetime.timezone.utc),
+        },
+    )
+    assert is_error(panel) and "format" in panel.status.value and step_shown(panel) == 3
+
+
+def test_new_session_with_context_and_rooms(panel):
+    panel.context_toggles[1].value = True
+    panel.rooms_choice.value = True
+    panel.new_button.click()
+    s = panel.session
+    assert s.ground.violating_features == (1, 3) and s.abstraction is not None
+    assert panel.ground_grid.value.startswith("<svg") and "result on 6x6" in panel.ground_grid.value
+    panel.instruct_buttons[nl.Action.RIGHT].click()
+    assert "ground goal success" in panel.counters.value
+
+
+def test_policy_toggle_and_teach():
+    p = teach("3x3", seed=1)
+    with_arrows = p.grid.value
+    p.show_policy.value = False
+    assert p.grid.value != with_arrows and p.grid.value.count("polygon") <= 1
+    with pytest.raises(TypeError, match="TeachingSession"):
+        TeachingPanel("6x6")
