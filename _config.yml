@@ -1,7 +1,7 @@
 # Jupyter Book 1.x configuration for the normlab book (build: make book).
 title: "normlab: how a robot learns social norms"
 author: normlab contributors
-copyright: "2025"
+copyright: "2026"
 logo: ""
 only_build_toc_files: true
 exclude_patterns:

@@ -161,19 +161,27 @@ def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, l
 
 
 @njit(cache=True)
+def _workspace(n_sweeps, n_states, n_actions, n_features):
+    """Scratch arrays of one run: qs, pis (K, S, A), reward, v (S,), g_q (S, A), g_w (F,)."""
+    return (
+        np.empty((n_sweeps, n_states, n_actions)),
+        np.empty((n_sweeps, n_states, n_actions)),
+        np.empty(n_states),
+        np.empty(n_states),
+        np.empty((n_states, n_actions)),
+        np.empty(n_features),
+    )
+
+
+@njit(cache=True)
 def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
     """Gradient descent on the mean NLL of the N pairs (states, actions), w (F,) in place.
 
     Each of ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
     """
     n_features = w.shape[0]
-    n_states, n_actions = nxt.shape
-    qs = np.empty((n_sweeps, n_states, n_actions))
-    pis = np.empty((n_sweeps, n_states, n_actions))
-    reward = np.empty(n_states)
-    v = np.empty(n_states)
-    g_q = np.empty((n_states, n_actions))
-    g_w = np.empty(n_features)
+    n_actions = nxt.shape[1]
+    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
     n = states.shape[0]
     scale = beta / n
     last = n_sweeps - 1
@@ -214,13 +222,9 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     scripts), with pi(a|s) held constant.
     """
     n_features = w.shape[0]
-    n_states, n_actions = nxt.shape
-    qs = np.empty((n_sweeps, n_states, n_actions))
-    pis = np.empty((n_sweeps, n_states, n_actions))
-    reward = np.empty(n_states)
-    v = np.empty(n_states)
-    g_q = np.zeros((n_states, n_actions))
-    g_w = np.empty(n_features)
+    n_actions = nxt.shape[1]
+    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
+    g_q[:] = 0.0
     _reward(w, phi, reward)
     _forward(reward, nxt, beta, gamma, qs, pis, v)
     last = n_sweeps - 1

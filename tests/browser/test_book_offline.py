@@ -13,21 +13,12 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import pytest
+from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
 
 pytestmark = pytest.mark.browser
 
-ROOT = Path(__file__).resolve().parents[2]
 HTML = ROOT / "_build" / "html"
-ARTIFACTS = ROOT / "artifacts"
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+ARGS = CHROMIUM_ARGS
 MATH_PAGE = "book/03_softmax_value_iteration.html"
 WIDGET_PAGES = ["book/02_mdps_and_gridworlds.html", "book/03_softmax_value_iteration.html"]
 
