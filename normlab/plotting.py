@@ -288,3 +288,20 @@ def policy_for_beta(world, weights, beta: float = 10.0, gamma: float = 0.9):
     plan = soft_value_iteration(world, weights, beta=beta, gamma=gamma)
     gs = float(goal_success(plan.policy, world))
     return draw_policy(world, plan.policy, title=f"beta = {beta:g}: goal success {gs:.3f}")
+
+
+def policy_slider(world, weights, beta: float = 10.0, gamma: float = 0.9):
+    """A beta slider that re-draws :func:`policy_for_beta` below it (an ipywidgets VBox).
+
+    ipywidgets is imported here only; the figure goes to an ``Output`` that is
+    cleared before each re-draw, so the plot updates instead of stacking.
+    """
+    import ipywidgets as widgets
+
+    slider = widgets.FloatLogSlider(value=beta, base=10, min=0, max=3, step=0.25, description="beta")
+
+    def draw(beta):
+        policy_for_beta(world, weights, beta=beta, gamma=gamma)
+
+    out = widgets.interactive_output(draw, {"beta": slider})
+    return widgets.VBox([slider, out])

@@ -143,3 +143,15 @@ def test_feature_colour():
     assert plotting.feature_colour(7).startswith("#")
     with pytest.raises(ValueError):
         plotting.feature_colour(-1)
+
+
+def test_policy_slider_redraws_on_change():
+    import ipywidgets as widgets
+
+    world = nl.paper_world("3x3")
+    box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0)
+    slider, out = box.children
+    assert isinstance(slider, widgets.FloatLogSlider) and isinstance(out, widgets.Output)
+    assert slider.value == pytest.approx(10.0)
+    slider.value = 100.0  # the observer re-plans and re-draws without error
+    assert slider.value == pytest.approx(100.0)
