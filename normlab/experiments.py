@@ -258,6 +258,11 @@ def run_figure2(
     return ExperimentResult(cfg, tuple(conditions), time.perf_counter() - t0)
 
 
+def _fmt(x) -> str:
+    """A CSV cell: 6 significant digits, empty for a missing value (None or NaN)."""
+    return "" if x is None or np.isnan(x) else f"{x:.6g}"
+
+
 def write_results(result: ExperimentResult, out: str | Path) -> dict[str, Path]:
     """Write curves.csv, mean_curves.csv, summary.json and config.json into ``out``."""
     out = Path(out)
@@ -300,12 +305,12 @@ def write_results(result: ExperimentResult, out: str | Path) -> dict[str, Path]:
                             t,
                             int(r.episode[t]),
                             KINDS[r.kind[t]],
-                            "" if np.isnan(r.value[t]) else f"{r.value[t]:.6g}",
-                            f"{r.goal_success[t]:.6g}",
-                            f"{r.violations[t]:.6g}",
-                            "" if ggs is None else f"{ggs[t]:.6g}",
-                            "" if gpv is None else f"{gpv[t]:.6g}",
-                            *(f"{x:.6g}" for x in r.weights[t]),
+                            _fmt(r.value[t]),
+                            _fmt(r.goal_success[t]),
+                            _fmt(r.violations[t]),
+                            _fmt(None if ggs is None else ggs[t]),
+                            _fmt(None if gpv is None else gpv[t]),
+                            *map(_fmt, r.weights[t]),
                         ]
                     )
     paths["mean_curves"] = out / "mean_curves.csv"
@@ -333,11 +338,11 @@ def write_results(result: ExperimentResult, out: str | Path) -> dict[str, Path]:
                         c.world,
                         c.teacher,
                         t,
-                        f"{gs[t]:.6g}",
-                        f"{pv[t]:.6g}",
-                        "" if ggs is None else f"{ggs[t]:.6g}",
-                        "" if gpv is None else f"{gpv[t]:.6g}",
-                        *(f"{x:.6g}" for x in w[t]),
+                        _fmt(gs[t]),
+                        _fmt(pv[t]),
+                        _fmt(None if ggs is None else ggs[t]),
+                        _fmt(None if gpv is None else gpv[t]),
+                        *map(_fmt, w[t]),
                     ]
                 )
     paths["summary"] = out / "summary.json"
