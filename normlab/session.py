@@ -26,7 +26,8 @@ instruction batches, one generator per episode for its start cell, one per step
 for an automated teacher. Replaying the recorded feedback in a fresh session
 therefore gives the same weights bit for bit; :meth:`undo` is exactly such a
 replay without the last step, and :meth:`to_json` / :meth:`from_json` store a
-session as versioned JSON (never pickle) and check the replay on load.
+session as versioned JSON (never pickle; the format lives in :mod:`normlab.session_format`)
+and check the replay on load.
 
 Every public call validates its input first and raises a ``ValueError`` /
 ``TypeError`` naming the bad value before anything changes.
@@ -39,7 +40,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -50,6 +50,17 @@ from .abstraction import StateAbstraction, block_abstraction
 from .feedback import RATINGS, Evaluation, Feedback, Instruction
 from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
 from .planning import soft_value_iteration
+from .session_format import (
+    FORMAT,
+    VERSION,
+    atomic_write_text,
+    num,
+    parse_session,
+    strip_name,
+    unnum,
+    world_from_spec,
+    world_spec,
+)
 from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from .training import KINDS, TrainingRun
 from .worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
@@ -63,11 +74,6 @@ __all__ = [
     "ScriptedPerson",
     "replay",
 ]
-
-#: The ``"format"`` field of a saved session.
-FORMAT = "normlab.teaching-session"
-#: The ``"version"`` of the session format this module writes and reads.
-VERSION = 1
 
 _STREAM_LEARNER, _STREAM_START, _STREAM_TEACHER = 0, 1, 2
 
@@ -141,109 +147,6 @@ class SessionStep:
         return None
 
 
-# -- JSON helpers -----------------------------------------------------------------------------------
-def _num(x: float) -> float | None:
-    """A float for JSON: NaN as null (strict JSON has no NaN)."""
-    x = float(x)
-    return None if math.isnan(x) else x
-
-
-def _unnum(x) -> float:
-    return math.nan if x is None else float(x)
-
-
-def _world_spec(world: World, paper_name: str | None) -> dict:
-    """A JSON description of a world from which :func:`_world_from_spec` rebuilds it."""
-    base = {
-        "goal_features": list(world.goal_features),
-        "violating_features": list(world.violating_features),
-        "start_features": list(world.start_features),
-        "name": world.name,
-    }
-    if paper_name is not None:
-        return {"type": "paper", "paper": paper_name, **base}
-    if isinstance(world, GridWorld):
-        return {"type": "grid", "feature_map": world.feature_map.tolist(), "n_features": world.n_features, **base}
-    if not world.is_deterministic:
-        raise ValueError(f"a teaching session needs a deterministic world; {world.name!r} is stochastic")
-    return {
-        "type": "world",
-        "features": world.features_np.tolist(),
-        "next_states": world.next_states.tolist(),
-        **base,
-    }
-
-
-def _world_from_spec(spec) -> World:
-    if not isinstance(spec, dict) or "type" not in spec:
-        raise ValueError(f"session file: 'world' must be an object with a 'type', got {spec!r}")
-    try:
-        kind = spec["type"]
-        if kind == "paper":
-            return paper_world(spec["paper"], spec["violating_features"])
-        if kind == "grid":
-            return GridWorld(
-                spec["feature_map"],
-                goal_features=spec["goal_features"],
-                violating_features=spec["violating_features"],
-                start_features=spec["start_features"],
-                n_features=spec["n_features"],
-                name=spec["name"],
-            )
-        if kind == "world":
-            nxt = np.asarray(spec["next_states"], dtype=np.int64)
-            trans = np.zeros(nxt.shape + (nxt.shape[0],))
-            trans[np.arange(nxt.shape[0])[:, None], np.arange(nxt.shape[1])[None, :], nxt] = 1.0
-            return World(
-                spec["features"],
-                trans,
-                goal_features=spec["goal_features"],
-                violating_features=spec["violating_features"],
-                start_features=spec["start_features"],
-                name=spec["name"],
-            )
-    except KeyError as e:
-        raise ValueError(f"session file: world description lacks {e}") from None
-    except (TypeError, IndexError) as e:
-        raise ValueError(f"session file: bad world description ({e})") from None
-    raise ValueError(f"session file: unknown world type {kind!r}")
-
-
-def _read_text(source) -> str:
-    if isinstance(source, (bytes, bytearray, memoryview)):
-        try:
-            return bytes(source).decode("utf-8")
-        except UnicodeDecodeError:
-            raise ValueError("session data is not UTF-8 text: not a normlab session file") from None
-    if not isinstance(source, str):
-        raise TypeError(f"session JSON must be str or bytes, got {type(source).__name__}")
-    return source
-
-
-def _parse(source) -> dict:
-    """Session JSON (str, bytes or dict) -> a checked dict; ValueError naming what is wrong."""
-    if isinstance(source, dict):
-        d = source
-    else:
-        text = _read_text(source)
-        try:
-            d = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"not a normlab session: the data is not JSON ({e.msg} at line {e.lineno})") from None
-    if not isinstance(d, dict):
-        raise ValueError(f"not a normlab session: expected a JSON object, got {type(d).__name__}")
-    if d.get("format") != FORMAT:
-        raise ValueError(f"not a normlab session: format is {d.get('format')!r}, expected {FORMAT!r}")
-    if d.get("version") != VERSION:
-        raise ValueError(f"unsupported session version {d.get('version')!r}: this normlab reads version {VERSION} only")
-    for key in ("world", "config", "seed", "steps"):
-        if key not in d:
-            raise ValueError(f"session file lacks the field {key!r}")
-    if not isinstance(d["steps"], list):
-        raise ValueError(f"session file: 'steps' must be a list, got {type(d['steps']).__name__}")
-    return d
-
-
 def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
     if teach_on is None:
         return None
@@ -299,7 +202,7 @@ class TeachingSession:
         elif isinstance(world, World):
             ground = world
             if isinstance(world, GridWorld) and world.name in PAPER_MAPS:
-                same = _world_spec(world, None) == _world_spec(paper_world(world.name, world.violating_features), None)
+                same = world_spec(world, None) == world_spec(paper_world(world.name, world.violating_features), None)
                 paper_name = world.name if same else None
         else:
             raise TypeError(f"world must be a paper world name or a normlab World, got {world!r}")
@@ -333,7 +236,7 @@ class TeachingSession:
         self.max_steps = int(max_steps)
         self._paper_name = paper_name
         self._teach_on = teach_on
-        self._world_spec = _world_spec(ground, paper_name)
+        self._world_spec = world_spec(ground, paper_name)
         self._mask = taught.action_mask()
         self._goal = taught.goal_mask()
         self.reset()
@@ -596,7 +499,7 @@ class TeachingSession:
         """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
         teach_on = self._teach_on
         if isinstance(teach_on, StateAbstraction):
-            teach_on = {"mapping": teach_on.mapping.tolist(), "world": _world_spec(teach_on.abstract, None)}
+            teach_on = {"mapping": teach_on.mapping.tolist(), "world": world_spec(teach_on.abstract, None)}
         elif isinstance(teach_on, tuple):
             teach_on = list(teach_on)
         elif isinstance(teach_on, np.integer):
@@ -621,13 +524,13 @@ class TeachingSession:
                     "kind": r.kind,
                     "action": r.action,
                     "rating": r.rating,
-                    "value": _num(r.value),
+                    "value": num(r.value),
                     "source": r.source,
                     "weights": r.weights.tolist(),
-                    "goal_success": _num(r.goal_success),
-                    "violations": _num(r.violations),
-                    "ground_goal_success": _num(r.ground_goal_success),
-                    "ground_violations": _num(r.ground_violations),
+                    "goal_success": num(r.goal_success),
+                    "violations": num(r.violations),
+                    "ground_goal_success": num(r.ground_goal_success),
+                    "ground_violations": num(r.ground_violations),
                     "next_state": r.next_state,
                     "episode_done": r.episode_done,
                 }
@@ -644,24 +547,12 @@ class TeachingSession:
         path = Path(path)
         if path.is_dir():
             raise ValueError(f"cannot save the session to {str(path)!r}: it is a directory")
-        text = self.to_json()
-        directory = path.parent if str(path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        atomic_write_text(path, self.to_json())
         return path
 
     @classmethod
     def _settings_from(cls, d: dict) -> dict:
-        ground = _world_from_spec(d["world"])
+        ground = world_from_spec(d["world"])
         if not isinstance(d["config"], dict):
             raise ValueError(f"session file: 'config' must be an object, got {d['config']!r}")
         known = {f.name for f in fields(LearnerConfig)}
@@ -671,7 +562,7 @@ class TeachingSession:
         teach_on = d.get("teach_on")
         if isinstance(teach_on, dict):
             try:
-                teach_on = StateAbstraction(ground, _world_from_spec(teach_on["world"]), teach_on["mapping"])
+                teach_on = StateAbstraction(ground, world_from_spec(teach_on["world"]), teach_on["mapping"])
             except KeyError as e:
                 raise ValueError(f"session file: teach_on lacks {e}") from None
         elif isinstance(teach_on, list):
@@ -708,13 +599,13 @@ class TeachingSession:
                     kind=kind,
                     action=int(r["action"]),
                     rating=rating,
-                    value=_unnum(r["value"]),
+                    value=unnum(r["value"]),
                     source=str(r["source"]),
                     weights=np.asarray(r["weights"], dtype=np.float64),
-                    goal_success=_unnum(r["goal_success"]),
-                    violations=_unnum(r["violations"]),
-                    ground_goal_success=_unnum(r["ground_goal_success"]),
-                    ground_violations=_unnum(r["ground_violations"]),
+                    goal_success=unnum(r["goal_success"]),
+                    violations=unnum(r["violations"]),
+                    ground_goal_success=unnum(r["ground_goal_success"]),
+                    ground_violations=unnum(r["ground_violations"]),
                     next_state=int(r["next_state"]),
                     episode_done=bool(r["episode_done"]),
                 )
@@ -740,11 +631,11 @@ class TeachingSession:
             world: if given, the file must be a session of this world (a name or a World, with its context).
             strict: check that the replayed weights equal the recorded ones bit for bit (else ValueError).
         """
-        d = _parse(source)
+        d = parse_session(source)
         if world is not None:
             ground = world.ground if isinstance(world, TeachingSession) else TeachingSession(world).ground
-            theirs = _world_from_spec(d["world"])
-            if _strip_name(_world_spec(theirs, None)) != _strip_name(_world_spec(ground, None)):
+            theirs = world_from_spec(d["world"])
+            if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
                 raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
         try:
             session = cls(**cls._settings_from(d))
@@ -811,11 +702,6 @@ class TeachingSession:
             np.array([g0] + [r.ground_goal_success for r in self._steps]),
             np.array([v0] + [r.ground_violations for r in self._steps]),
         )
-
-
-def _strip_name(spec: dict) -> dict:
-    """A world description without its label and context: the map itself."""
-    return {k: v for k, v in spec.items() if k not in ("name", "violating_features")}
 
 
 def replay(session_json, strict: bool = True) -> TeachingSession:
