@@ -26,11 +26,10 @@ from typing import Literal
 
 import numpy as np
 
-from . import kernels
 from .abstraction import StateAbstraction, block_abstraction
 from .learning import LearnerConfig, fast_plan
 from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerSensitiveTeacher, MixedTeacher, Teacher
-from .training import KINDS, TrainingConfig, TrainingRun, train_batch
+from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
 from .worlds import World, paper_world
 
 __all__ = [
@@ -209,10 +208,7 @@ def pad_curves(curves: Sequence[np.ndarray]) -> np.ndarray:
 def _ground_metrics(ground: World, weights: np.ndarray, cfg: ExperimentConfig) -> tuple[np.ndarray, np.ndarray]:
     """Goal success and violations on the ground world of weights (T, F) learned elsewhere."""
     pi = fast_plan(ground, weights, cfg.beta, cfg.gamma, cfg.iterations)["policy"]
-    gs, pv = np.empty(len(weights)), np.empty(len(weights))
-    kernels.goal_success_batch(pi, ground.next_states, ground.goal_mask(), ground.n_states, gs)
-    kernels.violation_batch(pi, ground.next_states, ground.violation_mask(), cfg.preset == "reference", pv)
-    return gs, pv
+    return kernel_metrics(ground, pi, cfg.training_config().violation_definition)
 
 
 def _abstraction_of(ground: World, world: World) -> StateAbstraction | None:

@@ -45,7 +45,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels
 from .abstraction import StateAbstraction, block_abstraction
 from .feedback import RATINGS, Evaluation, Feedback, Instruction
 from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
@@ -62,7 +61,7 @@ from .session_format import (
     world_spec,
 )
 from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
-from .training import KINDS, TrainingRun
+from .training import KINDS, TrainingRun, kernel_metrics
 from .worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
 
 __all__ = [
@@ -340,10 +339,7 @@ class TeachingSession:
 
     @staticmethod
     def _score(world: World, policy: np.ndarray) -> tuple[float, float]:
-        pi = np.ascontiguousarray(policy[None], dtype=np.float64)
-        gs, pv = np.empty(1), np.empty(1)
-        kernels.goal_success_batch(pi, world.next_states, world.goal_mask(), world.n_states, gs)
-        kernels.violation_batch(pi, world.next_states, world.violation_mask(), False, pv)
+        gs, pv = kernel_metrics(world, policy[None])
         return float(gs[0]), float(pv[0])
 
     def _measure(self) -> tuple[float, float, float, float]:

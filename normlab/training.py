@@ -29,7 +29,7 @@ from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
 from .teachers import LearnerView, Teacher
 from .worlds import World
 
-__all__ = ["TrainingConfig", "TrainingRun", "train", "train_batch", "KINDS"]
+__all__ = ["TrainingConfig", "TrainingRun", "train", "train_batch", "kernel_metrics", "KINDS"]
 
 #: Codes of ``TrainingRun.kind``: 0 no feedback, 1 instruction, 2 evaluation.
 KINDS: tuple[str, ...] = ("none", "instruction", "evaluation")
@@ -107,24 +107,30 @@ class TrainingRun:
         )
 
 
+def kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
+    """Stochastic goal success and violations of policies (B, S, A) with the kernels -> (B,), (B,).
+
+    The same numbers as :func:`normlab.goal_success` and :func:`normlab.violation_rate`
+    for deterministic worlds (``definition="scripts"`` also counts STAY and wall bumps).
+    """
+    pi = np.ascontiguousarray(policy, dtype=np.float64)
+    gs, pv = np.empty(len(pi)), np.empty(len(pi))
+    kernels.goal_success_batch(
+        pi, world.next_states, world.goal_mask(), world.n_states if horizon is None else int(horizon), gs
+    )
+    kernels.violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
+    return gs, pv
+
+
 class _Metrics:
     """Plans and measures a batch of weights (B, F) with the kernels."""
 
     def __init__(self, world: World, lc: LearnerConfig, tc: TrainingConfig) -> None:
-        self.world, self.lc = world, lc
-        self.nxt = world.next_states
-        self.goal = world.goal_mask()
-        self.bad = world.violation_mask()
-        self.horizon = world.n_states if tc.horizon is None else int(tc.horizon)
-        self.stationary = tc.violation_definition == "scripts"
+        self.world, self.lc, self.tc = world, lc, tc
 
     def __call__(self, weights: np.ndarray):
-        out = fast_plan(self.world, weights, self.lc.beta, self.lc.gamma, self.lc.iterations)
-        pi = out["policy"]
-        gs = np.empty(len(weights))
-        pv = np.empty(len(weights))
-        kernels.goal_success_batch(pi, self.nxt, self.goal, self.horizon, gs)
-        kernels.violation_batch(pi, self.nxt, self.bad, self.stationary, pv)
+        pi = fast_plan(self.world, weights, self.lc.beta, self.lc.gamma, self.lc.iterations)["policy"]
+        gs, pv = kernel_metrics(self.world, pi, self.tc.violation_definition, self.tc.horizon)
         return pi, gs, pv
 
 

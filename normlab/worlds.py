@@ -114,6 +114,11 @@ class World:
         self._next = None
         if np.all((trans == 0) | (trans == 1)):
             self._next = trans.argmax(-1)
+        # computed once: proposals ask for it at every step
+        mask = trans[np.arange(n_states), :, np.arange(n_states)] < 1.0  # (S, A): T(s|s, a) < 1
+        if trans.shape[1] > Action.STAY:
+            mask[:, Action.STAY] = True
+        self._action_mask = mask
 
     # -- construction helpers -------------------------------------------------------------
     def _check_features(self, values, name: str, allow_empty: bool = False) -> tuple[int, ...]:
@@ -246,13 +251,10 @@ class World:
         return m
 
     def action_mask(self) -> np.ndarray:
-        """(S, A) bool: actions that are not wall bumps (STAY is always allowed)."""
-        moves = self._trans[:, :, :].copy()
-        stay_prob = moves[np.arange(self.n_states), :, np.arange(self.n_states)]
-        mask = stay_prob < 1.0
-        if self.n_actions > Action.STAY:
-            mask[:, Action.STAY] = True
-        return mask
+        """(S, A) bool: actions that are not wall bumps (STAY is always allowed); a read-only view."""
+        v = self._action_mask.view()
+        v.flags.writeable = False
+        return v
 
     # -- checks used by other modules ------------------------------------------------------------
     def check_state(self, state, name: str = "state") -> int:
