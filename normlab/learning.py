@@ -26,6 +26,7 @@ import numpy as np
 import torch
 
 from . import kernels
+from .episode import masked_argmax
 from .feedback import Evaluation, Feedback, Instruction
 from .planning import Plan, as_weights, check_planner_params, soft_value_iteration
 from .worlds import World
@@ -116,13 +117,6 @@ def evaluation_pseudo_loss(
     if scaling == "clipped_ratio":
         f = (f / lp.detach().exp()).clamp(-1.0, 1.0)
     return -(f * lp)
-
-
-def masked_argmax(policy_row: np.ndarray, mask_row: np.ndarray) -> int:
-    """The robot's choice: argmax of pi(.|s) after zeroing wall bumps (ties: lowest index)."""
-    p = np.where(mask_row, policy_row, 0.0)
-    p = p / p.sum() if p.sum() > 0 else mask_row / mask_row.sum()
-    return int(np.argmax(p))
 
 
 def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:

@@ -1,36 +1,35 @@
 """Teach the robot yourself: a teaching session that needs no frontend (style guide item 15).
 
-A :class:`TeachingSession` is a thin controller over :class:`~normlab.learning.Learner`.
-At every step the robot stands in a state and plans an action (:meth:`propose`,
-the masked argmax of its policy); the person then
+A :class:`TeachingSession` is a thin controller over :class:`~normlab.learning.Learner` and the
+episode rules of :mod:`normlab.episode`. At every step the robot stands in a state and plans an
+action (:meth:`propose`, the masked argmax of its policy); the person then
 
 - :meth:`instruct`\\ s it (shows the right action; one of :class:`~normlab.worlds.Action`),
 - :meth:`evaluate`\\ s its proposal on the study's 5-point scale -2..+2 (Sec. III-A;
   f = rating * ``rating_scale``, :meth:`Evaluation.from_rating`),
 - or :meth:`skip`\\ s (no feedback),
 
-and the robot takes *its own* proposed action, as in :mod:`normlab.training`:
-episodes start on a start cell and restart on reaching a goal or after
-``max_steps`` steps. :meth:`run_teacher` lets an automated
-:class:`~normlab.teachers.MixedTeacher` take over for a number of steps, and
-:class:`ScriptedPerson` drives the human path the way the study's participants
-taught (instruct first and after a setback, evaluate once the robot shows progress).
+and the robot takes *its own* proposed action, exactly as in :func:`normlab.training.train`:
+episodes start on a start cell and restart on reaching a goal or after ``max_steps`` steps.
+:meth:`run_teacher` lets an automated :class:`~normlab.teachers.MixedTeacher` (or any teacher)
+take over for a number of steps; :class:`~normlab.scripted.ScriptedPerson` drives the human path
+the way the study's participants taught.
 
-With ``teach_on="rooms"`` (or a block size, or a
-:class:`~normlab.abstraction.StateAbstraction`) the robot learns on the abstract
-world (the 3x3 rooms of the 6x6, Sec. V) and every step also reports the
-metrics of the lifted weights on the ground world.
+With ``teach_on="rooms"`` (or a block size, or a :class:`~normlab.abstraction.StateAbstraction`)
+the robot learns on the abstract world (the 3x3 rooms of the 6x6, Sec. V) and every step also
+reports the metrics of the lifted weights on the ground world.
 
-Randomness comes from ``seed`` only, through independent streams: the learner's
-instruction batches, one generator per episode for its start cell, one per step
-for an automated teacher. Replaying the recorded feedback in a fresh session
-therefore gives the same weights bit for bit; :meth:`undo` is exactly such a
-replay without the last step, and :meth:`to_json` / :meth:`from_json` store a
-session as versioned JSON (never pickle; the format lives in :mod:`normlab.session_format`)
-and check the replay on load.
+Randomness comes from ``seed`` only, through the independent streams of
+:class:`~normlab.episode.KeyedStreams`: the learner's instruction batches, one generator per
+episode for its start cell, one per step for an automated teacher. A session driven by a
+teacher therefore equals ``train(world, teacher, KeyedStreams(seed))`` step for step, and
+replaying the recorded feedback in a fresh session gives the same weights bit for bit;
+:meth:`undo` is exactly such a replay without the last step. :meth:`to_json` /
+:meth:`from_json` store a session in the format of :mod:`normlab.session_format` (versioned
+JSON, never pickle) and check the replay on load.
 
-Every public call validates its input first and raises a ``ValueError`` /
-``TypeError`` naming the bad value before anything changes.
+Every public call validates its input first and raises a ``ValueError`` / ``TypeError``
+naming the bad value before anything changes.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
 """
@@ -40,23 +39,30 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
+from . import episode
 from .abstraction import StateAbstraction, block_abstraction
+from .episode import EpisodeRules, EpisodeState, KeyedStreams
 from .feedback import RATINGS, Evaluation, Feedback, Instruction
-from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
+from .learning import Learner, LearnerConfig, fast_plan
 from .planning import soft_value_iteration
+from .scripted import ScriptedPerson
 from .session_format import (
     FORMAT,
     VERSION,
+    Proposal,
+    SessionStep,
     atomic_write_text,
-    num,
+    config_to_json,
     parse_session,
+    settings_from_dict,
+    step_from_dict,
+    step_to_dict,
     strip_name,
-    unnum,
+    teach_on_to_json,
     world_from_spec,
     world_spec,
 )
@@ -73,77 +79,6 @@ __all__ = [
     "ScriptedPerson",
     "replay",
 ]
-
-_STREAM_LEARNER, _STREAM_START, _STREAM_TEACHER = 0, 1, 2
-
-
-@dataclass(frozen=True)
-class Proposal:
-    """What the robot plans to do now.
-
-    Attributes:
-        state: s, the robot's current state (of the world it is taught on).
-        action: a, its planned action: the masked argmax of pi(.|s).
-        policy: (A,) pi(.|s), its current softmax policy in s (unmasked).
-        step: 1-based index of the step this proposal is for.
-        episode: 1-based episode of that step.
-    """
-
-    state: int
-    action: int
-    policy: np.ndarray = field(repr=False)
-    step: int
-    episode: int = 1
-
-
-@dataclass(frozen=True)
-class SessionStep:
-    """One step of a session: the proposal, the feedback on it, and the result.
-
-    Attributes:
-        step: 1-based index.
-        episode: 1-based episode.
-        state: s, where the robot stood.
-        proposal: what it proposed there (and then did).
-        kind: ``"instruction"``, ``"evaluation"`` or ``"none"`` (a skip).
-        action: the instructed action (-1 unless an instruction).
-        rating: the person's rating -2..+2 (None unless a rated evaluation).
-        value: f given to the learner (NaN unless an evaluation).
-        source: ``"person"`` (instruct/evaluate/skip) or ``"teacher"`` (:meth:`TeachingSession.run_teacher`).
-        weights: (F,) w after the step.
-        goal_success: stochastic goal success after the step (taught world).
-        violations: stochastic violations after the step (taught world).
-        ground_goal_success: the same for the lifted weights on the ground world (NaN without abstraction).
-        ground_violations: likewise.
-        next_state: where the robot went (its own proposed action).
-        episode_done: True if the episode ended with this step (goal or step limit).
-    """
-
-    step: int
-    episode: int
-    state: int
-    proposal: Proposal
-    kind: str
-    action: int
-    rating: int | None
-    value: float
-    source: str
-    weights: np.ndarray = field(repr=False)
-    goal_success: float
-    violations: float
-    ground_goal_success: float
-    ground_violations: float
-    next_state: int
-    episode_done: bool
-
-    @property
-    def feedback(self) -> Feedback | None:
-        """The feedback the learner got (None for a skip)."""
-        if self.kind == "instruction":
-            return Instruction(self.state, self.action)
-        if self.kind == "evaluation":
-            return Evaluation(self.state, self.proposal.action, self.value)
-        return None
 
 
 def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
@@ -162,7 +97,12 @@ def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
     return block_abstraction(ground, teach_on if isinstance(teach_on, (int, np.integer)) else tuple(teach_on))
 
 
-# -- the controller -----------------------------------------------------------------------------------
+def _check_n_steps(n_steps) -> int:
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+    return int(n_steps)
+
+
 class TeachingSession:
     """A person (or a script) teaching the robot one step at a time.
 
@@ -224,8 +164,6 @@ class TeachingSession:
             raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
         abstraction = _as_abstraction(teach_on, ground)
         taught = abstraction.abstract if abstraction is not None else ground
-        if not taught.start_states:
-            raise ValueError(f"{taught.name!r} has no start cells (non-goal cells of features {taught.start_features})")
         self.ground = ground
         self.abstraction = abstraction
         self.world = taught
@@ -236,20 +174,25 @@ class TeachingSession:
         self._paper_name = paper_name
         self._teach_on = teach_on
         self._world_spec = world_spec(ground, paper_name)
-        self._mask = taught.action_mask()
-        self._goal = taught.goal_mask()
+        self._rules = EpisodeRules.of(taught, self.max_steps)
         self.reset()
 
     # -- state -------------------------------------------------------------------------------------
     def reset(self) -> None:
         """Start over: w = 0, no history, a new first episode (same seed, so the same start cell)."""
-        self.learner = Learner(self.world, self.config, rng=np.random.default_rng([self.seed, _STREAM_LEARNER]))
+        self._streams = KeyedStreams(self.seed)
+        self.learner = Learner(self.world, self.config, rng=self._streams.learner)
         self._steps: list[SessionStep] = []
-        self._state: int | None = None
-        self._episode = 0
-        self._t_in_episode = 0
+        self._es: EpisodeState = episode.begin(self._rules, EpisodeState(), self._streams)
         self._proposal: Proposal | None = None
         self._initial = self._measure()
+
+    def fresh(self) -> TeachingSession:
+        """A new session with the same world, context, abstraction and settings, and no steps."""
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new.reset()
+        return new
 
     @property
     def history(self) -> tuple[SessionStep, ...]:
@@ -281,15 +224,13 @@ class TeachingSession:
 
     @property
     def state(self) -> int:
-        """The robot's current state (draws the episode's start cell when an episode begins)."""
-        self._begin_step()
-        return self._state
+        """The robot's current state (of the world it is taught on)."""
+        return self._es.state
 
     @property
     def episode(self) -> int:
         """1-based episode of the next step."""
-        self._begin_step()
-        return self._episode
+        return self._es.episode
 
     @property
     def proposal(self) -> Proposal | None:
@@ -349,22 +290,13 @@ class TeachingSession:
         ggs, gpv = self._score(self.ground, self.ground_policy())
         return gs, pv, ggs, gpv
 
-    # -- the step cycle -------------------------------------------------------------------------------
-    def _begin_step(self) -> None:
-        if self._state is None:
-            self._episode += 1
-            self._t_in_episode = 0
-            starts = self.world.start_states
-            rng = np.random.default_rng([self.seed, _STREAM_START, self._episode])
-            self._state = int(starts[rng.integers(len(starts))])
-
+    # -- the step cycle (normlab.episode's rules) -----------------------------------------------------
     def _make_proposal(self) -> Proposal:
-        self._begin_step()
-        s = self._state
-        row = self.learner.policy[s].copy()
+        policy = self.learner.policy
+        row = policy[self._es.state].copy()
         row.flags.writeable = False
-        a = masked_argmax(row, self._mask[s])
-        return Proposal(s, a, row, len(self._steps) + 1, self._episode)
+        a = episode.propose(self._rules, policy, self._es)
+        return Proposal(self._es.state, a, row, len(self._steps) + 1, self._es.episode)
 
     def propose(self) -> Proposal:
         """The robot's current state and planned action (masked argmax of its policy); shows it for evaluation."""
@@ -374,18 +306,16 @@ class TeachingSession:
 
     def _step(self, feedback: Feedback | None, rating: int | None, source: str) -> SessionStep:
         """Apply validated feedback on the current proposal, then let the robot act."""
-        prop = self._proposal if self._proposal is not None else self._make_proposal()
+        prop = self.propose()
         if feedback is not None:
             self.learner.give(feedback)  # validates first; raises before any change
-        s, a = prop.state, prop.action
-        s_next = int(self.world.next_states[s, a])
-        done = bool(self._goal[s_next]) or self._t_in_episode + 1 >= self.max_steps
+        moved = episode.advance(self._rules, self._es, prop.action)
         gs, pv, ggs, gpv = self._measure()
         kind = "none" if feedback is None else feedback.kind
         rec = SessionStep(
             step=len(self._steps) + 1,
-            episode=self._episode,
-            state=s,
+            episode=self._es.episode,
+            state=prop.state,
             proposal=prop,
             kind=kind,
             action=feedback.action if kind == "instruction" else -1,
@@ -397,13 +327,12 @@ class TeachingSession:
             violations=pv,
             ground_goal_success=ggs,
             ground_violations=gpv,
-            next_state=s_next,
-            episode_done=done,
+            next_state=moved.next_state,
+            episode_done=moved.episode_done,
         )
         self._steps.append(rec)
         self._proposal = None
-        self._t_in_episode += 1
-        self._state = None if done else s_next
+        self._es = episode.begin(self._rules, moved.after, self._streams)
         return rec
 
     def instruct(self, action) -> SessionStep:
@@ -439,21 +368,19 @@ class TeachingSession:
 
         By default a :class:`MixedTeacher` on the taught world that instructs with
         probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed.
-        Its random draws at step t come from a generator seeded by (seed, t).
+        Its random draws at step t come from the session's teacher stream for t.
         """
-        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+        n_steps = _check_n_steps(n_steps)
         if teacher is None:
             teacher = MixedTeacher(DemonstrationTeacher(self.world), EvaluativeTeacher(self.world), p_instruct)
         elif not isinstance(teacher, Teacher):
             raise TypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
         out = []
-        for _ in range(int(n_steps)):
+        for _ in range(n_steps):
             prop = self.propose()
             gs, pv = self.metrics["goal_success"], self.metrics["violations"]
             view = LearnerView(self.world, prop.state, prop.action, self.learner.policy, gs, pv)
-            rng = np.random.default_rng([self.seed, _STREAM_TEACHER, prop.step])
-            fb = teacher.feedback(view, rng)
+            fb = teacher.feedback(view, self._streams.teacher(prop.step))
             out.append(self._step(fb, None, "teacher"))
         return out
 
@@ -462,18 +389,12 @@ class TeachingSession:
         if not self._steps:
             raise ValueError("nothing to undo: the session has no steps")
         last = self._steps[-1]
-        fresh = self._fresh()
-        fresh._replay_steps(self._steps[:-1])
-        self._adopt(fresh)
+        again = self.fresh()
+        again._replay_steps(self._steps[:-1])
+        self._adopt(again)
         return last
 
     # -- replay and persistence -----------------------------------------------------------------------
-    def _fresh(self) -> TeachingSession:
-        new = object.__new__(type(self))
-        new.__dict__.update({k: v for k, v in self.__dict__.items()})
-        new.reset()
-        return new
-
     def _adopt(self, other: TeachingSession) -> None:
         self.__dict__.update(other.__dict__)
 
@@ -493,45 +414,17 @@ class TeachingSession:
 
     def to_dict(self) -> dict:
         """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
-        teach_on = self._teach_on
-        if isinstance(teach_on, StateAbstraction):
-            teach_on = {"mapping": teach_on.mapping.tolist(), "world": world_spec(teach_on.abstract, None)}
-        elif isinstance(teach_on, tuple):
-            teach_on = list(teach_on)
-        elif isinstance(teach_on, np.integer):
-            teach_on = int(teach_on)
         return {
             "format": FORMAT,
             "version": VERSION,
             "world": self._world_spec,
-            "teach_on": teach_on,
-            "config": asdict(self.config),
+            "teach_on": teach_on_to_json(self._teach_on),
+            "config": config_to_json(self.config),
             "seed": self.seed,
             "rating_scale": self.rating_scale,
             "max_steps": self.max_steps,
             "n_steps": self.n_steps,
-            "steps": [
-                {
-                    "step": r.step,
-                    "episode": r.episode,
-                    "state": r.state,
-                    "proposed_action": r.proposal.action,
-                    "policy": r.proposal.policy.tolist(),
-                    "kind": r.kind,
-                    "action": r.action,
-                    "rating": r.rating,
-                    "value": num(r.value),
-                    "source": r.source,
-                    "weights": r.weights.tolist(),
-                    "goal_success": num(r.goal_success),
-                    "violations": num(r.violations),
-                    "ground_goal_success": num(r.ground_goal_success),
-                    "ground_violations": num(r.ground_violations),
-                    "next_state": r.next_state,
-                    "episode_done": r.episode_done,
-                }
-                for r in self._steps
-            ],
+            "steps": [step_to_dict(r) for r in self._steps],
         }
 
     def to_json(self, indent: int | None = 1) -> str:
@@ -545,78 +438,6 @@ class TeachingSession:
             raise ValueError(f"cannot save the session to {str(path)!r}: it is a directory")
         atomic_write_text(path, self.to_json())
         return path
-
-    @classmethod
-    def _settings_from(cls, d: dict) -> dict:
-        ground = world_from_spec(d["world"])
-        if not isinstance(d["config"], dict):
-            raise ValueError(f"session file: 'config' must be an object, got {d['config']!r}")
-        known = {f.name for f in fields(LearnerConfig)}
-        unknown = sorted(set(d["config"]) - known)
-        if unknown:
-            raise ValueError(f"session file: unknown learner settings {unknown}")
-        teach_on = d.get("teach_on")
-        if isinstance(teach_on, dict):
-            try:
-                teach_on = StateAbstraction(ground, world_from_spec(teach_on["world"]), teach_on["mapping"])
-            except KeyError as e:
-                raise ValueError(f"session file: teach_on lacks {e}") from None
-        elif isinstance(teach_on, list):
-            teach_on = tuple(teach_on)
-        world = d["world"]["paper"] if d["world"].get("type") == "paper" else ground
-        return dict(
-            world=world,
-            context=ground.violating_features,
-            teach_on=teach_on,
-            config=LearnerConfig(**d["config"]),
-            seed=d["seed"],
-            rating_scale=d.get("rating_scale", 1.0),
-            max_steps=d.get("max_steps", 100),
-        )
-
-    @staticmethod
-    def _steps_from(d: dict, taught: World) -> list[SessionStep]:
-        out = []
-        for i, r in enumerate(d["steps"], start=1):
-            try:
-                kind = r["kind"]
-                if kind not in KINDS and kind != "none":
-                    raise ValueError(f"session file: step {i} has unknown kind {kind!r}")
-                policy = np.asarray(r["policy"], dtype=np.float64)
-                prop = Proposal(int(r["state"]), int(r["proposed_action"]), policy, int(r["step"]), int(r["episode"]))
-                rating = r["rating"]
-                if rating is not None and rating not in RATINGS:
-                    raise ValueError(f"session file: step {i} has rating {rating!r}, not one of {RATINGS}")
-                rec = SessionStep(
-                    step=int(r["step"]),
-                    episode=int(r["episode"]),
-                    state=int(r["state"]),
-                    proposal=prop,
-                    kind=kind,
-                    action=int(r["action"]),
-                    rating=rating,
-                    value=unnum(r["value"]),
-                    source=str(r["source"]),
-                    weights=np.asarray(r["weights"], dtype=np.float64),
-                    goal_success=unnum(r["goal_success"]),
-                    violations=unnum(r["violations"]),
-                    ground_goal_success=unnum(r["ground_goal_success"]),
-                    ground_violations=unnum(r["ground_violations"]),
-                    next_state=int(r["next_state"]),
-                    episode_done=bool(r["episode_done"]),
-                )
-            except KeyError as e:
-                raise ValueError(f"session file: step {i} lacks {e}") from None
-            except (TypeError, AttributeError) as e:
-                raise ValueError(f"session file: step {i} is malformed ({e})") from None
-            if rec.step != i:
-                raise ValueError(f"session file: step {i} is numbered {rec.step}")
-            if kind == "evaluation" and math.isnan(rec.value):
-                raise ValueError(f"session file: evaluation at step {i} has no value")
-            if rec.weights.shape != (taught.n_features,):
-                raise ValueError(f"session file: step {i} weights must have {taught.n_features} entries")
-            out.append(rec)
-        return out
 
     @classmethod
     def from_json(cls, source, world: str | World | None = None, strict: bool = True) -> TeachingSession:
@@ -634,10 +455,10 @@ class TeachingSession:
             if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
                 raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
         try:
-            session = cls(**cls._settings_from(d))
+            session = cls(**settings_from_dict(d))
         except (TypeError, ValueError) as e:
             raise ValueError(f"session file has bad settings: {e}") from None
-        steps = cls._steps_from(d, session.world)
+        steps = [step_from_dict(r, i, session.world.n_features) for i, r in enumerate(d["steps"], start=1)]
         try:
             session._replay_steps(steps)
         except (TypeError, ValueError) as e:
@@ -703,57 +524,3 @@ class TeachingSession:
 def replay(session_json, strict: bool = True) -> TeachingSession:
     """A fresh session with the recorded feedback of ``session_json`` replayed (same weights bit for bit)."""
     return TeachingSession.from_json(session_json, strict=strict)
-
-
-# -- a scripted person --------------------------------------------------------------------------------
-class ScriptedPerson:
-    """A scripted stand-in for a study participant, driving the *human* path of a session.
-
-    It follows what the study found (Sec. III-A): it instructs while starting
-    out (the first ``warmup`` steps) and right after a setback (a proposal it
-    rated below 0); otherwise it evaluates, rating the proposal on the 5-point
-    scale by the change in path cost to the goal under the context V:
-    +2 the best move, +1 other progress, -1 no progress (staying, a wall, or
-    away from the goal), -2 into a prohibited cell. (0 it never gives: the
-    script always has an opinion.) No randomness: the same session, the same script.
-
-    Args:
-        warmup: instructions at the start.
-        instruct_after_setback: instruct on the step after a negative rating.
-    """
-
-    def __init__(self, warmup: int = 5, instruct_after_setback: bool = True) -> None:
-        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
-            raise ValueError(f"warmup must be an int >= 0, got {warmup!r}")
-        self.warmup = warmup
-        self.instruct_after_setback = bool(instruct_after_setback)
-
-    def rating(self, session: TeachingSession, state: int, action: int) -> int:
-        """The script's rating -2..+2 of ``action`` in ``state``."""
-        world = session.world
-        demo = DemonstrationTeacher(world)
-        s_next = int(world.next_states[state, action])
-        if demo.has_path(state) and action == demo.preferred_action(state):
-            return 2
-        if world.violation_mask()[s_next]:
-            return -2
-        before, after = demo.cost_to_go[state], demo.cost_to_go[s_next]
-        if after < before:
-            return 1
-        return -1
-
-    def teach(self, session: TeachingSession, n_steps: int) -> list[SessionStep]:
-        """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``."""
-        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
-        demo = DemonstrationTeacher(session.world)
-        out = []
-        for _ in range(int(n_steps)):
-            prop = session.propose()
-            last = session.history[-1] if session.history else None
-            setback = self.instruct_after_setback and last is not None and last.rating is not None and last.rating < 0
-            if (session.n_instructions < self.warmup or setback) and demo.has_path(prop.state):
-                out.append(session.instruct(demo.preferred_action(prop.state)))
-            else:
-                out.append(session.evaluate(self.rating(session, prop.state, prop.action)))
-        return out

@@ -1,11 +1,16 @@
-"""The teaching-session file format: versioned JSON, never pickle (see :mod:`normlab.session`).
+"""The teaching-session file format: its records and their versioned JSON, never pickle.
 
 A session file is a JSON object with ``"format": FORMAT`` and ``"version": VERSION``,
 the world (a paper world by name, a grid by its feature map, or a general
 deterministic world by its features and next-state table), the learner's
-settings and every recorded step. This module holds what does not depend on
-the session class: world descriptions, parsing with errors that name what is
-wrong, NaN-free numbers, and atomic writes.
+settings and every recorded step (:class:`SessionStep`, one JSON object each:
+:func:`step_to_dict` / :func:`step_from_dict`). This module holds what does not
+depend on the session controller (:mod:`normlab.session`): the records, world
+descriptions, parsing with errors that name what is wrong, NaN-free numbers, and
+atomic writes. The JavaScript twin (``js/src/session_format.js``) reads and writes
+the same format.
+
+Shape letters: ``A`` actions, ``F`` features.
 """
 
 from __future__ import annotations
@@ -14,15 +19,27 @@ import json
 import math
 import os
 import tempfile
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
+from .abstraction import StateAbstraction
+from .feedback import RATINGS, Evaluation, Feedback, Instruction
+from .learning import LearnerConfig
 from .worlds import GridWorld, World, paper_world
 
 __all__ = [
     "FORMAT",
     "VERSION",
+    "STEP_KINDS",
+    "SOURCES",
+    "Proposal",
+    "SessionStep",
+    "step_to_dict",
+    "step_from_dict",
+    "teach_on_to_json",
+    "settings_from_dict",
     "num",
     "unnum",
     "world_spec",
@@ -31,12 +48,197 @@ __all__ = [
     "read_text",
     "parse_session",
     "atomic_write_text",
+    "config_to_json",
 ]
 
 #: The ``"format"`` field of a saved session.
 FORMAT = "normlab.teaching-session"
 #: The ``"version"`` of the session format this module writes and reads.
 VERSION = 1
+#: The kinds of a step: an instruction, an evaluation, or no feedback (a skip).
+STEP_KINDS: tuple[str, ...] = ("instruction", "evaluation", "none")
+#: Who gave a step's feedback: the person (instruct/evaluate/skip) or an automated teacher.
+SOURCES: tuple[str, ...] = ("person", "teacher")
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """What the robot plans to do now.
+
+    Attributes:
+        state: s, the robot's current state (of the world it is taught on).
+        action: a, its planned action: the masked argmax of pi(.|s).
+        policy: (A,) pi(.|s), its current softmax policy in s (unmasked).
+        step: 1-based index of the step this proposal is for.
+        episode: 1-based episode of that step.
+    """
+
+    state: int
+    action: int
+    policy: np.ndarray = field(repr=False)
+    step: int
+    episode: int = 1
+
+
+@dataclass(frozen=True)
+class SessionStep:
+    """One step of a session: the proposal, the feedback on it, and the result.
+
+    Attributes:
+        step: 1-based index.
+        episode: 1-based episode.
+        state: s, where the robot stood.
+        proposal: what it proposed there (and then did).
+        kind: ``"instruction"``, ``"evaluation"`` or ``"none"`` (a skip).
+        action: the instructed action (-1 unless an instruction).
+        rating: the person's rating -2..+2 (None unless a rated evaluation).
+        value: f given to the learner (NaN unless an evaluation).
+        source: ``"person"`` (instruct/evaluate/skip) or ``"teacher"`` (an automated teacher).
+        weights: (F,) w after the step.
+        goal_success: stochastic goal success after the step (taught world).
+        violations: stochastic violations after the step (taught world).
+        ground_goal_success: the same for the lifted weights on the ground world (NaN without abstraction).
+        ground_violations: likewise.
+        next_state: where the robot went (its own proposed action).
+        episode_done: True if the episode ended with this step (goal or step limit).
+    """
+
+    step: int
+    episode: int
+    state: int
+    proposal: Proposal
+    kind: str
+    action: int
+    rating: int | None
+    value: float
+    source: str
+    weights: np.ndarray = field(repr=False)
+    goal_success: float
+    violations: float
+    ground_goal_success: float
+    ground_violations: float
+    next_state: int
+    episode_done: bool
+
+    @property
+    def feedback(self) -> Feedback | None:
+        """The feedback the learner got (None for a skip)."""
+        if self.kind == "instruction":
+            return Instruction(self.state, self.action)
+        if self.kind == "evaluation":
+            return Evaluation(self.state, self.proposal.action, self.value)
+        return None
+
+
+def step_to_dict(r: SessionStep) -> dict:
+    """One step as the JSON object of the format."""
+    return {
+        "step": r.step,
+        "episode": r.episode,
+        "state": r.state,
+        "proposed_action": r.proposal.action,
+        "policy": r.proposal.policy.tolist(),
+        "kind": r.kind,
+        "action": r.action,
+        "rating": r.rating,
+        "value": num(r.value),
+        "source": r.source,
+        "weights": r.weights.tolist(),
+        "goal_success": num(r.goal_success),
+        "violations": num(r.violations),
+        "ground_goal_success": num(r.ground_goal_success),
+        "ground_violations": num(r.ground_violations),
+        "next_state": r.next_state,
+        "episode_done": r.episode_done,
+    }
+
+
+def step_from_dict(r: dict, i: int, n_features: int) -> SessionStep:
+    """The ``i``-th (1-based) step of a file, checked; ValueError naming the step and what is wrong."""
+    if not isinstance(r, dict):
+        raise ValueError(f"session file: step {i} must be an object, got {type(r).__name__}")
+    try:
+        kind = r["kind"]
+        if kind not in STEP_KINDS:
+            raise ValueError(f"session file: step {i} has unknown kind {kind!r}")
+        policy = np.asarray(r["policy"], dtype=np.float64)
+        prop = Proposal(int(r["state"]), int(r["proposed_action"]), policy, int(r["step"]), int(r["episode"]))
+        rating = r["rating"]
+        if rating is not None and rating not in RATINGS:
+            raise ValueError(f"session file: step {i} has rating {rating!r}, not one of {RATINGS}")
+        rec = SessionStep(
+            step=int(r["step"]),
+            episode=int(r["episode"]),
+            state=int(r["state"]),
+            proposal=prop,
+            kind=kind,
+            action=int(r["action"]),
+            rating=rating,
+            value=unnum(r["value"]),
+            source=str(r["source"]),
+            weights=np.asarray(r["weights"], dtype=np.float64),
+            goal_success=unnum(r["goal_success"]),
+            violations=unnum(r["violations"]),
+            ground_goal_success=unnum(r["ground_goal_success"]),
+            ground_violations=unnum(r["ground_violations"]),
+            next_state=int(r["next_state"]),
+            episode_done=bool(r["episode_done"]),
+        )
+    except KeyError as e:
+        raise ValueError(f"session file: step {i} lacks {e}") from None
+    except (TypeError, AttributeError) as e:
+        raise ValueError(f"session file: step {i} is malformed ({e})") from None
+    if rec.step != i:
+        raise ValueError(f"session file: step {i} is numbered {rec.step}")
+    if kind == "evaluation" and math.isnan(rec.value):
+        raise ValueError(f"session file: evaluation at step {i} has no value")
+    if rec.weights.shape != (n_features,):
+        raise ValueError(f"session file: step {i} weights must have {n_features} entries")
+    return rec
+
+
+def teach_on_to_json(teach_on):
+    """The ``teach_on`` setting of a session as JSON (None, 2, [rows, cols], or a mapping and a world)."""
+    if isinstance(teach_on, StateAbstraction):
+        return {"mapping": teach_on.mapping.tolist(), "world": world_spec(teach_on.abstract, None)}
+    if isinstance(teach_on, tuple):
+        return list(teach_on)
+    if isinstance(teach_on, np.integer):
+        return int(teach_on)
+    return teach_on
+
+
+def config_to_json(config: LearnerConfig) -> dict:
+    return asdict(config)
+
+
+def settings_from_dict(d: dict) -> dict:
+    """The keyword arguments of :class:`~normlab.session.TeachingSession` that a parsed file records."""
+    ground = world_from_spec(d["world"])
+    if not isinstance(d["config"], dict):
+        raise ValueError(f"session file: 'config' must be an object, got {d['config']!r}")
+    known = {f.name for f in fields(LearnerConfig)}
+    unknown = sorted(set(d["config"]) - known)
+    if unknown:
+        raise ValueError(f"session file: unknown learner settings {unknown}")
+    teach_on = d.get("teach_on")
+    if isinstance(teach_on, dict):
+        try:
+            teach_on = StateAbstraction(ground, world_from_spec(teach_on["world"]), teach_on["mapping"])
+        except KeyError as e:
+            raise ValueError(f"session file: teach_on lacks {e}") from None
+    elif isinstance(teach_on, list):
+        teach_on = tuple(teach_on)
+    world = d["world"]["paper"] if d["world"].get("type") == "paper" else ground
+    return dict(
+        world=world,
+        context=ground.violating_features,
+        teach_on=teach_on,
+        config=LearnerConfig(**d["config"]),
+        seed=d["seed"],
+        rating_scale=d.get("rating_scale", 1.0),
+        max_steps=d.get("max_steps", 100),
+    )
 
 
 def num(x: float) -> float | None:

@@ -1,10 +1,10 @@
 """The training loop: episodes in which a teacher gives feedback at every step.
 
-As the authors run it (reference notes): each episode starts on a cell drawn
-uniformly from the start cells (feature 0); at every step the robot proposes
-the masked argmax of its policy, the teacher gives feedback on it, the robot
-learns, then takes *its own* proposed action; the episode ends on entering a
-goal or after ``max_steps`` steps. Curves record the stochastic goal success,
+The step rules are :mod:`normlab.episode`'s (as the authors run it, reference
+notes): each episode starts on a cell drawn uniformly from the start cells
+(feature 0); at every step the robot proposes the masked argmax of its policy,
+the teacher gives feedback on it, the robot learns, then takes *its own*
+proposed action; the episode ends on entering a goal or after ``max_steps`` steps. Curves record the stochastic goal success,
 violations and weights after every step (index 0: before any feedback).
 
 :func:`train_batch` advances many independent runs together: per run, the
@@ -24,8 +24,9 @@ from typing import Literal
 
 import numpy as np
 
-from . import kernels
-from .learning import Learner, LearnerConfig, fast_plan, masked_argmax
+from . import episode, kernels
+from .episode import EpisodeRules, EpisodeState, SingleStream, Streams
+from .learning import Learner, LearnerConfig, fast_plan
 from .teachers import LearnerView, Teacher
 from .worlds import World
 
@@ -137,18 +138,23 @@ class _Metrics:
 def train_batch(
     world: World,
     teachers: Sequence[Teacher],
-    rngs: Sequence[np.random.Generator],
+    rngs: Sequence[np.random.Generator | Streams],
     learner_config: LearnerConfig | None = None,
     config: TrainingConfig | None = None,
     progress: Callable[[int], None] | None = None,
 ) -> list[TrainingRun]:
     """Train B independent runs together; run b uses ``teachers[b]`` and ``rngs[b]`` only.
 
+    The step rules are :mod:`normlab.episode`'s; this driver batches the expensive parts
+    (planning, the 100-step instruction updates, metrics) over the runs in one kernel call.
+
     Args:
         world: a deterministic world (the kernels need next-state tables).
         teachers: B teachers (one object per run: teachers may keep state).
-        rngs: B generators; each drives its run's start cells, teacher draws
-            and instruction batches.
+        rngs: B generators (each drives its run's start cells, teacher draws and
+            instruction batches, as a :class:`~normlab.episode.SingleStream`), or B
+            :class:`~normlab.episode.Streams` (e.g. ``KeyedStreams(seed)``, the streams of a
+            :class:`~normlab.session.TeachingSession` of that seed).
         learner_config: the learner's hyperparameters.
         config: episodes, step limit and metric choices.
         progress: called with the number of run-steps done at each step.
@@ -158,23 +164,15 @@ def train_batch(
     """
     lc = learner_config if learner_config is not None else LearnerConfig()
     tc = config if config is not None else TrainingConfig()
-    if not world.is_deterministic:
-        raise ValueError(f"train_batch needs a deterministic world; {world.name!r} is stochastic")
     if len(teachers) != len(rngs) or len(teachers) == 0:
         raise ValueError(f"need one teacher per generator, got {len(teachers)} teachers and {len(rngs)} rngs")
     if len({id(t) for t in teachers}) != len(teachers):
         raise ValueError("each run needs its own teacher object (teachers may keep per-run state)")
-    for r in rngs:
-        if not isinstance(r, np.random.Generator):
-            raise TypeError(f"rngs must be numpy Generators, got {type(r).__name__}")
-    starts = np.array(world.start_states)
-    if len(starts) == 0:
-        raise ValueError(f"{world.name!r} has no start cells (non-goal cells of features {world.start_features})")
+    streams = [r if isinstance(r, Streams) else SingleStream(r) for r in rngs]
+    rules = EpisodeRules.of(world, tc.max_steps, tc.episodes)
     n_runs = len(teachers)
-    learners = [Learner(world, lc, rng=rngs[b], backend="fast") for b in range(n_runs)]
+    learners = [Learner(world, lc, rng=streams[b].learner, backend="fast") for b in range(n_runs)]
     measure = _Metrics(world, lc, tc)
-    mask = world.action_mask()
-    goal = world.goal_mask()
     nxt = world.next_states
     phi = world.features_np
     mode = kernels.EVAL_CLIPPED if lc.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
@@ -190,9 +188,7 @@ def train_batch(
         }
         for b in range(n_runs)
     ]
-    state = np.full(n_runs, -1)
-    episode = np.zeros(n_runs, dtype=np.int64)
-    t_in_episode = np.zeros(n_runs, dtype=np.int64)
+    eps = [EpisodeState() for _ in range(n_runs)]
     running = np.ones(n_runs, dtype=bool)
     n_max = lc.instruction_batch
 
@@ -209,16 +205,12 @@ def train_batch(
         e_actions = np.zeros(n_runs, dtype=np.int64)
         e_values = np.zeros(n_runs)
         for b in active:
-            rng = rngs[b]
-            if state[b] < 0:
-                state[b] = starts[rng.integers(len(starts))]
-                episode[b] += 1
-                t_in_episode[b] = 0
-            s = int(state[b])
-            a = masked_argmax(pi[b, s], mask[s])
+            eps[b] = episode.begin(rules, eps[b], streams[b])
+            s = eps[b].state
+            a = episode.propose(rules, pi[b], eps[b])
             proposals[b] = a
             view = LearnerView(world, s, a, pi[b], float(gs[b]), float(pv[b]))
-            fb = teachers[b].feedback(view, rng)
+            fb = teachers[b].feedback(view, streams[b].teacher(len(logs[b]["gs"])))
             if fb is None:
                 continue
             p = learners[b].prepare(fb)
@@ -273,18 +265,13 @@ def train_batch(
             log["w"].append(weights[b].copy())
             log["kind"].append(0 if fb is None else KINDS.index(fb.kind))
             log["value"].append(fb.value if fb is not None else np.nan)
-            log["state"].append(state[b])
+            log["state"].append(eps[b].state)
             log["action"].append(proposals[b])
             log["taught"].append(fb.action if fb is not None and fb.kind == "instruction" else -1)
-            log["episode"].append(episode[b])
-            s_next = nxt[state[b], proposals[b]]
-            t_in_episode[b] += 1
-            if goal[s_next] or t_in_episode[b] >= tc.max_steps:
-                state[b] = -1
-                if episode[b] >= tc.episodes:
-                    running[b] = False
-            else:
-                state[b] = s_next
+            log["episode"].append(eps[b].episode)
+            eps[b] = episode.advance(rules, eps[b], int(proposals[b])).after
+            if episode.finished(rules, eps[b]):
+                running[b] = False
         if progress is not None:
             progress(len(active))
 
@@ -307,7 +294,7 @@ def train_batch(
 def train(
     world: World,
     teacher: Teacher,
-    rng: np.random.Generator,
+    rng: np.random.Generator | Streams,
     learner_config: LearnerConfig | None = None,
     config: TrainingConfig | None = None,
 ) -> TrainingRun:

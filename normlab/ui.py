@@ -246,7 +246,7 @@ class TeachingPanel(W.VBox):
 
     def _reset(self) -> str:
         n = self.session.n_steps
-        self.previous_session, self.session = self.session, self.session._fresh()
+        self.previous_session, self.session = self.session, self.session.fresh()
         return f"reset: {n} steps cleared (the old session is kept in panel.previous_session)"
 
     def _teacher(self) -> str:

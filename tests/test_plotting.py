@@ -114,7 +114,13 @@ def test_plot_weights_one_line_per_feature_in_feature_colours():
     lines = ax.get_lines()[:5]
     assert [to_hex(line.get_color()) for line in lines] == list(plotting.LINE_COLOURS)
     assert np.allclose(lines[3].get_ydata(), w[:, 3])
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["0 white", "1 blue", "2 orange", "3 yellow", "4 green"]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "0 white",
+        "1 blue",
+        "2 orange",
+        "3 yellow",
+        "4 green",
+    ]
     with pytest.raises(ValueError):
         plotting.plot_weights(np.zeros(5))
 
