@@ -1,0 +1,329 @@
+"""Generate the test vectors of the JavaScript twin (js/test/vectors/<family>.json) from Python.
+
+normlab (Python, numpy) is the reference; js/test/*.test.js compare the JavaScript numbers with
+these files. Each family is a function returning a JSON-able dict, registered with
+``@family("name")``; adding a family is adding one such function (and a test that reads it).
+
+    python tools/make_js_vectors.py            # write every family
+    python tools/make_js_vectors.py random     # write only the named families
+    python tools/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
+
+The files are deterministic (same inputs, same bytes), so ``--check`` (and
+tests/test_js_vectors.py) catch stale vectors. Numbers: ints that fit in a double exactly
+(< 2**53) are JSON numbers; wider ones (uint64 outputs, 128-bit states, big seeds) are decimal
+strings; floats are written by ``repr`` and so parse back in JavaScript to the same double.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+VECTORS_DIR = ROOT / "js" / "test" / "vectors"
+
+FAMILIES: dict[str, Callable[[], dict]] = {}
+
+
+def family(name: str) -> Callable[[Callable[[], dict]], Callable[[], dict]]:
+    """Register ``fn`` as the generator of ``js/test/vectors/<name>.json``."""
+
+    def register(fn: Callable[[], dict]) -> Callable[[], dict]:
+        if name in FAMILIES:
+            raise ValueError(f"vector family {name!r} registered twice")
+        FAMILIES[name] = fn
+        return fn
+
+    return register
+
+
+# --------------------------------------------------------------------------------------------
+# Writing
+
+
+def _flat(obj) -> bool:
+    """True for a value written on one line: a scalar or a list of scalars."""
+    if isinstance(obj, (dict, list)):
+        return isinstance(obj, list) and not any(isinstance(v, (dict, list)) for v in obj)
+    return True
+
+
+def _dumps(obj, indent: int = 0, width: int = 200) -> str:
+    """JSON with one line per record: containers short enough (or flat lists) stay inline."""
+    one_line = json.dumps(obj, ensure_ascii=False, allow_nan=False)
+    if _flat(obj) or len(one_line) + indent <= width:
+        return one_line
+    pad = " " * (indent + 1)
+    if isinstance(obj, dict):
+        items = [f"{pad}{json.dumps(k)}: {_dumps(v, indent + 1, width)}" for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + " " * indent + "}"
+    items = [pad + _dumps(v, indent + 1, width) for v in obj]
+    return "[\n" + ",\n".join(items) + "\n" + " " * indent + "]"
+
+
+def render(name: str) -> str:
+    """The text of ``<name>.json``, freshly generated."""
+    data = FAMILIES[name]()
+    return _dumps(data) + "\n"
+
+
+def _selected(names: Sequence[str] | None) -> list[str]:
+    if not names:
+        return sorted(FAMILIES)
+    unknown = [n for n in names if n not in FAMILIES]
+    if unknown:
+        raise SystemExit(f"unknown vector families: {', '.join(unknown)} (known: {', '.join(sorted(FAMILIES))})")
+    return list(names)
+
+
+def stale_families(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR) -> list[str]:
+    """The families whose committed file is missing or differs from a fresh generation."""
+    stale = []
+    for name in _selected(names):
+        path = out_dir / f"{name}.json"
+        if not path.exists() or path.read_text(encoding="utf-8") != render(name):
+            stale.append(name)
+    return stale
+
+
+def write(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name in _selected(names):
+        path = out_dir / f"{name}.json"
+        path.write_text(render(name), encoding="utf-8")
+        paths.append(path)
+    return paths
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "families", nargs="*", help=f"families to write (default: all of {', '.join(sorted(FAMILIES))})"
+    )
+    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a committed file is stale")
+    parser.add_argument("--out-dir", type=Path, default=VECTORS_DIR, help="default: js/test/vectors")
+    args = parser.parse_args(argv)
+    if args.check:
+        stale = stale_families(args.families, args.out_dir)
+        for name in stale:
+            print(
+                f"stale: {args.out_dir / (name + '.json')} (run python tools/make_js_vectors.py {name})",
+                file=sys.stderr,
+            )
+        return 1 if stale else 0
+    for path in write(args.families, args.out_dir):
+        print(f"wrote {path}")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# Family "random": numpy's default_rng (SeedSequence -> PCG64 -> Generator), for js/src/random.js
+
+
+def _seed_json(seed):
+    """A seed with every integer as a decimal string (numpy reads those the same way)."""
+    if isinstance(seed, (list, tuple)):
+        return [_seed_json(s) for s in seed]
+    return str(int(seed))
+
+
+def _state_json(bit_generator) -> dict:
+    st = bit_generator.state
+    return {
+        "bit_generator": st["bit_generator"],
+        "state": {"state": str(st["state"]["state"]), "inc": str(st["state"]["inc"])},
+        "has_uint32": int(st["has_uint32"]),
+        "uinteger": int(st["uinteger"]),
+    }
+
+
+# Entropy for SeedSequence / default_rng: ints (small, 32-bit edges, beyond 2**53, several
+# words), lists in normlab's stream forms [seed, 0], [seed, 1, episode], [seed, 2, step],
+# longer than the pool (the "remaining entropy" loop), empty and nested.
+_SEEDS = [
+    0,
+    1,
+    42,
+    12345,
+    2**32 - 1,
+    2**32,
+    2**53 - 1,
+    2**53,
+    2**53 + 1,
+    2**64 + 3,
+    2**128 - 1,
+    2**160 + 2**96 + 7,
+    [],
+    [0],
+    [12345, 0],
+    [12345, 1, 0],
+    [12345, 1, 17],
+    [12345, 2, 0],
+    [12345, 2, 311],
+    [7, 3],
+    [2**40, 5],
+    [1, 2, 3, 4, 5, 6],
+    [[1, 2], [3]],
+]
+_SPAWNED = [(12345, (0,)), (12345, (1, 2)), ([12345, 1, 3], (4,)), (0, (0,))]
+
+
+def _seed_sequences() -> list[dict]:
+    from numpy.random.bit_generator import _coerce_to_uint32_array
+
+    cases = [(seed, ()) for seed in _SEEDS] + list(_SPAWNED)
+    out = []
+    for seed, spawn_key in cases:
+        ss = np.random.SeedSequence(seed, spawn_key=spawn_key)
+        out.append(
+            {
+                "entropy": _seed_json(seed),
+                "spawn_key": [int(k) for k in spawn_key],
+                "words": [int(w) for w in _coerce_to_uint32_array(seed)],
+                "pool": [int(w) for w in ss.pool],
+                "state_uint32": [int(w) for w in ss.generate_state(8, np.uint32)],
+                "state_uint64": [str(int(w)) for w in ss.generate_state(4, np.uint64)],
+                "pcg64": _state_json(np.random.PCG64(ss)),
+            }
+        )
+    return out
+
+
+def _raw_outputs() -> list[dict]:
+    out = []
+    for seed in [0, 12345, [12345, 0], [12345, 1, 17], 2**53 + 1]:
+        uint64 = np.random.default_rng(seed).bit_generator.random_raw(8)
+        g32 = np.random.default_rng(seed)
+        uint32 = [int(g32.integers(0, 2**32, dtype=np.uint32)) for _ in range(9)]
+        gd = np.random.default_rng(seed)
+        doubles = [float(gd.random()) for _ in range(8)]
+        out.append(
+            {
+                "seed": _seed_json(seed),
+                "uint64": [str(int(v)) for v in uint64],
+                "uint32": uint32,
+                "uint32_state": _state_json(g32.bit_generator),
+                "random": doubles,
+            }
+        )
+    return out
+
+
+def _apply(rng: np.random.Generator, op: str, args: list, kwargs: dict):
+    """One call of a stream, in the form the JS test replays it."""
+    if op == "integers":
+        return int(rng.integers(*args))
+    if op == "random":
+        return float(rng.random())
+    if op == "choice":
+        res = rng.choice(args[0], *args[1:], **kwargs)
+        return [int(v) for v in res] if isinstance(res, np.ndarray) else int(res)
+    if op == "uint32":  # next_uint32: the buffered half of a 64-bit output, or a fresh one
+        return int(rng.integers(0, 2**32, dtype=np.uint32))
+    if op == "uint64":  # next_uint64 (random_raw), which leaves the 32-bit buffer alone
+        return str(int(rng.bit_generator.random_raw()))
+    raise ValueError(f"unknown op {op!r}")
+
+
+def _nofalse(k):
+    return {"replace": False, **k}
+
+
+# One call per entry: (op, args, kwargs). integers(n) at the edges of numpy's 32-bit and 64-bit
+# paths, random(), raw outputs, and choice(n, min(100, n), replace=False) across Floyd (with
+# k == n: a permutation), the tail shuffle (pop > 10000, size > pop // 50, or // 20 without
+# shuffle), choice with replacement and a scalar choice. Draws that consume an odd number of
+# 32-bit outputs leave half of one for the next call: the order of the script matters.
+_SCRIPT = [
+    ("integers", [1], {}),
+    ("integers", [2], {}),
+    ("random", [], {}),
+    ("integers", [3], {}),
+    ("choice", [1, 1], _nofalse({})),
+    ("integers", [7], {}),
+    ("uint32", [], {}),
+    ("choice", [2, 2], _nofalse({})),
+    ("random", [], {}),
+    ("integers", [36], {}),
+    ("choice", [5, 5], _nofalse({})),
+    ("integers", [4], {}),
+    ("uint64", [], {}),
+    ("choice", [99, 99], _nofalse({})),
+    ("integers", [2**31 - 1], {}),
+    ("choice", [100, 100], _nofalse({})),
+    ("integers", [2**32 + 5], {}),
+    ("random", [], {}),
+    ("choice", [101, 100], _nofalse({})),
+    ("uint32", [], {}),
+    ("choice", [250, 100], _nofalse({})),
+    ("integers", [2**32], {}),
+    ("choice", [1000, 100], _nofalse({})),
+    ("integers", [2**32 - 1], {}),
+    ("integers", [2**53], {}),
+    ("choice", [10001, 100], _nofalse({})),
+    ("integers", [-5, 5], {}),
+    ("choice", [20000, 100], _nofalse({})),
+    ("choice", [10001, 200], _nofalse({})),
+    ("random", [], {}),
+    ("choice", [10001, 201], _nofalse({})),
+    ("integers", [2**31], {}),
+    ("choice", [20000, 401], _nofalse({})),
+    ("choice", [10001, 501], _nofalse({"shuffle": False})),
+    ("choice", [10001, 500], _nofalse({"shuffle": False})),
+    ("choice", [300, 100], _nofalse({"shuffle": False})),
+    ("choice", [7, 3], {"replace": True}),
+    ("choice", [2**33, 3], {"replace": True}),
+    ("choice", [9], _nofalse({})),
+    ("integers", [2**53 - 10, 2**53], {}),
+    ("choice", [5000, 100], _nofalse({})),
+    ("integers", [36], {}),
+]
+_STREAM_SEEDS = [0, 12345, [12345, 0], [12345, 1, 3], [12345, 2, 57], 2**53 + 1, [99, 7]]
+
+
+def _stream(seed, script) -> dict:
+    rng = np.random.default_rng(seed)
+    calls = []
+    for op, args, kwargs in script:
+        out = _apply(rng, op, args, kwargs)
+        calls.append({"op": op, "args": args, "kwargs": kwargs, "out": out, "state": _state_json(rng.bit_generator)})
+    return {"seed": _seed_json(seed), "calls": calls, "state": _state_json(rng.bit_generator)}
+
+
+def _session_like() -> list:
+    """A learner's stream: one choice(len(buffer), min(100, len(buffer))) per instruction."""
+    script = []
+    for n in [*range(1, 131), 499, 500, 1000, 2500, 5000]:
+        script.append(("choice", [n, min(100, n)], _nofalse({})))
+        if n % 10 == 0:
+            script.append(("random", [], {}))
+        if n % 15 == 0:
+            script.append(("integers", [36], {}))
+    return script
+
+
+@family("random")
+def random_vectors() -> dict:
+    streams = []
+    for i, seed in enumerate(_STREAM_SEEDS):
+        r = (5 * i) % len(_SCRIPT)  # each seed meets the calls in another order
+        streams.append(_stream(seed, _SCRIPT[r:] + _SCRIPT[:r]))
+    streams.append(_stream([12345, 0], list(reversed(_SCRIPT))))
+    streams.append(_stream([12345, 0], [("choice", [10050, 10050], _nofalse({})), ("integers", [3], {})]))
+    streams.append(_stream([2024, 0], _session_like()))
+    return {
+        "about": "numpy.random.default_rng draws for js/src/random.js; written by tools/make_js_vectors.py, do not edit",
+        "seed_sequences": _seed_sequences(),
+        "raw": _raw_outputs(),
+        "streams": streams,
+    }
+
+
+if __name__ == "__main__":
+    sys.exit(main())
