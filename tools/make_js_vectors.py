@@ -325,5 +325,318 @@ def random_vectors() -> dict:
     }
 
 
+# --------------------------------------------------------------------------------------------
+# Families of the teaching maths: normlab's numbers for js/src/{worlds,planning,learning,metrics,
+# teachers,abstraction,session}.js. Arrays are flattened row-major; floats are repr-exact.
+
+
+def _nl():
+    import normlab  # imported here so that the "random" family needs numpy only
+
+    return normlab
+
+
+def _flat_list(x) -> list:
+    return np.asarray(x).ravel().tolist()
+
+
+def _custom_grid():
+    return _nl().GridWorld("0 1 4\n0 3 0\n0 0 2", name="mine")
+
+
+def _worlds():
+    nl = _nl()
+    return {name: nl.paper_world(name) for name in ("6x6", "3x3", "5x10")} | {"mine": _custom_grid()}
+
+
+@family("worlds")
+def _worlds_family() -> dict:
+    nl = _nl()
+    out = {}
+    for key, w in _worlds().items():
+        out[key] = {
+            "map": w.feature_map.tolist(),
+            "next_states": _flat_list(w.next_states),
+            "action_mask": [int(x) for x in _flat_list(w.action_mask())],
+            "start_states": list(w.start_states),
+            "goal_states": list(w.goal_states),
+            "violation_states": list(w.violation_states),
+            "state_features": _flat_list(w.state_features),
+        }
+    blue = nl.paper_world("3x3").with_context((1, 3))
+    out["3x3 V={1,3}"] = {"violation_states": list(blue.violation_states)}
+    return out
+
+
+_CONFIGS = {
+    "paper": dict(beta=10.0, gamma=0.9, iterations=50),
+    "soft": dict(beta=1.0, gamma=0.5, iterations=7),
+    "sharp": dict(beta=100.0, gamma=0.99, iterations=50),
+}
+
+
+def _weight_sets(world) -> dict:
+    nl = _nl()
+    rng = np.random.default_rng([2026, world.n_states])
+    return {
+        "zero": np.zeros(world.n_features),
+        "context": nl.context_reward(world),
+        "random": rng.normal(0.0, 2.0, world.n_features),
+        "steep": np.array([0.0, -50.0, 30.0, -80.0, 100.0])[: world.n_features],
+    }
+
+
+@family("planning")
+def _planning_family() -> dict:
+    from normlab.learning import fast_plan
+
+    cases = []
+    for key, w in _worlds().items():
+        for wname, weights in _weight_sets(w).items():
+            for c in _CONFIGS.values():
+                out = fast_plan(w, weights[None], c["beta"], c["gamma"], c["iterations"])
+                cases.append(
+                    {
+                        "world": key,
+                        "weights_name": wname,
+                        "config": c,
+                        "weights": weights.tolist(),
+                        "q": _flat_list(out["q"][0]),
+                        "v": _flat_list(out["v"][0]),
+                        "policy": _flat_list(out["policy"][0]),
+                        "log_policy": _flat_list(out["log_policy"][0]),
+                    }
+                )
+    return {"cases": cases}
+
+
+@family("updates")
+def _updates_family() -> dict:
+    """One instruction update (a batch, 100 steps and 10), one evaluation update (both scalings)."""
+    from normlab import kernels
+
+    cases = []
+    for key, w in _worlds().items():
+        rng = np.random.default_rng([7, w.n_states])
+        for wname, weights in _weight_sets(w).items():
+            if wname == "steep":
+                continue
+            c = _CONFIGS["paper"]
+            for n_steps, n in ((100, 1), (10, 37)):
+                states = rng.integers(w.n_states, size=n)
+                actions = rng.integers(w.n_actions, size=n)
+                new = weights.astype(np.float64).copy()
+                kernels.instruction_update_one(
+                    new,
+                    states,
+                    actions,
+                    w.features_np,
+                    w.next_states,
+                    c["beta"],
+                    c["gamma"],
+                    c["iterations"],
+                    1e-3,
+                    n_steps,
+                )
+                cases.append(
+                    {
+                        "kind": "instruction",
+                        "world": key,
+                        "weights": weights.tolist(),
+                        "states": states.tolist(),
+                        "actions": actions.tolist(),
+                        "instruction_steps": n_steps,
+                        "result": new.tolist(),
+                    }
+                )
+            for mode, scaling in ((kernels.EVAL_PAPER, "paper"), (kernels.EVAL_CLIPPED, "clipped_ratio")):
+                for f in (0.7, -0.05, 3.0):
+                    s, a = int(rng.integers(w.n_states)), int(rng.integers(w.n_actions))
+                    new = weights.astype(np.float64).copy()
+                    kernels.evaluation_update_one(
+                        new, s, a, f, w.features_np, w.next_states, c["beta"], c["gamma"], c["iterations"], 1e-3, mode
+                    )
+                    cases.append(
+                        {
+                            "kind": "evaluation",
+                            "world": key,
+                            "weights": weights.tolist(),
+                            "state": s,
+                            "action": a,
+                            "value": f,
+                            "scaling": scaling,
+                            "result": new.tolist(),
+                        }
+                    )
+    return {"cases": cases}
+
+
+@family("learner")
+def _learner_family() -> dict:
+    """A Learner fed 130 instructions and some evaluations: buffer draws (numpy's choice) and updates."""
+    nl = _nl()
+    out = []
+    for key, steps in (("3x3", 5), ("6x6", 3)):
+        w = nl.paper_world(key)
+        config = nl.LearnerConfig(instruction_steps=steps)
+        learner = nl.Learner(w, config, rng=np.random.default_rng([11, 0]))
+        demo = nl.DemonstrationTeacher(w)
+        rng = np.random.default_rng(3)
+        feed, weights = [], []
+        for i in range(140):
+            s = int(rng.integers(w.n_states))
+            if i % 9 == 4:
+                fb = nl.Evaluation(s, int(rng.integers(w.n_actions)), float(rng.normal()))
+            else:
+                fb = nl.Instruction(s, int(demo.actions[s]) if demo.has_path(s) else int(nl.Action.STAY))
+            learner.give(fb)
+            feed.append(fb.to_dict())
+            weights.append(learner.weights.tolist())
+        out.append({"world": key, "instruction_steps": steps, "seed": [11, 0], "feedback": feed, "weights": weights})
+    return {"cases": out}
+
+
+@family("metrics")
+def _metrics_family() -> dict:
+    nl = _nl()
+    cases = []
+    for key, w in _worlds().items():
+        rng = np.random.default_rng([5, w.n_states])
+        for _ in range(3):
+            pi = rng.dirichlet(np.full(w.n_actions, 0.5), size=w.n_states)
+            row = {"world": key, "policy": _flat_list(pi)}
+            for h in (None, 1, 7, 100):
+                row[f"goal_success_H{h}"] = float(nl.goal_success(pi, w, horizon=h))
+            row["violations_paper"] = float(nl.violation_rate(pi, w))
+            row["violations_scripts"] = float(nl.violation_rate(pi, w, definition="scripts"))
+            cases.append(row)
+    return {"cases": cases}
+
+
+@family("teachers")
+def _teachers_family() -> dict:
+    nl = _nl()
+    paths, rewards, advantages, mixed = [], [], [], []
+    for key, w in _worlds().items():
+        for ctx in ((3,), (1, 3), (2,), ()):
+            if any(not w.states_with_features(f) for f in ctx):
+                continue
+            cw = w.with_context(ctx)
+            for goal in ("nearest", "first"):
+                ctg, actions = nl.path_costs(cw, goal=goal)
+                paths.append(
+                    {
+                        "world": key,
+                        "context": list(ctx),
+                        "goal": goal,
+                        "cost_to_go": [float(x) if np.isfinite(x) else None for x in ctg],
+                        "actions": actions.tolist(),
+                    }
+                )
+            rewards.append({"world": key, "context": list(ctx), "reward": nl.context_reward(cw).tolist()})
+        rng = np.random.default_rng([9, w.n_states])
+        teacher = nl.EvaluativeTeacher(w)
+        for _ in range(2):
+            pi = rng.dirichlet(np.ones(w.n_actions), size=w.n_states)
+            advantages.append(
+                {"world": key, "policy": _flat_list(pi), "advantages": _flat_list(teacher.advantages(pi))}
+            )
+        demo = nl.DemonstrationTeacher(w)
+        t = nl.MixedTeacher(demo, teacher, 0.5)
+        pi = rng.dirichlet(np.ones(w.n_actions), size=w.n_states)
+        draws = []
+        for step in range(1, 25):
+            s = int(rng.integers(w.n_states))
+            a = int(rng.integers(w.n_actions))
+            fb = t.feedback(nl.LearnerView(w, s, a, pi), np.random.default_rng([4, 2, step]))
+            draws.append({"step": step, "state": s, "action": a, "feedback": fb.to_dict()})
+        mixed.append({"world": key, "policy": _flat_list(pi), "p_instruct": 0.5, "seed": 4, "draws": draws})
+    return {"paths": paths, "rewards": rewards, "advantages": advantages, "mixed": mixed}
+
+
+@family("abstraction")
+def _abstraction_family() -> dict:
+    nl = _nl()
+    w6 = nl.paper_world("6x6")
+    rooms = nl.block_abstraction(w6, 2)
+    coarse = nl.block_abstraction(w6, 3, rule="majority")
+    return {
+        "rooms": {
+            "map": rooms.abstract.feature_map.tolist(),
+            "mapping": rooms.mapping.tolist(),
+            "name": rooms.abstract.name,
+        },
+        "majority3": {"map": coarse.abstract.feature_map.tolist(), "mapping": coarse.mapping.tolist()},
+    }
+
+
+#: Scripted sessions: settings and operations that js/test/session.test.js replays.
+SESSION_SCRIPTS = {
+    "6x6 cells": {
+        "settings": {"world": "6x6", "seed": 3},
+        "ops": [
+            ["instruct", 0],
+            ["evaluate", 2],
+            ["skip"],
+            ["teacher", 118, 1.0],
+            ["evaluate", -1],
+            ["undo"],
+            ["teacher", 12, 0.5],
+            ["instruct", 1],
+            ["evaluate", 1],
+        ],
+    },
+    "3x3 clipped": {
+        "settings": {"world": "3x3", "seed": 5, "config": {"evaluation_scaling": "clipped_ratio"}, "max_steps": 12},
+        "ops": [["teacher", 60, 0.0], ["instruct", 0], ["teacher", 110, 1.0], ["evaluate", -2], ["teacher", 20, 0.3]],
+    },
+    "5x10 mixed": {
+        "settings": {"world": "5x10", "seed": 2, "config": {"instruction_steps": 20}},
+        "ops": [["teacher", 230, 0.6], ["skip"], ["evaluate", 0], ["undo"], ["instruct", "left"]],
+    },
+    "6x6 rooms V={1,3}": {
+        "settings": {"world": "6x6", "seed": 1, "teach_on": "rooms", "context": [1, 3]},
+        "ops": [["instruct", 0], ["teacher", 105, 1.0], ["evaluate", 1], ["teacher", 15, 0.5]],
+    },
+}
+
+
+def run_script(script: dict):
+    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, teacher, undo)."""
+    nl = _nl()
+    from normlab.session import TeachingSession
+
+    st = dict(script["settings"])
+    if "config" in st:
+        st["config"] = nl.LearnerConfig(**st["config"])
+    if "context" in st:
+        st["context"] = tuple(st["context"])
+    session = TeachingSession(**st)
+    for op in script["ops"]:
+        if op[0] == "instruct":
+            session.instruct(op[1])
+        elif op[0] == "evaluate":
+            session.propose()
+            session.evaluate(op[1])
+        elif op[0] == "skip":
+            session.skip()
+        elif op[0] == "teacher":
+            session.run_teacher(op[1], p_instruct=op[2])
+        elif op[0] == "undo":
+            session.undo()
+        else:
+            raise ValueError(f"unknown operation {op!r}")
+    return session
+
+
+@family("sessions")
+def _sessions_family() -> dict:
+    out = {}
+    for name, script in SESSION_SCRIPTS.items():
+        session = run_script(script)
+        out[name] = {"script": script, "session": session.to_dict()}
+    return out
+
+
 if __name__ == "__main__":
     sys.exit(main())

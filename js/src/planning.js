@@ -1,0 +1,230 @@
+// Algorithm 1 (softmax value iteration) and its exact reverse-mode gradient.
+// Mirrors normlab/kernels.py loop for loop and in the same summation order, so the
+// numbers agree with normlab to rounding (Math.exp and glibc's exp differ in the last
+// bit for some inputs; see static-panel-notes). V_0 = R is a constant for gradients.
+//
+//   Q(s, a) = V(next(s, a));  pi = softmax(beta Q);  V(s) = R(s) + gamma sum_a pi Q
+//
+// Gradient of one sweep (pi = softmax(beta Q), Qbar = sum_a pi Q):
+//   dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s))),  dQ(s, a)/dV(z) = [next(s, a) = z].
+// Shape letters: S states, A actions, F features, K sweeps. Flat row-major arrays.
+
+export const EVAL_PAPER = 0;
+export const EVAL_CLIPPED = 1;
+
+/** The learner's hyperparameters (normlab.LearnerConfig; paper / reference-notes defaults). */
+export const DEFAULT_CONFIG = Object.freeze({
+  beta: 10.0,
+  gamma: 0.9,
+  iterations: 50,
+  learning_rate: 1e-3,
+  instruction_batch: 100,
+  instruction_steps: 100,
+  evaluation_scaling: "paper",
+});
+
+/** A checked learner config (snake_case keys, as in the session file). */
+export function learnerConfig(changes = {}) {
+  const known = Object.keys(DEFAULT_CONFIG);
+  const unknown = Object.keys(changes).filter((k) => !known.includes(k)).sort();
+  if (unknown.length) throw new Error(`unknown learner settings ${JSON.stringify(unknown)}`);
+  const c = { ...DEFAULT_CONFIG, ...changes };
+  if (!(typeof c.beta === "number" && Number.isFinite(c.beta) && c.beta > 0)) throw new Error(`beta must be a finite number > 0, got ${c.beta}`);
+  if (!(typeof c.gamma === "number" && c.gamma >= 0 && c.gamma <= 1)) throw new Error(`gamma must lie in [0, 1], got ${c.gamma}`);
+  for (const k of ["iterations", "instruction_batch", "instruction_steps"]) {
+    if (!Number.isInteger(c[k]) || c[k] < 1) throw new Error(`${k} must be an int >= 1, got ${c[k]}`);
+  }
+  if (!(typeof c.learning_rate === "number" && Number.isFinite(c.learning_rate) && c.learning_rate > 0)) {
+    throw new Error(`learning_rate must be > 0, got ${c.learning_rate}`);
+  }
+  if (c.evaluation_scaling !== "paper" && c.evaluation_scaling !== "clipped_ratio") {
+    throw new Error(`evaluation_scaling must be 'paper' or 'clipped_ratio', got '${c.evaluation_scaling}'`);
+  }
+  return Object.freeze(c);
+}
+
+/** R(s) = w . phi(s): w (F,), phi (S, F) -> out (S,). */
+export function reward(w, phi, S, F, out = new Float64Array(S)) {
+  for (let s = 0; s < S; s++) {
+    let acc = 0.0;
+    for (let f = 0; f < F; f++) acc += phi[s * F + f] * w[f];
+    out[s] = acc;
+  }
+  return out;
+}
+
+/** Scratch arrays of one planning run: qs, pis (K, S, A), reward, v, ev, vNew (S,), gQ (S, A), gW (F,), gR, gV (S,). */
+export function workspace(K, S, A, F) {
+  return {
+    qs: new Float64Array(K * S * A),
+    pis: new Float64Array(K * S * A),
+    reward: new Float64Array(S),
+    v: new Float64Array(S),
+    vNew: new Float64Array(S),
+    ev: new Float64Array(S),
+    gQ: new Float64Array(S * A),
+    gW: new Float64Array(F),
+    gR: new Float64Array(S),
+    gV: new Float64Array(S),
+  };
+}
+
+/**
+ * K sweeps of Algorithm 1 from V = R; fills ws.qs, ws.pis (K, S, A) and ws.v (S,).
+ * exp(beta (V(z) - max V)) is computed once per state z and shared by every (s, a) that
+ * leads to z; a row whose largest term underflows is recomputed with its own maximum.
+ */
+export function forward(rew, next, beta, gamma, K, S, A, ws) {
+  const { qs, pis, ev } = ws;
+  let v = ws.v, vNew = ws.vNew;
+  v.set(rew);
+  for (let k = 0; k < K; k++) {
+    let m = v[0];
+    for (let z = 1; z < S; z++) if (v[z] > m) m = v[z];
+    for (let z = 0; z < S; z++) ev[z] = Math.exp(beta * (v[z] - m));
+    const base = k * S * A;
+    for (let s = 0; s < S; s++) {
+      const row = base + s * A;
+      let zSum = 0.0;
+      let eMax = 0.0;
+      for (let a = 0; a < A; a++) {
+        const z = next[s * A + a];
+        qs[row + a] = v[z];
+        const e = ev[z];
+        pis[row + a] = e;
+        zSum += e;
+        if (e > eMax) eMax = e;
+      }
+      if (eMax < 1e-300) {
+        let mRow = qs[row];
+        for (let a = 1; a < A; a++) if (qs[row + a] > mRow) mRow = qs[row + a];
+        zSum = 0.0;
+        for (let a = 0; a < A; a++) {
+          const e = Math.exp(beta * (qs[row + a] - mRow));
+          pis[row + a] = e;
+          zSum += e;
+        }
+      }
+      let acc = 0.0;
+      for (let a = 0; a < A; a++) {
+        const p = pis[row + a] / zSum;
+        pis[row + a] = p;
+        acc += p * qs[row + a];
+      }
+      vNew[s] = rew[s] + gamma * acc;
+    }
+    const t = v; v = vNew; vNew = t;
+  }
+  // after K swaps the last V is in `v`; keep ws.v pointing at it
+  ws.v = v;
+  ws.vNew = vNew;
+}
+
+function logSoftmaxRow(q, off, A, beta, out, outOff) {
+  let m = -Infinity;
+  for (let a = 0; a < A; a++) if (q[off + a] > m) m = q[off + a];
+  let z = 0.0;
+  for (let a = 0; a < A; a++) z += Math.exp(beta * (q[off + a] - m));
+  const lz = Math.log(z);
+  for (let a = 0; a < A; a++) out[outOff + a] = beta * (q[off + a] - m) - lz;
+}
+
+/** dL/dw (F,) into ws.gW from dL/dQ_K (S, A) in ws.gQ (overwritten). */
+export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
+  const { gQ, qs, pis, gR, gV, gW } = ws;
+  gR.fill(0.0);
+  for (let k = K - 1; k > 0; k--) {
+    gV.fill(0.0);
+    for (let s = 0; s < S; s++) for (let a = 0; a < A; a++) gV[next[s * A + a]] += gQ[s * A + a];
+    const base = (k - 1) * S * A;
+    for (let s = 0; s < S; s++) {
+      gR[s] += gV[s];
+      const row = base + s * A;
+      let qbar = 0.0;
+      for (let a = 0; a < A; a++) qbar += pis[row + a] * qs[row + a];
+      for (let a = 0; a < A; a++) {
+        const p = pis[row + a];
+        gQ[s * A + a] = gV[s] * gamma * p * (1.0 + beta * (qs[row + a] - qbar));
+      }
+    }
+  }
+  for (let f = 0; f < F; f++) {
+    let acc = 0.0;
+    for (let s = 0; s < S; s++) acc += phi[s * F + f] * gR[s];
+    gW[f] = acc;
+  }
+}
+
+/**
+ * Plan under R(s) = w . phi(s): returns q (S, A), v (S,), policy and logPolicy (S, A).
+ * @param {import("./worlds.js").World} world
+ * @param {ArrayLike<number>} w (F,)
+ */
+export function plan(world, w, config = DEFAULT_CONFIG) {
+  const { nStates: S, nActions: A, nFeatures: F } = world;
+  const K = config.iterations;
+  const ws = workspace(K, S, A, F);
+  reward(w, world.phi, S, F, ws.reward);
+  forward(ws.reward, world.next, config.beta, config.gamma, K, S, A, ws);
+  const last = (K - 1) * S * A;
+  const q = ws.qs.slice(last, last + S * A);
+  const logPolicy = new Float64Array(S * A);
+  const policy = new Float64Array(S * A);
+  for (let s = 0; s < S; s++) {
+    logSoftmaxRow(q, s * A, A, config.beta, logPolicy, s * A);
+    for (let a = 0; a < A; a++) policy[s * A + a] = Math.exp(logPolicy[s * A + a]);
+  }
+  return { q, v: ws.v.slice(), policy, logPolicy, S, A };
+}
+
+/**
+ * Gradient descent on the mean NLL of the N pairs (states, actions): w (F,) updated in place.
+ * Each of ``config.instruction_steps`` steps re-plans and takes w -= lr * grad mean(-log pi(a|s))
+ * (kernels.instruction_update_one).
+ */
+export function instructionUpdate(w, states, actions, world, config = DEFAULT_CONFIG) {
+  const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
+  const { beta, gamma, learning_rate: lr, instruction_steps: nSteps } = config;
+  const K = config.iterations;
+  const ws = workspace(K, S, A, F);
+  const n = states.length;
+  const scale = beta / n;
+  const last = (K - 1) * S * A;
+  for (let step = 0; step < nSteps; step++) {
+    reward(w, phi, S, F, ws.reward);
+    forward(ws.reward, next, beta, gamma, K, S, A, ws);
+    const gQ = ws.gQ;
+    gQ.fill(0.0);
+    for (let i = 0; i < n; i++) {
+      const s = states[i];
+      for (let a = 0; a < A; a++) gQ[s * A + a] += scale * ws.pis[last + s * A + a];
+      gQ[s * A + actions[i]] -= scale;
+    }
+    backward(next, beta, gamma, K, S, A, phi, F, ws);
+    for (let f = 0; f < F; f++) w[f] -= lr * ws.gW[f];
+  }
+  return w;
+}
+
+/**
+ * One evaluative step on w (F,) in place: w += lr * grad log pi(a|s) * f', with
+ * f' = f (the paper) or clip(f / pi(a|s), -1, 1) ("clipped_ratio", the scripts), pi held constant
+ * (kernels.evaluation_update_one).
+ */
+export function evaluationUpdate(w, s, act, f, world, config = DEFAULT_CONFIG) {
+  const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
+  const { beta, gamma, learning_rate: lr } = config;
+  const K = config.iterations;
+  const ws = workspace(K, S, A, F);
+  ws.gQ.fill(0.0);
+  reward(w, phi, S, F, ws.reward);
+  forward(ws.reward, next, beta, gamma, K, S, A, ws);
+  const last = (K - 1) * S * A;
+  if (config.evaluation_scaling === "clipped_ratio") f = Math.min(1.0, Math.max(-1.0, f / ws.pis[last + s * A + act]));
+  // loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
+  for (let c = 0; c < A; c++) ws.gQ[s * A + c] = f * beta * ws.pis[last + s * A + c];
+  ws.gQ[s * A + act] -= f * beta;
+  backward(next, beta, gamma, K, S, A, phi, F, ws);
+  for (let k = 0; k < F; k++) w[k] -= lr * ws.gW[k];
+  return w;
+}

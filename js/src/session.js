@@ -1,0 +1,309 @@
+// Teach the robot yourself: the mirror of normlab/session.py's TeachingSession.
+// A controller over the Learner and the episode rules of episode.js; it needs no page.
+// At every step the robot proposes (the masked argmax of its policy); the person instructs,
+// evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
+// proposed action. runTeacher lets the automated MixedTeacher continue; undo replays all but
+// the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
+
+import { blockAbstraction } from "./abstraction.js";
+import { advance, begin, EPISODE_START, episodeRules, KeyedStreams, propose } from "./episode.js";
+import { fromRating, instruction, Learner, RATINGS } from "./learning.js";
+import { goalSuccess, violationRate } from "./metrics.js";
+import { learnerConfig, plan } from "./planning.js";
+import {
+  FORMAT, PRODUCER, VERSION, paperNameOf, parseSession, stepFromDict, stepToDict, worldFromSpec, worldSpec,
+} from "./session_format.js";
+import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
+import { ACTIONS, GridWorld, paperWorld } from "./worlds.js";
+
+/** How far a replayed weight may differ from a recorded one when the file came from the other language. */
+export const CROSS_TOLERANCE = 1e-9;
+
+export class TeachingSession {
+  /**
+   * @param {{world?: string|import("./worlds.js").World, context?: number[]|null, teachOn?: null|"rooms"|number,
+   *   config?: object, seed?: number, ratingScale?: number, maxSteps?: number}} options
+   */
+  constructor({ world = "6x6", context = null, teachOn = null, config = {}, seed = 0, ratingScale = 1.0, maxSteps = 100 } = {}) {
+    let ground, paperName = null;
+    if (typeof world === "string") {
+      ground = paperWorld(world);
+      paperName = ground.name;
+    } else if (world && typeof world.nStates === "number") {
+      ground = world;
+      paperName = paperNameOf(world);
+    } else {
+      throw new TypeError(`world must be a paper world name or a World, got ${JSON.stringify(world)}`);
+    }
+    if (context !== null && context !== undefined) ground = ground.withContext(context);
+    if (!Number.isInteger(seed) || seed < 0) throw new Error(`seed must be an int >= 0, got ${JSON.stringify(seed)}`);
+    if (!(typeof ratingScale === "number" && Number.isFinite(ratingScale) && ratingScale > 0)) {
+      throw new Error(`rating_scale must be a finite number > 0, got ${JSON.stringify(ratingScale)}`);
+    }
+    if (!Number.isInteger(maxSteps) || maxSteps < 1) throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
+    let abstraction = null;
+    if (teachOn !== null && teachOn !== undefined) {
+      const block = teachOn === "rooms" ? 2 : teachOn;
+      if (!(ground instanceof GridWorld)) throw new TypeError(`teach_on=${JSON.stringify(teachOn)} needs a GridWorld`);
+      abstraction = blockAbstraction(ground, block);
+    }
+    this.ground = ground;
+    this.abstraction = abstraction;
+    this.world = abstraction ? abstraction.abstract : ground;
+    this.config = learnerConfig(config);
+    this.seed = seed;
+    this.ratingScale = ratingScale;
+    this.maxSteps = maxSteps;
+    this.teachOn = teachOn === "rooms" ? "rooms" : teachOn ?? null;
+    this._paperName = paperName;
+    this._rules = episodeRules(this.world, maxSteps);
+    this.reset();
+  }
+
+  /** Start over: w = 0, no history, a new first episode (same seed, so the same start cell). */
+  reset() {
+    this._streams = new KeyedStreams(this.seed);
+    this.learner = new Learner(this.world, this.config, this._streams.learner);
+    this._steps = [];
+    this._es = begin(this._rules, EPISODE_START, this._streams);
+    this._proposal = null;
+    this._initial = this._measure();
+  }
+
+  /** A new session with the same settings and no steps. */
+  fresh() {
+    const copy = Object.create(Object.getPrototypeOf(this));
+    Object.assign(copy, this);
+    copy.reset();
+    return copy;
+  }
+
+  get history() { return this._steps.slice(); }
+  get weights() { return this.learner.weights; }
+  get policy() { return this.learner.policy; }
+  get state() { return this._es.state; }
+  get episode() { return this._es.episode; }
+  get proposal() { return this._proposal; }
+  get nSteps() { return this._steps.length; }
+  get nInstructions() { return this._steps.filter((s) => s.kind === "instruction").length; }
+  get nEvaluations() { return this._steps.filter((s) => s.kind === "evaluation").length; }
+  get nSkips() { return this._steps.filter((s) => s.kind === "none").length; }
+
+  /** (S, A) the policy of the (lifted) weights on the ground world. */
+  groundPolicy() {
+    if (!this.abstraction) return this.learner.policy;
+    return plan(this.ground, this.abstraction.liftWeights(this.learner.w), this.config).policy;
+  }
+
+  get metrics() {
+    const s = this._steps[this._steps.length - 1];
+    const [gs, pv, ggs, gpv] = s ? [s.goalSuccess, s.violations, s.groundGoalSuccess, s.groundViolations] : this._initial;
+    return { goalSuccess: gs, violations: pv, groundGoalSuccess: ggs, groundViolations: gpv };
+  }
+
+  _measure() {
+    const pi = this.learner.policy;
+    const gs = goalSuccess(pi, this.world), pv = violationRate(pi, this.world);
+    if (!this.abstraction) return [gs, pv, NaN, NaN];
+    const g = this.groundPolicy();
+    return [gs, pv, goalSuccess(g, this.ground), violationRate(g, this.ground)];
+  }
+
+  /** The robot's current state and planned action; shown for evaluation. */
+  propose() {
+    if (this._proposal === null) {
+      const policy = this.learner.policy, A = this.world.nActions, s = this._es.state;
+      this._proposal = Object.freeze({
+        state: s,
+        action: propose(this._rules, policy, this._es),
+        policy: policy.slice(s * A, (s + 1) * A),
+        step: this._steps.length + 1,
+        episode: this._es.episode,
+      });
+    }
+    return this._proposal;
+  }
+
+  _step(feedback, rating, source) {
+    const prop = this.propose();
+    if (feedback !== null) this.learner.give(feedback); // validates first; throws before any change
+    const moved = advance(this._rules, this._es, prop.action);
+    const [gs, pv, ggs, gpv] = this._measure();
+    const kind = feedback === null ? "none" : feedback.kind;
+    const rec = Object.freeze({
+      step: this._steps.length + 1,
+      episode: this._es.episode,
+      state: prop.state,
+      proposal: prop,
+      kind,
+      action: kind === "instruction" ? feedback.action : -1,
+      rating,
+      value: kind === "evaluation" ? feedback.value : NaN,
+      source,
+      weights: Float64Array.from(this.learner.w),
+      goalSuccess: gs,
+      violations: pv,
+      groundGoalSuccess: ggs,
+      groundViolations: gpv,
+      nextState: moved.nextState,
+      episodeDone: moved.episodeDone,
+    });
+    this._steps.push(rec);
+    this._proposal = null;
+    this._es = begin(this._rules, moved.after, this._streams);
+    return rec;
+  }
+
+  /** Show the robot the right action here (0..4 or a name: "up", "right", "down", "left", "stay"); it then acts. */
+  instruct(action) {
+    let a = action;
+    if (typeof action === "string") {
+      a = ACTIONS.indexOf(action.toLowerCase());
+      if (a < 0) throw new Error(`unknown action '${action}': expected one of ${JSON.stringify([...ACTIONS].sort())}`);
+    }
+    this.world.checkAction(a);
+    return this._step(instruction(this.state, a), null, "person");
+  }
+
+  /** Rate the proposed action on the 5-point scale -2..+2; call propose() first. */
+  evaluate(rating) {
+    if (!RATINGS.includes(rating)) {
+      throw new Error(`rating must be one of [-2, -1, 0, 1, 2] (the study's 5-point scale), got ${JSON.stringify(rating)}`);
+    }
+    if (this._proposal === null) throw new Error("nothing to evaluate: call propose() to see the robot's planned action first");
+    const p = this._proposal;
+    return this._step(fromRating(p.state, p.action, rating, this.ratingScale), rating, "person");
+  }
+
+  /** No feedback: the robot just takes its proposed action. */
+  skip() {
+    return this._step(null, null, "person");
+  }
+
+  /** The automated teacher of run_teacher: a MixedTeacher on the taught world (Sec. IV-B). */
+  defaultTeacher(pInstruct = 0.5) {
+    return new MixedTeacher(new DemonstrationTeacher(this.world), new EvaluativeTeacher(this.world), pInstruct);
+  }
+
+  /** Let an automated teacher continue for n steps (its draws at step t from the teacher stream of t). */
+  runTeacher(nSteps, pInstruct = 0.5, teacher = null) {
+    if (!Number.isInteger(nSteps) || nSteps < 1) throw new Error(`n_steps must be an int >= 1, got ${JSON.stringify(nSteps)}`);
+    const t = teacher ?? this.defaultTeacher(pInstruct);
+    const out = [];
+    for (let i = 0; i < nSteps; i++) out.push(this.teacherStep(t));
+    return out;
+  }
+
+  /** One step of an automated teacher (runTeacher is n of these; a page can interleave them with drawing). */
+  teacherStep(teacher) {
+    const prop = this.propose();
+    const m = this.metrics;
+    const view = { world: this.world, state: prop.state, action: prop.action, policy: this.learner.policy, goalSuccess: m.goalSuccess, violations: m.violations };
+    const fb = teacher.feedback(view, this._streams.teacher(prop.step));
+    return this._step(fb, null, "teacher");
+  }
+
+  /** Take back the last step: replay all earlier steps into a fresh session (exact). */
+  undo() {
+    if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
+    const last = this._steps[this._steps.length - 1];
+    const again = this.fresh();
+    again._replaySteps(this._steps.slice(0, -1));
+    Object.assign(this, again);
+    return last;
+  }
+
+  _replaySteps(steps) {
+    for (const rec of steps) {
+      const prop = this.propose();
+      if (rec.state !== prop.state || rec.proposal.action !== prop.action) {
+        throw new Error(`step ${rec.step} does not replay: recorded state/action ${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`);
+      }
+      let fb = null;
+      if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
+      else if (rec.kind === "evaluation") fb = { kind: "evaluation", state: rec.state, action: rec.proposal.action, value: rec.value };
+      this._step(fb, rec.rating, rec.source);
+    }
+  }
+
+  /** The session as a JSON-ready object of the session format (version 1). */
+  toDict() {
+    return {
+      format: FORMAT,
+      version: VERSION,
+      producer: PRODUCER,
+      world: worldSpec(this.ground, this._paperName),
+      teach_on: this.teachOn,
+      config: { ...this.config },
+      seed: this.seed,
+      rating_scale: this.ratingScale,
+      max_steps: this.maxSteps,
+      n_steps: this.nSteps,
+      steps: this._steps.map(stepToDict),
+    };
+  }
+
+  toJSON() {
+    return this.toDict();
+  }
+
+  /** The session as a TrainingRun-like object of per-step arrays (index 0: before any feedback). */
+  asRun() {
+    const s = this._steps;
+    const [gs0, pv0, ggs0, gpv0] = this._initial;
+    return {
+      goalSuccess: [gs0, ...s.map((r) => r.goalSuccess)],
+      violations: [pv0, ...s.map((r) => r.violations)],
+      groundGoalSuccess: [ggs0, ...s.map((r) => r.groundGoalSuccess)],
+      groundViolations: [gpv0, ...s.map((r) => r.groundViolations)],
+      weights: [new Array(this.world.nFeatures).fill(0), ...s.map((r) => Array.from(r.weights))],
+      kind: [null, ...s.map((r) => r.kind)],
+    };
+  }
+}
+
+/**
+ * A session rebuilt from a file (text or object) by replaying its recorded feedback; checks that
+ * the replayed weights equal the recorded ones within ``tolerance`` (default: exact for files this
+ * code wrote, CROSS_TOLERANCE for files written by normlab in Python).
+ */
+export function sessionFromDict(source, { tolerance = null, world = null } = {}) {
+  const d = parseSession(source);
+  const ground = worldFromSpec(d.world);
+  if (world !== null) {
+    const strip = (spec) => JSON.stringify({ ...spec, name: undefined, violating_features: undefined });
+    if (strip(worldSpec(ground)) !== strip(worldSpec(world))) {
+      throw new Error(`the file is a session of world '${ground.name}', not of '${world.name}'`);
+    }
+  }
+  let session;
+  try {
+    session = new TeachingSession({
+      world: d.world.type === "paper" ? d.world.paper : ground,
+      context: ground.violatingFeatures,
+      teachOn: d.teach_on ?? null,
+      config: d.config,
+      seed: d.seed,
+      ratingScale: d.rating_scale ?? 1.0,
+      maxSteps: d.max_steps ?? 100,
+    });
+  } catch (e) {
+    throw new Error(`session file has bad settings: ${e.message}`);
+  }
+  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, session.world.nFeatures));
+  try {
+    session._replaySteps(steps);
+  } catch (e) {
+    throw new Error(`session file does not replay: ${e.message}`);
+  }
+  const tol = tolerance ?? (d.producer === PRODUCER ? 0 : CROSS_TOLERANCE);
+  steps.forEach((rec, i) => {
+    const mine = session._steps[i].weights;
+    for (let f = 0; f < mine.length; f++) {
+      if (!(Math.abs(mine[f] - rec.weights[f]) <= tol)) {
+        throw new Error(`session file does not replay within ${tol}: weights differ at step ${rec.step} (recorded ${Array.from(rec.weights)}, replayed ${Array.from(mine)})`);
+      }
+    }
+  });
+  return session;
+}

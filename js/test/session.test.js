@@ -1,0 +1,121 @@
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { sessionFromDict, TeachingSession } from "../src/session.js";
+import { parseSession, stepToDict } from "../src/session_format.js";
+import { assertClose, vectors, Worst } from "./_vectors.js";
+
+const V = vectors("sessions");
+
+/** A JS session driven by the same script of operations as tools/make_js_vectors.py's run_script. */
+function runScript(script) {
+  const st = script.settings;
+  const session = new TeachingSession({
+    world: st.world, seed: st.seed, config: st.config ?? {}, maxSteps: st.max_steps ?? 100,
+    teachOn: st.teach_on ?? null, context: st.context ?? null,
+  });
+  for (const op of script.ops) {
+    if (op[0] === "instruct") session.instruct(op[1]);
+    else if (op[0] === "evaluate") { session.propose(); session.evaluate(op[1]); }
+    else if (op[0] === "skip") session.skip();
+    else if (op[0] === "teacher") session.runTeacher(op[1], op[2]);
+    else if (op[0] === "undo") session.undo();
+    else throw new Error(`unknown operation ${op}`);
+  }
+  return session;
+}
+
+const EXACT = ["step", "episode", "state", "proposed_action", "kind", "action", "rating", "source", "next_state", "episode_done"];
+const FLOATS = ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"];
+
+function compareSteps(mine, theirs, what, worst) {
+  assert.equal(mine.length, theirs.length, `${what}: number of steps`);
+  mine.forEach((m, i) => {
+    const p = theirs[i];
+    for (const k of EXACT) assert.deepEqual(m[k], p[k], `${what} step ${i + 1}: ${k}`);
+    worst.add(assertClose(m.weights, p.weights, `${what} step ${i + 1} weights`));
+    worst.add(assertClose(m.policy, p.policy, `${what} step ${i + 1} policy`));
+    for (const k of FLOATS) {
+      if (p[k] === null) assert.equal(m[k], null, `${what} step ${i + 1}: ${k}`);
+      else worst.add(assertClose([m[k]], [p[k]], `${what} step ${i + 1} ${k}`));
+    }
+  });
+}
+
+for (const [name, { script, session: py }] of Object.entries(V)) {
+  test(`scripted session "${name}" (${py.n_steps} steps) equals normlab's, step for step`, (t) => {
+    const worst = new Worst();
+    const js = runScript(script);
+    const mine = js.toDict();
+    assert.ok(js.nInstructions > 100, "more than 100 instructions: the batch is a real subsample");
+    for (const k of ["format", "version", "world", "teach_on", "seed", "max_steps", "n_steps"]) assert.deepEqual(mine[k], py[k], k);
+    assert.deepEqual(mine.config, py.config);
+    compareSteps(mine.steps, py.steps, name, worst);
+    t.diagnostic(`largest deviation ${worst.value.toExponential(2)} over ${py.n_steps} steps`);
+  });
+
+  test(`the Python session "${name}" uploads: replayed here within the cross-language tolerance`, () => {
+    const loaded = sessionFromDict(JSON.stringify(py));
+    assert.equal(loaded.nSteps, py.n_steps);
+    assert.equal(loaded.nInstructions, py.steps.filter((s) => s.kind === "instruction").length);
+  });
+}
+
+test("a session written here round-trips here exactly, and its file is the format", () => {
+  const s = new TeachingSession({ world: "3x3", seed: 4, config: { instruction_steps: 5 } });
+  s.instruct("up");
+  s.propose();
+  s.evaluate(2);
+  s.skip();
+  s.runTeacher(6, 0.5);
+  const text = JSON.stringify(s);
+  const d = parseSession(text);
+  assert.equal(d.producer, "normlab-js 0.1.0");
+  const back = sessionFromDict(text);
+  assert.deepEqual(back.toDict(), s.toDict());
+  assert.deepEqual(stepToDict(back.history[3]), d.steps[3]);
+});
+
+test("undo is exact and reset starts over", () => {
+  const a = new TeachingSession({ world: "6x6", seed: 2, config: { instruction_steps: 5 } });
+  a.instruct(0); a.instruct(3); a.undo(); a.instruct(1); a.runTeacher(4);
+  const b = new TeachingSession({ world: "6x6", seed: 2, config: { instruction_steps: 5 } });
+  b.instruct(0); b.instruct(1); b.runTeacher(4);
+  assert.deepEqual(a.toDict(), b.toDict());
+  const first = b.history[0].state;
+  b.reset();
+  assert.equal(b.nSteps, 0);
+  assert.equal(b.propose().state, first);
+  assert.throws(() => b.undo(), /nothing to undo/);
+});
+
+test("every misuse is refused with a message and changes nothing", () => {
+  const s = new TeachingSession({ world: "6x6", config: { instruction_steps: 5 } });
+  s.instruct(0);
+  const before = JSON.stringify(s);
+  assert.throws(() => s.evaluate(1), /call propose\(\)/);
+  s.propose();
+  for (const bad of [3, -3, 1.5, "2", null, true]) assert.throws(() => s.evaluate(bad), /rating must be one of/);
+  assert.throws(() => s.instruct(5), /action 5 is out of range/);
+  assert.throws(() => s.instruct("north"), /unknown action 'north'/);
+  assert.throws(() => s.runTeacher(0), /n_steps must be an int >= 1/);
+  assert.throws(() => s.runTeacher(2, 1.5), /probability in \[0, 1\]/);
+  assert.equal(JSON.stringify(s), before);
+  assert.throws(() => new TeachingSession({ world: "3x3", teachOn: "rooms" }), /must divide the 3x3 grid/);
+  assert.throws(() => new TeachingSession({ world: "6x6", seed: -1 }), /seed must be an int >= 0/);
+  assert.throws(() => new TeachingSession({ world: "6x6", context: [9] }), /feature 9/);
+});
+
+test("tampered and foreign files are refused with the reason", () => {
+  const py = V["3x3 clipped"].session;
+  const tampered = JSON.parse(JSON.stringify(py));
+  tampered.steps[5].weights[0] += 1e-6;
+  assert.throws(() => sessionFromDict(tampered), /weights differ at step 6/);
+  assert.throws(() => sessionFromDict("{not json"), /not JSON/);
+  assert.throws(() => sessionFromDict({ format: "x" }), /format is "x"/);
+  assert.throws(() => sessionFromDict({ ...py, version: 2 }), /unsupported session version 2/);
+  const noKind = JSON.parse(JSON.stringify(py));
+  delete noKind.steps[0].kind;
+  assert.throws(() => sessionFromDict(noKind), /step 1 lacks 'kind'/);
+  const six = new TeachingSession({ world: "6x6" }).ground;
+  assert.throws(() => sessionFromDict(py, { world: six }), /session of world '3x3', not of '6x6'/);
+});
