@@ -51,7 +51,10 @@ from .learning import Learner, LearnerConfig, fast_plan
 from .planning import soft_value_iteration
 from .scripted import ScriptedPerson
 from .session_format import (
+    BROWSER_PRODUCER,
+    CROSS_TOLERANCE,
     FORMAT,
+    PRODUCER,
     VERSION,
     Proposal,
     SessionStep,
@@ -417,6 +420,7 @@ class TeachingSession:
         return {
             "format": FORMAT,
             "version": VERSION,
+            "producer": PRODUCER,
             "world": self._world_spec,
             "teach_on": teach_on_to_json(self._teach_on),
             "config": config_to_json(self.config),
@@ -440,15 +444,26 @@ class TeachingSession:
         return path
 
     @classmethod
-    def from_json(cls, source, world: str | World | None = None, strict: bool = True) -> TeachingSession:
+    def from_json(
+        cls, source, world: str | World | None = None, strict: bool = True, tolerance: float | None = None
+    ) -> TeachingSession:
         """Rebuild a session from :meth:`to_json` text (or bytes, or its dict) by replaying it.
 
         Args:
             source: the JSON.
             world: if given, the file must be a session of this world (a name or a World, with its context).
-            strict: check that the replayed weights equal the recorded ones bit for bit (else ValueError).
+            strict: check that the replayed weights equal the recorded ones (else ValueError).
+            tolerance: how far (absolute) a replayed weight may be from the recorded one under ``strict``.
+                None: 0 (bit for bit) for files written by normlab, and
+                :data:`~normlab.session_format.CROSS_TOLERANCE` (1e-9) for files written by the book's
+                static pages (``"producer": "normlab-js ..."``), whose arithmetic differs in the last bits.
         """
         d = parse_session(source)
+        if tolerance is None:
+            producer = d.get("producer")
+            tolerance = CROSS_TOLERANCE if isinstance(producer, str) and producer.startswith(BROWSER_PRODUCER) else 0.0
+        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance >= 0:
+            raise ValueError(f"tolerance must be None or a number >= 0, got {tolerance!r}")
         if world is not None:
             ground = world.ground if isinstance(world, TeachingSession) else TeachingSession(world).ground
             theirs = world_from_spec(d["world"])
@@ -465,20 +480,23 @@ class TeachingSession:
             raise ValueError(f"session file does not replay: {e}") from None
         if strict:
             for rec, mine in zip(steps, session._steps):
-                if not np.array_equal(rec.weights, mine.weights):
+                if not np.all(np.abs(rec.weights - mine.weights) <= tolerance):
                     raise ValueError(
                         f"session file does not replay exactly: weights differ at step {rec.step} "
-                        f"(recorded {rec.weights.tolist()}, replayed {mine.weights.tolist()}); load with strict=False"
+                        f"(recorded {rec.weights.tolist()}, replayed {mine.weights.tolist()}, tolerance {tolerance}); "
+                        "load with strict=False"
                     )
         return session
 
     @classmethod
-    def load(cls, path, world: str | World | None = None, strict: bool = True) -> TeachingSession:
-        """Read a session saved with :meth:`save` (see :meth:`from_json` for ``world`` and ``strict``)."""
+    def load(
+        cls, path, world: str | World | None = None, strict: bool = True, tolerance: float | None = None
+    ) -> TeachingSession:
+        """Read a session saved with :meth:`save` or downloaded from the book (see :meth:`from_json`)."""
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"no session file at {str(path)!r}")
-        return cls.from_json(path.read_bytes(), world=world, strict=strict)
+        return cls.from_json(path.read_bytes(), world=world, strict=strict, tolerance=tolerance)
 
     def restore(self, source) -> None:
         """Replace this session by a saved one of the *same* world (a path, or JSON text/bytes).

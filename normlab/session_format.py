@@ -32,6 +32,9 @@ from .worlds import GridWorld, World, paper_world
 __all__ = [
     "FORMAT",
     "VERSION",
+    "PRODUCER",
+    "BROWSER_PRODUCER",
+    "CROSS_TOLERANCE",
     "STEP_KINDS",
     "SOURCES",
     "Proposal",
@@ -55,6 +58,17 @@ __all__ = [
 FORMAT = "normlab.teaching-session"
 #: The ``"version"`` of the session format this module writes and reads.
 VERSION = 1
+#: Written into every session file, so that a reader knows whose arithmetic made the weights.
+PRODUCER = "normlab 0.1.0"
+#: The prefix of files written by the JavaScript twin of the book's static pages (js/src/session_format.js).
+BROWSER_PRODUCER = "normlab-js"
+#: How far a replayed weight may differ from the recorded one in a file of the other language (absolute).
+#: The JavaScript twin runs the same loops in the same order; it is not bit for bit because
+#: Chromium's Math.exp and Math.log differ from glibc's in the last bit for some inputs (about 10%).
+#: Over the shipped 120-230-step test sessions the weights agree to about 2e-14; 1e-9 leaves room for
+#: sessions thousands of steps long while catching any edited weight.
+CROSS_TOLERANCE = 1e-9
+
 #: The kinds of a step: an instruction, an evaluation, or no feedback (a skip).
 STEP_KINDS: tuple[str, ...] = ("instruction", "evaluation", "none")
 #: Who gave a step's feedback: the person (instruct/evaluate/skip) or an automated teacher.
