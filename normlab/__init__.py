@@ -34,6 +34,7 @@ from .teachers import (
     context_reward,
     path_costs,
     policy_evaluation,
+    scripts_advantage,
 )
 from .training import KINDS, TrainingConfig, TrainingRun, train, train_batch
 from .worlds import ACTION_DELTAS, FEATURE_NAMES, PAPER_MAPS, Action, Feature, GridWorld, World, paper_world
@@ -83,6 +84,7 @@ __all__ = [
     "paper_world",
     "path_costs",
     "policy_evaluation",
+    "scripts_advantage",
     "soft_value_iteration",
     "train",
     "train_batch",

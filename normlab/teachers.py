@@ -7,7 +7,8 @@ robot's state, its proposed action and its current policy).
 - :class:`DemonstrationTeacher` shows the action of least path cost to the
   nearest goal (cost 1 a step, 100 for entering V; ties by action order).
 - :class:`EvaluativeTeacher` returns the advantage A^pi(s, a) of the robot's
-  proposal under the teacher's ground-truth reward R*.
+  proposal under the teacher's ground-truth reward R* (the paper's, or the
+  authors' scripts' policy evaluation exactly: :func:`scripts_advantage`).
 - :class:`MixedTeacher` instructs with a constant probability P, else evaluates
   (the seven mixtures of Fig. 2).
 - :class:`HumanTeacher` passes on feedback that a person queued (the UI's).
@@ -37,6 +38,7 @@ __all__ = [
     "SCRIPTS_REWARD",
     "policy_evaluation",
     "advantage",
+    "scripts_advantage",
     "EvaluativeTeacher",
     "MixedTeacher",
     "HumanTeacher",
@@ -239,6 +241,59 @@ def advantage(policy, world: World, reward_weights, gamma: float, sweeps: int | 
     return q - v[..., None]
 
 
+def _shortest_decimal(x: np.ndarray) -> np.ndarray:
+    """Each float32 of x (...) printed as its shortest round-trip decimal and parsed back: float64 (...)."""
+    x = np.asarray(x, dtype=np.float32)
+    return np.array([float(str(v)) for v in x.ravel()], dtype=np.float64).reshape(x.shape)
+
+
+def scripts_advantage(
+    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float = 0.99, sweeps: int = 100
+) -> np.ndarray:
+    """The authors' scripts' advantage, exactly (reference notes, "Teachers", the evaluative teacher).
+
+    policy (..., S, A), the agent's current unmasked softmax policy; reward_weights (F,) w*;
+    returns f (..., S, A) float64.
+
+    The reward R*(s) = w* . phi(s) is paid on arrival, r(s, a) = sum_s' T(s'|s, a) R*(s');
+    V starts at R*(s) and takes ``sweeps`` sweeps of
+    V(s) <- sum_a pi(a|s) [r(s, a) + gamma sum_s' T(s'|s, a) V(s')];
+    then Q = r + gamma T V with that last V, and f = Q(s, a) - V(s) with the same
+    last V (not sum_a pi Q, which differs while the sweeps have not converged).
+    Everything is computed in float32, as the scripts do, and every f comes back
+    as the float32's shortest decimal parsed as a Python float (the scripts print
+    f and read it back). On the 3x3 at w = 0 from the bottom-left cell, with
+    :data:`SCRIPTS_REWARD`, f = [0.19508, 0.08879, -0.04460, -0.04460, -0.04460]
+    for UP, RIGHT, DOWN, LEFT, STAY. :func:`advantage` is the paper's
+    A^pi = Q^pi - V^pi with R* paid in the current state.
+    """
+    pi = np.asarray(policy, dtype=np.float32)
+    if pi.ndim < 2 or pi.shape[-2:] != (world.n_states, world.n_actions):
+        raise ValueError(f"policy must have shape (..., {world.n_states}, {world.n_actions}), got {pi.shape}")
+    if isinstance(sweeps, bool) or not isinstance(sweeps, (int, np.integer)) or sweeps < 1:
+        raise ValueError(f"sweeps must be an int >= 1, got {sweeps!r}")
+    g = np.float32(gamma)
+    w = np.asarray(reward_weights, dtype=np.float32)
+    rs = world.features_np.astype(np.float32) @ w  # (S,) R*(s)
+    if world.is_deterministic:  # T V is a gather, equal to the dense sum bit for bit (T is one-hot)
+        nxt = world.next_states
+
+        def expect(v):  # (..., S) -> (..., S, A)
+            return v[..., nxt]
+    else:
+        trans = world.transitions_np.astype(np.float32)
+
+        def expect(v):
+            return np.einsum("saz,...z->...sa", trans, v)
+
+    r = expect(rs)  # (S, A) reward on arrival
+    v = np.broadcast_to(rs, pi.shape[:-1]).copy()
+    for _ in range(int(sweeps)):
+        v = (pi * (r + g * expect(v))).sum(-1)
+    q = r + g * expect(v)
+    return _shortest_decimal(q - v[..., None])
+
+
 class EvaluativeTeacher(Teacher):
     """Scores the proposal with its advantage under the teacher's R* (Sec. IV-B b).
 
@@ -246,8 +301,15 @@ class EvaluativeTeacher(Teacher):
         world: the world.
         reward: ``"context"`` (R* derived from the context, default), ``"scripts"``
             (the authors' fixed vector :data:`SCRIPTS_REWARD`), or an (F,) array.
-        gamma: the teacher's discount (0.9; the scripts use 0.99).
-        sweeps: None for exact policy evaluation, or a number of sweeps (scripts: 100).
+        advantage: ``"paper"`` (default): A^pi = Q^pi - V^pi with R* paid in the
+            current state (:func:`advantage`); ``"scripts"``: the authors' policy
+            evaluation exactly, reward paid on arrival, f = Q - V with the last
+            swept V, in float32 (:func:`scripts_advantage`; reference notes,
+            "Teachers", the evaluative teacher).
+        gamma: the teacher's discount; None for the advantage's own: 0.9 for
+            ``"paper"``, 0.99 for ``"scripts"``.
+        sweeps: sweeps of policy evaluation; None for the advantage's own: exact
+            for ``"paper"``, 100 for ``"scripts"`` (which has no exact form).
         violating_features: the context V for ``reward="context"``.
     """
 
@@ -255,10 +317,13 @@ class EvaluativeTeacher(Teacher):
         self,
         world: World,
         reward: Literal["context", "scripts"] | np.ndarray = "context",
-        gamma: float = 0.9,
+        gamma: float | None = None,
         sweeps: int | None = None,
         violating_features: Sequence[int] | int | None = None,
+        advantage: Literal["paper", "scripts"] = "paper",
     ) -> None:
+        if advantage not in ("paper", "scripts"):
+            raise ValueError(f"advantage must be 'paper' or 'scripts', got {advantage!r}")
         if isinstance(reward, str):
             if reward == "context":
                 r = context_reward(world, violating_features)
@@ -272,17 +337,24 @@ class EvaluativeTeacher(Teacher):
             r = np.asarray(reward, dtype=np.float64)
             if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
                 raise ValueError(f"reward must be finite with shape ({world.n_features},), got {r!r}")
+        if gamma is None:
+            gamma = 0.99 if advantage == "scripts" else 0.9
         if not 0 <= gamma <= 1:
             raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+        if sweeps is None and advantage == "scripts":
+            sweeps = 100
         if sweeps is not None and (isinstance(sweeps, bool) or not isinstance(sweeps, int) or sweeps < 1):
             raise ValueError(f"sweeps must be None or an int >= 1, got {sweeps!r}")
         self.world = world
         self.reward_weights = r
         self.gamma = float(gamma)
         self.sweeps = sweeps
+        self.advantage = advantage
 
     def advantages(self, policy: np.ndarray) -> np.ndarray:
-        """A^pi (..., S, A) of policy (..., S, A) under R*."""
+        """f (..., S, A) of policy (..., S, A) under R*, by the chosen ``advantage``."""
+        if self.advantage == "scripts":
+            return scripts_advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
         return advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
 
     def value(self, view: LearnerView) -> float:

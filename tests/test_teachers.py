@@ -114,6 +114,60 @@ def test_evaluative_teacher_scores_the_proposal(world3):
     assert (good.state, good.action) == (1, A.RIGHT)
 
 
+def test_scripts_first_advantages_at_w0_on_the_3x3(world3):
+    # reference notes, "Teachers": the scripts' f from the bottom-left cell at w = 0
+    pi = np.full((9, 5), 0.2)
+    s = world3.state(2, 0)
+    f = nl.scripts_advantage(pi, world3, nl.SCRIPTS_REWARD)[s]
+    assert np.round(f, 5).tolist() == [0.19508, 0.08879, -0.0446, -0.0446, -0.0446]
+    # each value is the float32's shortest decimal, parsed as a Python float
+    assert f[A.UP] == 0.19508076 and f[A.RIGHT] == 0.08878803 and f[A.STAY] == -0.0446043
+    teacher = nl.EvaluativeTeacher(world3, reward="scripts", advantage="scripts")
+    assert (teacher.gamma, teacher.sweeps) == (0.99, 100)
+    assert teacher.feedback(nl.LearnerView(world3, s, A.UP, pi)).value == 0.19508076
+    # the paper's advantage with the scripts' R*, gamma and sweeps gives another number: the departure
+    old = nl.EvaluativeTeacher(world3, reward="scripts", gamma=0.99, sweeps=100)
+    assert old.value(nl.LearnerView(world3, s, A.UP, pi)) == pytest.approx(0.16342, abs=5e-6)
+
+
+def _dense_scripts_advantage(pi, world, w_star, gamma, sweeps):
+    """The notes' formula written out with the dense T in float32 (the scripts' own layout)."""
+    trans = world.transitions_np.astype(np.float32)
+    rs = world.features_np.astype(np.float32) @ np.asarray(w_star, np.float32)
+    r = np.einsum("saz,z->sa", trans, rs)
+    v, g = rs.copy(), np.float32(gamma)
+    for _ in range(sweeps):
+        v = (pi * (r + g * np.einsum("saz,z->sa", trans, v))).sum(-1)
+    return r + g * np.einsum("saz,z->sa", trans, v) - v[:, None]
+
+
+def test_scripts_advantage_is_the_notes_formula_in_float32(world6):
+    pis = nl.soft_value_iteration(world6, np.array([[0.1, -0.2, 0.3, -0.4, 0.5], [0.0, 0.1, 0.0, -0.3, 0.4]]))
+    pi = pis.policy.numpy()
+    f = nl.scripts_advantage(pi, world6, nl.SCRIPTS_REWARD, 0.99, 100)
+    assert f.shape == (2, 36, 5) and f.dtype == np.float64
+    for b in range(2):
+        dense = _dense_scripts_advantage(pi[b].astype(np.float32), world6, nl.SCRIPTS_REWARD, 0.99, 100)
+        assert np.array_equal(f[b].astype(np.float32), dense)  # the gather equals the dense sum, bit for bit
+        assert f[b].ravel().tolist() == [float(str(x)) for x in dense.ravel()]  # shortest decimals
+    # it subtracts the last swept V, so E_pi[f] is not 0 before the sweeps converge; it is after
+    assert np.abs((pi * f).sum(-1)).max() > 1e-3
+    conv = nl.scripts_advantage(pi[0], world6, nl.SCRIPTS_REWARD, 0.9, 1000)
+    assert np.abs((pi[0] * conv).sum(-1)).max() < 1e-5
+
+
+def test_scripts_advantage_on_a_stochastic_world():
+    # 2 states, one action that stays with 0.5, the other that moves; R* = [0, 1] paid on arrival
+    t = np.zeros((2, 2, 2))
+    t[:, 0] = [[0.5, 0.5], [0.5, 0.5]]
+    t[0, 1, 1] = t[1, 1, 0] = 1.0
+    w = nl.World(np.eye(2), t, goal_features=(1,), violating_features=(), start_features=(0,))
+    pi = np.array([[1.0, 0.0], [1.0, 0.0]])
+    f = nl.scripts_advantage(pi, w, np.array([0.0, 1.0]), gamma=0.5, sweeps=200)
+    # V = 0.5 + 0.5 V -> V = 1 in both states; Q(0, move) = 1 + 0.5, Q(1, move) = 0 + 0.5
+    assert np.allclose(f, [[0.0, 0.5], [0.0, -0.5]], atol=1e-6)
+
+
 def test_mixture_draws_once_per_step(world3):
     demo, ev = nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3)
     view = nl.LearnerView(world3, 6, A.UP, np.full((9, 5), 0.2))
@@ -136,6 +190,12 @@ def test_bad_teacher_arguments(world3):
         nl.MixedTeacher(demo, ev, 1.5)
     with pytest.raises(ValueError, match="reward"):
         nl.EvaluativeTeacher(world3, reward="oracle")
+    with pytest.raises(ValueError, match="'exact'"):
+        nl.EvaluativeTeacher(world3, advantage="exact")
+    with pytest.raises(ValueError, match="sweeps"):
+        nl.scripts_advantage(np.full((9, 5), 0.2), world3, nl.SCRIPTS_REWARD, sweeps=0)
+    with pytest.raises(ValueError, match="shape"):
+        nl.scripts_advantage(np.full((9, 4), 0.2), world3, nl.SCRIPTS_REWARD)
     with pytest.raises(ValueError, match="shape"):
         nl.EvaluativeTeacher(world3, reward=np.ones(3))
     with pytest.raises(ValueError, match="goal"):
