@@ -128,7 +128,7 @@ def make_teacher(world: World, label: str, preset: str = "paper") -> Teacher:
     """A fresh teacher for one run: a mixture ``"0.5"`` or ``"sensitive"``."""
     if preset == "reference":
         demo = DemonstrationTeacher(world, goal="first")
-        ev = EvaluativeTeacher(world, reward="scripts", gamma=0.99, sweeps=100)
+        ev = EvaluativeTeacher(world, reward="scripts", advantage="scripts", gamma=0.99, sweeps=100)
     else:
         demo = DemonstrationTeacher(world)
         ev = EvaluativeTeacher(world)

@@ -46,10 +46,38 @@ def test_reference_preset_switches_every_scripts_choice():
     world = nl.paper_world("6x6")
     t = ex.make_teacher(world, "0.5", "reference")
     assert np.allclose(t.evaluator.reward_weights, nl.SCRIPTS_REWARD)
-    assert t.evaluator.gamma == 0.99 and t.evaluator.sweeps == 100
+    assert t.evaluator.gamma == 0.99 and t.evaluator.sweeps == 100 and t.evaluator.advantage == "scripts"
     assert t.demonstrator.cost_to_go[world.goal_states[1]] == 1  # first goal cell only
     p = ex.make_teacher(world, "0.5")
     assert p.evaluator.sweeps is None and p.demonstrator.cost_to_go[world.goal_states[1]] == 0
+    assert p.evaluator.advantage == "paper" and p.evaluator.gamma == 0.9
+
+
+# Measured regression values (not the scripts' printout): the reference preset's two pure teachers
+# on the 3x3. There is one start cell and a pure teacher's draws decide nothing (the mixture draw
+# never flips, the instruction batch is the whole buffer of under 100 identical-per-state pairs),
+# so every seed gives the same run, bit for bit.
+REFERENCE_3X3 = {
+    "1": (96, [-0.137101317, -0.051594735, 0.005544622, -0.610994652, 0.794146082]),
+    "0": (88, [-0.071127929, -0.143478656, 0.002882988, 0.009926615, 0.201796982]),
+}
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_reference_preset_pure_teachers_on_the_3x3_are_deterministic(seed):
+    cfg = ex.ExperimentConfig(
+        worlds=("3x3",), mixtures=(1.0, 0.0), sensitive=False, seeds=2, seed=seed, preset="reference"
+    )
+    result = ex.run_figure2(cfg)
+    for label, (steps, weights) in REFERENCE_3X3.items():
+        first, second = result.condition("3x3", label).runs
+        assert np.array_equal(first.weights, second.weights)
+        assert np.array_equal(first.kind, second.kind) and np.array_equal(first.state, second.state)
+        assert first.n_steps == steps
+        assert np.allclose(first.weights[-1], weights, atol=1e-6, rtol=0)
+    # the first evaluative feedback is the scripts' f for UP from the bottom-left cell at w = 0
+    ev = result.condition("3x3", "0").runs[0]
+    assert (ev.state[1], ev.action[1], ev.value[1]) == (6, nl.Action.UP, 0.19508076)
 
 
 def test_pad_curves_repeats_the_last_value():
