@@ -215,7 +215,11 @@ def policy_evaluation(
 
     Q^pi(s, a) = R*(s) + gamma sum_s' T(s'|s, a) V^pi(s'), V^pi(s) = sum_a pi(a|s) Q^pi(s, a).
     ``sweeps=None`` solves (I - gamma P_pi) V = R* exactly (gamma < 1);
-    an int runs that many sweeps from V = R* (the scripts: 100 at gamma 0.99).
+    an int runs that many sweeps from V = R*. R* is paid in the current state, as
+    the paper's reward model R(s, a, s') = R'(s) says, and V is recomputed from the
+    final Q, so E_pi[A] = 0 and an optimal action has advantage 0 (Sec. III-B a).
+    The scripts' own evaluation (reward on arrival, the last swept V) is
+    :func:`scripts_advantage`.
     """
     pi = np.asarray(policy, dtype=np.float64)
     r = world.features_np @ np.asarray(reward_weights, dtype=np.float64)  # (S,)
@@ -267,6 +271,11 @@ def scripts_advantage(
     for UP, RIGHT, DOWN, LEFT, STAY. :func:`advantage` is the paper's
     A^pi = Q^pi - V^pi with R* paid in the current state.
     """
+    return _shortest_decimal(_scripts_advantage_f32(policy, world, reward_weights, gamma, sweeps))
+
+
+def _scripts_advantage_f32(policy, world: World, reward_weights, gamma: float, sweeps: int) -> np.ndarray:
+    """:func:`scripts_advantage` before the decimal round trip: float32 (..., S, A)."""
     pi = np.asarray(policy, dtype=np.float32)
     if pi.ndim < 2 or pi.shape[-2:] != (world.n_states, world.n_actions):
         raise ValueError(f"policy must have shape (..., {world.n_states}, {world.n_actions}), got {pi.shape}")
@@ -291,7 +300,7 @@ def scripts_advantage(
     for _ in range(int(sweeps)):
         v = (pi * (r + g * expect(v))).sum(-1)
     q = r + g * expect(v)
-    return _shortest_decimal(q - v[..., None])
+    return q - v[..., None]
 
 
 class EvaluativeTeacher(Teacher):
@@ -358,6 +367,9 @@ class EvaluativeTeacher(Teacher):
         return advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
 
     def value(self, view: LearnerView) -> float:
+        if self.advantage == "scripts":  # the round trip for the one value handed out
+            f = _scripts_advantage_f32(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+            return float(_shortest_decimal(f[view.state, view.action]))
         return float(self.advantages(view.policy)[view.state, view.action])
 
     def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Evaluation:

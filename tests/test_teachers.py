@@ -125,6 +125,7 @@ def test_scripts_first_advantages_at_w0_on_the_3x3(world3):
     teacher = nl.EvaluativeTeacher(world3, reward="scripts", advantage="scripts")
     assert (teacher.gamma, teacher.sweeps) == (0.99, 100)
     assert teacher.feedback(nl.LearnerView(world3, s, A.UP, pi)).value == 0.19508076
+    assert [teacher.value(nl.LearnerView(world3, s, a, pi)) for a in range(5)] == f.tolist()
     # the paper's advantage with the scripts' R*, gamma and sweeps gives another number: the departure
     old = nl.EvaluativeTeacher(world3, reward="scripts", gamma=0.99, sweeps=100)
     assert old.value(nl.LearnerView(world3, s, A.UP, pi)) == pytest.approx(0.16342, abs=5e-6)
