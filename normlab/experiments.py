@@ -9,9 +9,22 @@ runs that ended early padded with their last value), ``summary.json`` and
 ``config.json`` (which reproduces the run).
 
 Presets: ``"paper"`` follows the paper; ``"reference"`` switches on every choice
-of the authors' scripts (reference notes): the fixed R*, teacher gamma 0.99 with
-100 sweeps, the clipped-ratio evaluative step, violations counting STAY and wall
-bumps, and the cost-to-go to the first goal cell.
+of the authors' scripts (reference notes): the fixed R*, the scripts' advantage
+(reward paid on arrival, f = Q - V with the last of 100 sweeps at gamma 0.99, in
+float32, read back as the shortest decimal: ``EvaluativeTeacher(advantage="scripts")``),
+the clipped-ratio evaluative step, violations counting STAY and wall bumps, and
+the cost-to-go to the first goal cell.
+
+Where the paper preset departs from the scripts, and why: its R* is derived from
+the context V and its f is the exact A^pi = Q^pi - V^pi with R* paid in the
+current state at gamma 0.9, because the paper defines f as that advantage
+(Sec. III-B a, IV-B b); the scripts' 100 sweeps at gamma 0.99 have not
+converged, so their f is shifted by V_101 - V_100 in every state (E_pi[f] != 0).
+Deliberate departures of both presets: the learner and planner compute in float64
+(the scripts: float32; noise at float32 precision in the evaluated policy moves
+the 3x3 pure-evaluation run's final weights by about 1e-6), and the
+learner-sensitive teacher uses normlab's rule from the study's findings (the
+scripts' unreported rule is ``LearnerSensitiveTeacher(rule="scripts")``).
 """
 
 from __future__ import annotations
