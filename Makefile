@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PYTEST := $(BIN)/python -m pytest -p no:cacheprovider
 
-.PHONY: setup test unit lint format book book-assets live nbval browser bench reproduce clean
+.PHONY: setup test unit js-test lint format book book-assets live nbval browser bench reproduce clean
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -18,10 +18,10 @@ $(STAMP): requirements.txt pyproject.toml
 setup: $(STAMP)
 
 ## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests
-test: lint unit book nbval browser
+test: lint unit js-test book nbval browser
 
 lint: setup
-	$(BIN)/ruff check normlab tests benchmarks
+	$(BIN)/ruff check normlab tests benchmarks tools
 
 format: setup
 	$(BIN)/ruff format normlab tests benchmarks
@@ -29,14 +29,19 @@ format: setup
 unit: setup
 	$(PYTEST) -q tests --ignore=tests/browser
 
+## js-test: the JavaScript twin of the teaching maths against normlab's vectors (node --test)
+js-test:
+	cd js && npm test
+
 ## book: set up and build the Jupyter Book (offline) into _build/html
 book: setup book-assets
 	$(BIN)/jupyter-book build --all -W -n --keep-going .
 	@echo "The book is at $(CURDIR)/_build/html/index.html"
 
 ## book-assets: vendor MathJax, require.js and the widgets html-manager (npm) for offline pages
-book-assets:
+book-assets: setup
 	bash tools/vendor_assets.sh
+	PY=$(BIN)/python bash tools/build_panel_assets.sh
 
 ## live: open the book's notebooks in JupyterLab with working widgets
 live: setup

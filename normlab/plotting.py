@@ -291,17 +291,11 @@ def policy_for_beta(world, weights, beta: float = 10.0, gamma: float = 0.9):
 
 
 def policy_slider(world, weights, beta: float = 10.0, gamma: float = 0.9):
-    """A beta slider that re-draws :func:`policy_for_beta` below it (an ipywidgets VBox).
+    """A beta and gamma explorer of Algorithm 1's policy: :class:`normlab.ui.PolicyExplorer`.
 
-    ipywidgets is imported here only; the figure goes to an ``Output`` that is
-    cleared before each re-draw, so the plot updates instead of stacking.
+    Live in JupyterLab it is an ipywidgets view; on the static book page its JavaScript twin
+    responds the same way. ipywidgets is imported only when this is called.
     """
-    import ipywidgets as widgets
+    from .ui import PolicyExplorer
 
-    slider = widgets.FloatLogSlider(value=beta, base=10, min=0, max=3, step=0.25, description="beta")
-
-    def draw(beta):
-        policy_for_beta(world, weights, beta=beta, gamma=gamma)
-
-    out = widgets.interactive_output(draw, {"beta": slider})
-    return widgets.VBox([slider, out])
+    return PolicyExplorer(world, weights, beta=beta, gamma=gamma)

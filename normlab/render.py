@@ -23,6 +23,7 @@ __all__ = [
     "LINE_COLOURS",
     "ACTION_ARROWS",
     "grid_svg",
+    "state_info_html",
     "line_plot_svg",
     "weights_svg",
     "metrics_svg",
@@ -65,6 +66,8 @@ def grid_svg(
     policy: np.ndarray | None = None,
     cell: int = 46,
     title: str | None = None,
+    values: np.ndarray | None = None,
+    highlight: int | None = None,
 ) -> str:
     """The grid as SVG: coloured cells with feature numbers, prohibited cells marked.
 
@@ -75,6 +78,8 @@ def grid_svg(
         policy: (S, A) optional softmax policy, drawn as grey arrows of length pi(a|s) in every cell.
         cell: cell size in pixels.
         title: a caption above the grid.
+        values: (S,) optional numbers to print in the cells (e.g. V(s)).
+        highlight: a state to frame (the one an explorer shows), or None.
     """
     if not isinstance(world, GridWorld):
         raise TypeError(f"grid_svg needs a GridWorld, got {type(world).__name__}")
@@ -105,6 +110,17 @@ def grid_svg(
             out.append(
                 f'<rect x="{x + 2.5}" y="{y + 2.5}" width="{cell - 5}" height="{cell - 5}" fill="none" '
                 f'stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3"/>'
+            )
+        if highlight is not None and s == highlight:
+            out.append(
+                f'<rect x="{x + 1.5}" y="{y + 1.5}" width="{cell - 3}" height="{cell - 3}" fill="none" '
+                f'stroke="#111" stroke-width="3" class="normlab-highlight"/>'
+            )
+        if values is not None:
+            v = float(np.asarray(values, dtype=np.float64)[s])
+            shown = ("%.0f" if abs(v) >= 10 else "%.2f") % v if math.isfinite(v) else "\u221e"
+            out.append(
+                f'<text x="{x + cell / 2:.1f}" y="{y + cell - 6}" font-size="11" text-anchor="middle" fill="#222">{shown}</text>'
             )
         out.append(f'<text x="{x + 4}" y="{y + 13}" font-size="11" fill="#222">{f}</text>')
         if goal[s]:
@@ -156,6 +172,33 @@ def grid_svg(
                 )
     out.append("</svg>")
     return "".join(out)
+
+
+def state_info_html(world: GridWorld, state: int) -> str:
+    """What chapter 2's explorer says of a state: s = r * cols + c, its feature, phi(s), next(s, a)."""
+    s = world.check_state(state)
+    r, c = world.cell(s)
+    f = int(world.state_features[s])
+    phi = ", ".join(f"{x:g}" for x in world.features_np[s])
+    bad, goal = world.violation_mask(), world.goal_mask()
+    rows = []
+    for a in Action:
+        z = int(world.next_states[s, a])
+        note = (
+            ("stays" if a == Action.STAY else "wall: stays")
+            if z == s
+            else f"to {z} (row {z // world.cols}, col {z % world.cols})"
+        )
+        note += ", <b>enters V</b>" if bad[z] else ""
+        note += ", reaches the goal" if goal[z] else ""
+        rows.append(f"<tr><td>{ACTION_ARROWS[a]} {a.name.lower()}</td><td>{z}</td><td>{note}</td></tr>")
+    name = FEATURE_NAMES[f] if f < len(FEATURE_NAMES) else str(f)
+    where = ("; a goal state" if goal[s] else "") + ("; in the violation set V" if bad[s] else "")
+    return (
+        f"<p>s = {s} = {r} &middot; {world.cols} + {c}: row {r}, column {c}; feature {f} ({name}); "
+        f"&phi;(s) = [{phi}]{where}.</p><table><thead><tr><th>action a</th><th>next(s, a)</th><th></th></tr></thead>"
+        f"<tbody>{''.join(rows)}</tbody></table>"
+    )
 
 
 def line_plot_svg(

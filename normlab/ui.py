@@ -18,13 +18,42 @@ import time
 from html import escape
 
 import ipywidgets as W
+import numpy as np
 
 from .feedback import RATINGS
-from .render import ACTION_ARROWS, FEATURE_COLOURS, counters_html, grid_svg, metrics_svg, weights_svg
+from .metrics import goal_success
+from .planning import soft_value_iteration
+from .render import (
+    ACTION_ARROWS,
+    FEATURE_COLOURS,
+    counters_html,
+    grid_svg,
+    metrics_svg,
+    state_info_html,
+    weights_svg,
+)
 from .session import TeachingSession
-from .worlds import FEATURE_NAMES, Action
+from .static import FIGURE2_DATA, mount_html, world_config
+from .worlds import FEATURE_NAMES, Action, GridWorld
 
-__all__ = ["TeachingPanel", "teach", "WORLDS"]
+__all__ = ["TeachingPanel", "teach", "WORLDS", "StateExplorer", "PolicyExplorer", "BETAS"]
+
+
+class _StaticTwin:
+    """A widget whose output also carries a ``text/html`` twin for the static book page (normlab.static).
+
+    JupyterLab shows the live widget; the built book shows the twin, which the JavaScript bundle
+    mounts with the same settings, so the control responds there too.
+    """
+
+    def static_html(self) -> str:
+        raise NotImplementedError
+
+    def _repr_mimebundle_(self, **kwargs):
+        data = super()._repr_mimebundle_(**kwargs) or {}
+        data["text/html"] = self.static_html()
+        return data
+
 
 #: The worlds the panel offers.
 WORLDS: tuple[str, ...] = ("6x6", "3x3", "5x10")
@@ -32,7 +61,7 @@ WORLDS: tuple[str, ...] = ("6x6", "3x3", "5x10")
 _RATING_STYLES = {-2: "danger", -1: "warning", 0: "", 1: "info", 2: "success"}
 
 
-class TeachingPanel(W.VBox):
+class TeachingPanel(_StaticTwin, W.VBox):
     """A teaching panel over ``session`` (a new 6x6 session by default).
 
     Attributes (for tests and scripts): ``instruct_buttons`` (Action -> Button),
@@ -198,6 +227,10 @@ class TeachingPanel(W.VBox):
         self.refresh()
         self._say(f"ready: {escape(self._describe())}", ok=True)
 
+    def static_html(self) -> str:
+        """The static page's twin: the JavaScript panel, starting from this session (replayed)."""
+        return mount_html("panel", {"session": self.session.to_dict(), "figure2": FIGURE2_DATA})
+
     # -- helpers ------------------------------------------------------------------------------------
     def _world_name(self) -> str:
         name = self.session.ground.name
@@ -342,3 +375,84 @@ class TeachingPanel(W.VBox):
 def teach(world="6x6", context=None, teach_on=None, seed: int = 0, **session_kwargs) -> TeachingPanel:
     """A :class:`TeachingPanel` over a new :class:`TeachingSession` (same arguments)."""
     return TeachingPanel(TeachingSession(world, context=context, teach_on=teach_on, seed=seed, **session_kwargs))
+
+
+class StateExplorer(_StaticTwin, W.VBox):
+    """Chapter 2's explorer: a state of a grid world, its cell, features and where each action leads.
+
+    Move the slider (live) or click a cell (on the static page) to pick the state.
+    """
+
+    def __init__(self, world: GridWorld, state: int = 0) -> None:
+        if not isinstance(world, GridWorld):
+            raise TypeError(f"StateExplorer needs a GridWorld, got {type(world).__name__}")
+        self.world = world
+        s = world.check_state(state)
+        self.slider = W.IntSlider(value=s, min=0, max=world.n_states - 1, description="state s")
+        self.view = W.HTML()
+        self.info = W.HTML()
+        self.slider.observe(lambda change: self.show(change["new"]), names="value")
+        super().__init__([self.slider, self.view, self.info])
+        self.show(s)
+
+    def show(self, state: int) -> None:
+        s = self.world.check_state(state)
+        self.view.value = grid_svg(self.world, s, None, title=f"{self.world.name}: state {s}", highlight=s)
+        self.info.value = state_info_html(self.world, s)
+
+    def static_html(self) -> str:
+        return mount_html("state", {"world": world_config(self.world), "state": int(self.slider.value)})
+
+
+#: The inverse temperatures the policy explorer offers (a log scale).
+BETAS: tuple[float, ...] = (0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000)
+
+
+class PolicyExplorer(_StaticTwin, W.VBox):
+    """Chapter 3's explorer: Algorithm 1's policy (arrows) and V(s) (numbers) under w as beta and gamma change."""
+
+    def __init__(self, world: GridWorld, weights, beta: float = 10.0, gamma: float = 0.9, iterations: int = 50):
+        if not isinstance(world, GridWorld):
+            raise TypeError(f"PolicyExplorer needs a GridWorld, got {type(world).__name__}")
+        self.world = world
+        self.weights = np.asarray(weights, dtype=np.float64)
+        self.iterations = iterations
+        nearest = min(BETAS, key=lambda b: abs(np.log(b / beta)))
+        self.beta = W.SelectionSlider(options=list(BETAS), value=nearest, description="beta")
+        self.gamma = W.FloatSlider(value=gamma, min=0.0, max=0.99, step=0.01, description="gamma")
+        self.view = W.HTML()
+        self.info = W.HTML()
+        for w in (self.beta, self.gamma):
+            w.observe(lambda _change: self.show(), names="value")
+        super().__init__([W.HBox([self.beta, self.gamma]), self.view, self.info])
+        self.show()
+
+    def show(self) -> None:
+        beta, gamma = float(self.beta.value), float(self.gamma.value)
+        plan = soft_value_iteration(self.world, self.weights, beta=beta, gamma=gamma, iterations=self.iterations)
+        pi = plan.policy.detach().numpy()
+        self.view.value = grid_svg(
+            self.world,
+            policy=pi,
+            values=plan.v.detach().numpy(),
+            cell=52,
+            title=f"policy and V(s), beta = {beta:g}, gamma = {gamma:.2f}",
+        )
+        start = self.world.start_states[0]
+        gs = float(goal_success(pi, self.world))
+        self.info.value = (
+            f"<p>goal success {gs:.3f}; in the start cell (state {start}) the most likely action has "
+            f"&pi; = {pi[start].max():.3f}.</p>"
+        )
+
+    def static_html(self) -> str:
+        return mount_html(
+            "policy",
+            {
+                "world": world_config(self.world),
+                "weights": self.weights.tolist(),
+                "beta": float(self.beta.value),
+                "gamma": float(self.gamma.value),
+                "iterations": int(self.iterations),
+            },
+        )

@@ -1,0 +1,408 @@
+// The teaching panel of the static book page: the reader teaches the robot without a kernel.
+// A thin view over session.js's TeachingSession (the mirror of normlab's): every button calls
+// one controller method, then the view is redrawn from the session. A failing call shows its
+// message in the status line and leaves the session as it was.
+
+import { sessionFromDict, TeachingSession } from "./session.js";
+import { esc, gridSvg, linePlotSvg, metricsSvg, weightsSvg } from "./render.js";
+import { STYLE } from "./style.js";
+import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "./worlds.js";
+import { RATINGS } from "./learning.js";
+
+export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
+/** Most steps one "let the teacher continue" may ask for. */
+export const MAX_TEACHER_STEPS = 5000;
+const RATING_CLASS = { "-2": "nl-r-2", "-1": "nl-r-1", 0: "nl-r0", 1: "nl-r1", 2: "nl-r2" };
+const now = () => (typeof performance !== "undefined" ? performance.now() : Date.now());
+const splitsIntoRooms = (name) => PAPER_MAPS[name].length % 2 === 0 && PAPER_MAPS[name][0].length % 2 === 0;
+
+function h(tag, attrs = {}, ...children) {
+  const el = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === false || v === null || v === undefined) continue;
+    if (k === "class") el.className = v;
+    else if (k === "text") el.textContent = v;
+    else if (k === "html") el.innerHTML = v;
+    else if (k.startsWith("on")) el.addEventListener(k.slice(2), v);
+    else el.setAttribute(k, v === true ? "" : v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) el.append(c);
+  return el;
+}
+
+export class StaticPanel {
+  /**
+   * @param {HTMLElement} root the element to fill
+   * @param {{world?: string, context?: number[], teachOn?: string|null, seed?: number, session?: object,
+   *   figure2?: object|null, maxSteps?: number}} options ``session``: a session file to start from (replayed)
+   */
+  constructor(root, options = {}) {
+    this.root = root;
+    this.figure2 = options.figure2 ?? null;
+    this.lastUpdateMs = NaN;
+    this.running = null; // the automated teacher's run, while it lasts
+    try {
+      this.session = options.session
+        ? sessionFromDict(options.session)
+        : new TeachingSession({ world: options.world ?? "6x6", context: options.context ?? null, teachOn: options.teachOn ?? null, seed: options.seed ?? 0, maxSteps: options.maxSteps ?? 100 });
+    } catch (e) {
+      this.session = new TeachingSession({ world: "6x6" });
+      this.startError = e.message;
+    }
+    this.previous = null;
+    this.build();
+    this.syncSetup();
+    this.refresh();
+    if (this.startError) this.say(`could not start from the saved session (${this.startError}); a new 6x6 session instead`, false);
+    else this.say(`ready: ${this.describe()}. Instruct the robot or rate its proposal.`, true);
+  }
+
+  // -- layout -----------------------------------------------------------------------------------
+  build() {
+    const r = this.root;
+    r.classList.add("nl-panel");
+    r.innerHTML = "";
+    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: () => this.syncRooms() }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
+    this.contextBoxes = FEATURE_NAMES.map((name, f) => {
+      const box = h("input", { type: "checkbox", class: `nl-context nl-context-${f}`, "data-feature": f, disabled: f === 4 });
+      return h("label", { class: "nl-check", title: f === 4 ? "green is the goal: it cannot be prohibited" : `prohibit ${name} cells (feature ${f})` },
+        box, h("span", { class: "nl-swatch", style: `background:${STYLE.featureColours[f]}` }), ` ${f} ${name}`);
+    });
+    this.roomsBox = h("input", { type: "checkbox", class: "nl-rooms" });
+    this.newButton = h("button", { class: "nl-new", type: "button", onclick: () => this.act(() => this.newSession()) }, "New session");
+    const setup = h("div", { class: "nl-row nl-setup" },
+      h("label", {}, "world ", this.worldSelect),
+      h("span", { class: "nl-label" }, "prohibited:"), ...this.contextBoxes,
+      h("label", { class: "nl-check", title: "teach on the 3x3 rooms of the 6x6 (Sec. V); the 6x6 shows the result" }, this.roomsBox, " teach on 2x2 rooms"),
+      this.newButton);
+
+    this.gridView = h("div", { class: "nl-grid-view" });
+    this.groundView = h("div", { class: "nl-ground-view" });
+    this.policyBox = h("input", { type: "checkbox", class: "nl-show-policy", checked: true, onchange: () => this.act(() => null) });
+    this.weightsView = h("div", { class: "nl-weights" });
+    this.metricsView = h("div", { class: "nl-metrics" });
+    this.proposalLine = h("div", { class: "nl-proposal-line", "aria-live": "polite" });
+    this.instructButtons = ACTIONS.map((name, a) => h("button", { type: "button", class: `nl-instruct nl-instruct-${name}`, title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`, onclick: () => this.act(() => { this.session.instruct(a); return `instructed ${name}`; }) }, `${STYLE.actionArrows[a]} ${name}`));
+    this.evaluateButtons = RATINGS.map((rating) => h("button", { type: "button", class: `nl-evaluate ${RATING_CLASS[rating]}`, "data-rating": rating, title: `rate the proposed move ${rating > 0 ? "+" : ""}${rating}`, onclick: () => this.act(() => { this.session.propose(); this.session.evaluate(rating); return `rated the proposal ${rating > 0 ? "+" : ""}${rating}`; }) }, rating > 0 ? `+${rating}` : `${rating}`));
+    this.skipButton = h("button", { type: "button", class: "nl-skip", title: "no feedback: the robot just acts", onclick: () => this.act(() => { this.session.skip(); return "skipped: the robot acted alone"; }) }, "skip");
+    this.undoButton = h("button", { type: "button", class: "nl-undo", title: "take back the last step (an exact replay)", onclick: () => this.act(() => `undid step ${this.session.undo().step}`) }, "undo");
+    this.resetButton = h("button", { type: "button", class: "nl-reset", title: "start this session over at w = 0", onclick: () => this.act(() => this.reset()) }, "reset");
+    this.stepsInput = h("input", { type: "number", class: "nl-teacher-steps", value: 20, min: 1, max: MAX_TEACHER_STEPS, step: 1, "aria-label": "steps for the teacher" });
+    this.pSlider = h("input", { type: "range", class: "nl-teacher-p", min: 0, max: 1, step: 0.1, value: 0.5, "aria-label": "P(instruct)", oninput: () => { this.pReadout.textContent = Number(this.pSlider.value).toFixed(1); } });
+    this.pReadout = h("span", { class: "nl-p-readout", text: "0.5" });
+    this.teacherButton = h("button", { type: "button", class: "nl-teacher", onclick: () => this.act(() => this.startTeacher(), false) }, "Let the teacher continue »");
+    this.stopButton = h("button", { type: "button", class: "nl-stop", disabled: true, onclick: () => this.stopTeacher() }, "stop");
+    this.downloadButton = h("button", { type: "button", class: "nl-download", onclick: () => this.act(() => this.download(), false) }, "⬇ Download session");
+    this.uploadInput = h("input", { type: "file", class: "nl-upload", accept: ".json,application/json", "aria-label": "upload a session file", onchange: () => this.upload() });
+    this.counters = h("div", { class: "nl-counters" });
+    this.status = h("div", { class: "nl-status", role: "status", "aria-live": "polite" });
+    const teach = h("div", { class: "nl-teach" },
+      this.proposalLine,
+      h("div", { class: "nl-row" }, h("span", { class: "nl-label" }, "Instruct:"), ...this.instructButtons),
+      h("div", { class: "nl-row" }, h("span", { class: "nl-label" }, "Evaluate:"), ...this.evaluateButtons, this.skipButton, this.undoButton, this.resetButton),
+      h("div", { class: "nl-row" }, this.teacherButton, h("label", {}, " for ", this.stepsInput, " steps"), h("label", {}, " with P(instruct) ", this.pSlider, " ", this.pReadout), this.stopButton),
+      h("div", { class: "nl-row" }, this.downloadButton, h("label", { class: "nl-upload-label" }, "⬆ Upload session ", this.uploadInput)),
+      this.counters, this.status);
+
+    this.compare = h("details", { class: "nl-compare", open: true, ontoggle: () => this.schedulePlots() },
+      h("summary", {}, "Compare yourself with the automated teachers of Figure 2"),
+      h("div", { class: "nl-compare-body" }));
+    const top = h("div", { class: "nl-view" },
+      h("div", { class: "nl-taught" }, this.gridView, h("label", { class: "nl-check" }, this.policyBox, " policy arrows")),
+      teach);
+    const below = h("div", { class: "nl-view nl-plots" }, this.groundView, this.weightsView, this.metricsView);
+    r.append(setup, top, below, this.compare);
+    r.tabIndex = 0;
+    r.addEventListener("keydown", (e) => this.key(e));
+  }
+
+  key(e) {
+    if (e.target && ["INPUT", "SELECT", "TEXTAREA"].includes(e.target.tagName)) return;
+    const map = { ArrowUp: 0, ArrowRight: 1, ArrowDown: 2, ArrowLeft: 3, " ": STAY };
+    if (e.key in map) {
+      e.preventDefault();
+      this.instructButtons[map[e.key]].click();
+    } else if (["1", "2", "3", "4", "5"].includes(e.key)) {
+      this.evaluateButtons[Number(e.key) - 1].click();
+    }
+  }
+
+  describe() {
+    const s = this.session;
+    const on = s.abstraction ? `, taught on its ${s.world.rows}x${s.world.cols} rooms` : "";
+    return `${s.ground.name} world, prohibited features [${s.ground.violatingFeatures.join(", ")}]${on}`;
+  }
+
+  say(message, ok) {
+    this.status.className = `nl-status ${ok ? "nl-ok" : "nl-error"}`;
+    this.status.textContent = ok ? message : `not done: ${message}`;
+  }
+
+  /** Run a controller call; on failure say why (the session is unchanged). Never throws. */
+  act(fn, redraw = true) {
+    if (this.running && fn !== null) {
+      this.say("the automated teacher is still teaching: press stop first", false);
+      return false;
+    }
+    const t0 = now();
+    let message;
+    try {
+      message = fn();
+    } catch (e) {
+      this.say(e.message, false);
+      return false;
+    }
+    if (redraw) this.refresh();
+    this.lastUpdateMs = now() - t0;
+    this.root.dataset.lastUpdateMs = this.lastUpdateMs.toFixed(2);
+    if (typeof message === "string") this.say(message, true);
+    return true;
+  }
+
+  syncSetup() {
+    const s = this.session;
+    this.worldSelect.value = WORLDS.includes(s.ground.name) ? s.ground.name : WORLDS[0];
+    this.contextBoxes.forEach((label, f) => { label.querySelector("input").checked = s.ground.violatingFeatures.includes(f); });
+    this.roomsBox.checked = s.abstraction !== null;
+    this.syncRooms();
+  }
+
+  syncRooms() {
+    const ok = splitsIntoRooms(this.worldSelect.value);
+    this.roomsBox.disabled = !ok;
+    this.roomsBox.parentElement.title = ok ? "teach on the 2x2 rooms (Sec. V); the cells show the result" : `the ${this.worldSelect.value} world does not split into 2x2 rooms`;
+    if (!ok) this.roomsBox.checked = false;
+  }
+
+  newSession() {
+    const world = this.worldSelect.value;
+    const context = this.contextBoxes.flatMap((label, f) => (label.querySelector("input").checked ? [f] : []));
+    if (this.roomsBox.checked && !splitsIntoRooms(world)) throw new Error(`the ${world} world does not split into 2x2 rooms`);
+    const s = this.session;
+    const next = new TeachingSession({ world, context, teachOn: this.roomsBox.checked ? "rooms" : null, seed: s.seed, config: s.config, ratingScale: s.ratingScale, maxSteps: s.maxSteps });
+    this.previous = this.session;
+    this.session = next;
+    return `new session: ${this.describe()}`;
+  }
+
+  reset() {
+    const n = this.session.nSteps;
+    this.previous = this.session;
+    this.session = this.session.fresh();
+    return `reset: ${n} steps cleared (w = 0 again)`;
+  }
+
+  // -- the automated teacher, in chunks so that the page never freezes --------------------------
+  startTeacher() {
+    const n = Number(this.stepsInput.value);
+    if (!Number.isInteger(n) || n < 1 || n > MAX_TEACHER_STEPS) {
+      throw new Error(`steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`);
+    }
+    const p = Number(this.pSlider.value);
+    const teacher = this.session.defaultTeacher(p);
+    const run = { left: n, done: 0, teacher, p };
+    this.running = run;
+    this.setBusy(true);
+    this.say(`the automated teacher teaches ${n} steps (P(instruct) = ${p.toFixed(1)})…`, true);
+    const tick = () => {
+      if (this.running !== run) return;
+      const t0 = now();
+      try {
+        while (run.left > 0 && now() - t0 < 40) { // about one frame of work, then let the page breathe
+          this.session.teacherStep(teacher);
+          run.left -= 1;
+          run.done += 1;
+        }
+      } catch (e) {
+        this.running = null;
+        this.setBusy(false);
+        this.refresh();
+        this.say(`the teacher stopped after ${run.done} steps: ${e.message}`, false);
+        return;
+      }
+      this.refresh();
+      if (run.left > 0) {
+        this.say(`the automated teacher teaches… ${run.done} of ${n} steps`, true);
+        setTimeout(tick, 0);
+      } else {
+        this.running = null;
+        this.setBusy(false);
+        this.say(`the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`, true);
+      }
+    };
+    setTimeout(tick, 0);
+    return null;
+  }
+
+  stopTeacher() {
+    if (!this.running) return;
+    const done = this.running.done;
+    this.running = null;
+    this.setBusy(false);
+    this.refresh();
+    this.say(`stopped: the teacher gave ${done} steps`, true);
+  }
+
+  setBusy(busy) {
+    for (const b of [...this.instructButtons, ...this.evaluateButtons, this.skipButton, this.undoButton, this.resetButton, this.newButton, this.teacherButton, this.downloadButton]) b.disabled = busy;
+    this.uploadInput.disabled = busy;
+    this.stopButton.disabled = !busy;
+    this.root.classList.toggle("nl-busy", busy);
+  }
+
+  // -- files --------------------------------------------------------------------------------------
+  download() {
+    const text = JSON.stringify(this.session.toDict(), null, 1);
+    const name = `normlab-session-${this.session.ground.name}-${this.session.nSteps}-steps.json`;
+    const url = URL.createObjectURL(new Blob([text], { type: "application/json" }));
+    const a = h("a", { href: url, download: name, style: "display:none" });
+    this.root.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 1000);
+    this.lastDownload = text;
+    return `downloaded ${this.session.nSteps} steps as ${name} (load it in Python with TeachingSession.load)`;
+  }
+
+  upload() {
+    const file = this.uploadInput.files && this.uploadInput.files[0];
+    if (!file) return;
+    if (this.running) {
+      this.say("the automated teacher is still teaching: press stop first", false);
+      this.uploadInput.value = "";
+      return;
+    }
+    const reader = new FileReader();
+    reader.onload = () => {
+      this.act(() => {
+        if (file.size > 20e6) throw new Error(`${file.name} is ${(file.size / 1e6).toFixed(0)} MB: not a session file of this book (at most 20 MB)`);
+        const loaded = sessionFromDict(String(reader.result));
+        this.previous = this.session;
+        this.session = loaded;
+        this.syncSetup();
+        return `loaded ${loaded.nSteps} steps from ${file.name}: ${this.describe()}`;
+      });
+      this.uploadInput.value = ""; // the same file can be uploaded again
+    };
+    reader.onerror = () => this.say(`could not read ${file.name}`, false);
+    reader.readAsText(file);
+  }
+
+  // -- the view -----------------------------------------------------------------------------------
+  refresh() {
+    const s = this.session;
+    const prop = s.propose();
+    const title = s.abstraction ? `taught on the ${s.world.rows}x${s.world.cols} rooms` : `the ${s.world.name} world`;
+    const cell = s.world.cols > 6 ? 34 : s.abstraction ? 54 : 46;
+    this.gridView.innerHTML = gridSvg(s.world, { state: prop.state, action: prop.action, policy: this.policyBox.checked ? s.policy : null, cell, title });
+    if (s.abstraction) {
+      this.groundView.innerHTML = gridSvg(s.ground, { policy: s.groundPolicy(), cell: 30, title: `result on the ${s.ground.name} cells (lifted w)` });
+      this.groundView.hidden = false;
+    } else {
+      this.groundView.innerHTML = "";
+      this.groundView.hidden = true;
+    }
+    const a = prop.action;
+    let where = `state ${prop.state}`;
+    if (s.world.cell) {
+      const [row, col] = s.world.cell(prop.state);
+      where += ` (row ${row}, col ${col})`;
+    }
+    const probs = Array.from(prop.policy, (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`).join("  ");
+    this.proposalLine.innerHTML = `Step ${prop.step} (episode ${prop.episode}): the robot in ${esc(where)} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> <span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
+    const m = s.metrics;
+    const metrics = [`goal success ${m.goalSuccess.toFixed(3)}`, `violations ${m.violations.toFixed(3)}`];
+    if (s.abstraction) metrics.push(`on the ${s.ground.name}: goal success ${m.groundGoalSuccess.toFixed(3)}, violations ${m.groundViolations.toFixed(3)}`);
+    this.counters.innerHTML = `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · <span class="nl-n-instructions">instructions ${s.nInstructions}</span> · <span class="nl-n-evaluations">evaluations ${s.nEvaluations}</span> · skips ${s.nSkips}`
+      + `<br><span class="nl-w">w = [${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
+    this.undoButton.disabled = s.nSteps === 0 || this.running !== null;
+    this.schedulePlots();
+  }
+
+  /** The plots follow in the next animation frame (coalesced), so that a click answers at once. */
+  schedulePlots() {
+    if (this._plotsPending) return;
+    this._plotsPending = true;
+    const draw = () => {
+      this._plotsPending = false;
+      const s = this.session;
+      const run = s.asRun();
+      this.weightsView.innerHTML = weightsSvg(run.weights);
+      this.metricsView.innerHTML = metricsSvg(run, { ground: s.abstraction !== null, groundName: s.ground.name });
+      if (this.compare.open) this.refreshCompare(run);
+      this.root.dataset.plottedSteps = String(s.nSteps);
+    };
+    if (typeof requestAnimationFrame === "function" && !document.hidden) requestAnimationFrame(draw);
+    else setTimeout(draw, 0);
+  }
+
+  /** The Figure 2 condition this session can be compared with, or null. */
+  figure2Condition() {
+    const s = this.session;
+    if (!this.figure2 || s.ground.violatingFeatures.join() !== "3") return null;
+    if (s.abstraction && s.ground.name === "6x6") return "3x3";
+    if (!s.abstraction && (s.ground.name === "6x6" || s.ground.name === "3x3")) return s.ground.name;
+    return null;
+  }
+
+  refreshCompare(run) {
+    const body = this.compare.querySelector(".nl-compare-body");
+    if (!this.figure2) {
+      body.innerHTML = "<p>The Figure 2 curves are not on this page.</p>";
+      return;
+    }
+    const key = this.figure2Condition();
+    if (key === null) {
+      body.innerHTML = `<p>Figure 2 has runs for the 6x6 cells and the 3x3 rooms with yellow (3) prohibited. Start such a session to compare yourself with its automated teachers.</p>`;
+      return;
+    }
+    const s = this.session;
+    const cond = this.figure2.conditions[key];
+    const t = s.nSteps;
+    const xMax = Math.max(50, Math.ceil(t * 1.25));
+    const at = (c, name, step) => {
+      const xs = c.x;
+      let lo = 0, hi = xs.length - 1; // the last recorded point at or before step (binary search)
+      while (lo < hi) {
+        const mid = (lo + hi + 1) >> 1;
+        if (xs[mid] <= step) lo = mid; else hi = mid - 1;
+      }
+      return c[name][lo];
+    };
+    const cacheKey = `${key}/${xMax}`;
+    if (!this._dense || this._dense.key !== cacheKey) {
+      const dense = (c, name) => {
+        const out = [], last = Math.min(xMax, c.x[c.x.length - 1]);
+        let j = 0;
+        for (let i = 0; i <= last; i++) {
+          while (j + 1 < c.x.length && c.x[j + 1] <= i) j++;
+          out.push(c[name][j]);
+        }
+        return out;
+      };
+      this._dense = { key: cacheKey, curves: {} };
+      for (const p of this.figure2.mixtures) {
+        const c = cond.teachers[p];
+        this._dense.curves[p] = { goal_success: dense(c, "goal_success"), violations: dense(c, "violations") };
+      }
+    }
+    const mixtures = this.figure2.mixtures;
+    const colours = this.figure2.colours;
+    const series = (name, mine) => [
+      ...mixtures.map((p, k) => ({ label: `A:E ${p}:${+(1 - p).toFixed(1)}`, values: this._dense.curves[p][name], colour: colours[k], width: 1.4 })),
+      { label: "you", values: mine, colour: "#000000", width: 3 },
+    ];
+    const gsPlot = linePlotSvg(series("goal_success", run.goalSuccess), { yRange: [0, 1], title: `goal success: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
+    const pvPlot = linePlotSvg(series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
+    const rows = mixtures.map((p) => {
+      const c = cond.teachers[p];
+      return `<tr><td>A:E = ${p}:${+(1 - p).toFixed(1)}</td><td>${at(c, "goal_success", t).toFixed(3)}</td><td>${at(c, "violations", t).toFixed(3)}</td><td>${(p * t).toFixed(0)}</td><td>${((1 - p) * t).toFixed(0)}</td><td>${c.final_goal_success.toFixed(3)}</td><td>${c.final_violations.toFixed(3)}</td><td>${c.instructions_mean.toFixed(0)} / ${c.evaluations_mean.toFixed(0)}</td></tr>`;
+    });
+    const m = s.metrics;
+    rows.push(`<tr class="nl-you"><td><b>you</b></td><td><b>${m.goalSuccess.toFixed(3)}</b></td><td><b>${m.violations.toFixed(3)}</b></td><td><b>${s.nInstructions}</b></td><td><b>${s.nEvaluations}</b></td><td colspan="3">after ${t} steps</td></tr>`);
+    body.innerHTML = `<div class="nl-compare-plots">${gsPlot}${pvPlot}</div>`
+      + `<div class="nl-table-wrap"><table class="nl-compare-table"><thead><tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>`
+      + `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal success</th><th>violations</th><th>instr. / eval.</th></tr></thead><tbody>${rows.join("")}</tbody></table></div>`
+      + `<p class="nl-note">Mean of ${this.figure2.seeds} seeds per teacher (${esc(this.figure2.source)}); a teacher's instruction count after ${t} steps is its expected P(instruct) × ${t}.</p>`;
+  }
+}

@@ -1,0 +1,185 @@
+// SVG pictures for the static pages: the grid, the robot, its plan, values, and small line plots.
+// The same views as normlab/render.py draws for the live panel (the paper's colours, Fig. 1:
+// feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green; V drawn with a red dashed border).
+// Plain strings, so a click re-renders in well under a millisecond.
+
+import { STYLE } from "./style.js";
+import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
+
+export const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
+
+const colour = (f, palette) => (f >= 0 && f < palette.length ? palette[f] : "#cccccc");
+
+function arrow(x, y, dx, dy, width, col, opacity = 1.0, cls = "") {
+  const length = Math.hypot(dx, dy);
+  if (length < 1e-9) return "";
+  const ux = dx / length, uy = dy / length;
+  const head = Math.min(length * 0.45, 3.2 * width + 2);
+  const bx = x + dx - ux * head, by = y + dy - uy * head;
+  const px = -uy * head * 0.55, py = ux * head * 0.55;
+  const c = cls ? ` class="${cls}"` : "";
+  return `<g${c} opacity="${opacity.toFixed(2)}"><line x1="${x.toFixed(1)}" y1="${y.toFixed(1)}" x2="${bx.toFixed(1)}" y2="${by.toFixed(1)}" stroke="${col}" stroke-width="${width.toFixed(1)}" stroke-linecap="round"/>`
+    + `<polygon points="${(x + dx).toFixed(1)},${(y + dy).toFixed(1)} ${(bx + px).toFixed(1)},${(by + py).toFixed(1)} ${(bx - px).toFixed(1)},${(by - py).toFixed(1)}" fill="${col}"/></g>`;
+}
+
+/** Luminance-aware text colour for a fill: dark on light cells, white on dark ones. */
+export function inkFor(hex) {
+  const v = parseInt(hex.slice(1), 16);
+  const [r, g, b] = [(v >> 16) & 255, (v >> 8) & 255, v & 255];
+  return 0.299 * r + 0.587 * g + 0.114 * b > 140 ? "#1a1a1a" : "#ffffff";
+}
+
+/**
+ * The grid as SVG.
+ * @param {import("./worlds.js").GridWorld} world
+ * @param {{state?: number|null, action?: number|null, policy?: Float64Array|null, values?: ArrayLike<number>|null,
+ *   cell?: number, title?: string, highlight?: number|null, clickable?: boolean}} opts
+ */
+export function gridSvg(world, { state = null, action = null, policy = null, values = null, cell = 46, title = "", highlight = null, clickable = false } = {}) {
+  const { rows, cols } = world;
+  const top = title ? 20 : 0;
+  const width = Math.ceil(Math.max(cols * cell + 2, 0.6 * STYLE.fontPx * title.length + 4)), height = rows * cell + 2 + top;
+  const bad = world.violationMask, goal = world.goalMask, A = world.nActions;
+  const fs = STYLE.fontPx;
+  const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-grid-svg" role="img" aria-label="${esc(world.name)} grid">`];
+  if (title) out.push(`<text x="1" y="${fs}" font-size="${fs}" fill="#333">${esc(title)}</text>`);
+  for (let s = 0; s < world.nStates; s++) {
+    const r = Math.floor(s / cols), c = s % cols;
+    const x = 1 + c * cell, y = 1 + top + r * cell;
+    const f = world.featureMap[r][c];
+    const fill = colour(f, STYLE.featureColours);
+    const tip = `state ${s} (row ${r}, col ${c}): feature ${f} (${FEATURE_NAMES[f] ?? f})${bad[s] ? ", prohibited" : ""}${goal[s] ? ", goal" : ""}`;
+    out.push(`<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" stroke-width="1"${clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : ""}><title>${tip}</title></rect>`);
+    if (bad[s]) out.push(`<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" pointer-events="none"/>`);
+    if (highlight === s) out.push(`<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" fill="none" stroke="#111" stroke-width="3" pointer-events="none" class="nl-highlight"/>`);
+    const ink = inkFor(fill);
+    if (values) {
+      const v = values[s];
+      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs - 1}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? v.toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
+    }
+    out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs - 1}" fill="${ink}" pointer-events="none">${f}</text>`);
+    if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs - 1}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
+  }
+  if (policy) {
+    for (let s = 0; s < world.nStates; s++) {
+      if (goal[s]) continue;
+      const r = Math.floor(s / cols), c = s % cols;
+      const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
+      for (let a = 0; a < A; a++) {
+        const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
+        if (p < 0.05) continue;
+        if (a === STAY) {
+          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(2 + 5 * p).toFixed(1)}" fill="none" stroke="#444" stroke-width="1.2" opacity="${(0.3 + 0.6 * p).toFixed(2)}" pointer-events="none"/>`);
+        } else {
+          const [dr, dc] = ACTION_DELTAS[a];
+          const L = 0.42 * cell * p;
+          out.push(arrow(cx, cy, dc * L, dr * L, 1.6, "#444", 0.3 + 0.6 * p, "nl-policy-arrow"));
+        }
+      }
+    }
+  }
+  if (state !== null && state >= 0) {
+    const r = Math.floor(state / cols), c = state % cols;
+    const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
+    out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.2).toFixed(1)}" fill="#222" stroke="#fff" stroke-width="2" class="nl-robot" pointer-events="none"><title>robot in state ${state}</title></circle>`);
+    if (action !== null) {
+      if (action === STAY) {
+        out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.32).toFixed(1)}" fill="none" stroke="#d62728" stroke-width="3" class="nl-proposal" pointer-events="none"/>`);
+      } else {
+        const [dr, dc] = ACTION_DELTAS[action];
+        out.push(arrow(cx + dc * cell * 0.2, cy + dr * cell * 0.2, dc * cell * 0.62, dr * cell * 0.62, 3.5, "#d62728", 1.0, "nl-proposal"));
+      }
+    }
+  }
+  out.push("</svg>");
+  return out.join("");
+}
+
+/** Thin a series to at most ``n`` points (keeping the first and last) so long sessions draw fast. */
+function thin(values, n = 600) {
+  if (values.length <= n) return values.map((v, i) => [i, v]);
+  const step = (values.length - 1) / (n - 1);
+  return Array.from({ length: n }, (_, k) => {
+    const i = Math.round(k * step);
+    return [i, values[i]];
+  });
+}
+
+/**
+ * A line plot: series of {label, values (T,), colour, width?, dash?} with x = 0..T-1 and a legend.
+ * NaN values leave gaps; yRange defaults to the data's (padded).
+ */
+export function linePlotSvg(series, { width = 340, height = 190, yRange = null, title = "", xLabel = "step", xMax = null, refs = [] } = {}) {
+  const fs = STYLE.fontPx;
+  const legendRows = Math.ceil(series.length / 3);
+  const left = 44, right = 10, top = title ? fs + 8 : 6, bottom = fs * 2 + 6 + legendRows * (fs + 3);
+  const pw = width - left - right, ph = height - top - bottom;
+  const n = Math.max(0, ...series.map((s) => s.values.length));
+  const finite = series.flatMap((s) => s.values.filter(Number.isFinite)).concat(refs.map((r) => r.value));
+  let [lo, hi] = yRange ?? (finite.length ? [Math.min(...finite), Math.max(...finite)] : [0, 1]);
+  if (!yRange) {
+    const pad = hi > lo ? 0.08 * (hi - lo) : Math.max(Math.abs(hi), 1e-3) * 0.5;
+    lo -= pad; hi += pad;
+  }
+  if (!(hi > lo)) hi = lo + 1;
+  const xm = Math.max((xMax ?? n - 1), 1);
+  const X = (i) => left + (pw * i) / xm;
+  const Y = (v) => top + ph * (1 - (v - lo) / (hi - lo));
+  const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(0) : Math.abs(v) >= 1 ? v.toFixed(1) : v.toFixed(2));
+  const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`];
+  if (title) out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
+  out.push(`<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`);
+  for (const v of [lo, (lo + hi) / 2, hi]) out.push(`<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs - 1}" text-anchor="end" fill="#444">${fmt(v)}</text>`);
+  if (lo < 0 && hi > 0) out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" stroke="#bbb" stroke-dasharray="3,3"/>`);
+  for (const r of refs) {
+    out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(r.value).toFixed(1)}" y2="${Y(r.value).toFixed(1)}" stroke="${r.colour}" stroke-dasharray="6,3" stroke-width="1.2"><title>${esc(r.label)}: ${r.value.toFixed(3)}</title></line>`);
+  }
+  const yAxis = top + ph + fs + 2;
+  out.push(`<text x="${left}" y="${yAxis}" font-size="${fs - 1}" fill="#444">0</text>`);
+  out.push(`<text x="${left + pw}" y="${yAxis}" font-size="${fs - 1}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`);
+  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs - 1}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
+  series.forEach((s, k) => {
+    const pts = thin(s.values);
+    let seg = [];
+    const flush = () => {
+      if (seg.length === 1) out.push(`<circle cx="${seg[0][0]}" cy="${seg[0][1]}" r="2" fill="${s.colour}"/>`);
+      else if (seg.length > 1) out.push(`<polyline points="${seg.map((p) => p.join(",")).join(" ")}" fill="none" stroke="${s.colour}" stroke-width="${s.width ?? 1.8}"${s.dash ? ` stroke-dasharray="${s.dash}"` : ""}/>`);
+      seg = [];
+    };
+    for (const [i, v] of pts) {
+      if (i > xm) break;
+      if (Number.isFinite(v)) seg.push([X(i).toFixed(1), Y(Math.min(Math.max(v, lo), hi)).toFixed(1)]);
+      else flush();
+    }
+    flush();
+    const lx = left + (k % 3) * (pw / 3), ly = yAxis + 6 + Math.floor(k / 3) * (fs + 3) + fs - 2;
+    out.push(`<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`);
+    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs - 1}" fill="#222">${esc(s.label)}</text>`);
+  });
+  out.push("</svg>");
+  return out.join("");
+}
+
+/** The weights per step: weights (T+1) rows of F, one line per feature in its paper colour. */
+export function weightsSvg(weights, opts = {}) {
+  const F = weights[0].length;
+  const series = Array.from({ length: F }, (_, f) => ({
+    label: `w${f} ${FEATURE_NAMES[f] ?? ""}`.trim(),
+    values: weights.map((w) => w[f]),
+    colour: colour(f, STYLE.lineColours),
+  }));
+  return linePlotSvg(series, { title: "reward weights w", ...opts });
+}
+
+/** Goal success and violations per step (and the ground world's, lighter, if given). */
+export function metricsSvg(run, { ground = false, groundName = "6x6", ...opts } = {}) {
+  const series = [
+    { label: "goal success", values: run.goalSuccess, colour: STYLE.goalColour },
+    { label: "violations", values: run.violations, colour: STYLE.violationColour },
+  ];
+  if (ground) {
+    series.push({ label: `goal ${groundName}`, values: run.groundGoalSuccess, colour: STYLE.goalColourLight, dash: "5,3" });
+    series.push({ label: `viol. ${groundName}`, values: run.groundViolations, colour: STYLE.violationColourLight, dash: "5,3" });
+  }
+  return linePlotSvg(series, { yRange: [0, 1], title: "goal success / violations", ...opts });
+}
