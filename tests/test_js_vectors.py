@@ -40,13 +40,13 @@ def test_committed_vectors_equal_fresh_ones(name):
 def test_check_flag(tmp_path, capsys):
     assert tool.main(["--check"]) == 0
     assert tool.main(["--out-dir", str(tmp_path), "random"]) == 0
-    assert tool.main(["--check", "--out-dir", str(tmp_path)]) == 0
+    assert tool.main(["--check", "--out-dir", str(tmp_path), "random"]) == 0
     path = tmp_path / "random.json"
     data = json.loads(path.read_text(encoding="utf-8"))
     data["streams"][0]["calls"][0]["out"] += 1
     path.write_text(json.dumps(data), encoding="utf-8")
     capsys.readouterr()
-    assert tool.main(["--check", "--out-dir", str(tmp_path)]) == 1
+    assert tool.main(["--check", "--out-dir", str(tmp_path), "random"]) == 1
     assert "stale" in capsys.readouterr().err
     path.unlink()
     assert tool.main(["--check", "--out-dir", str(tmp_path), "random"]) == 1

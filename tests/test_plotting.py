@@ -151,13 +151,11 @@ def test_feature_colour():
         plotting.feature_colour(-1)
 
 
-def test_policy_slider_redraws_on_change():
-    import ipywidgets as widgets
+def test_policy_slider_is_the_policy_explorer():
+    pytest.importorskip("ipywidgets")
+    from normlab.ui import PolicyExplorer
 
     world = nl.paper_world("3x3")
-    box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0)
-    slider, out = box.children
-    assert isinstance(slider, widgets.FloatLogSlider) and isinstance(out, widgets.Output)
-    assert slider.value == pytest.approx(10.0)
-    slider.value = 100.0  # the observer re-plans and re-draws without error
-    assert slider.value == pytest.approx(100.0)
+    box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0, gamma=0.5)
+    assert isinstance(box, PolicyExplorer)
+    assert box.beta.value == 10 and box.gamma.value == pytest.approx(0.5)

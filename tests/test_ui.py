@@ -2,6 +2,7 @@ import datetime
 import json
 import re
 
+import numpy as np
 import pytest
 
 pytest.importorskip("ipywidgets")
@@ -164,3 +165,53 @@ def test_policy_toggle_and_teach():
     assert p.grid.value != with_arrows and p.grid.value.count("polygon") <= 1
     with pytest.raises(TypeError, match="TeachingSession"):
         TeachingPanel("6x6")
+
+
+# -- the explorables of chapters 2 and 3, and the static twins -----------------------------------
+def _config_of(html: str) -> dict:
+    import html as html_lib
+
+    m = re.search(r'data-config="([^"]*)"', html)
+    return json.loads(html_lib.unescape(m.group(1)))
+
+
+def test_state_explorer_follows_the_slider():
+    from normlab.ui import StateExplorer
+
+    e = StateExplorer(nl.paper_world("3x3"), state=6)
+    assert "s = 6 = 2 &middot; 3 + 0" in e.info.value and "normlab-highlight" in e.view.value
+    e.slider.value = 4
+    assert "s = 4 = 1 &middot; 3 + 1" in e.info.value and "in the violation set V" in e.info.value
+    assert "wall: stays" not in e.info.value  # the centre has no walls
+    twin = e._repr_mimebundle_()
+    assert {"text/html", "application/vnd.jupyter.widget-view+json"} <= set(twin)
+    cfg = _config_of(twin["text/html"])
+    assert cfg["state"] == 4 and cfg["world"]["type"] == "paper" and cfg["world"]["paper"] == "3x3"
+    with pytest.raises(TypeError, match="GridWorld"):
+        StateExplorer(nl.World(np.eye(2), np.eye(2)[:, None, :], goal_features=(1,), violating_features=()))
+
+
+def test_policy_explorer_replans_on_beta_and_gamma():
+    from normlab.ui import PolicyExplorer
+
+    world = nl.paper_world("6x6")
+    e = PolicyExplorer(world, nl.context_reward(world))
+    soft = e.view.value
+    e.beta.value = 1000
+    assert e.view.value != soft and "beta = 1000" in e.view.value
+    e.gamma.value = 0.5
+    assert "gamma = 0.50" in e.view.value
+    cfg = _config_of(e.static_html())
+    assert (cfg["beta"], cfg["gamma"], cfg["iterations"]) == (1000.0, 0.5, 50)
+    np.testing.assert_allclose(cfg["weights"], nl.context_reward(world))
+
+
+def test_panel_output_carries_its_static_twin(panel):
+    panel.instruct_buttons[nl.Action.UP].click()
+    twin = panel._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in twin  # JupyterLab shows the live panel
+    assert '<script src="../_static/normlab/normlab.js">' in twin["text/html"]
+    cfg = _config_of(twin["text/html"])
+    assert cfg["figure2"] == "normlab-figure2.js"
+    again = TeachingSession.from_json(cfg["session"])  # the static panel starts from this very session
+    assert again.to_json() == panel.session.to_json()
