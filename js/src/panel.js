@@ -62,7 +62,7 @@ export class StaticPanel {
     const r = this.root;
     r.classList.add("nl-panel");
     r.innerHTML = "";
-    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: () => this.syncRooms() }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
+    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: () => this.syncRooms(true) }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
     this.contextBoxes = FEATURE_NAMES.map((name, f) => {
       const box = h("input", { type: "checkbox", class: `nl-context nl-context-${f}`, "data-feature": f, disabled: f === 4 });
       return h("label", { class: "nl-check", title: f === 4 ? "green is the goal: it cannot be prohibited" : `prohibit ${name} cells (feature ${f})` },
@@ -167,8 +167,11 @@ export class StaticPanel {
     this.syncRooms();
   }
 
-  syncRooms() {
+  syncRooms(announce = false) {
     const ok = splitsIntoRooms(this.worldSelect.value);
+    if (announce && !ok && this.roomsBox.checked) {
+      this.say(`the ${this.worldSelect.value} world does not split into 2x2 rooms: a new session there teaches on the cells`, true);
+    }
     this.roomsBox.disabled = !ok;
     this.roomsBox.parentElement.title = ok ? "teach on the 2x2 rooms (Sec. V); the cells show the result" : `the ${this.worldSelect.value} world does not split into 2x2 rooms`;
     if (!ok) this.roomsBox.checked = false;
@@ -315,7 +318,6 @@ export class StaticPanel {
     if (s.abstraction) metrics.push(`on the ${s.ground.name}: goal success ${m.groundGoalSuccess.toFixed(3)}, violations ${m.groundViolations.toFixed(3)}`);
     this.counters.innerHTML = `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · <span class="nl-n-instructions">instructions ${s.nInstructions}</span> · <span class="nl-n-evaluations">evaluations ${s.nEvaluations}</span> · skips ${s.nSkips}`
       + `<br><span class="nl-w">w = [${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
-    this.undoButton.disabled = s.nSteps === 0 || this.running !== null;
     this.schedulePlots();
   }
 

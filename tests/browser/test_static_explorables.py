@@ -1,0 +1,283 @@
+"""Every control of the built book responds without a kernel (the JavaScript twin, js/).
+
+Needs ``make book`` first. Debian's Chromium through Playwright, every request to another host
+blocked. Chapter 9's panel is driven over http and from ``file://``; its downloaded session
+loads in Python and a Python session uploads into it; chapters 2 and 3's explorables respond;
+and no page of the book holds a control that is not part of a mounted explorable.
+Screenshots go to artifacts/.
+"""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import json
+import re
+import threading
+from pathlib import Path
+from urllib.parse import urlparse
+
+import pytest
+from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
+
+import normlab as nl
+from normlab.session import TeachingSession
+
+pytestmark = pytest.mark.browser
+
+HTML = ROOT / "_build" / "html"
+PANEL_PAGE = "book/09_teach_the_robot.html"
+
+
+class _Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def server():
+    if not (HTML / PANEL_PAGE).exists():
+        pytest.fail(f"{HTML / PANEL_PAGE} is missing: run `make book` first")
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{httpd.server_address[1]}"
+    httpd.shutdown()
+    httpd.server_close()
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium")
+    with sync_api.sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")),
+            executable_path=CHROMIUM,
+            args=CHROMIUM_ARGS,
+            headless=True,
+            viewport={"width": 1280, "height": 1000},
+            accept_downloads=True,
+        )
+        yield context
+        context.close()
+
+
+class Page:
+    """A page with every outside request blocked and every error recorded."""
+
+    def __init__(self, browser, url: str):
+        self.page = browser.new_page()
+        self.outside: list[str] = []
+        self.errors: list[str] = []
+        local = urlparse(url).scheme == "file" or urlparse(url).hostname == "127.0.0.1"
+        assert local, url
+
+        def route(r):
+            u = urlparse(r.request.url)
+            if u.scheme in ("data", "blob", "file") or u.hostname == "127.0.0.1":
+                r.continue_()
+            else:
+                self.outside.append(r.request.url)
+                r.abort()
+
+        self.page.route("**/*", route)
+        self.page.on("pageerror", lambda e: self.errors.append(f"page error: {e}"))
+        self.page.on("console", lambda m: m.type == "error" and self.errors.append(f"console: {m.text}"))
+        self.page.on("requestfailed", lambda r: self.errors.append(f"failed: {r.url}"))
+        self.page.goto(url, wait_until="load")
+        self.page.wait_for_function(
+            "() => [...document.querySelectorAll('.normlab-explorable')].every(e => e.dataset.mounted === 'yes')",
+            timeout=20000,
+        )
+
+    def text(self, selector: str) -> str:
+        return self.page.inner_text(selector)
+
+    def click_and_wait_plots(self, selector: str) -> None:
+        """Click, then wait until the plots (drawn in the next animation frame) show the new step."""
+        before = self.text(".nl-panel .nl-step")
+        self.page.click(selector)
+        self.page.wait_for_function(
+            "b => document.querySelector('.nl-panel .nl-step').textContent !== b"
+            " && document.querySelector('.nl-panel').dataset.plottedSteps"
+            " === document.querySelector('.nl-panel .nl-step').textContent.replace('step ', '')",
+            arg=before,
+        )
+
+    def clean(self) -> None:
+        assert not self.outside, f"requests to other hosts: {self.outside}"
+        assert not self.errors, self.errors
+
+
+def counters(p: Page) -> dict:
+    text = p.text(".nl-panel .nl-counters")
+    return {k: int(re.search(rf"{k} (\d+)", text).group(1)) for k in ("step", "instructions", "evaluations")} | {
+        "w": re.search(r"w = \[([^\]]*)\]", text).group(1)
+    }
+
+
+@pytest.mark.parametrize("scheme", ["http", "file"])
+def test_the_panel_teaches_on_the_static_page(server, browser, scheme):
+    url = f"{server}/{PANEL_PAGE}" if scheme == "http" else (HTML / PANEL_PAGE).resolve().as_uri()
+    p = Page(browser, url)
+    start = counters(p)
+    assert start["step"] > 0  # the page opens on the chapter's scripted session, replayed
+    weights_plot = p.page.inner_html(".nl-panel .nl-weights")
+    metrics_plot = p.page.inner_html(".nl-panel .nl-metrics")
+    p.click_and_wait_plots(".nl-panel .nl-instruct-up")
+    after = counters(p)
+    assert after["step"] == start["step"] + 1 and after["instructions"] == start["instructions"] + 1
+    assert after["w"] != start["w"]
+    assert p.page.inner_html(".nl-panel .nl-weights") != weights_plot
+    assert p.page.inner_html(".nl-panel .nl-metrics") != metrics_plot
+    assert "instructed up" in p.text(".nl-panel .nl-status")
+    p.click_and_wait_plots(".nl-panel .nl-evaluate[data-rating='2']")
+    rated = counters(p)
+    assert rated["evaluations"] == after["evaluations"] + 1 and rated["w"] != after["w"]
+    assert "rated the proposal +2" in p.text(".nl-panel .nl-status")
+    assert p.page.locator(".nl-panel .nl-compare svg").count() == 2  # compare yourself: goal success, violations
+    assert p.page.locator(".nl-panel .nl-compare tr.nl-you").count() == 1
+    ARTIFACTS.mkdir(exist_ok=True)
+    p.page.locator(".nl-panel").screenshot(path=str(ARTIFACTS / f"static_panel_{scheme}.png"))
+    p.clean()
+    p.page.close()
+
+
+def test_a_downloaded_session_loads_in_python_and_back(server, browser, tmp_path):
+    p = Page(browser, f"{server}/{PANEL_PAGE}")
+    p.page.select_option(".nl-panel .nl-world", "3x3")
+    p.page.click(".nl-panel .nl-new")
+    for sel in (".nl-instruct-up", ".nl-evaluate[data-rating='1']", ".nl-skip", ".nl-instruct-right"):
+        p.click_and_wait_plots(f".nl-panel {sel}")
+    shown = counters(p)
+    with p.page.expect_download() as info:
+        p.page.click(".nl-panel .nl-download")
+    path = tmp_path / "from-the-page.json"
+    info.value.save_as(path)
+    session = TeachingSession.load(path)  # replayed and checked in Python (tolerance for browser files)
+    assert session.n_steps == shown["step"] == 4
+    assert session.n_instructions == shown["instructions"] and session.n_evaluations == shown["evaluations"]
+    assert json.loads(path.read_text())["producer"].startswith("normlab-js")
+    # a session saved in Python uploads into the page and replays there
+    py = TeachingSession("6x6", teach_on="rooms", seed=3, config=nl.LearnerConfig(instruction_steps=20))
+    py.run_teacher(9, p_instruct=0.5)
+    upload = py.save(tmp_path / "python.json")
+    p.page.set_input_files(".nl-panel .nl-upload", str(upload))
+    p.page.wait_for_function(
+        "() => document.querySelector('.nl-panel .nl-status').textContent.includes('loaded 9 steps')"
+    )
+    assert counters(p)["step"] == 9 and p.page.is_checked(".nl-panel .nl-rooms")
+    # a file that is not a session is refused with the reason, and the session is kept
+    junk = tmp_path / "junk.json"
+    junk.write_text('{"cells": []}')
+    p.page.set_input_files(".nl-panel .nl-upload", str(junk))
+    p.page.wait_for_function("() => document.querySelector('.nl-panel .nl-status').textContent.startsWith('not done')")
+    assert "not a normlab session" in p.text(".nl-panel .nl-status") and counters(p)["step"] == 9
+    p.clean()
+    p.page.close()
+
+
+def test_every_panel_control_responds(server, browser):
+    p = Page(browser, f"{server}/{PANEL_PAGE}")
+    pg = p.page
+    # world, prohibited features, rooms, new session
+    pg.check(".nl-panel .nl-rooms")
+    pg.select_option(".nl-panel .nl-world", "5x10")
+    assert pg.is_disabled(".nl-panel .nl-rooms") and not pg.is_checked(".nl-panel .nl-rooms")
+    assert "does not split into 2x2 rooms" in p.text(".nl-panel .nl-status")
+    pg.check(".nl-panel .nl-context-1")
+    pg.click(".nl-panel .nl-new")
+    assert "5x10 world, prohibited features [1, 3]" in p.text(".nl-panel .nl-status")
+    assert counters(p)["step"] == 0
+    # misuse: nothing to undo, bad step counts
+    pg.click(".nl-panel .nl-undo")
+    assert "not done: nothing to undo" in p.text(".nl-panel .nl-status")
+    pg.fill(".nl-panel .nl-teacher-steps", "0")
+    pg.click(".nl-panel .nl-teacher")
+    assert "steps must be a whole number from 1 to 5000, got '0'" in p.text(".nl-panel .nl-status")
+    # every instruct and evaluate button, skip, undo
+    for a in nl.Action:
+        p.click_and_wait_plots(f".nl-panel .nl-instruct-{a.name.lower()}")
+    for r in nl.RATINGS:
+        p.click_and_wait_plots(f".nl-panel .nl-evaluate[data-rating='{r}']")
+    p.click_and_wait_plots(".nl-panel .nl-skip")
+    assert counters(p) | {"w": ""} == {"step": 11, "instructions": 5, "evaluations": 5, "w": ""}
+    pg.click(".nl-panel .nl-undo")
+    assert counters(p)["step"] == 10 and "undid step 11" in p.text(".nl-panel .nl-status")
+    # keyboard: arrow keys instruct, 1-5 rate
+    pg.focus(".nl-panel")
+    pg.keyboard.press("ArrowLeft")
+    pg.keyboard.press("5")
+    assert counters(p)["step"] == 12
+    # the automated teacher, in chunks; stop; P(instruct) slider
+    pg.fill(".nl-panel .nl-teacher-p", "1")
+    assert p.text(".nl-panel .nl-p-readout") == "1.0"
+    pg.fill(".nl-panel .nl-teacher-steps", "6")
+    pg.click(".nl-panel .nl-teacher")
+    pg.wait_for_function("() => document.querySelector('.nl-panel .nl-status').textContent.includes('gave 6 steps')")
+    assert counters(p)["step"] == 18
+    pg.fill(".nl-panel .nl-teacher-steps", "5000")
+    pg.click(".nl-panel .nl-teacher")
+    pg.wait_for_selector(".nl-panel .nl-stop:not([disabled])")
+    pg.click(".nl-panel .nl-stop")
+    assert "stopped" in p.text(".nl-panel .nl-status") and 18 <= counters(p)["step"] < 18 + 5000
+    # policy arrows, reset, rooms on the 6x6
+    arrows = pg.locator(".nl-panel .nl-grid-view .nl-policy-arrow").count()
+    pg.uncheck(".nl-panel .nl-show-policy")
+    assert arrows > 0 and pg.locator(".nl-panel .nl-grid-view .nl-policy-arrow").count() == 0
+    pg.click(".nl-panel .nl-reset")
+    assert counters(p)["step"] == 0 and "reset" in p.text(".nl-panel .nl-status")
+    pg.select_option(".nl-panel .nl-world", "6x6")
+    pg.check(".nl-panel .nl-rooms")
+    pg.click(".nl-panel .nl-new")
+    assert not pg.is_hidden(".nl-panel .nl-ground-view") and "taught on its 3x3 rooms" in p.text(".nl-panel .nl-status")
+    pg.set_viewport_size({"width": 390, "height": 900})
+    ARTIFACTS.mkdir(exist_ok=True)
+    pg.locator(".nl-panel").screenshot(path=str(ARTIFACTS / "static_panel_phone.png"))
+    p.clean()
+    pg.close()
+
+
+def test_chapter_2_and_3_explorables_respond(server, browser):
+    p = Page(browser, f"{server}/book/02_mdps_and_gridworlds.html")
+    root = ".normlab-explorable[data-kind='state']"
+    before = p.text(f"{root} .nl-state-info")
+    p.page.fill(f"{root} .nl-state-slider", "4")
+    p.page.dispatch_event(f"{root} .nl-state-slider", "input")
+    assert p.page.get_attribute(root, "data-state") == "4" and p.text(f"{root} .nl-state-info") != before
+    p.page.click(f"{root} rect.nl-cell[data-state='0']")
+    assert p.page.get_attribute(root, "data-state") == "0" and "row 0, column 0" in p.text(f"{root} .nl-state-info")
+    p.page.locator(root).screenshot(path=str(ARTIFACTS / "static_state_explorer.png"))
+    p.clean()
+    p.page.close()
+
+    p = Page(browser, f"{server}/book/03_softmax_value_iteration.html")
+    root = ".normlab-explorable[data-kind='policy']"
+    grid = p.page.inner_html(f"{root} .nl-grid-view")
+    p.page.fill(f"{root} .nl-beta", "0")
+    p.page.dispatch_event(f"{root} .nl-beta", "input")
+    assert p.page.get_attribute(root, "data-beta") == "0.1" and p.page.inner_html(f"{root} .nl-grid-view") != grid
+    p.page.fill(f"{root} .nl-gamma", "0.5")
+    p.page.dispatch_event(f"{root} .nl-gamma", "input")
+    assert p.page.get_attribute(root, "data-gamma") == "0.50"
+    p.page.locator(root).screenshot(path=str(ARTIFACTS / "static_policy_explorer.png"))
+    p.clean()
+    p.page.close()
+
+
+def test_no_page_holds_a_dead_control(server, browser):
+    """Every form control in a page's content belongs to a mounted explorable (or is the theme's own)."""
+    pages = ["index.html"] + sorted(str(x.relative_to(HTML)) for x in (HTML / "book").glob("*.html"))
+    for path in pages:
+        p = Page(browser, f"{server}/{path}")
+        dead = p.page.evaluate(
+            """() => [...document.querySelectorAll('main input, main button, main select, main textarea')]
+                 .filter(e => !e.closest('.normlab-explorable[data-mounted="yes"]'))
+                 .filter(e => !e.matches('.copybtn, .toggle-button, .headerlink, [class*="theme-switch"]'))
+                 .map(e => e.outerHTML.slice(0, 120))"""
+        )
+        assert not dead, f"{path}: controls that do nothing on a static page: {dead}"
+        assert p.page.locator("main .jupyter-widgets, main .widget-slider").count() == 0, path
+        p.clean()
+        p.page.close()
