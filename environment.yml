@@ -7,4 +7,5 @@ dependencies:
   - pip
   - pip:
       - -r requirements.txt
+      - statsmodels==0.15.0  # normlab study's regressions (the same pin as requirements.txt)
       - -e .
