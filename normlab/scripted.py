@@ -1,9 +1,16 @@
 """Scripted people: stand-ins for the study's participants that drive a session's *human* path.
 
-A :class:`ScriptedPerson` teaches through :meth:`TeachingSession.instruct` and
-:meth:`TeachingSession.evaluate`, exactly as a person clicking the panel's buttons
-does, so the static book page can show a real session and tests can drive the
-person path without a frontend.
+They teach through :meth:`TeachingSession.instruct` and :meth:`TeachingSession.evaluate`,
+exactly as a person clicking the panel's buttons does, so the static book page can show a real
+session and tests can drive the person path without a frontend.
+
+- :class:`ScriptedPerson`: deterministic; instructs while starting out and after a negative rating.
+- :class:`StudyLikePerson`: random (an explicit ``rng``) but by a known rule of the kind the study
+  found (Sec. III-A), in the terms of :mod:`normlab.study`: instruct at first and after a setback,
+  evaluate the more likely after an appropriate proposal and as the accumulated score grows.
+- :class:`NoRulePerson`: instructs with a constant probability, whatever happens (the null case).
+
+The last two make the synthetic class of the class-study chapter (``tools/make_synthetic_sessions.py``).
 """
 
 from __future__ import annotations
@@ -17,7 +24,7 @@ from .teachers import DemonstrationTeacher
 if TYPE_CHECKING:
     from .session import SessionStep, TeachingSession
 
-__all__ = ["ScriptedPerson"]
+__all__ = ["ScriptedPerson", "StudyLikePerson", "NoRulePerson"]
 
 
 class ScriptedPerson:
@@ -70,4 +77,127 @@ class ScriptedPerson:
                 out.append(session.instruct(demo.preferred_action(prop.state)))
             else:
                 out.append(session.evaluate(self.rating(session, prop.state, prop.action)))
+        return out
+
+
+def _check_probability(name: str, p) -> float:
+    if isinstance(p, bool) or not isinstance(p, (int, float, np.floating)) or not 0.0 <= float(p) <= 1.0:
+        raise ValueError(f"{name} must be a probability in [0, 1], got {p!r}")
+    return float(p)
+
+
+def _check_rng(rng) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
+    return rng
+
+
+class StudyLikePerson:
+    """A scripted person who chooses *selectively*, by a known rule of the kind Sec. III-A found.
+
+    Before each step it decides, without looking at the robot's current proposal (the study's
+    participants chose instruct or evaluate before the robot showed its plan), from what it has
+    seen so far, in the terms of :mod:`normlab.study` (``appropriate``, the accumulated score and
+    ``setback``, with ``score_rate`` and ``setback_threshold``):
+
+    1. the first ``warmup`` steps: instruct (people instructed while starting out);
+    2. right after a setback (an inappropriate proposal after the score reached the threshold):
+       instruct with probability ``p_instruct_after_setback``;
+    3. otherwise evaluate with probability
+       ``sigmoid(bias + appropriate_gain * last_appropriate + score_gain * score)``
+       (an appropriate last proposal and accumulated evidence make evaluating more likely),
+       else instruct.
+
+    Instructions show the demonstrator's action; evaluations rate the proposal by
+    :meth:`ScriptedPerson.rating`. Every draw comes from the ``rng`` passed to :meth:`teach`.
+
+    Args:
+        warmup: instructions at the start.
+        bias, appropriate_gain, score_gain: the logit of P(evaluate) outside warmup and setbacks.
+        p_instruct_after_setback: P(instruct) on the step after a setback.
+        score_rate, setback_threshold: the evidence definitions (:class:`normlab.study.StudyConfig`).
+    """
+
+    def __init__(
+        self,
+        warmup: int = 2,
+        bias: float = -1.5,
+        appropriate_gain: float = 1.5,
+        score_gain: float = 3.0,
+        p_instruct_after_setback: float = 0.85,
+        score_rate: float = 0.25,
+        setback_threshold: float = 0.5,
+    ) -> None:
+        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
+            raise ValueError(f"warmup must be an int >= 0, got {warmup!r}")
+        for name, v in (("bias", bias), ("appropriate_gain", appropriate_gain), ("score_gain", score_gain)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, got {v!r}")
+        self.warmup = warmup
+        self.bias, self.appropriate_gain, self.score_gain = float(bias), float(appropriate_gain), float(score_gain)
+        self.p_instruct_after_setback = _check_probability("p_instruct_after_setback", p_instruct_after_setback)
+        from .study import StudyConfig
+
+        StudyConfig(score_rate=score_rate, setback_threshold=setback_threshold)  # validates
+        self.score_rate, self.setback_threshold = float(score_rate), float(setback_threshold)
+
+    def p_evaluate(self, last_appropriate: bool, score: float) -> float:
+        """P(evaluate) outside warmup and setbacks."""
+        z = self.bias + self.appropriate_gain * float(last_appropriate) + self.score_gain * float(score)
+        return float(1.0 / (1.0 + np.exp(-z)))
+
+    def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
+        """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``, drawing from ``rng``."""
+        from .study import person_evidence
+
+        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+        rng = _check_rng(rng)
+        demo = DemonstrationTeacher(session.world)
+        rater = ScriptedPerson()
+        out = []
+        for _ in range(int(n_steps)):
+            ev = person_evidence(session.world, session.history, self.score_rate, self.setback_threshold)
+            u = rng.random()  # one draw per step, whatever the branch: the stream does not depend on the rule
+            if session.n_steps < self.warmup or ev is None:
+                instruct = True
+            elif ev.setback:
+                instruct = u < self.p_instruct_after_setback
+            else:
+                instruct = u >= self.p_evaluate(ev.appropriate, ev.score)
+            prop = session.propose()
+            if instruct and demo.has_path(prop.state):
+                out.append(session.instruct(demo.preferred_action(prop.state)))
+            else:
+                out.append(session.evaluate(rater.rating(session, prop.state, prop.action)))
+        return out
+
+
+class NoRulePerson:
+    """A scripted person with *no* rule: instructs with a constant probability, whatever happened.
+
+    At every step it instructs (the demonstrator's action) with probability ``p_instruct`` and
+    otherwise evaluates (:meth:`ScriptedPerson.rating`), independently of the robot's proposals,
+    its progress and its own earlier choices: the null case for the study's regressions.
+    ``p_instruct=1`` only instructs, ``p_instruct=0`` only evaluates.
+    """
+
+    def __init__(self, p_instruct: float = 0.5) -> None:
+        self.p_instruct = _check_probability("p_instruct", p_instruct)
+
+    def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
+        """Teach ``n_steps`` steps, drawing each choice from ``rng``."""
+        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+        rng = _check_rng(rng)
+        demo = DemonstrationTeacher(session.world)
+        rater = ScriptedPerson()
+        out = []
+        for _ in range(int(n_steps)):
+            instruct = rng.random() < self.p_instruct
+            prop = session.propose()
+            if instruct and demo.has_path(prop.state):
+                out.append(session.instruct(demo.preferred_action(prop.state)))
+            else:
+                out.append(session.evaluate(rater.rating(session, prop.state, prop.action)))
         return out
