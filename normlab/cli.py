@@ -1,4 +1,4 @@
-"""Command line: ``normlab reproduce`` (also ``python -m normlab reproduce``)."""
+"""Command line: ``normlab reproduce`` and ``normlab study`` (also ``python -m normlab ...``)."""
 
 from __future__ import annotations
 
@@ -65,6 +65,18 @@ def build_parser() -> argparse.ArgumentParser:
     prog = rp.add_mutually_exclusive_group()
     prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
     prog.add_argument("--quiet", dest="progress", action="store_false", help="no progress bar")
+    from .study import StudyConfig
+
+    d = StudyConfig()
+    st = sub.add_parser("study", help="analyse a folder of teaching sessions as the paper's human study (Sec. III-A)")
+    st.add_argument("folder", help="folder of session files (.json, searched recursively; sub-folders are groups)")
+    st.add_argument("--out", required=True, help="output folder: study.json, study.csv, sessions.csv, figures")
+    st.add_argument("--figure2", help="Figure 2 results to compare with (default: results/fig2; 'none' to skip)")
+    st.add_argument("--method", choices=("glm-cluster", "gee"), default=d.method, help="default glm-cluster")
+    st.add_argument("--score-rate", type=float, default=d.score_rate, help="r of the accumulated score (0.25)")
+    st.add_argument("--setback-threshold", type=float, default=d.setback_threshold, help="score of a setback (0.5)")
+    st.add_argument("--include-single", action="store_true", help="keep one-strategy sessions in the regressions")
+    st.add_argument("--no-figures", action="store_true", help="skip p_evaluate.png and tradeoff.png")
     return parser
 
 
@@ -111,10 +123,51 @@ def reproduce(args) -> int:
     return 0
 
 
+def study(args) -> int:
+    """``normlab study DIR --out OUT``: one-line errors and exit 2 for bad input, 1 if no session could be read."""
+    from pathlib import Path
+
+    from .study import DEFAULT_FIGURE2, StudyConfig, analyse, collect_sessions, write_study
+
+    def fail(message: str, code: int = 2) -> int:
+        print(f"normlab study: {message}", file=sys.stderr)
+        return code
+
+    folder, out = Path(args.folder), Path(args.out)
+    if not folder.is_dir():
+        return fail(f"no folder at {str(folder)!r}")
+    if out.exists() and not out.is_dir():
+        return fail(f"--out {str(out)!r} is a file, not a folder")
+    figure2 = DEFAULT_FIGURE2 if args.figure2 is None else None if args.figure2 == "none" else Path(args.figure2)
+    if args.figure2 not in (None, "none") and not (figure2 / "mean_curves.csv").is_file():
+        return fail(f"--figure2 {args.figure2!r} has no mean_curves.csv (write it with normlab reproduce)")
+    try:
+        cfg = StudyConfig(
+            score_rate=args.score_rate,
+            setback_threshold=args.setback_threshold,
+            method=args.method,
+            include_single=args.include_single,
+        )
+        sessions, skipped = collect_sessions(folder, exclude=out)
+        for s in skipped:
+            print(f"normlab study: skipped {s.file}: {s.reason}", file=sys.stderr)
+        result = analyse(sessions, cfg, figure2, skipped)
+        write_study(result, out, figures=not args.no_figures)
+    except (ValueError, OSError) as e:
+        return fail(str(e).splitlines()[0] if str(e) else type(e).__name__)
+    if not result.sessions:
+        return fail(f"no session file could be read under {str(folder)!r} (reasons in {out / 'study.json'})", 1)
+    share = result.share["share"]
+    print(json.dumps({"sessions": len(result.sessions), "skipped": len(skipped), "share_both": share, "out": str(out)}))
+    return 0
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "reproduce":
         return reproduce(args)
+    if args.command == "study":
+        return study(args)
     return 2  # pragma: no cover - argparse enforces the sub-command
 
 
