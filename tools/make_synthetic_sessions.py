@@ -1,0 +1,123 @@
+"""Write the synthetic class of book/data/class_study: scripted people of known behaviour, and bad files.
+
+    python tools/make_synthetic_sessions.py                 # -> book/data/class_study (about a minute)
+    python tools/make_synthetic_sessions.py --out DIR --no-browser
+
+Deterministic: the same files, byte for byte, at every run. The class is 24 sessions of 40 to 60
+steps, each with the learner's default settings (those of Figure 2) and ``rating_scale`` 1:
+
+- ``study_like/`` 12 :class:`~normlab.scripted.StudyLikePerson` (instruct while starting out and
+  after a setback; evaluate more after an appropriate proposal and as the score grows);
+- ``no_rule/`` 10 :class:`~normlab.scripted.NoRulePerson` with P(instruct) = 0.5, whatever happens;
+- ``single/`` one person who only instructs and one who only evaluates (``NoRulePerson``, P = 1, 0);
+
+on the paper's worlds: 5x10 ("World 1", many start cells, so proposals in new places, and
+setbacks, are common), the 6x6 cells, the 6x6 taught on its 3x3 rooms, and the 3x3. Unless
+``--no-browser``, one study-like session (``study_like/person-05.json``) is written by the book's
+JavaScript twin (``node js/tools/session.mjs run``) from the same clicks, as a reader who taught on
+the static page and pressed "Download session" would send it. ``bad/`` holds what a class also
+sends: a foreign JSON file, a session edited by hand, a download cut short, and a text file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from normlab.scripted import NoRulePerson, StudyLikePerson  # noqa: E402
+from normlab.session import TeachingSession  # noqa: E402
+
+SEED = 2026
+#: (world, teach_on) per person, in order.
+W, ROOMS, CELLS, SMALL = ("5x10", None), ("6x6", "rooms"), ("6x6", None), ("3x3", None)
+STUDY_WORLDS = [W, W, ROOMS, W, SMALL, W, W, ROOMS, W, CELLS, W, W]
+NO_RULE_WORLDS = [W, ROOMS, W, SMALL, W, CELLS, W, ROOMS, W, CELLS]
+SINGLE = [("instructs-only", 1.0, ROOMS), ("evaluates-only", 0.0, CELLS)]
+BROWSER = "study_like/person-05"
+
+
+def teach(person, world, teach_on, seed: int, rng: np.random.Generator) -> TeachingSession:
+    session = TeachingSession(world, teach_on=teach_on, seed=seed)
+    person.teach(session, int(rng.integers(40, 61)), rng)
+    return session
+
+
+def browser_copy(session: TeachingSession, node: str) -> str:
+    """The file the static page writes for the same clicks (the JavaScript twin's arithmetic)."""
+    ops = []
+    for r in session.history:
+        ops.append(["instruct", r.action] if r.kind == "instruction" else ["evaluate", r.rating])
+    settings = {"world": session.ground.name, "seed": session.seed, "teach_on": session._teach_on}
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "script.json"
+        script.write_text(json.dumps({"settings": settings, "ops": ops}))
+        out = subprocess.run(
+            [node, str(ROOT / "js" / "tools" / "session.mjs"), "run", str(script)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            check=True,
+        )
+    text = json.dumps(json.loads(out.stdout), indent=1) + "\n"
+    again = TeachingSession.from_json(text)  # loads within the cross-language tolerance
+    same = [(r.kind, r.state, r.proposal.action, r.rating) for r in again.history]
+    if same != [(r.kind, r.state, r.proposal.action, r.rating) for r in session.history]:
+        raise RuntimeError("the JavaScript twin did not replay the same session")
+    return text
+
+
+def bad_files(out: Path) -> None:
+    bad = out / "bad"
+    bad.mkdir(parents=True, exist_ok=True)
+    (bad / "foreign.json").write_text(json.dumps({"name": "my-notebook-settings", "theme": "dark"}, indent=1) + "\n")
+    edited = teach(StudyLikePerson(), "3x3", None, 999, np.random.default_rng([SEED, 9]))
+    d = json.loads(edited.to_json())
+    d["steps"][9]["weights"][3] += 0.01  # "improve" the robot's dislike of yellow by hand
+    (bad / "tampered.json").write_text(json.dumps(d, indent=1) + "\n")
+    (bad / "truncated.json").write_text(edited.to_json()[:600])
+    (bad / "notes.txt").write_text("Kim's session is still on the lab laptop; I'll send it on Monday.\n")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=str(ROOT / "book" / "data" / "class_study"))
+    parser.add_argument("--no-browser", action="store_true", help="write every session from Python")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    if out.exists():
+        shutil.rmtree(out)
+    node = None if args.no_browser else shutil.which("node")
+    if not args.no_browser and node is None:
+        print("node not found: writing every session from Python (--no-browser)", file=sys.stderr)
+    people = []
+    for i, (world, on) in enumerate(STUDY_WORLDS, start=1):
+        people.append((f"study_like/person-{i:02d}", StudyLikePerson(), world, on))
+    for i, (world, on) in enumerate(NO_RULE_WORLDS, start=1):
+        people.append((f"no_rule/person-{i:02d}", NoRulePerson(0.5), world, on))
+    for i, (label, p, (world, on)) in enumerate(SINGLE, start=1):
+        people.append((f"single/{label}-{i:02d}", NoRulePerson(p), world, on))
+    for k, (name, person, world, on) in enumerate(people):
+        session = teach(person, world, on, seed=k, rng=np.random.default_rng([SEED, k]))
+        path = out / f"{name}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if name == BROWSER and node is not None:
+            path.write_text(browser_copy(session, node))
+        else:
+            session.save(path)
+        print(f"{name:<28} {session!r}")
+    bad_files(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
