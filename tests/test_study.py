@@ -1,0 +1,390 @@
+"""normlab.study: a folder of teaching sessions analysed as the paper's human study (Sec. III-A)."""
+
+import importlib.util
+import json
+import math
+import shutil
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import normlab as nl
+from normlab.cli import main
+from normlab.scripted import NoRulePerson, ScriptedPerson, StudyLikePerson
+from normlab.session import TeachingSession
+from normlab.study import (
+    DEFAULT_FIGURE2,
+    Figure2Reference,
+    StudyConfig,
+    analyse,
+    collect_sessions,
+    evidence,
+    figure2_condition,
+    fit_logit,
+    run_study,
+    write_study,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "book" / "data" / "class_study"
+#: A small world with many start cells: proposals in new places, so setbacks, are common (and it is fast).
+CORRIDOR = nl.GridWorld("00104\n03300\n00000", name="corridor")
+EFFECTS = {"last_appropriate": "last_appropriate", "score": "score", "setback": "setback"}
+
+
+def teach(person, n_steps, seed, rng_key, world=CORRIDOR, **kw):
+    session = TeachingSession(world, seed=seed, **kw)
+    person.teach(session, n_steps, np.random.default_rng(rng_key))
+    return session
+
+
+def coef(result, model, term):
+    reg = result.regressions[model]
+    assert reg["estimable"], reg["note"]
+    return next(t for t in reg["terms"] if t["term"] == term)
+
+
+@pytest.fixture(scope="module")
+def study_like():
+    """12 people who follow the known rule (instruct after a setback, evaluate after success)."""
+    return [teach(StudyLikePerson(), 50, i, [3, 0, i]) for i in range(12)]
+
+
+@pytest.fixture(scope="module")
+def no_rule():
+    """12 people who instruct with probability 0.5 whatever happens."""
+    return [teach(NoRulePerson(0.5), 50, i, [3, 1, i]) for i in range(12)]
+
+
+# -- definitions ----------------------------------------------------------------------------------------
+def test_evidence_by_hand():
+    world = nl.paper_world("3x3")  # in the centre (state 4) UP and RIGHT tie for the least cost; DOWN does not
+    steps = [
+        SimpleNamespace(state=4, proposal=SimpleNamespace(action=a), source=src)
+        for a, src in [(0, "person"), (1, "person"), (1, "teacher"), (2, "person"), (0, "person")]
+    ]
+    ev = evidence(world, steps, score_rate=0.5, threshold=0.5)
+    assert ev.appropriate.tolist() == [True, True, True, False, True]
+    np.testing.assert_allclose(ev.score_before, [0, 0.5, 0.75, 0.75, 0.375])
+    np.testing.assert_allclose(ev.score, [0.5, 0.75, 0.75, 0.375, 0.6875])  # the teacher's step is not evidence
+    assert ev.setback.tolist() == [False, False, False, True, False]
+
+
+def test_rows_pair_a_person_step_with_the_next_person_feedback():
+    s = TeachingSession("3x3", seed=1)
+    s.instruct(s.world.check_action(0))
+    s.propose(), s.evaluate(1)
+    s.skip()
+    s.propose(), s.evaluate(-1)
+    s.run_teacher(2, p_instruct=0.5)
+    s.propose(), s.evaluate(2)
+    s.instruct(0)
+    rows = analyse([s], figure2=None).steps
+    assert [r["source"] for r in rows] == ["person"] * 4 + ["teacher"] * 2 + ["person"] * 2
+    # step 1 -> 2 (evaluation); 2 -> a skip: no outcome; the skip -> 4 (its proposal was seen); 4 -> a teacher step;
+    # teacher steps are no rows; 7 -> 8 (instruction); 8 is last
+    assert [r["next_kind"] for r in rows] == ["evaluation", "", "evaluation", "", "", "", "instruction", ""]
+    assert [r["in_regressions"] for r in rows] == [1, 0, 1, 0, 0, 0, 1, 0]
+    assert [r["evaluate_next"] for r in rows] == [1, "", 1, "", "", "", 0, ""]
+    assert rows[4]["score"] == rows[4]["score_before"] == rows[3]["score"]  # teachers' proposals are not evidence
+    assert [r["evaluate"] for r in rows] == [0, 1, "", 1, "", "", 1, 0]  # P(evaluate) counts person feedback only
+
+
+def test_figure2_condition_matches_world_context_and_abstraction():
+    assert figure2_condition(TeachingSession("6x6")) == "6x6"
+    assert figure2_condition(TeachingSession("6x6", teach_on="rooms")) == "3x3"
+    assert figure2_condition(TeachingSession("3x3")) == "3x3"
+    assert figure2_condition(TeachingSession("6x6", context=[2])) is None
+    assert figure2_condition(TeachingSession("5x10")) is None
+    assert figure2_condition(TeachingSession(CORRIDOR)) is None
+
+
+def test_figure2_reference_reads_the_curves_at_the_sessions_steps(tmp_path):
+    (tmp_path / "mean_curves.csv").write_text(
+        "world,teacher,step,goal_success,violations\n3x3,0.5,0,0.2,0.3\n3x3,0.5,1,0.4,0.2\n3x3,0.5,2,0.6,0.1\n"
+    )
+    ref = Figure2Reference.load(tmp_path)
+    at = ref.at("3x3", 0.5, 4)  # padded with the last value after step 2
+    assert at["final_goal_success"] == 0.6 and at["final_violations"] == 0.1 and at["instructions"] == 2.0
+    assert at["mean_goal_success"] == pytest.approx((0.2 + 0.4 + 0.6 * 3) / 5)
+    assert ref.at("3x3", 0.5, 1)["final_goal_success"] == 0.4 and ref.at("6x6", 0.5, 1) is None
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "mean_curves.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="not a Figure 2"):
+        Figure2Reference.load(tmp_path / "bad")
+
+
+@pytest.mark.skipif(not (DEFAULT_FIGURE2 / "mean_curves.csv").is_file(), reason="results/fig2 not present")
+def test_sessions_are_placed_against_the_matched_mixture():
+    s = TeachingSession("3x3", seed=0)
+    ScriptedPerson(warmup=3).teach(s, 30)
+    result = analyse([s])
+    row = result.session_table[0]
+    share = row["instructions"] / (row["instructions"] + row["evaluations"])
+    assert row["condition"] == "3x3" and row["settings_match"] == 1
+    assert row["matched_mixture"] == min((1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0), key=lambda p: abs(p - share))
+    ref = Figure2Reference.load(DEFAULT_FIGURE2).at("3x3", row["matched_mixture"], 30)
+    assert row["ref_final_goal_success"] == ref["final_goal_success"]
+    assert set(result.references["session-001"]) == {"1", "0.9", "0.7", "0.5", "0.3", "0.1", "0"}
+    assert Figure2Reference.load(DEFAULT_FIGURE2).at("6x6", 1.0, 0)["final_goal_success"] == pytest.approx(0.385898)
+
+
+# -- the analysis recovers what the scripted people do ----------------------------------------------------
+def test_known_rule_is_recovered(study_like):
+    result = analyse(study_like, figure2=None)
+    assert result.share == {"share": 1.0, "used_both": 12, "only_instruction": 0, "only_evaluation": 0, "sessions": 12}
+    for model, term in EFFECTS.items():
+        c = coef(result, model, term)
+        assert c["coef"] > 0 and c["p"] < 0.01, (model, c)
+        assert result.regressions[model]["cov_type"] == "cluster" and result.regressions[model]["clusters"] == 12
+        assert c["z"] == pytest.approx(c["coef"] / c["se"])
+    assert result.regressions["setback"]["outcome"] == "instruct_next"
+
+
+def test_no_rule_gives_no_significant_effect(no_rule):
+    result = analyse(no_rule, figure2=None)
+    for model, term in EFFECTS.items():
+        c = coef(result, model, term)
+        assert c["p"] > 0.05, (model, c)
+
+
+def test_gee_agrees_in_sign(study_like, no_rule):
+    gee = analyse(study_like, StudyConfig(method="gee"), figure2=None)
+    for model, term in EFFECTS.items():
+        assert coef(gee, model, term)["coef"] > 0 and coef(gee, model, term)["p"] < 0.01
+        assert gee.regressions[model]["cov_type"] == "robust" and "working_correlation" in gee.regressions[model]
+
+
+def test_share_is_exact_and_single_strategy_sessions_stay_out_of_the_regressions(study_like):
+    only_i = teach(NoRulePerson(1.0), 20, 0, 0, world="3x3")
+    only_e = teach(NoRulePerson(0.0), 20, 0, 0, world="3x3")
+    auto = TeachingSession("3x3", seed=0)
+    auto.run_teacher(10)
+    sessions = study_like[:3] + [only_i, only_e, auto]
+    result = analyse(sessions, figure2=None)
+    assert result.share == {"share": 0.6, "used_both": 3, "only_instruction": 1, "only_evaluation": 1, "sessions": 5}
+    assert result.regressions["score"]["n"] == sum(r["in_regressions"] for r in result.steps) == 3 * 49
+    assert any("without person feedback" in n for n in result.notes)
+    assert any("one strategy only" in n for n in result.notes)
+    wider = analyse(sessions, StudyConfig(include_single=True), figure2=None)
+    assert wider.regressions["score"]["n"] == 3 * 49 + 2 * 19
+
+
+def test_few_sessions_fall_back_to_model_based_errors_and_say_so(study_like):
+    result = analyse(study_like[:3], figure2=None)
+    reg = result.regressions["last_appropriate"]
+    assert reg["cov_type"] == "nonrobust" and reg["p_reference"] == "normal" and "only 3 session(s)" in reg["note"]
+    assert any(n.startswith("last_appropriate: model-based") for n in result.notes)
+    assert "model-based" in reg["estimand"]
+
+
+def test_fit_logit_reports_what_it_cannot_estimate():
+    cfg = StudyConfig()
+    g = np.repeat(np.arange(12), 10).astype(object)
+    x = np.tile([0.0, 1.0], 60)[:, None]
+    assert fit_logit(np.ones(120), x, ("x",), g, cfg)["note"] == "the outcome is always 1"
+    assert "never varies" in fit_logit(np.tile([0.0, 1.0], 60), np.zeros((120, 1)), ("x",), g, cfg)["note"]
+    sep = fit_logit(x[:, 0].copy(), x, ("x",), g, cfg)
+    assert not sep["estimable"] and sep["terms"] == [] and "separation" in sep["note"]
+    assert fit_logit(np.zeros(0), np.zeros((0, 1)), ("x",), g[:0], cfg)["note"] == "no rows"
+    rare = np.zeros(120)
+    rare[[0, 1, 12]] = 1  # a 0/1 predictor seen in two sessions only: no sandwich from that
+    y = np.random.default_rng(0).random(120) < 0.5
+    reg = fit_logit(y.astype(float), rare[:, None], ("setback",), g, cfg)
+    assert reg["cov_type"] == "nonrobust" and reg["event_sessions"] == {"setback": 2} and "setback in 2" in reg["note"]
+
+
+def test_clustered_p_values_are_calibrated_under_the_null():
+    """With 12 sessions of 50 correlated steps and no effect, p < 0.05 about 5% of the time (not 20%)."""
+    rng = np.random.default_rng(7)
+    cfg = StudyConfig()
+    g = np.repeat(np.arange(12), 50).astype(object)
+    hits = 0
+    for _ in range(200):
+        person = np.repeat(rng.normal(0, 1, 12), 50)  # a predictor that drifts per person (like the score)
+        x = (person + rng.normal(0, 1, 600) > 0).astype(float)
+        y = (rng.random(600) < 1 / (1 + np.exp(-np.repeat(rng.normal(0, 0.5, 12), 50)))).astype(float)
+        hits += fit_logit(y, x[:, None], ("x",), g, cfg)["terms"][1]["p"] < 0.05
+    assert hits / 200 < 0.1
+
+
+# -- files, the command and the outputs ------------------------------------------------------------------
+def _bad_folder(tmp_path, good):
+    folder = tmp_path / "class"
+    (folder / "a").mkdir(parents=True)
+    good[0].save(folder / "a" / "one.json")
+    good[1].save(folder / "a" / "two.json")
+    shutil.copy(folder / "a" / "one.json", folder / "a" / "three.json")  # sent twice
+    d = json.loads(good[1].to_json())
+    d["steps"][3]["weights"][0] += 1e-6
+    (folder / "tampered.json").write_text(json.dumps(d))
+    (folder / "foreign.json").write_text('{"name": "package", "version": "1.0"}')
+    (folder / "list.json").write_text("[1, 2, 3]")
+    (folder / "cut.json").write_text(good[0].to_json()[:300])
+    (folder / "binary.json").write_bytes(b"\xff\xfe\x00\x01garbage")
+    d = json.loads(good[0].to_json())
+    d["version"] = 99
+    (folder / "future.json").write_text(json.dumps(d))
+    d = json.loads(good[0].to_json())
+    d["world"] = {"type": "grid", "feature_map": "not a map"}
+    (folder / "odd-world.json").write_text(json.dumps(d))
+    TeachingSession("3x3").save(folder / "empty.json")
+    (folder / "notes.txt").write_text("see email")
+    (folder / ".hidden.json").write_text("{}")
+    return folder
+
+
+def test_bad_and_foreign_files_are_reported_never_raised(tmp_path, study_like):
+    folder = _bad_folder(tmp_path, study_like)
+    sessions, skipped = collect_sessions(folder)
+    assert [s.id for s in sessions] == ["a/one", "a/two"] and {s.group for s in sessions} == {"a"}
+    reasons = {s.file: s.reason for s in skipped}
+    assert set(reasons) == {
+        "a/three.json",
+        "binary.json",
+        "cut.json",
+        "empty.json",
+        "foreign.json",
+        "future.json",
+        "list.json",
+        "notes.txt",
+        "odd-world.json",
+        "tampered.json",
+    }
+    assert "the same session as a/one.json" in reasons["a/three.json"]
+    assert "not UTF-8" in reasons["binary.json"]
+    assert "not JSON" in reasons["cut.json"]
+    assert reasons["empty.json"] == "the session has no steps"
+    assert "format is None" in reasons["foreign.json"]
+    assert "version 99" in reasons["future.json"]
+    assert "expected a JSON object" in reasons["list.json"]
+    assert reasons["notes.txt"] == "not a .json file"
+    assert "weights differ at step 4" in reasons["tampered.json"] and "changed after" in reasons["tampered.json"]
+    assert all("\n" not in r and len(r) <= 300 for r in reasons.values())
+
+
+def test_cli_writes_json_csv_and_figures(tmp_path, study_like, capsys):
+    pytest.importorskip("matplotlib")
+    folder = _bad_folder(tmp_path, study_like)
+    out = tmp_path / "out"
+    assert main(["study", str(folder), "--out", str(out), "--figure2", "none"]) == 0
+    cap = capsys.readouterr()
+    summary = json.loads(cap.out)
+    assert summary["sessions"] == 2 and summary["skipped"] == 10 and summary["share_both"] == 1.0
+    assert cap.err.count("normlab study: skipped") == 10 and "Traceback" not in cap.err
+    for name in ("study.json", "study.csv", "sessions.csv", "p_evaluate.png"):
+        assert (out / name).is_file(), name
+    assert not (out / "tradeoff.png").exists()  # no Figure 2 reference asked for
+    data = json.loads((out / "study.json").read_text(), parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
+    assert data["counts"]["sessions"] == 2 and len(data["skipped"]) == 10
+    assert data["definitions"]["score_rate"] == 0.25 and data["share_both"]["used_both"] == 2
+    assert data["regressions"]["setback"]["formula"] == "instruct_next ~ 1 + setback + last_appropriate + score"
+    reg = data["regressions"]["last_appropriate"]
+    assert {"coef", "se", "z", "p"} <= set(reg["terms"][1]) and reg["cov_type"] == "nonrobust" and reg["clusters"] == 2
+    lines = (out / "study.csv").read_text().splitlines()
+    assert len(lines) == 1 + study_like[0].n_steps + study_like[1].n_steps
+    assert lines[0].startswith("session,group,step,episode,source,kind")
+    assert len((out / "sessions.csv").read_text().splitlines()) == 3
+
+
+@pytest.mark.skipif(not (DEFAULT_FIGURE2 / "mean_curves.csv").is_file(), reason="results/fig2 not present")
+def test_cli_draws_the_tradeoff_and_skips_its_own_output(tmp_path, capsys):
+    folder = tmp_path / "class"
+    folder.mkdir()
+    for i in range(2):
+        s = TeachingSession("3x3", seed=i)
+        ScriptedPerson(warmup=2).teach(s, 12)
+        s.save(folder / f"s{i}.json")
+    out = folder / "analysis"  # inside the folder: never read back as sessions
+    for _ in range(2):
+        assert main(["study", str(folder), "--out", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out.splitlines()[-1])["skipped"] == 0
+    assert (out / "tradeoff.png").is_file()
+
+
+def test_cli_user_errors_are_one_line(tmp_path, capsys):
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "empty").mkdir()
+    cases = [
+        (["study", str(tmp_path / "nope"), "--out", str(tmp_path / "o")], 2, "no folder at"),
+        (["study", str(tmp_path / "empty"), "--out", str(tmp_path / "file")], 2, "is a file"),
+        (
+            ["study", str(tmp_path / "empty"), "--out", str(tmp_path / "o"), "--figure2", str(tmp_path)],
+            2,
+            "mean_curves",
+        ),
+        (["study", str(tmp_path / "empty"), "--out", str(tmp_path / "o"), "--score-rate", "0"], 2, "score_rate"),
+        (["study", str(tmp_path / "empty"), "--out", str(tmp_path / "o"), "--figure2", "none"], 1, "no session file"),
+    ]
+    for argv, code, text in cases:
+        assert main(argv) == code
+        err = capsys.readouterr().err
+        assert err.startswith("normlab study: ") and text in err and err.count("\n") == 1, err
+    assert (tmp_path / "o" / "study.json").is_file()  # even an empty class gets its report
+
+
+def test_tables_and_plots(study_like):
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from normlab.study_plots import plot_p_evaluate, plot_tradeoff
+
+    result = analyse(study_like[:4], figure2=None)
+    reg = result.table("regressions")
+    assert list(reg.columns[:3]) == ["model", "outcome", "term"]
+    assert len(reg) == sum(max(1, len(r["terms"])) for r in result.regressions.values())
+    assert len(result.table("steps")) == 200 and len(result.table("sessions")) == 4
+    assert plot_p_evaluate(result).get_ylabel() == "P(evaluate)"
+    assert plot_tradeoff(result, "3x3", x="instructions").get_xlabel() == "instructions given"
+    with pytest.raises(ValueError, match="unknown table"):
+        result.table("nope")
+
+
+# -- the scripted people and the shipped class ------------------------------------------------------------
+def test_scripted_people_are_deterministic_and_check_their_input():
+    a = teach(StudyLikePerson(), 15, 0, 5, world="3x3").to_json()
+    assert a == teach(StudyLikePerson(), 15, 0, 5, world="3x3").to_json()
+    assert teach(StudyLikePerson(), 15, 0, 6, world="3x3").n_steps == 15
+    first = teach(StudyLikePerson(warmup=3), 3, 0, 5, world="3x3")
+    assert [r.kind for r in first.history] == ["instruction"] * 3 and all(r.source == "person" for r in first.history)
+    with pytest.raises(ValueError, match="p_instruct"):
+        NoRulePerson(1.5)
+    with pytest.raises(ValueError, match="setback_threshold"):
+        StudyLikePerson(setback_threshold=2)
+    with pytest.raises(TypeError, match="Generator"):
+        NoRulePerson().teach(TeachingSession("3x3"), 3, rng=0)
+    with pytest.raises(ValueError, match="n_steps"):
+        StudyLikePerson().teach(TeachingSession("3x3"), 0, np.random.default_rng(0))
+    assert StudyLikePerson().p_evaluate(True, 1.0) == pytest.approx(1 / (1 + math.exp(-3.0)))
+
+
+@pytest.mark.skipif(not SHIPPED.is_dir(), reason="the shipped class is not present")
+def test_the_shipped_class_is_what_the_tool_writes():
+    spec = importlib.util.spec_from_file_location(
+        "make_synthetic_sessions", ROOT / "tools" / "make_synthetic_sessions.py"
+    )
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    again = tool.teach(StudyLikePerson(), *tool.STUDY_WORLDS[0], seed=0, rng=np.random.default_rng([tool.SEED, 0]))
+    assert (SHIPPED / "study_like" / "person-01.json").read_text() == again.to_json()
+    sessions, skipped = collect_sessions(SHIPPED / "single")
+    assert [s.id for s in sessions] == ["evaluates-only-02", "instructs-only-01"] and not skipped
+    sessions, skipped = collect_sessions(SHIPPED / "bad")
+    assert not sessions and [s.file for s in skipped] == [
+        "foreign.json",
+        "notes.txt",
+        "tampered.json",
+        "truncated.json",
+    ]
+    browser = json.loads((SHIPPED / tool.BROWSER).with_suffix(".json").read_text())
+    assert browser["producer"].startswith("normlab-js")
+    assert run_study(SHIPPED / "single", figure2=None).share["share"] == 0.0
+
+
+def test_write_study_refuses_a_file(tmp_path, study_like):
+    (tmp_path / "f").write_text("")
+    with pytest.raises(ValueError, match="is a file"):
+        write_study(analyse(study_like[:1], figure2=None), tmp_path / "f")
