@@ -379,8 +379,9 @@ def test_the_shipped_class_is_what_the_tool_writes():
         "tampered.json",
         "truncated.json",
     ]
-    browser = json.loads((SHIPPED / tool.BROWSER).with_suffix(".json").read_text())
-    assert browser["producer"].startswith("normlab-js")
+    browser = (SHIPPED / tool.BROWSER).with_suffix(".json")
+    assert json.loads(browser.read_text())["producer"].startswith("normlab-js")
+    assert TeachingSession.load(browser).n_steps > 40  # within the cross-language tolerance
     assert run_study(SHIPPED / "single", figure2=None).share["share"] == 0.0
 
 
