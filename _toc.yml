@@ -18,6 +18,7 @@ parts:
       - file: book/08_experiments
       - file: book/09_teach_the_robot
       - file: book/10_open_questions
+      - file: book/11_class_study
   - caption: Reference
     chapters:
       - file: book/glossary
