@@ -369,7 +369,9 @@ def test_the_shipped_class_is_what_the_tool_writes():
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     again = tool.teach(StudyLikePerson(), *tool.STUDY_WORLDS[0], seed=0, rng=np.random.default_rng([tool.SEED, 0]))
-    assert (SHIPPED / "study_like" / "person-01.json").read_text() == again.to_json()
+    assert (SHIPPED / "study_like" / "person-01.json").read_text() == again.to_json(), (
+        "book/data/class_study is stale: rerun python tools/make_synthetic_sessions.py (the learner changed?)"
+    )
     sessions, skipped = collect_sessions(SHIPPED / "single")
     assert [s.id for s in sessions] == ["evaluates-only-02", "instructs-only-01"] and not skipped
     sessions, skipped = collect_sessions(SHIPPED / "bad")
