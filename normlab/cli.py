@@ -1,4 +1,4 @@
-"""Command line: ``normlab reproduce`` (also ``python -m normlab reproduce``)."""
+"""Command line: ``normlab reproduce`` and ``normlab figure`` (also ``python -m normlab ...``)."""
 
 from __future__ import annotations
 
@@ -62,6 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--config", help="a config.json to rerun (other options are ignored)")
     rp.add_argument("--out", required=True, help="output folder")
     rp.add_argument("--no-figure", action="store_true", help="skip figure2.png/.pdf")
+    fg = sub.add_parser("figure", help="re-draw figure2.png/.pdf and abstraction.png from a results folder")
+    fg.add_argument("folder", help="a folder written by `normlab reproduce` (mean_curves.csv, config.json)")
+    fg.add_argument("--out", help="where to write the pictures (default: the folder)")
     prog = rp.add_mutually_exclusive_group()
     prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
     prog.add_argument("--quiet", dest="progress", action="store_false", help="no progress bar")
@@ -97,17 +100,27 @@ def reproduce(args) -> int:
         bar.close()
     paths = write_results(result, args.out)
     if not args.no_figure:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from .figures import plot_abstraction, plot_figure2
-
-        fig = plot_figure2(result)
-        for ext in ("png", "pdf"):
-            fig.savefig(paths["curves"].parent / f"figure2.{ext}", dpi=150)
-        if any(c.ground_goal_success is not None for c in result.conditions):
-            plot_abstraction(result).savefig(paths["curves"].parent / "abstraction.png", dpi=150)
+        _redraw(paths["curves"].parent)
     print(json.dumps({"seconds": round(result.seconds, 1), "out": str(paths["curves"].parent)}))
+    return 0
+
+
+def _redraw(folder, out=None) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .figures import redraw
+
+    return redraw(folder, out)
+
+
+def figure(args) -> int:
+    try:
+        paths = _redraw(args.folder, args.out)
+    except (ValueError, OSError) as e:
+        print(f"normlab figure: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps({k: str(v) for k, v in paths.items()}))
     return 0
 
 
@@ -115,6 +128,8 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "reproduce":
         return reproduce(args)
+    if args.command == "figure":
+        return figure(args)
     return 2  # pragma: no cover - argparse enforces the sub-command
 
 

@@ -1,96 +1,321 @@
-"""Figure 2 laid out as in the paper (matplotlib; imported only by whoever draws it).
+"""Figure 2, laid out for the book's text column (matplotlib; imported only by whoever draws it).
 
-One row per world; columns: stochastic goal success and violations per step for
-every teacher, then the learned weights per step under pure evaluation, 50:50
-and pure demonstration (seed means). A second figure shows what abstraction
-buys: weights learned on the 3x3 rooms evaluated on the 6x6 cells.
+Per world, two rows of three panels: stochastic goal success and violations per
+step for every teacher (and a legend), then the learned weights per step under
+pure evaluation, 50:50 and pure demonstration (seed means). A second figure
+shows what abstraction buys: weights learned on the 3x3 rooms evaluated on the
+6x6 cells.
+
+Both draw from :class:`MeanCurves`, the seed means that ``mean_curves.csv``
+holds, so a shipped run can be re-drawn without rerunning it
+(:func:`load_mean_curves`, ``normlab figure DIR``). Colours, fonts and sizes are
+:mod:`normlab.style`'s.
 """
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
 
+import numpy as np
+from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator, NullLocator
+
+from . import style
 from .experiments import SENSITIVE, ExperimentResult
+from .plotting import save_figure, subplots
+from .worlds import FEATURE_NAMES
 
-__all__ = ["plot_figure2", "plot_abstraction", "FEATURE_COLORS", "teacher_label"]
+__all__ = [
+    "MeanCurves",
+    "mean_curves",
+    "load_mean_curves",
+    "plot_figure2",
+    "plot_abstraction",
+    "redraw",
+    "FEATURE_COLORS",
+    "teacher_label",
+    "teacher_colours",
+]
 
-#: Paper colours of features 0..4 (white is drawn grey so it shows on white paper).
-FEATURE_COLORS = ("#9e9e9e", "#1f77b4", "#ff7f0e", "#e6c619", "#2ca02c")
+#: Line colours of features 0..4 (:data:`normlab.style.LINE_COLOURS`; the old name, kept).
+FEATURE_COLORS = style.LINE_COLOURS
+_FS = style.FONT_SIZES
+_CURVES = ("goal_success", "violations", "ground_goal_success", "ground_violations")
 
 
 def teacher_label(teacher: str) -> str:
-    """Legend text: '(A, E) = (0.7, 0.3)' for a mixture, 'learner-sensitive' otherwise."""
+    """Legend text: 'A:E = 0.7:0.3' for a mixture, 'learner-sensitive' otherwise."""
     if teacher == SENSITIVE:
         return "learner-sensitive"
     p = float(teacher)
     return f"A:E = {p:g}:{1 - p:.1g}"
 
 
-def _mixture_colors(labels):
-    cmap = plt.get_cmap("viridis")
-    mixes = [lab for lab in labels if lab != SENSITIVE]
-    colors = {lab: cmap(i / max(1, len(mixes) - 1)) for i, lab in enumerate(mixes)}
-    colors[SENSITIVE] = "black"
-    return colors
+def _short_label(teacher: str) -> str:
+    """'0.7:0.3' for a mixture (legends titled "A:E"), 'learner-sensitive' otherwise."""
+    return teacher_label(teacher).replace("A:E = ", "")
 
 
-def plot_figure2(result: ExperimentResult, weight_teachers=("0", "0.5", "1")):
-    """The Figure-2 grid: returns the matplotlib Figure."""
+def teacher_colours(teachers) -> dict[str, str]:
+    """Colour per teacher label: the mixtures along :data:`~normlab.style.MIXTURE_COLOURS`, sensitive black."""
+    mixes = sorted((t for t in teachers if t != SENSITIVE), key=lambda t: -float(t))
+    colours = {t: style.mixture_colour(i, len(mixes)) for i, t in enumerate(mixes)}
+    colours[SENSITIVE] = style.SENSITIVE_COLOUR
+    return colours
+
+
+@dataclass(frozen=True)
+class MeanCurves:
+    """Seed-mean curves of a Figure-2 run (what ``mean_curves.csv`` holds).
+
+    ``curves[(world, teacher)]`` maps ``goal_success``, ``violations`` (T+1,),
+    ``weights`` (T+1, F) and, for worlds evaluated on a ground world,
+    ``ground_goal_success`` and ``ground_violations`` (T+1,) to arrays.
+    """
+
+    worlds: tuple[str, ...]
+    teachers: tuple[str, ...]
+    curves: dict = field(repr=False)
+    preset: str | None = None
+    seeds: int | None = None
+    ground: str = "6x6"
+
+    def get(self, world: str, teacher: str) -> dict[str, np.ndarray]:
+        try:
+            return self.curves[(world, teacher)]
+        except KeyError:
+            raise KeyError(f"no condition ({world!r}, {teacher!r})") from None
+
+    def has_ground(self, world: str) -> bool:
+        return any("ground_goal_success" in self.get(world, t) for t in self.teachers)
+
+
+def mean_curves(result: ExperimentResult) -> MeanCurves:
+    """The seed means of an :class:`~normlab.experiments.ExperimentResult` (as written to mean_curves.csv)."""
+    curves = {}
+    for c in result.conditions:
+        entry = {
+            "goal_success": c.mean("goal_success"),
+            "violations": c.mean("violations"),
+            "weights": c.mean("weights"),
+        }
+        if c.ground_goal_success is not None:
+            entry["ground_goal_success"] = c.mean("ground_goal_success")
+            entry["ground_violations"] = c.mean("ground_violations")
+        curves[(c.world, c.teacher)] = entry
     cfg = result.config
-    labels = cfg.teacher_labels()
-    colors = _mixture_colors(labels)
-    worlds = list(cfg.worlds)
-    wt = [t for t in weight_teachers if t in labels]
-    ncols = 2 + len(wt)
-    fig, axes = plt.subplots(len(worlds), ncols, figsize=(3.2 * ncols, 2.8 * len(worlds)), squeeze=False)
-    for i, world in enumerate(worlds):
-        for lab in labels:
-            c = result.condition(world, lab)
-            style = dict(color=colors[lab], lw=1.2, ls="--" if lab == SENSITIVE else "-", label=teacher_label(lab))
-            axes[i, 0].plot(c.mean("goal_success"), **style)
-            axes[i, 1].plot(c.mean("violations"), **style)
-        axes[i, 0].set_ylabel(f"{world}\ngoal success")
-        axes[i, 1].set_ylabel("violations")
-        axes[i, 0].set_ylim(-0.02, 1.02)
-        axes[i, 1].set_ylim(bottom=0)
+    return MeanCurves(tuple(cfg.worlds), tuple(cfg.teacher_labels()), curves, cfg.preset, cfg.seeds, cfg.ground)
+
+
+def load_mean_curves(path) -> MeanCurves:
+    """Read ``mean_curves.csv`` (a file, or the folder holding it and its ``config.json``).
+
+    Preset, seeds and ground world come from ``config.json`` beside the CSV when it is there.
+    """
+    path = Path(path)
+    csv_path = path / "mean_curves.csv" if path.is_dir() else path
+    if not csv_path.exists():
+        raise FileNotFoundError(f"no mean_curves.csv at {csv_path}")
+    rows: dict[tuple[str, str], list[dict]] = {}
+    with open(csv_path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        wcols = [c for c in reader.fieldnames or [] if c.startswith("w_")]
+        missing = {"world", "teacher", "step", "goal_success", "violations"} - set(reader.fieldnames or [])
+        if missing or not wcols:
+            raise ValueError(f"{csv_path} is not a mean_curves.csv (missing {sorted(missing) or 'w_* columns'})")
+        for row in reader:
+            rows.setdefault((row["world"], row["teacher"]), []).append(row)
+
+    def column(rs, name):
+        return np.array([float(r[name]) if r[name] != "" else np.nan for r in rs])
+
+    curves = {}
+    for key, rs in rows.items():
+        rs.sort(key=lambda r: int(r["step"]))
+        entry = {name: column(rs, name) for name in ("goal_success", "violations")}
+        entry["weights"] = np.stack([column(rs, c) for c in wcols], axis=1)
+        for name in ("ground_goal_success", "ground_violations"):
+            if name in rs[0] and rs[0][name] != "":
+                entry[name] = column(rs, name)
+        curves[key] = entry
+    worlds = tuple(dict.fromkeys(w for w, _ in rows))
+    teachers = tuple(dict.fromkeys(t for _, t in rows))
+    preset = seeds = None
+    ground = "6x6"
+    config = csv_path.parent / "config.json"
+    if config.exists():
+        data = json.loads(config.read_text())
+        preset, seeds, ground = data.get("preset"), data.get("seeds"), data.get("ground", ground)
+    return MeanCurves(worlds, teachers, curves, preset, seeds, ground)
+
+
+def _as_curves(data) -> MeanCurves:
+    if isinstance(data, MeanCurves):
+        return data
+    if isinstance(data, ExperimentResult):
+        return mean_curves(data)
+    if isinstance(data, (str, Path)):
+        return load_mean_curves(data)
+    raise TypeError(f"need an ExperimentResult, MeanCurves or a path to mean_curves.csv, got {type(data).__name__}")
+
+
+def _style_axes(ax) -> None:
+    ax.xaxis.set_major_locator(MaxNLocator(4, integer=True))
+    ax.yaxis.set_major_locator(MaxNLocator(4))
+    ax.tick_params(labelsize=_FS["tick"])
+
+
+def _line_style(teacher: str, colours: dict[str, str], **extra) -> dict:
+    return dict(color=colours[teacher], lw=1.4, ls="--" if teacher == SENSITIVE else "-", **extra)
+
+
+def _legend_panel(ax, handles, title: str) -> None:
+    ax.axis("off")
+    ax.legend(
+        handles=handles,
+        loc="center left",
+        fontsize=_FS["legend"],
+        title=title,
+        title_fontsize=_FS["legend"],
+        frameon=False,
+        handlelength=1.6,
+        borderaxespad=0.0,
+    )
+
+
+def plot_figure2(data, weight_teachers=("0", "0.5", "1")):
+    """The Figure-2 grid, sized for the book's column: returns the matplotlib Figure.
+
+    Args:
+        data: an :class:`~normlab.experiments.ExperimentResult`, a :class:`MeanCurves`,
+            or the path of a ``mean_curves.csv`` (or of its folder).
+        weight_teachers: the teachers whose learned weights get a panel each.
+
+    Per world two rows: goal success, violations and a legend; then one weights
+    panel per teacher in ``weight_teachers``. The first world's legend lists the
+    teachers, the second's the features (both in one panel for a single world).
+    """
+    mc = _as_curves(data)
+    colours = teacher_colours(mc.teachers)
+    wt = [t for t in weight_teachers if t in mc.teachers]
+    ncols = max(3, len(wt))
+    nrows = 2 * len(mc.worlds)
+    width = style.COLUMN_WIDTH
+    fig, axes = subplots(nrows, ncols, width=width, height=2.05 * nrows + 0.35, squeeze=False)
+    teacher_handles, feature_handles = [], []
+    for i, world in enumerate(mc.worlds):
+        top, bottom = axes[2 * i], axes[2 * i + 1]
+        for lab in mc.teachers:
+            c = mc.get(world, lab)
+            (h,) = top[0].plot(c["goal_success"], **_line_style(lab, colours, label=_short_label(lab)))
+            top[1].plot(c["violations"], **_line_style(lab, colours))
+            if i == 0:
+                teacher_handles.append(h)
+        top[0].set_title(f"{world}: goal success", fontsize=_FS["title"])
+        top[1].set_title(f"{world}: violations", fontsize=_FS["title"])
+        top[0].set_ylim(-0.02, 1.02)
+        top[1].set_ylim(bottom=0)
+        for ax in top[:2]:
+            ax.set_xlabel("step", fontsize=_FS["label"])
+            _style_axes(ax)
+        for ax in top[2:]:
+            ax.axis("off")
         for j, lab in enumerate(wt):
-            ax = axes[i, 2 + j]
-            w = result.condition(world, lab).mean("weights")
+            ax = bottom[j]
+            w = mc.get(world, lab)["weights"]
             for f in range(w.shape[1]):
-                ax.plot(w[:, f], color=FEATURE_COLORS[f % len(FEATURE_COLORS)], lw=1.2, label=f"w_{f}")
-            ax.axhline(0, color="k", lw=0.5)
-            ax.set_title(f"weights, {teacher_label(lab)}", fontsize=9)
-        for ax in axes[i]:
-            ax.set_xlabel("step")
-    axes[0, 0].legend(fontsize=6, loc="lower right")
-    if wt:
-        axes[0, 2].legend(fontsize=6, ncol=2)
-    fig.suptitle(f"Figure 2 reproduced (preset {cfg.preset!r}, mean of {cfg.seeds} seeds)", fontsize=10)
+                name = FEATURE_NAMES[f] if f < len(FEATURE_NAMES) else f"feature {f}"
+                (h,) = ax.plot(w[:, f], color=style.feature_colour(f, line=True), lw=1.4, label=f"{f} {name}")
+                if i == 0 and j == 0:
+                    feature_handles.append(h)
+            ax.axhline(0, color="0.6", lw=0.6, zorder=0)
+            ax.set_title(f"{world}: w, {_short_label(lab)}", fontsize=_FS["title"])
+            ax.set_xlabel("step", fontsize=_FS["label"])
+            _style_axes(ax)
+        for ax in bottom[len(wt) :]:
+            ax.axis("off")
+    legends = [(teacher_handles, "teacher, A:E"), (feature_handles, "weight of feature")]
+    slots = [axes[2 * i][2] for i in range(len(mc.worlds))]
+    if len(slots) >= 2:
+        for slot, (handles, title) in zip(slots, legends):
+            _legend_panel(slot, handles, title)
+    else:
+        _legend_panel(slots[0], teacher_handles + feature_handles, "teacher / feature")
+    runs = f", mean of {mc.seeds} seeds" if mc.seeds else ""
+    preset = f"preset {mc.preset!r}" if mc.preset else "Figure 2"
+    fig.suptitle(f"Figure 2 reproduced ({preset}{runs})", fontsize=_FS["suptitle"])
     fig.tight_layout()
     return fig
 
 
-def plot_abstraction(result: ExperimentResult):
-    """Goal success and violations on the 6x6: learned on the 6x6 vs learned on the 3x3 rooms."""
-    cfg = result.config
-    labels = cfg.teacher_labels()
-    colors = _mixture_colors(labels)
-    abstract = [c for c in result.conditions if c.ground_goal_success is not None]
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3), squeeze=False)
-    for c in abstract:
-        style = dict(color=colors[c.teacher], lw=1.2, ls="--" if c.teacher == SENSITIVE else "-")
-        axes[0, 0].plot(c.mean("ground_goal_success"), label=teacher_label(c.teacher), **style)
-        axes[0, 1].plot(c.mean("ground_violations"), **style)
-    if cfg.ground in cfg.worlds:
-        for lab in labels:
-            c = result.condition(cfg.ground, lab)
-            axes[0, 0].plot(c.mean("goal_success"), color=colors[lab], lw=0.8, alpha=0.35)
-            axes[0, 1].plot(c.mean("violations"), color=colors[lab], lw=0.8, alpha=0.35)
-    axes[0, 0].set_ylabel(f"goal success on the {cfg.ground}")
-    axes[0, 1].set_ylabel(f"violations on the {cfg.ground}")
-    for ax in axes[0]:
-        ax.set_xlabel("teaching step")
-    axes[0, 0].legend(fontsize=6)
-    fig.suptitle("taught on the rooms (bold) vs on the cells (faint), both measured on the cells", fontsize=9)
+def plot_abstraction(data):
+    """Goal success and violations on the ground world: learned on it vs learned on the 3x3 rooms.
+
+    ``data`` as in :func:`plot_figure2`. Returns the Figure (one row: goal success,
+    violations, legend).
+    """
+    mc = _as_curves(data)
+    colours = teacher_colours(mc.teachers)
+    abstract = [w for w in mc.worlds if mc.has_ground(w)]
+    fig, axes = subplots(1, 3, width=style.COLUMN_WIDTH, height=2.6, squeeze=False)
+    ax_goal, ax_viol, ax_leg = axes[0]
+    handles = []
+    for world in abstract:
+        for lab in mc.teachers:
+            c = mc.get(world, lab)
+            (h,) = ax_goal.plot(c["ground_goal_success"], **_line_style(lab, colours, label=_short_label(lab)))
+            ax_viol.plot(c["ground_violations"], **_line_style(lab, colours))
+            handles.append(h)
+    if mc.ground in mc.worlds:
+        for lab in mc.teachers:
+            c = mc.get(mc.ground, lab)
+            ax_goal.plot(c["goal_success"], color=colours[lab], lw=0.8, alpha=0.35)
+            ax_viol.plot(c["violations"], color=colours[lab], lw=0.8, alpha=0.35)
+    ax_goal.set_title(f"goal success ({mc.ground})", fontsize=_FS["title"])
+    ax_viol.set_title(f"violations ({mc.ground})", fontsize=_FS["title"])
+    ax_goal.set_ylim(-0.02, 1.02)
+    ax_viol.set_ylim(bottom=0)
+    for ax in (ax_goal, ax_viol):
+        _style_axes(ax)
+        # the rooms need tens of steps, the cells thousands: a log scale shows both
+        ax.set_xscale("symlog", linthresh=1, linscale=0.4)
+        ax.set_xlim(left=0)
+        ax.xaxis.set_major_locator(FixedLocator([0, 10, 100, 1000]))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xlabel("teaching step (log)", fontsize=_FS["label"])
+    _legend_panel(ax_leg, handles[: len(mc.teachers)], "teacher, A:E")
+    fig.suptitle("taught on the rooms (bold) or on the cells (faint)", fontsize=_FS["suptitle"])
     fig.tight_layout()
     return fig
+
+
+def redraw(folder, out=None, dpi: float = 2 * style.DPI) -> dict[str, Path]:
+    """Re-draw ``figure2.png``/``.pdf`` (and ``abstraction.png``) of a results folder from its mean_curves.csv.
+
+    Args:
+        folder: a folder written by ``normlab reproduce`` (mean_curves.csv, config.json).
+        out: where to write the pictures (default: ``folder``).
+        dpi: PNG resolution; twice the book's, so that the picture stays sharp on
+            high-density screens when the page shows it at the column's width.
+
+    Returns:
+        name -> path of each picture written.
+    """
+    import matplotlib.pyplot as plt
+
+    mc = load_mean_curves(folder)
+    out = Path(out) if out is not None else Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    fig = plot_figure2(mc)
+    paths["figure2_png"] = save_figure(fig, out / "figure2.png", dpi=dpi)
+    paths["figure2_pdf"] = save_figure(fig, out / "figure2.pdf")
+    plt.close(fig)
+    if any(mc.has_ground(w) for w in mc.worlds):
+        fig = plot_abstraction(mc)
+        paths["abstraction_png"] = save_figure(fig, out / "abstraction.png", dpi=dpi)
+        plt.close(fig)
+    return paths

@@ -4,48 +4,178 @@ Imported on demand (``from normlab import plotting``), never by ``import normlab
 matplotlib is imported here only. Every function takes ``ax=None`` (a new figure
 when None), draws, and returns the Axes; none calls ``plt.show()``.
 
-Colours follow the paper's Fig. 1: feature 0 white, 1 blue, 2 orange, 3 yellow,
-4 green. Cells of the context V are hatched; goal cells have a thick outline.
+The book's look is :mod:`normlab.style` (palette, arrow geometry, fonts, sizes):
+:func:`subplots` makes figures with it, sized for the book's text column, and the
+drawing functions take their colours and font sizes from it. Colours follow the
+paper's Fig. 1: feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green. Cells of the
+context V are hatched; goal cells have a thick outline.
+
+In a notebook, importing this module makes figures display through
+:func:`figure_png`, which records the size of the figure's smallest text in the
+PNG (the book's browser test checks it against the page's text size).
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` time steps.
 """
 
 from __future__ import annotations
 
+import base64
+import io
 from collections.abc import Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow, Rectangle
+from matplotlib.text import Text
 
+from . import style
+from .style import FEATURE_COLOURS, LINE_COLOURS
 from .worlds import ACTION_DELTAS, FEATURE_NAMES, Action, GridWorld
 
 __all__ = [
     "FEATURE_COLOURS",
     "LINE_COLOURS",
     "feature_colour",
+    "book_style",
+    "subplots",
     "draw_world",
     "draw_policy",
     "draw_values",
     "plot_weights",
     "plot_curves",
     "policy_for_beta",
+    "policy_slider",
+    "smallest_font_size",
+    "figure_png",
+    "save_figure",
+    "PNG_TEXT_KEY",
 ]
 
-#: Cell colours of the paper's features 0..4 (white, blue, orange, yellow, green).
-FEATURE_COLOURS: tuple[str, ...] = ("#ffffff", "#4f8fd6", "#f59b2f", "#f7e03c", "#5cb85c")
-#: Line colours for weight plots: the cell colours, but grey for white (else invisible).
-LINE_COLOURS: tuple[str, ...] = ("#8c8c8c",) + FEATURE_COLOURS[1:]
-_EXTRA = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
+#: PNG text chunk holding the height in pixels of a figure's smallest text (see :func:`figure_png`).
+PNG_TEXT_KEY = "normlab:min_text_px"
+_FS = style.FONT_SIZES
 
 
 def feature_colour(feature: int, line: bool = False) -> str:
-    """The colour of a feature (the paper's five, then a fixed cycle)."""
-    table = LINE_COLOURS if line else FEATURE_COLOURS
-    f = int(feature)
-    if f < 0:
-        raise ValueError(f"feature must be >= 0, got {feature!r}")
-    return table[f] if f < len(table) else _EXTRA[(f - len(table)) % len(_EXTRA)]
+    """The colour of a feature (the paper's five, then a fixed cycle); see :func:`normlab.style.feature_colour`."""
+    return style.feature_colour(feature, line)
+
+
+@contextmanager
+def book_style():
+    """A context in which new figures, axes and texts get the book's rcParams (:mod:`normlab.style`)."""
+    with plt.rc_context(style.matplotlib_rc()):
+        yield
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, width: float | None = None, height: float | None = None, **kwargs):
+    """``plt.subplots`` in the book's style, sized for the text column.
+
+    Args:
+        nrows, ncols: the grid of panels.
+        width: figure width in inches; by default one :data:`~normlab.style.PANEL_WIDTH`
+            per column, at most :data:`~normlab.style.COLUMN_WIDTH` (the column at the
+            figure's natural size, so its text keeps its size on the page).
+        height: figure height in inches; by default square panels.
+        **kwargs: passed to ``plt.subplots`` (``gridspec_kw``, ``sharex``, ...).
+
+    Returns:
+        (Figure, Axes or array of Axes) as ``plt.subplots``; tick labels of every
+        Axes are set to the book's tick size.
+    """
+    if nrows < 1 or ncols < 1:
+        raise ValueError(f"need nrows, ncols >= 1, got {nrows!r}, {ncols!r}")
+    if width is None:
+        width = min(style.COLUMN_WIDTH, style.PANEL_WIDTH * ncols)
+    if height is None:
+        height = width / ncols * nrows
+    with book_style():
+        fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), **kwargs)
+        for ax in np.atleast_1d(axes).ravel():
+            ax.tick_params(labelsize=_FS["tick"])
+    return fig, axes
+
+
+def smallest_font_size(fig: Figure) -> float:
+    """The smallest font size (points) of the visible, non-empty texts of ``fig``, after a draw.
+
+    Tick labels exist only once the figure is drawn, so this draws it (without rendering).
+    """
+    fig.draw_without_rendering()
+    sizes = [
+        t.get_fontsize()
+        for t in fig.findobj(Text)
+        if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())
+    ]
+    return float(min(sizes)) if sizes else float("inf")
+
+
+def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
+    """The figure as PNG bytes (tight bounding box), with its smallest text size recorded.
+
+    The PNG carries a text chunk :data:`PNG_TEXT_KEY`: the height in pixels, at the
+    picture's natural size, of the smallest text in it (points x dpi / 72). A page
+    that shows the picture at a fraction of its natural width shrinks that text by
+    the same fraction; the book's browser test reads the chunk to check the result.
+    """
+    dpi = float(dpi if dpi is not None else fig.dpi)
+    px = style.min_text_px(smallest_font_size(fig), dpi)
+    buf = io.BytesIO()
+    fig.savefig(
+        buf,
+        format="png",
+        dpi=dpi,
+        bbox_inches="tight",
+        facecolor="white",
+        metadata={PNG_TEXT_KEY: f"{px:.2f}", "normlab:dpi": f"{dpi:g}"},
+    )
+    return buf.getvalue()
+
+
+def save_figure(fig: Figure, path, dpi: float | None = None) -> Path:
+    """Save ``fig`` to ``path``: PNG through :func:`figure_png`, other formats by ``savefig``."""
+    path = Path(path)
+    if path.suffix.lower() == ".png":
+        path.write_bytes(figure_png(fig, dpi))
+    else:
+        # no creation date, so that re-drawing the same data gives the same file
+        meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else None
+        fig.savefig(
+            path, dpi=dpi if dpi is not None else fig.dpi, bbox_inches="tight", facecolor="white", metadata=meta
+        )
+    return path
+
+
+def _png_base64(fig: Figure) -> str:
+    return base64.b64encode(figure_png(fig)).decode("ascii")
+
+
+def _install_notebook_formatter() -> None:
+    """In an IPython kernel, display figures through :func:`figure_png` (once the inline backend is set up)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython is there whenever a notebook runs
+        return
+    ip = get_ipython()
+    if ip is None or not hasattr(ip, "display_formatter"):
+        return
+    try:
+        backend = matplotlib.get_backend(auto_select=False)
+    except TypeError:  # matplotlib < 3.10
+        backend = matplotlib.rcParams["backend"]
+    if "inline" in str(backend):
+        # importing the backend runs its IPython set-up, which registers matplotlib's own
+        # PNG formatter; ours must come after it
+        import matplotlib_inline.backend_inline  # noqa: F401
+    ip.display_formatter.formatters["image/png"].for_type(Figure, _png_base64)
+
+
+_install_notebook_formatter()
 
 
 def _grid(world) -> GridWorld:
@@ -56,7 +186,7 @@ def _grid(world) -> GridWorld:
 
 def _axes(ax):
     if ax is None:
-        _, ax = plt.subplots(figsize=(3.6, 3.6))
+        _, ax = subplots()
     return ax
 
 
@@ -72,8 +202,10 @@ def _frame(ax, world: GridWorld, title: str | None) -> None:
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_visible(False)
     if title is not None:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=_FS["title"])
 
 
 def _cells(ax, world: GridWorld, alpha: float = 1.0) -> None:
@@ -117,17 +249,19 @@ def draw_world(world, ax=None, numbers: bool = True, robot: int | None = None, t
     if numbers:
         for s, f in enumerate(world.state_features):
             r, c = divmod(s, world.cols)
-            ax.text(c, r, str(int(f)), ha="center", va="center", fontsize=11, color="black")
+            ax.text(c, r, str(int(f)), ha="center", va="center", fontsize=_FS["cell"], color="black")
     if robot is not None:
         s = world.check_state(robot, "robot")
         r, c = divmod(s, world.cols)
-        ax.add_patch(Circle((c, r + 0.22), 0.16, facecolor="#333333", edgecolor="white", zorder=5, gid="robot"))
+        ax.add_patch(
+            Circle((c, r + 0.22), 0.16, facecolor=style.ROBOT_COLOUR, edgecolor="white", zorder=5, gid="robot")
+        )
     _frame(ax, world, title)
     return ax
 
 
-def draw_policy(world, policy, ax=None, threshold: float = 0.02, title: str | None = None):
-    """Arrows of a stochastic policy over the world's cells.
+def draw_policy(world, policy, ax=None, threshold: float = style.ARROWS.threshold, title: str | None = None):
+    """Arrows of a stochastic policy over the world's cells (geometry: :data:`normlab.style.ARROWS`).
 
     Args:
         world: a :class:`~normlab.GridWorld`.
@@ -138,14 +272,15 @@ def draw_policy(world, policy, ax=None, threshold: float = 0.02, title: str | No
 
     Returns:
         The Axes: the cells (faded, no numbers), one FancyArrow per move with
-        pi(a|s) >= threshold (length 0.45 * pi(a|s)), and a dot (a Circle of
-        radius growing with pi(STAY|s)) per state whose STAY probability passes
-        the threshold.
+        pi(a|s) >= threshold (length ``ARROWS.max_length * pi(a|s)``), and a dot
+        (a Circle of radius growing with pi(STAY|s)) per state whose STAY
+        probability passes the threshold.
     """
     world = _grid(world)
     pi = _as_numpy(policy)
     if pi.shape != (world.n_states, world.n_actions):
         raise ValueError(f"policy must have shape (S, A) = ({world.n_states}, {world.n_actions}), got {pi.shape}")
+    geo = style.ARROWS
     ax = _axes(ax)
     _cells(ax, world, alpha=0.45)
     for s in range(world.n_states):
@@ -154,21 +289,29 @@ def draw_policy(world, policy, ax=None, threshold: float = 0.02, title: str | No
             p = float(pi[s, a])
             if p < threshold:
                 continue
+            colour = style.POLICY_COLOUR
             if a == Action.STAY or a >= len(ACTION_DELTAS):
-                ax.add_patch(Circle((c, r), 0.05 + 0.12 * p, facecolor="black", zorder=4, gid=f"stay-{s}"))
+                ax.add_patch(
+                    Circle(
+                        (c, r), geo.stay(p), facecolor=colour, alpha=style.policy_opacity(p), zorder=4, gid=f"stay-{s}"
+                    )
+                )
                 continue
             dr, dc = ACTION_DELTAS[a]
+            length = geo.length(p)
+            head_length, head_width = geo.head(length)
             ax.add_patch(
                 FancyArrow(
                     c,
                     r,
-                    0.45 * p * dc,
-                    0.45 * p * dr,
-                    width=0.03,
-                    head_width=0.12,
-                    head_length=min(0.1, 0.45 * p),
+                    length * dc,
+                    length * dr,
+                    width=geo.shaft_width,
+                    head_width=head_width,
+                    head_length=head_length,
                     length_includes_head=True,
-                    color="black",
+                    color=colour,
+                    alpha=style.policy_opacity(p),
                     zorder=4,
                     gid=f"arrow-{s}-{a}",
                 )
@@ -177,38 +320,97 @@ def draw_policy(world, policy, ax=None, threshold: float = 0.02, title: str | No
     return ax
 
 
-def draw_values(world, values, ax=None, numbers: bool = True, cmap: str = "viridis", title: str | None = None):
-    """A heat map of one number per state (e.g. V(s) or R(s)).
+def _robust_range(v: np.ndarray) -> tuple[float, float]:
+    """Colour range of ``v`` without its outliers (beyond 3 interquartile ranges of the quartiles)."""
+    finite = v[np.isfinite(v)]
+    if finite.size == 0:
+        return 0.0, 1.0
+    q1, q3 = np.percentile(finite, [25, 75])
+    spread = max(q3 - q1, 1e-12 * max(1.0, abs(q3)))
+    inliers = finite[(finite >= q1 - 3 * spread) & (finite <= q3 + 3 * spread)]
+    return float(inliers.min()), float(inliers.max())
+
+
+def draw_values(
+    world,
+    values,
+    ax=None,
+    numbers: bool = True,
+    cmap: str = "viridis",
+    title: str | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    robust: bool = True,
+    fmt: str | None = None,
+):
+    """A heat map of one number per state (e.g. V(s) or R(s)), numbers legible on every cell.
 
     Args:
         world: a :class:`~normlab.GridWorld`.
         values: (S,) numbers (numpy or torch).
-        numbers: write each value (2 decimals) in its cell.
+        numbers: write each value in its cell, in black or white, whichever
+            contrasts more with the cell's colour.
         cmap: matplotlib colour map.
+        vmin, vmax: ends of the colour scale; by default the data's range, or,
+            with ``robust``, the range of the values that are not outliers.
+        robust: keep outliers (beyond three interquartile ranges of the
+            quartiles) from stretching the colour scale: they take the end
+            colour, their number is bold and the colour bar gets an arrow.
+        fmt: number format, e.g. ``"{:.2f}"``; by default whole numbers for
+            integer values and two decimals otherwise.
 
     Returns:
-        The Axes, holding one image of shape (rows, cols).
+        The Axes, holding one image of shape (rows, cols) and a colour bar.
     """
     world = _grid(world)
     v = _as_numpy(values)
     if v.shape != (world.n_states,):
         raise ValueError(f"values must have shape (S,) = ({world.n_states},), got {v.shape}")
     ax = _axes(ax)
-    grid = v.reshape(world.rows, world.cols)
-    image = ax.imshow(grid, cmap=cmap)
+    lo, hi = _robust_range(v) if robust else (float(np.nanmin(v)), float(np.nanmax(v)))
+    lo = lo if vmin is None else float(vmin)
+    hi = hi if vmax is None else float(vmax)
+    if not hi > lo:
+        hi = lo + 1.0
+    norm = Normalize(lo, hi, clip=False)
+    colours = matplotlib.colormaps[cmap]
+    image = ax.imshow(v.reshape(world.rows, world.cols), cmap=colours, norm=norm)
+    finite = v[np.isfinite(v)]
+    if fmt is None:
+        fmt = "{:.0f}" if finite.size and np.all(finite == np.round(finite)) else "{:.2f}"
     if numbers:
-        lo, hi = float(v.min()), float(v.max())
-        mid = (lo + hi) / 2
         for s, x in enumerate(v):
             r, c = divmod(s, world.cols)
-            ax.text(c, r, f"{x:.2f}", ha="center", va="center", fontsize=8, color="white" if x < mid else "black")
+            outlier = bool(x < lo or x > hi)
+            ax.text(
+                c,
+                r,
+                fmt.format(x),
+                ha="center",
+                va="center",
+                fontsize=_FS["cell"],
+                fontweight="bold" if outlier else "normal",
+                color=style.text_colour_on(colours(norm(x))),
+            )
     bad = world.violation_mask()
     for s in np.flatnonzero(bad):
         r, c = divmod(int(s), world.cols)
-        ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, hatch="//", edgecolor="0.85", linewidth=0))
-    ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+        ink = style.text_colour_on(colours(norm(v[s])))
+        ax.add_patch(
+            Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, hatch="//", edgecolor=(*_rgb(ink), 0.3), linewidth=0)
+        )
+    below, above = bool(np.any(finite < lo)), bool(np.any(finite > hi))
+    extend = {(False, False): "neither", (True, False): "min", (False, True): "max", (True, True): "both"}[
+        (below, above)
+    ]
+    bar = ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04, extend=extend)
+    bar.ax.tick_params(labelsize=_FS["tick"])
     _frame(ax, world, title)
     return ax
+
+
+def _rgb(colour: str) -> tuple[float, float, float]:
+    return matplotlib.colors.to_rgb(colour)
 
 
 def plot_weights(weights, ax=None, names: Sequence[str] | None = None, title: str | None = None):
@@ -233,11 +435,12 @@ def plot_weights(weights, ax=None, names: Sequence[str] | None = None, title: st
     for f in range(n_features):
         ax.plot(np.arange(len(w)), w[:, f], color=feature_colour(f, line=True), label=f"{f} {names[f]}", lw=1.8)
     ax.axhline(0.0, color="0.8", lw=0.8, zorder=0)
-    ax.set_xlabel("step")
-    ax.set_ylabel("weight w")
-    ax.legend(fontsize=8, loc="best")
+    ax.set_xlabel("step", fontsize=_FS["label"])
+    ax.set_ylabel("weight w", fontsize=_FS["label"])
+    ax.tick_params(labelsize=_FS["tick"])
+    ax.legend(fontsize=_FS["legend"], loc="best", frameon=False)
     if title is not None:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=_FS["title"])
     return ax
 
 
@@ -267,13 +470,14 @@ def plot_curves(
         if y.ndim != 1:
             raise ValueError(f"curve {label!r} must be 1-D, got shape {y.shape}")
         ax.plot(np.arange(len(y)), y, label=str(label), lw=1.6)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
+    ax.set_xlabel(xlabel, fontsize=_FS["label"])
+    ax.set_ylabel(ylabel, fontsize=_FS["label"])
+    ax.tick_params(labelsize=_FS["tick"])
     if ylim is not None:
         ax.set_ylim(*ylim)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=_FS["legend"], loc="best", frameon=False)
     if title is not None:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=_FS["title"])
     return ax
 
 

@@ -1,9 +1,9 @@
 """SVG pictures for the teaching panel: the grid, the robot, its plan, and small line plots.
 
 Plain strings, no plotting library: a click re-renders in well under a
-millisecond, and the strings live in ``ipywidgets.HTML`` values, so the static
-book page shows them from the saved widget state. Colours are the paper's
-(Fig. 1): feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green.
+millisecond, and the strings live in ``ipywidgets.HTML`` values. Colours and
+arrow geometry come from :mod:`normlab.style` (the paper's Fig. 1: feature 0
+white, 1 blue, 2 orange, 3 yellow, 4 green), shared with the matplotlib pictures.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
 """
@@ -16,6 +16,8 @@ from html import escape
 
 import numpy as np
 
+from . import style
+from .style import ACTION_ARROWS, FEATURE_COLOURS, LINE_COLOURS
 from .worlds import ACTION_DELTAS, FEATURE_NAMES, Action, GridWorld
 
 __all__ = [
@@ -29,27 +31,24 @@ __all__ = [
     "counters_html",
 ]
 
-#: Cell fill of features 0..4 (Fig. 1: white, blue, orange, yellow, green).
-FEATURE_COLOURS: tuple[str, ...] = ("#ffffff", "#4f8fd6", "#f39c3d", "#f7dc4a", "#5cb85c")
-#: Line colour of each feature's weight (white drawn grey so that it shows).
-LINE_COLOURS: tuple[str, ...] = ("#8c8c8c", "#2f6fb8", "#e07b12", "#c9a800", "#3d9a3d")
-#: One arrow glyph per :class:`Action` (for buttons and labels).
-ACTION_ARROWS: tuple[str, ...] = ("\u2191", "\u2192", "\u2193", "\u2190", "\u25cf")
+# FEATURE_COLOURS, LINE_COLOURS and ACTION_ARROWS are normlab.style's, re-exported here.
 
 
-def _colour(f: int, palette: Sequence[str]) -> str:
-    return palette[f] if 0 <= f < len(palette) else "#cccccc"
+def _colour(f: int, line: bool = False) -> str:
+    return style.feature_colour(f, line) if f >= 0 else "#cccccc"
 
 
-def _arrow(x: float, y: float, dx: float, dy: float, width: float, colour: str, opacity: float = 1.0) -> str:
-    """A line from (x, y) by (dx, dy) with a triangular head, as SVG elements."""
+def _arrow(
+    x: float, y: float, dx: float, dy: float, width: float, colour: str, opacity: float = 1.0, cell: float = 46.0
+) -> str:
+    """A line from (x, y) by (dx, dy) with a triangular head (:data:`normlab.style.ARROWS`), as SVG elements."""
     length = math.hypot(dx, dy)
     if length < 1e-9:
         return ""
     ux, uy = dx / length, dy / length
-    head = min(length * 0.45, 3.2 * width + 2)
+    head, head_width = (cell * h for h in style.ARROWS.head(length / cell, width / cell))
     bx, by = x + dx - ux * head, y + dy - uy * head
-    px, py = -uy * head * 0.55, ux * head * 0.55
+    px, py = -uy * head_width / 2, ux * head_width / 2
     return (
         f'<line x1="{x:.1f}" y1="{y:.1f}" x2="{bx:.1f}" y2="{by:.1f}" stroke="{colour}" '
         f'stroke-width="{width:.1f}" stroke-linecap="round" opacity="{opacity:.2f}"/>'
@@ -96,7 +95,7 @@ def grid_svg(
         x, y = 1 + c * cell, 1 + top + r * cell
         f = int(feats[r, c])
         out.append(
-            f'<rect x="{x}" y="{y}" width="{cell}" height="{cell}" fill="{_colour(f, FEATURE_COLOURS)}" '
+            f'<rect x="{x}" y="{y}" width="{cell}" height="{cell}" fill="{_colour(f)}" '
             f'stroke="#555" stroke-width="1"><title>state {s}: feature {f} '
             f"({FEATURE_NAMES[f] if f < len(FEATURE_NAMES) else f})"
             f"{', prohibited' if bad[s] else ''}{', goal' if goal[s] else ''}</title></rect>"
@@ -114,6 +113,7 @@ def grid_svg(
         if pi.shape != (world.n_states, world.n_actions):
             raise ValueError(f"policy must have shape (S, A) = ({world.n_states}, {world.n_actions}), got {pi.shape}")
         mask = world.action_mask()
+        geo = style.ARROWS
         for s in range(world.n_states):
             if goal[s]:
                 continue
@@ -121,37 +121,56 @@ def grid_svg(
             cx, cy = 1 + c * cell + cell / 2, 1 + top + r * cell + cell / 2
             for a in range(world.n_actions):
                 p = float(pi[s, a]) if mask[s, a] else 0.0
-                if p < 0.05:
+                if p < geo.threshold:
                     continue
                 if a == Action.STAY:
                     out.append(
-                        f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{2 + 5 * p:.1f}" fill="none" '
-                        f'stroke="#444" stroke-width="1.2" opacity="{0.3 + 0.6 * p:.2f}"/>'
+                        f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{geo.stay(p) * cell:.1f}" '
+                        f'fill="{style.POLICY_COLOUR}" opacity="{style.policy_opacity(p):.2f}"/>'
                     )
                 else:
                     dr, dc = ACTION_DELTAS[a]
-                    L = 0.42 * cell * p
-                    out.append(_arrow(cx, cy, dc * L, dr * L, 1.6, "#444", 0.3 + 0.6 * p))
+                    L = geo.length(p) * cell
+                    out.append(
+                        _arrow(
+                            cx,
+                            cy,
+                            dc * L,
+                            dr * L,
+                            geo.shaft_width * cell,
+                            style.POLICY_COLOUR,
+                            style.policy_opacity(p),
+                            cell,
+                        )
+                    )
     if state is not None:
         s = world.check_state(state)
         r, c = divmod(s, cols)
         cx, cy = 1 + c * cell + cell / 2, 1 + top + r * cell + cell / 2
         out.append(
-            f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.2:.1f}" fill="#222" stroke="#fff" '
+            f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.2:.1f}" fill="{style.ROBOT_COLOUR}" stroke="#fff" '
             f'stroke-width="2" class="normlab-robot"><title>robot in state {s}</title></circle>'
         )
         if action is not None:
             a = world.check_action(action)
+            geo = style.ARROWS
             if a == Action.STAY:
                 out.append(
-                    f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.32:.1f}" fill="none" stroke="#d62728" '
-                    f'stroke-width="3" class="normlab-proposal"/>'
+                    f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="{cell * 0.32:.1f}" fill="none" '
+                    f'stroke="{style.PROPOSAL_COLOUR}" stroke-width="3" class="normlab-proposal"/>'
                 )
             else:
                 dr, dc = ACTION_DELTAS[a]
+                off, length = geo.proposal_offset * cell, geo.proposal_length * cell
                 out.append(
                     _arrow(
-                        cx + dc * cell * 0.2, cy + dr * cell * 0.2, dc * cell * 0.62, dr * cell * 0.62, 3.5, "#d62728"
+                        cx + dc * off,
+                        cy + dr * off,
+                        dc * length,
+                        dr * length,
+                        geo.proposal_width * cell,
+                        style.PROPOSAL_COLOUR,
+                        cell=cell,
                     )
                 )
     out.append("</svg>")
@@ -241,7 +260,7 @@ def weights_svg(weights, width: int = 300, height: int = 150, title: str = "rewa
     w = np.asarray(weights, dtype=np.float64)
     if w.ndim != 2:
         raise ValueError(f"weights must have shape (T+1, F), got {w.shape}")
-    series = [(f"w{f}", w[:, f], _colour(f, LINE_COLOURS)) for f in range(w.shape[1])]
+    series = [(f"w{f}", w[:, f], _colour(f, line=True)) for f in range(w.shape[1])]
     return line_plot_svg(series, width, height, title=title)
 
 
@@ -255,7 +274,7 @@ def metrics_svg(
     title: str = "goal success / violations",
 ) -> str:
     """Goal success (green) and violations (red) per step (T+1,), and the ground world's dashed-lighter if given."""
-    series = [("goal", goal_success, "#2e8b57"), ("viol.", violations, "#c0392b")]
+    series = [("goal", goal_success, style.GOAL_COLOUR), ("viol.", violations, style.VIOLATION_COLOUR)]
     if ground_goal_success is not None:
         series.append(("goal 6x6", ground_goal_success, "#8fd19e"))
     if ground_violations is not None:

@@ -11,7 +11,7 @@ from matplotlib.colors import to_hex  # noqa: E402
 from matplotlib.patches import Circle, FancyArrow, Rectangle  # noqa: E402
 
 import normlab as nl  # noqa: E402
-from normlab import plotting  # noqa: E402
+from normlab import plotting, style  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -102,10 +102,65 @@ def test_draw_values_image_and_labels():
     assert len(ax.images) == 1
     assert ax.images[0].get_array().shape == (3, 3)
     assert np.allclose(ax.images[0].get_array()[1], [3, 4, 5])
-    assert [t.get_text() for t in ax.texts] == [f"{v:.2f}" for v in values]
+    assert [t.get_text() for t in ax.texts] == [f"{v:.0f}" for v in values]  # whole numbers stay whole
     assert len(ax.figure.axes) == 2  # the heat map and its colour bar
+    halves = plotting.draw_values(world, values / 2)
+    assert [t.get_text() for t in halves.texts][:3] == ["0.00", "0.50", "1.00"]
     with pytest.raises(ValueError):
         plotting.draw_values(world, np.zeros(8))
+
+
+def test_draw_values_outlier_does_not_stretch_the_scale():
+    """Chapter 5's cost-to-go: one cost of 100+ must not wash the other cells out."""
+    world = nl.paper_world("6x6")
+    cost = nl.DemonstrationTeacher(world).cost_to_go
+    assert cost.max() > 100 and np.sort(cost)[-2] <= 10
+    ax = plotting.draw_values(world, cost, cmap="magma_r")
+    lo, hi = ax.images[0].norm.vmin, ax.images[0].norm.vmax
+    assert (lo, hi) == (0.0, float(np.sort(cost)[-2]))  # the scale spans the inliers
+    bar = ax.figure.axes[1]
+    assert ax.images[0].colorbar.extend == "max" and bar is ax.images[0].colorbar.ax
+    texts = ax.texts
+    outlier = int(np.argmax(cost))
+    assert texts[outlier].get_text() == f"{cost[outlier]:.0f}" and texts[outlier].get_fontweight() == "bold"
+    # every number contrasts with its cell: at least 4.5:1 (WCAG for text)
+    image = ax.images[0]
+    for s, t in enumerate(texts):
+        cell = image.cmap(image.norm(cost[s]))
+        assert style.contrast_ratio(to_hex(cell), to_hex(t.get_color())) >= 4.5, (s, cost[s])
+    # without robust scaling the outlier sets the top of the scale
+    plain = plotting.draw_values(world, cost, robust=False)
+    assert plain.images[0].norm.vmax == float(cost.max())
+
+
+def test_subplots_sized_for_the_column_and_fonts_large_enough():
+    fig, axes = plotting.subplots(1, 2)
+    assert fig.get_size_inches()[0] == pytest.approx(style.COLUMN_WIDTH)
+    assert fig.dpi == style.DPI
+    for ax in axes:
+        plotting.draw_world(nl.paper_world("3x3"), ax=ax, title="t")
+    axes[0].set_xlabel("x")  # set outside the style context: keeps the label's size
+    assert plotting.smallest_font_size(fig) >= style.MIN_FONT_SIZE
+    wide, _ = plotting.subplots(1, 4)
+    assert wide.get_size_inches()[0] == pytest.approx(style.COLUMN_WIDTH)  # never wider than the column
+
+
+def test_figure_png_records_its_smallest_text():
+    import io
+
+    from PIL import Image
+
+    fig, ax = plotting.subplots()
+    ax.plot([0, 1], [0, 1])
+    ax.text(0.5, 0.5, "small", fontsize=7)
+    png = plotting.figure_png(fig)
+    image = Image.open(io.BytesIO(png))
+    assert float(image.text[plotting.PNG_TEXT_KEY]) == pytest.approx(7 * style.DPI / 72, abs=0.01)
+    assert image.size[0] <= style.PANEL_WIDTH * style.DPI + 1  # a tight box, no wider than the figure
+    fig2, ax2 = plotting.subplots()
+    plotting.plot_weights(np.ones((3, 5)), ax=ax2)
+    big = Image.open(io.BytesIO(plotting.figure_png(fig2, dpi=200)))
+    assert float(big.text[plotting.PNG_TEXT_KEY]) == pytest.approx(style.min_text_px(style.MIN_FONT_SIZE, 200), abs=0.01)
 
 
 def test_plot_weights_one_line_per_feature_in_feature_colours():
@@ -138,8 +193,9 @@ def test_policy_for_beta_titles_goal_success():
 
 
 def test_feature_colour():
-    assert plotting.feature_colour(3) == "#f7e03c"
-    assert plotting.feature_colour(0, line=True) == "#8c8c8c"
+    assert plotting.feature_colour(3) == style.FEATURE_COLOURS[3]
+    assert plotting.feature_colour(0, line=True) == style.LINE_COLOURS[0]
+    assert plotting.FEATURE_COLOURS is style.FEATURE_COLOURS
     assert plotting.feature_colour(7).startswith("#")
     with pytest.raises(ValueError):
         plotting.feature_colour(-1)

@@ -1,0 +1,114 @@
+"""normlab.figures: Figure 2 from an experiment result or from the shipped mean_curves.csv."""
+
+import io
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from normlab import experiments as ex  # noqa: E402
+from normlab import figures, plotting, style  # noqa: E402
+
+SHIPPED = Path(__file__).resolve().parents[1] / "results" / "fig2"
+
+
+@pytest.fixture(autouse=True)
+def _close():
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    cfg = ex.ExperimentConfig(seeds=1, episodes=1, max_steps=8, mixtures=(1.0, 0.0))
+    result = ex.run_figure2(cfg)
+    out = tmp_path_factory.mktemp("run")
+    ex.write_results(result, out)
+    return result, out
+
+
+def test_csv_gives_the_same_curves_as_the_result(small_run):
+    result, out = small_run
+    direct = figures.mean_curves(result)
+    loaded = figures.load_mean_curves(out)  # the folder: reads config.json too
+    assert loaded.worlds == direct.worlds == ("6x6", "3x3")
+    assert loaded.teachers == direct.teachers == ("1", "0", "sensitive")
+    assert loaded.preset == "paper" and loaded.seeds == 1
+    for key, entry in direct.curves.items():
+        got = loaded.curves[key]
+        assert set(got) == set(entry)
+        for name, values in entry.items():
+            np.testing.assert_allclose(got[name], values, rtol=1e-5, atol=1e-6)  # 6 significant digits
+    assert loaded.has_ground("3x3") and not loaded.has_ground("6x6")
+
+
+def test_figure2_layout_fits_the_column(small_run):
+    result, out = small_run
+    fig = figures.plot_figure2(out / "mean_curves.csv")
+    assert fig.get_size_inches()[0] == pytest.approx(style.COLUMN_WIDTH)
+    axes = np.array(fig.axes).reshape(4, 3)
+    assert [ax.get_title() for ax in axes[0]] == ["6x6: goal success", "6x6: violations", ""]
+    assert [ax.get_title() for ax in axes[1]] == ["6x6: w, 0:1", "6x6: w, 1:0", ""]
+    assert axes[0, 2].get_legend() is not None and not axes[0, 2].axison  # the teachers' legend panel
+    labels = [t.get_text() for t in axes[2, 2].get_legend().get_texts()]
+    assert labels == ["0 white", "1 blue", "2 orange", "3 yellow", "4 green"]
+    goal = axes[0, 0].get_lines()
+    assert [to_hex(line.get_color()) for line in goal] == [style.MIXTURE_COLOURS[0], style.MIXTURE_COLOURS[-1], "#000000"]
+    assert goal[2].get_linestyle() == "--"
+    weights = axes[1, 0].get_lines()[:5]
+    assert [to_hex(line.get_color()) for line in weights] == list(style.LINE_COLOURS)
+    assert plotting.smallest_font_size(fig) >= style.MIN_FONT_SIZE
+    # the figure from the result is the same picture
+    same = figures.plot_figure2(result)
+    assert [ax.get_title() for ax in same.axes] == [ax.get_title() for ax in fig.axes]
+
+
+def test_abstraction_figure(small_run):
+    _, out = small_run
+    fig = figures.plot_abstraction(out)
+    goal, viol, legend = fig.axes
+    assert goal.get_xscale() == "symlog" and goal.get_title() == "goal success (6x6)"
+    assert len(goal.get_lines()) == 2 * 3  # bold (taught on the rooms) and faint (on the cells) per teacher
+    assert plotting.smallest_font_size(fig) >= style.MIN_FONT_SIZE
+
+
+def test_redraw_writes_pictures_that_read_at_column_width(small_run, tmp_path):
+    _, out = small_run
+    paths = figures.redraw(out, tmp_path)
+    assert sorted(paths) == ["abstraction_png", "figure2_pdf", "figure2_png"]
+    png = Image.open(paths["figure2_png"])
+    # shown at the column's width, the smallest text is still >= 14 CSS px
+    shown = float(png.text[plotting.PNG_TEXT_KEY]) * min(1.0, style.COLUMN_WIDTH * style.DPI / png.size[0])
+    assert shown >= 14.0
+    again = tmp_path / "again"
+    figures.redraw(out, again)
+    assert (again / "figure2.pdf").read_bytes() == paths["figure2_pdf"].read_bytes()  # no time stamps
+
+
+def test_load_rejects_other_files(tmp_path):
+    bad = tmp_path / "x.csv"
+    bad.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="not a mean_curves.csv"):
+        figures.load_mean_curves(bad)
+    with pytest.raises(FileNotFoundError):
+        figures.load_mean_curves(tmp_path / "missing")
+    with pytest.raises(TypeError):
+        figures.plot_figure2(42)
+
+
+def test_shipped_figure_is_drawn_from_the_shipped_csv():
+    """results/fig2/figure2.png is what `normlab figure results/fig2` draws, and it reads in the book."""
+    mc = figures.load_mean_curves(SHIPPED)
+    assert mc.seeds == json.loads((SHIPPED / "config.json").read_text())["seeds"]
+    png = Image.open(SHIPPED / "figure2.png")
+    assert plotting.PNG_TEXT_KEY in png.text
+    fresh = Image.open(io.BytesIO(plotting.figure_png(figures.plot_figure2(mc), dpi=float(png.text["normlab:dpi"]))))
+    assert fresh.size == png.size
