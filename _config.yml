@@ -11,7 +11,7 @@ exclude_patterns:
   - artifacts
   - "**.ipynb_checkpoints"
   - book/_vendor
-  - book/_vendor_fonts
+  - book/_assets
   - README.md
   - .pytest_cache
   - .ruff_cache
@@ -54,35 +54,60 @@ repository:
   branch: main
 
 html:
-  use_download_button: true
-  use_repository_button: false
-  use_issues_button: false
-  use_edit_page_button: false
   use_multitoc_numbering: true
-  home_page_in_navbar: true
 
 sphinx:
-  extra_extensions:
-    - sphinx_exercise
+  # The book's own Sphinx extension (tools/book_static.py): no ipywidgets state or
+  # html-manager on the static pages.
+  local_extensions:
+    book_static: tools
   config:
-    # Offline: everything the pages load comes from book/_vendor (tools/vendor_assets.sh).
+    # Jupyter Book 1's default extensions without sphinx_thebe: thebe is off
+    # (launch_buttons.thebe: false), yet sphinx-thebe still puts its script on every page,
+    # twice, which logs "Identifier 'THEBE_JS_URL' has already been declared". A list
+    # here replaces Jupyter Book's (extra_extensions can only add to it).
+    extensions:
+      - sphinx_togglebutton
+      - sphinx_copybutton
+      - myst_nb
+      - jupyter_book
+      - sphinx_comments
+      - sphinx_external_toc
+      - sphinx.ext.intersphinx
+      - sphinx_design
+      - sphinx_book_theme
+      - sphinxcontrib.bibtex
+      - sphinx_exercise
+      - book_static
+    # Offline: everything the pages load comes from book/_vendor (tools/vendor_assets.sh,
+    # MathJax 3 from npm) and book/_assets (the book's CSS).
     html_static_path:
       - book/_vendor
-    html_extra_path:
-      - book/_vendor_fonts
+      - book/_assets
+    html_css_files:
+      - normlab-book.css
     mathjax_path: mathjax/tex-chtml.js
-    nb_ipywidgets_js:
-      widgets/require.js: {}
-      widgets/embed-amd.js:
-        data-jupyter-widgets-cdn: "_static/widgets/"
+    # No ipywidgets html-manager on the static pages (see tools/book_static.py).
+    nb_ipywidgets_js: {}
+    # A cell output with a widget view and text/html shows its text/html (the JavaScript
+    # twin of the control); a widget view with only text/plain shows nothing rather than
+    # its repr (the view sorts after text/html but before every other type, and nothing
+    # on the page renders it).
+    nb_mime_priority_overrides:
+      - [html, application/vnd.jupyter.widget-view+json, 35]
     bibtex_reference_style: label
     bibtex_default_style: plain
     nb_execution_raise_on_error: true
     nb_merge_streams: true
-    suppress_warnings:
-      - mystnb.unknown_mime_type
+    # These replace Jupyter Book's html: options (sphinx.config wins over them).
     html_theme_options:
       search_bar_text: "Search the book..."
       use_download_button: true
+      home_page_in_toc: false
       launch_buttons:
         thebe: false
+    # pydata-sphinx-theme reads the start mode from the context; left empty it logs
+    # "Got invalid theme mode: ." on a first visit. The figures are drawn for a light
+    # page; the theme switch still offers dark.
+    html_context:
+      default_mode: light
