@@ -246,7 +246,6 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1")):
     runs = f", mean of {mc.seeds} seeds" if mc.seeds else ""
     preset = f"preset {mc.preset!r}" if mc.preset else "Figure 2"
     fig.suptitle(f"Figure 2 reproduced ({preset}{runs})", fontsize=_FS["suptitle"])
-    fig.tight_layout()
     return fig
 
 
@@ -288,7 +287,6 @@ def plot_abstraction(data):
         ax.set_xlabel("teaching step (log)", fontsize=_FS["label"])
     _legend_panel(ax_leg, handles[: len(mc.teachers)], "teacher, A:E")
     fig.suptitle("taught on the rooms (bold) or on the cells (faint)", fontsize=_FS["suptitle"])
-    fig.tight_layout()
     return fig
 
 

@@ -43,6 +43,7 @@ __all__ = [
     "feature_colour",
     "book_style",
     "subplots",
+    "subplot_mosaic",
     "draw_world",
     "draw_policy",
     "draw_values",
@@ -94,9 +95,28 @@ def subplots(nrows: int = 1, ncols: int = 1, *, width: float | None = None, heig
         width = min(style.COLUMN_WIDTH, style.PANEL_WIDTH * ncols)
     if height is None:
         height = width / ncols * nrows
+    kwargs.setdefault("layout", "constrained")
     with book_style():
         fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), **kwargs)
         for ax in np.atleast_1d(axes).ravel():
+            ax.tick_params(labelsize=_FS["tick"])
+    return fig, axes
+
+
+def subplot_mosaic(layout, *, width: float | None = None, height: float | None = None, **kwargs):
+    """``plt.subplot_mosaic`` in the book's style, e.g. ``"AB;CC"`` (two panels over a wide one).
+
+    ``width`` defaults to the column's, ``height`` to square cells of the mosaic.
+    Returns (Figure, dict label -> Axes).
+    """
+    rows = layout.split(";") if isinstance(layout, str) else layout
+    ncols, nrows = max(len(r) for r in rows), len(rows)
+    width = style.COLUMN_WIDTH if width is None else width
+    height = width / ncols * nrows if height is None else height
+    kwargs.setdefault("layout", "constrained")
+    with book_style():
+        fig, axes = plt.subplot_mosaic(layout, figsize=(width, height), **kwargs)
+        for ax in axes.values():
             ax.tick_params(labelsize=_FS["tick"])
     return fig, axes
 
@@ -131,6 +151,7 @@ def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
         format="png",
         dpi=dpi,
         bbox_inches="tight",
+        pad_inches=style.PAD,
         facecolor="white",
         metadata={PNG_TEXT_KEY: f"{px:.2f}", "normlab:dpi": f"{dpi:g}"},
     )
@@ -146,7 +167,12 @@ def save_figure(fig: Figure, path, dpi: float | None = None) -> Path:
         # no creation date, so that re-drawing the same data gives the same file
         meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else None
         fig.savefig(
-            path, dpi=dpi if dpi is not None else fig.dpi, bbox_inches="tight", facecolor="white", metadata=meta
+            path,
+            dpi=dpi if dpi is not None else fig.dpi,
+            bbox_inches="tight",
+            pad_inches=style.PAD,
+            facecolor="white",
+            metadata=meta,
         )
     return path
 

@@ -10,7 +10,7 @@ Colours follow the paper's Fig. 1: feature 0 white, 1 blue, 2 orange, 3 yellow,
 feature) use :data:`LINE_COLOURS`, darker shades that show on white paper (grey
 for white), each with a contrast of at least 3:1 against white.
 
-Sizes are chosen for the book's text column: about 690 CSS px wide at a laptop
+Sizes are chosen for the book's text column: 688 CSS px wide at a laptop
 width (sphinx-book-theme 1.3), whose smallest body text (code and outputs) is
 14 CSS px. A figure :data:`COLUMN_WIDTH` inches wide saved at :data:`DPI` fits the
 column at its natural size, so :data:`FONT_SIZES` in points become
@@ -40,6 +40,7 @@ __all__ = [
     "policy_opacity",
     "DPI",
     "COLUMN_WIDTH",
+    "PAD",
     "PANEL_WIDTH",
     "FONT_SIZES",
     "MIN_FONT_SIZE",
@@ -108,13 +109,12 @@ class ArrowGeometry:
     def head(self, length: float, width: float | None = None) -> tuple[float, float]:
         """(head length, head width) of an arrow of ``length`` and shaft ``width`` (cell units).
 
-        The head scales with the shaft (a thicker arrow gets a bigger head) and is
-        at most 45% of the arrow; a shortened head keeps its proportions.
+        The head scales with the shaft (a thicker arrow gets a bigger head); its
+        length is at most 45% of the arrow, its width stays, so that a short
+        arrow (an unlikely move) still shows its direction.
         """
         scale = 1.0 if width is None else float(width) / self.shaft_width
-        full = self.head_length * scale
-        head = min(full, 0.45 * float(length))
-        return head, self.head_width * scale * (head / full if full > 0 else 0.0)
+        return min(self.head_length * scale, 0.45 * float(length)), self.head_width * scale
 
     def stay(self, p: float) -> float:
         return self.stay_radius + self.stay_growth * float(p)
@@ -131,10 +131,13 @@ def policy_opacity(p: float) -> float:
 
 #: Dots per inch of every book figure (matplotlib's default: 1 pt = 100 / 72 px).
 DPI = 100
-#: Width of a figure that fills the text column, in inches (680 px at :data:`DPI`).
-COLUMN_WIDTH = 6.8
+#: Width of a figure that fills the text column, in inches: 660 px at :data:`DPI`, plus
+#: :data:`PAD` on each side is 680 px, within the column's 688 px at a laptop width.
+COLUMN_WIDTH = 6.6
+#: White margin around a saved figure, in inches (``pad_inches`` of its tight bounding box).
+PAD = 0.1
 #: Width of one panel in a row of panels, in inches (two fit the column).
-PANEL_WIDTH = 3.4
+PANEL_WIDTH = 3.3
 #: Font sizes in points. The smallest (10.5 pt) is 14.6 px at :data:`DPI`.
 FONT_SIZES: dict[str, float] = {
     "tick": 10.5,

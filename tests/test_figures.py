@@ -61,7 +61,11 @@ def test_figure2_layout_fits_the_column(small_run):
     labels = [t.get_text() for t in axes[2, 2].get_legend().get_texts()]
     assert labels == ["0 white", "1 blue", "2 orange", "3 yellow", "4 green"]
     goal = axes[0, 0].get_lines()
-    assert [to_hex(line.get_color()) for line in goal] == [style.MIXTURE_COLOURS[0], style.MIXTURE_COLOURS[-1], "#000000"]
+    assert [to_hex(line.get_color()) for line in goal] == [
+        style.MIXTURE_COLOURS[0],
+        style.MIXTURE_COLOURS[-1],
+        "#000000",
+    ]
     assert goal[2].get_linestyle() == "--"
     weights = axes[1, 0].get_lines()[:5]
     assert [to_hex(line.get_color()) for line in weights] == list(style.LINE_COLOURS)

@@ -156,11 +156,13 @@ def test_figure_png_records_its_smallest_text():
     png = plotting.figure_png(fig)
     image = Image.open(io.BytesIO(png))
     assert float(image.text[plotting.PNG_TEXT_KEY]) == pytest.approx(7 * style.DPI / 72, abs=0.01)
-    assert image.size[0] <= style.PANEL_WIDTH * style.DPI + 1  # a tight box, no wider than the figure
+    assert image.size[0] <= (style.PANEL_WIDTH + 2 * style.PAD) * style.DPI + 1  # a tight box and its margin
     fig2, ax2 = plotting.subplots()
     plotting.plot_weights(np.ones((3, 5)), ax=ax2)
     big = Image.open(io.BytesIO(plotting.figure_png(fig2, dpi=200)))
-    assert float(big.text[plotting.PNG_TEXT_KEY]) == pytest.approx(style.min_text_px(style.MIN_FONT_SIZE, 200), abs=0.01)
+    assert float(big.text[plotting.PNG_TEXT_KEY]) == pytest.approx(
+        style.min_text_px(style.MIN_FONT_SIZE, 200), abs=0.01
+    )
 
 
 def test_plot_weights_one_line_per_feature_in_feature_colours():
@@ -169,7 +171,13 @@ def test_plot_weights_one_line_per_feature_in_feature_colours():
     lines = ax.get_lines()[:5]
     assert [to_hex(line.get_color()) for line in lines] == list(plotting.LINE_COLOURS)
     assert np.allclose(lines[3].get_ydata(), w[:, 3])
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["0 white", "1 blue", "2 orange", "3 yellow", "4 green"]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "0 white",
+        "1 blue",
+        "2 orange",
+        "3 yellow",
+        "4 green",
+    ]
     with pytest.raises(ValueError):
         plotting.plot_weights(np.zeros(5))
 

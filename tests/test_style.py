@@ -74,7 +74,7 @@ def test_arrow_geometry():
     head, width = geo.head(geo.length(1.0))
     assert (head, width) == (pytest.approx(geo.head_length), pytest.approx(geo.head_width))
     short_head, short_width = geo.head(0.05)
-    assert short_head == pytest.approx(0.45 * 0.05) and short_width / short_head == pytest.approx(width / head)
+    assert short_head == pytest.approx(0.45 * 0.05) and short_width == pytest.approx(geo.head_width)
     thick_head, thick_width = geo.head(1.0, width=2 * geo.shaft_width)
     assert thick_head == pytest.approx(2 * geo.head_length) and thick_width == pytest.approx(2 * geo.head_width)
     assert geo.stay(1.0) > geo.stay(0.0) > 0
@@ -117,7 +117,9 @@ def test_fonts_keep_their_size_on_the_page():
     assert style.MIN_FONT_SIZE == min(style.FONT_SIZES.values())
     assert style.min_text_px() >= 14.0
     assert style.min_text_px(10.0, 100) == pytest.approx(13.89, abs=0.01)  # matplotlib's default is too small
-    assert style.COLUMN_WIDTH * style.DPI <= 688  # the column's width at 1280 px, measured in Chromium
+    # the column is 688 CSS px wide at 1280 px (measured in Chromium): a full-width figure and its
+    # margins fit, so the page shows it at its natural size
+    assert (style.COLUMN_WIDTH + 2 * style.PAD) * style.DPI <= 688
     rc = style.matplotlib_rc()
     assert rc["figure.dpi"] == style.DPI
     assert min(rc[k] for k in ("xtick.labelsize", "ytick.labelsize", "legend.fontsize", "axes.labelsize")) >= 10.5
