@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PYTEST := $(BIN)/python -m pytest -p no:cacheprovider
 
-.PHONY: setup test unit lint format book book-assets live nbval browser bench reproduce clean
+.PHONY: setup test unit lint format book book-assets execute live nbval browser bench reproduce clean
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -21,10 +21,12 @@ setup: $(STAMP)
 test: lint unit book nbval browser
 
 lint: setup
-	$(BIN)/ruff check normlab tests benchmarks
+	$(BIN)/ruff check normlab tests benchmarks tools book
+	$(BIN)/ruff format --check book
 
+## format: ruff format the package, and the book's code cells to its column (book/ruff.toml)
 format: setup
-	$(BIN)/ruff format normlab tests benchmarks
+	$(BIN)/ruff format normlab tests benchmarks tools book
 
 unit: setup
 	$(PYTEST) -q tests --ignore=tests/browser
@@ -34,9 +36,13 @@ book: setup book-assets
 	$(BIN)/jupyter-book build --all -W -n --keep-going .
 	@echo "The book is at $(CURDIR)/_build/html/index.html"
 
-## book-assets: vendor MathJax, require.js and the widgets html-manager (npm) for offline pages
+## book-assets: vendor MathJax 3 (npm) for offline pages
 book-assets:
 	bash tools/vendor_assets.sh
+
+## execute: run every chapter on a fresh kernel and save its outputs in the notebook (commit them)
+execute: setup
+	$(BIN)/python tools/execute_notebooks.py
 
 ## live: open the book's notebooks in JupyterLab with working widgets
 live: setup
