@@ -1,123 +1,159 @@
-"""The built book works offline: math typesets, widgets render, nothing is fetched from other hosts.
+"""Every page of the built book, offline, at a laptop and a phone width.
 
 Needs ``make book`` first (the Makefile's ``test`` target builds the book before the browser
 tests). Uses Debian's Chromium through Playwright; never ``playwright install``.
+
+Per page (index, every chapter, glossary, references; the list comes from ``_toc.yml``):
+
+- no page error, no console error or warning, no failed request, no HTTP status >= 400,
+  no request to another host (all are blocked);
+- no ipywidgets machinery: no saved widget state, no require.js or html-manager
+  (the static pages use JavaScript twins instead, tools/book_static.py);
+- at 1280 px: no box in the article scrolls sideways and nothing sticks out of the column
+  (:data:`SCROLL_EXCEPTIONS` would list the unavoidable ones: none today), and every
+  figure's smallest text is shown at least as large as the theme's smallest body text
+  (measured in the page: 14 CSS px, code and small print). A figure drawn by
+  normlab.plotting records the pixel height of its smallest text in its PNG; shown at
+  ``shown width / natural width`` of its size, that text is ``text_px x ratio`` CSS px.
+  A picture without that record fails: nothing vouches for its text;
+- then at 390 px (a phone, same page resized): the page itself does not scroll sideways
+  (boxes inside it may: a 76-character table does not fit 38 characters);
+- a full-page screenshot at both widths in artifacts/pages/.
 """
 
 from __future__ import annotations
 
-import functools
-import http.server
-import threading
+import re
 from pathlib import Path
-from urllib.parse import urlparse
 
 import pytest
-from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
+from _chromium import ARTIFACTS, ROOT
+from _pages import chromium, figure_text, open_page, overflowing, scrolling_boxes, serve, smallest_body_text
 
 pytestmark = pytest.mark.browser
 
 HTML = ROOT / "_build" / "html"
-ARGS = CHROMIUM_ARGS
+SHOTS = ARTIFACTS / "pages"
+LAPTOP, PHONE = 1280, 390
 MATH_PAGE = "book/03_softmax_value_iteration.html"
-WIDGET_PAGES = ["book/02_mdps_and_gridworlds.html", "book/03_softmax_value_iteration.html"]
+#: Largest page weight (document and everything it loads). The theme alone (Font Awesome,
+#: Bootstrap, MathJax 3) is about 3.6 MB; pages with the ipywidgets html-manager weighed 6-8 MB.
+MAX_PAGE_BYTES = 4_500_000
+#: (page, box text prefix) of boxes allowed to scroll sideways at 1280 px. None are needed.
+SCROLL_EXCEPTIONS: list[tuple[str, str]] = []
+WIDGET_SCRIPTS = re.compile(r"require(\.min)?\.js|embed-amd\.js|html-manager", re.I)
 
 
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):  # keep test output clean
-        pass
+def _toc_pages() -> list[str]:
+    toc = (ROOT / "_toc.yml").read_text()
+    docs = re.findall(r"^root:\s*(\S+)", toc, flags=re.M) + re.findall(r"file:\s*(\S+)", toc)
+    return ["index.html"] + [f"{d}.html" for d in docs]
+
+
+PAGES = _toc_pages()
 
 
 @pytest.fixture(scope="module")
-def server():
+def base():
     if not (HTML / "index.html").exists():
         pytest.fail(f"{HTML / 'index.html'} is missing: run `make book` first (it builds the book offline)")
-    handler = functools.partial(_QuietHandler, directory=str(HTML))
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
-    thread.start()
-    yield f"http://127.0.0.1:{httpd.server_address[1]}"
-    httpd.shutdown()
-    httpd.server_close()
+    with serve(HTML) as url:
+        yield url
 
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
+    pytest.importorskip("playwright.sync_api")
+    from _chromium import CHROMIUM
+
     if not Path(CHROMIUM).exists():
         pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium")
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")),
-            executable_path=CHROMIUM,
-            args=ARGS,
-            headless=True,
-            viewport={"width": 1280, "height": 1000},
-        )
-        yield context
-        context.close()
+    with chromium(tmp_path_factory.mktemp("chromium-profile")) as b:
+        yield b
 
 
-def _open(browser, url: str):
-    """Open ``url`` with every non-local request blocked; returns page, outside, failed lists."""
-    page = browser.new_page()
-    outside: list[str] = []
-    failed: list[str] = []
-
-    def route(r):
-        host = urlparse(r.request.url).hostname
-        if r.request.url.startswith(("data:", "blob:")) or host == "127.0.0.1":
-            r.continue_()
-        else:
-            outside.append(r.request.url)
-            r.abort()
-
-    page.route("**/*", route)
-    page.on("requestfailed", lambda req: failed.append(f"{req.url} ({req.failure})"))
-    page.on("response", lambda resp: resp.status >= 400 and failed.append(f"{resp.url} (HTTP {resp.status})"))
-    page.goto(url, wait_until="networkidle")
-    return page, outside, failed
+def _shot(report, path: str, width: int) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    name = Path(path).stem if path != "index.html" else "index"
+    report.page.screenshot(path=str(SHOTS / f"{name}_{width}.png"), full_page=True)
 
 
-def test_math_renders_offline(server, browser):
-    page, outside, failed = _open(browser, f"{server}/{MATH_PAGE}")
-    page.wait_for_selector("mjx-container", state="attached", timeout=20000)
-    n_math = page.locator("mjx-container").count()
-    ARTIFACTS.mkdir(exist_ok=True)
-    page.locator("#algorithm-1-as-run-by-the-authors, .admonition").first.scroll_into_view_if_needed()
-    page.screenshot(path=str(ARTIFACTS / "book_ch03_math.png"))
-    assert n_math > 10, f"only {n_math} typeset formulas"
-    assert "$$" not in page.inner_text("main"), "raw LaTeX left on the page"
-    assert not outside, f"requests to other hosts: {outside}"
-    assert not failed, f"failed requests: {failed}"
-    page.close()
+def test_the_toc_pages_were_built():
+    assert len(PAGES) == 14  # index, intro, 10 chapters, glossary, references
+    missing = [p for p in PAGES if not (HTML / p).exists()]
+    assert not missing, f"not built: {missing}"
 
 
-@pytest.mark.parametrize("path", WIDGET_PAGES)
-def test_widgets_render_offline(server, browser, path):
-    page, outside, failed = _open(browser, f"{server}/{path}")
-    page.wait_for_selector(".jupyter-widgets.widget-slider, .widget-slider", timeout=20000)
-    assert page.locator(".widget-slider").count() >= 1
-    assert page.locator(".widget-readout").count() >= 1
-    # the saved state shows (not an empty placeholder)
-    assert page.locator(".jupyter-widgets-view, .widget-slider").first.is_visible()
-    page.locator(".widget-slider").first.scroll_into_view_if_needed()
-    page.wait_for_timeout(300)
-    ARTIFACTS.mkdir(exist_ok=True)
-    page.screenshot(path=str(ARTIFACTS / f"book_{Path(path).stem}_widget.png"))
-    assert not outside, f"requests to other hosts: {outside}"
-    assert not failed, f"failed requests: {failed}"
-    page.close()
+@pytest.mark.parametrize("path", PAGES)
+def test_page(base, browser, path):
+    """One load per page: the laptop checks at 1280 px, then the phone checks at 390 px."""
+    report = open_page(browser, f"{base}/{path}", width=LAPTOP)
+    try:
+        page = report.page
+        _shot(report, path, LAPTOP)
+        assert not report.problems(), "\n".join(report.problems())
+        if path == "index.html":
+            assert page.url.endswith("book/intro.html"), page.url  # the root redirects to the intro
+        html = page.content()
+        assert "application/vnd.jupyter.widget-state+json" not in html, "saved widget state on the page"
+        scripts = page.evaluate("() => [...document.scripts].map(s => s.src).filter(Boolean)")
+        assert not [s for s in scripts if WIDGET_SCRIPTS.search(s) or "thebe" in s], scripts
+        assert "THEBE_JS_URL" not in html
+        assert report.bytes <= MAX_PAGE_BYTES, f"{report.bytes / 1e6:.2f} MB"
+
+        boxes = [
+            b
+            for b in scrolling_boxes(page)
+            if not any(path == p and b["text"].startswith(t) for p, t in SCROLL_EXCEPTIONS)
+        ]
+        assert not boxes, f"{len(boxes)} boxes scroll sideways at {LAPTOP} px: {boxes}"
+        spill = overflowing(page)
+        assert spill["documentWidth"] <= spill["viewport"], spill
+        assert not spill["boxes"], f"boxes stick out of the column: {spill['boxes']}"
+
+        threshold = smallest_body_text(page)
+        assert 12 <= threshold <= 16, threshold  # the theme's code and small print: 14 px today
+        figures = figure_text(page, HTML)
+        assert all(f["complete"] and f["natural"] > 0 for f in figures), figures
+        unvouched = [f["file"] for f in figures if f["text_px"] is None]
+        assert not unvouched, f"pictures without a recorded text size (not drawn by normlab.plotting): {unvouched}"
+        small = [f for f in figures if f["shown_text_px"] < threshold - 0.05]
+        assert not small, f"figure text smaller than {threshold} px on the page: {small}"
+
+        page.set_viewport_size({"width": PHONE, "height": 900})
+        page.wait_for_timeout(300)
+        _shot(report, path, PHONE)
+        spill = overflowing(page)
+        assert spill["documentWidth"] <= spill["viewport"], f"the page scrolls sideways at {PHONE} px: {spill}"
+        assert not report.problems(), "\n".join(report.problems())
+    finally:
+        report.close()
 
 
-def test_world_pictures_and_exercises(server, browser):
-    page, outside, failed = _open(browser, f"{server}/book/02_mdps_and_gridworlds.html")
-    images = page.locator("main img")
-    assert images.count() >= 1
-    assert all(images.nth(i).evaluate("img => img.naturalWidth > 0") for i in range(images.count()))
-    assert page.locator(".exercise").count() >= 2
-    assert page.locator(".solution").count() >= 2
-    page.locator("main img").first.scroll_into_view_if_needed()
-    page.screenshot(path=str(ARTIFACTS / "book_ch02_worlds.png"))
-    assert not outside and not failed, (outside, failed)
-    page.close()
+def test_math_renders_offline(base, browser):
+    report = open_page(browser, f"{base}/{MATH_PAGE}")
+    try:
+        page = report.page
+        n_math = page.locator("mjx-container").count()
+        assert n_math > 10, f"only {n_math} typeset formulas"
+        assert "$$" not in page.inner_text("main"), "raw LaTeX left on the page"
+        assert not report.problems(), report.problems()
+    finally:
+        report.close()
+
+
+def test_widget_cells_render_their_html_or_nothing(base, browser):
+    """A widget view alone shows nothing (no repr text, no empty box); the rest of the page is there."""
+    report = open_page(browser, f"{base}/book/02_mdps_and_gridworlds.html")
+    try:
+        page = report.page
+        outputs = " ".join(page.locator("main div.cell_output").all_inner_texts())
+        assert "IntSlider(" not in outputs and "VBox(" not in outputs  # no widget reprs
+        views = page.locator('script[type="application/vnd.jupyter.widget-view+json"]')
+        assert views.count() >= 1  # the cell is on the page ...
+        box = views.first.locator("xpath=..")
+        assert not box.is_visible()  # ... and its output box takes no room
+        assert page.locator("main img").count() >= 1
+        assert page.locator(".exercise").count() >= 2 and page.locator(".solution").count() >= 2
+    finally:
+        report.close()
