@@ -25,7 +25,8 @@ exclude_patterns:
 
 execute:
   # Every notebook runs top to bottom on a fresh kernel at every build; the same
-  # executed outputs are committed (nbval compares them).
+  # executed outputs are committed (`make execute` writes them, nbval compares them,
+  # tests/test_notebooks.py checks that they are there).
   execute_notebooks: force
   timeout: 300
   allow_errors: false

@@ -2,8 +2,9 @@
 
 The panel holds no teaching logic: every button calls one controller method,
 then the view is re-drawn from the session as SVG strings (:mod:`normlab.render`)
-in ``ipywidgets.HTML`` widgets, fast enough for a click and visible on the
-static book page from the saved widget state. A failing call shows its message
+in ``ipywidgets.HTML`` widgets, fast enough for a click. It needs a kernel: the
+static book pages load no widget manager (their controls are JavaScript twins).
+A failing call shows its message
 in the status line (never a traceback) and leaves the session as it was.
 
     >>> from normlab.ui import teach

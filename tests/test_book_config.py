@@ -1,0 +1,56 @@
+"""The book's build configuration: what the static pages render and load (no build needed)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+yaml = pytest.importorskip("yaml")
+CONFIG = yaml.safe_load((ROOT / "_config.yml").read_text())
+SPHINX = CONFIG["sphinx"]["config"]
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def test_widget_outputs_render_their_html_or_nothing():
+    """text/html beats a widget view; a widget view beats text/plain (its repr) and images."""
+    render = pytest.importorskip("myst_nb.core.render")
+    overrides = [tuple(o) for o in SPHINX["nb_mime_priority_overrides"]]
+    order = render.get_mime_priority("html", overrides)
+    assert order.index("text/html") < order.index(WIDGET_VIEW)
+    for later in ("text/plain", "image/png", "image/svg+xml", "text/markdown", "text/latex"):
+        assert order.index(WIDGET_VIEW) < order.index(later), later
+    # the default would have picked the widget view over text/html
+    default = render.get_mime_priority("html", [])
+    assert default.index(WIDGET_VIEW) < default.index("text/html")
+
+
+def test_no_widget_javascript_no_thebe_and_a_theme_mode():
+    assert SPHINX["nb_ipywidgets_js"] == {}
+    extensions = SPHINX["extensions"]
+    assert "sphinx_thebe" not in extensions and "book_static" in extensions
+    assert CONFIG["sphinx"]["local_extensions"] == {"book_static": "tools"}
+    assert SPHINX["html_context"]["default_mode"] in ("light", "dark", "auto")
+    assert not any("_vendor_fonts" in p for p in SPHINX.get("html_extra_path", []))
+    package = (ROOT / "package.json").read_text()
+    assert "html-manager" not in package and "requirejs" not in package and "mathjax" in package
+
+
+def test_book_static_drops_the_pages_widget_state():
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import book_static
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    js = {
+        "ipywidgets_state": (None, {"type": "application/vnd.jupyter.widget-state+json", "body": "{}"}),
+        "ipywidgets_0": ("widgets/embed-amd.js", {}),
+        "other": ("x.js", {}),
+    }
+    env = SimpleNamespace(docname="book/02", nb_metadata={"book/02": {"js_files": js}, "book/03": {"js_files": {}}})
+    book_static.drop_widget_state(SimpleNamespace(env=env), None)
+    assert list(js) == ["other"]
+    book_static.drop_widget_state(SimpleNamespace(env=SimpleNamespace(docname="intro")), None)  # no notebook data
