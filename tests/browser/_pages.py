@@ -13,6 +13,7 @@ so that the JavaScript explorables' tests can reuse them.
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import functools
 import http.server
@@ -197,13 +198,19 @@ def figure_text(page, html_dir: Path) -> list[dict]:
     out = []
     for img in images:
         target = urlparse(img["src"])
-        text_px = None
-        if target.scheme in ("http", "https") and target.netloc == base.netloc:
+        data = None
+        if img["src"].startswith("data:image/png;base64,"):  # e.g. a fallback picture inlined in text/html
+            data = base64.b64decode(img["src"].split(",", 1)[1])
+        elif target.scheme in ("http", "https") and target.netloc == base.netloc:
             path = html_dir / unquote(target.path).lstrip("/")
             if path.suffix.lower() == ".png" and path.exists():
-                with Image.open(io.BytesIO(path.read_bytes())) as png:
-                    value = png.text.get(PNG_TEXT_KEY)
-                text_px = float(value) if value is not None else None
+                data = path.read_bytes()
+        text_px = None
+        if data is not None:
+            with Image.open(io.BytesIO(data)) as png:
+                value = png.text.get(PNG_TEXT_KEY)
+            text_px = float(value) if value is not None else None
         shown_px = text_px * img["shown"] / img["natural"] if text_px is not None and img["natural"] else None
-        out.append({**img, "file": Path(target.path).name, "text_px": text_px, "shown_text_px": shown_px})
+        name = "data:image/png" if data is not None and target.scheme == "data" else Path(target.path).name
+        out.append({**img, "file": name, "text_px": text_px, "shown_text_px": shown_px})
     return out
