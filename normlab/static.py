@@ -24,7 +24,7 @@ from .worlds import World
 __all__ = ["STATIC_BASE", "BUNDLE", "FIGURE2_DATA", "mount_html", "figure2_reference", "figure2_script"]
 
 #: Where a book page (in book/) finds the bundle and its data files.
-STATIC_BASE = "../_static/normlab/"
+STATIC_BASE = "../_static/explorables/"  # not ".../normlab/": Sphinx skips static files that match exclude_patterns
 #: The bundle (built by ``npm run build`` in js/ and copied by ``make book``).
 BUNDLE = "normlab.js"
 #: The Figure 2 mean curves that the panel's "compare yourself" draws (made by :func:`figure2_script`).

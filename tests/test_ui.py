@@ -210,7 +210,7 @@ def test_panel_output_carries_its_static_twin(panel):
     panel.instruct_buttons[nl.Action.UP].click()
     twin = panel._repr_mimebundle_()
     assert "application/vnd.jupyter.widget-view+json" in twin  # JupyterLab shows the live panel
-    assert '<script src="../_static/normlab/normlab.js">' in twin["text/html"]
+    assert '<script src="../_static/explorables/normlab.js">' in twin["text/html"]
     cfg = _config_of(twin["text/html"])
     assert cfg["figure2"] == "normlab-figure2.js"
     again = TeachingSession.from_json(cfg["session"])  # the static panel starts from this very session

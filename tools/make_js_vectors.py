@@ -570,6 +570,31 @@ def _abstraction_family() -> dict:
     }
 
 
+@family("style")
+def _style_family() -> dict:
+    """normlab.style: the palette, arrow geometry and text colours every view shares."""
+    from dataclasses import asdict
+
+    from normlab import style
+
+    fills = list(style.FEATURE_COLOURS) + ["#000000", "#777777", "#20a386"]
+    return {
+        "feature_colours": list(style.FEATURE_COLOURS),
+        "line_colours": list(style.LINE_COLOURS),
+        "mixture_colours": list(style.MIXTURE_COLOURS),
+        "goal_colour": style.GOAL_COLOUR,
+        "violation_colour": style.VIOLATION_COLOUR,
+        "proposal_colour": style.PROPOSAL_COLOUR,
+        "policy_colour": style.POLICY_COLOUR,
+        "robot_colour": style.ROBOT_COLOUR,
+        "action_arrows": list(style.ACTION_ARROWS),
+        "arrows": asdict(style.ARROWS),
+        "policy_opacity": {str(p): style.policy_opacity(p) for p in (0.0, 0.05, 0.5, 1.0)},
+        "text_colour_on": {c: style.text_colour_on(c) for c in fills},
+        "min_text_px": style.min_text_px(),
+    }
+
+
 #: Scripted sessions: settings and operations that js/test/session.test.js replays.
 SESSION_SCRIPTS = {
     "6x6 cells": {

@@ -392,7 +392,7 @@ export class StaticPanel {
     const colours = this.figure2.colours;
     const series = (name, mine) => [
       ...mixtures.map((p, k) => ({ label: `A:E ${p}:${+(1 - p).toFixed(1)}`, values: this._dense.curves[p][name], colour: colours[k], width: 1.4 })),
-      { label: "you", values: mine, colour: "#000000", width: 3 },
+      { label: "you", values: mine, colour: STYLE.proposalColour, width: 3.2 },
     ];
     const gsPlot = linePlotSvg(series("goal_success", run.goalSuccess), { yRange: [0, 1], title: `goal success: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
     const pvPlot = linePlotSvg(series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });

@@ -3,7 +3,7 @@
 // feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green; V drawn with a red dashed border).
 // Plain strings, so a click re-renders in well under a millisecond.
 
-import { STYLE } from "./style.js";
+import { policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
 
 export const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
@@ -22,19 +22,14 @@ function arrow(x, y, dx, dy, width, col, opacity = 1.0, cls = "") {
     + `<polygon points="${(x + dx).toFixed(1)},${(y + dy).toFixed(1)} ${(bx + px).toFixed(1)},${(by + py).toFixed(1)} ${(bx - px).toFixed(1)},${(by - py).toFixed(1)}" fill="${col}"/></g>`;
 }
 
-/** Luminance-aware text colour for a fill: dark on light cells, white on dark ones. */
-export function inkFor(hex) {
-  const v = parseInt(hex.slice(1), 16);
-  const [r, g, b] = [(v >> 16) & 255, (v >> 8) & 255, v & 255];
-  return 0.299 * r + 0.587 * g + 0.114 * b > 140 ? "#1a1a1a" : "#ffffff";
-}
-
 /**
  * The grid as SVG.
  * @param {import("./worlds.js").GridWorld} world
  * @param {{state?: number|null, action?: number|null, policy?: Float64Array|null, values?: ArrayLike<number>|null,
  *   cell?: number, title?: string, highlight?: number|null, clickable?: boolean}} opts
  */
+const G = STYLE.arrows;
+
 export function gridSvg(world, { state = null, action = null, policy = null, values = null, cell = 46, title = "", highlight = null, clickable = false } = {}) {
   const { rows, cols } = world;
   const top = title ? 20 : 0;
@@ -52,13 +47,13 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
     out.push(`<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" stroke-width="1"${clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : ""}><title>${tip}</title></rect>`);
     if (bad[s]) out.push(`<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" pointer-events="none"/>`);
     if (highlight === s) out.push(`<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" fill="none" stroke="#111" stroke-width="3" pointer-events="none" class="nl-highlight"/>`);
-    const ink = inkFor(fill);
+    const ink = textColourOn(fill);
     if (values) {
       const v = values[s];
-      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs - 1}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? v.toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
+      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? v.toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
     }
-    out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs - 1}" fill="${ink}" pointer-events="none">${f}</text>`);
-    if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs - 1}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
+    out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`);
+    if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
   }
   if (policy) {
     for (let s = 0; s < world.nStates; s++) {
@@ -67,13 +62,13 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
       const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
       for (let a = 0; a < A; a++) {
         const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
-        if (p < 0.05) continue;
+        if (p < G.threshold) continue;
         if (a === STAY) {
-          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(2 + 5 * p).toFixed(1)}" fill="none" stroke="#444" stroke-width="1.2" opacity="${(0.3 + 0.6 * p).toFixed(2)}" pointer-events="none"/>`);
+          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * (G.stay_radius + G.stay_growth * p)).toFixed(1)}" fill="${STYLE.policyColour}" opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" pointer-events="none"/>`);
         } else {
           const [dr, dc] = ACTION_DELTAS[a];
-          const L = 0.42 * cell * p;
-          out.push(arrow(cx, cy, dc * L, dr * L, 1.6, "#444", 0.3 + 0.6 * p, "nl-policy-arrow"));
+          const L = G.max_length * cell * p;
+          out.push(arrow(cx, cy, dc * L, dr * L, Math.max(1.2, G.shaft_width * cell), STYLE.policyColour, policyOpacity(p), "nl-policy-arrow"));
         }
       }
     }
@@ -81,13 +76,14 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
   if (state !== null && state >= 0) {
     const r = Math.floor(state / cols), c = state % cols;
     const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
-    out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.2).toFixed(1)}" fill="#222" stroke="#fff" stroke-width="2" class="nl-robot" pointer-events="none"><title>robot in state ${state}</title></circle>`);
+    out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.2).toFixed(1)}" fill="${STYLE.robotColour}" stroke="#fff" stroke-width="2" class="nl-robot" pointer-events="none"><title>robot in state ${state}</title></circle>`);
     if (action !== null) {
       if (action === STAY) {
-        out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.32).toFixed(1)}" fill="none" stroke="#d62728" stroke-width="3" class="nl-proposal" pointer-events="none"/>`);
+        out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.32).toFixed(1)}" fill="none" stroke="${STYLE.proposalColour}" stroke-width="3" class="nl-proposal" pointer-events="none"/>`);
       } else {
         const [dr, dc] = ACTION_DELTAS[action];
-        out.push(arrow(cx + dc * cell * 0.2, cy + dr * cell * 0.2, dc * cell * 0.62, dr * cell * 0.62, 3.5, "#d62728", 1.0, "nl-proposal"));
+        const off = G.proposal_offset * cell, len = G.proposal_length * cell;
+        out.push(arrow(cx + dc * off, cy + dr * off, dc * len, dr * len, G.proposal_width * cell, STYLE.proposalColour, 1.0, "nl-proposal"));
       }
     }
   }
@@ -111,7 +107,9 @@ function thin(values, n = 600) {
  */
 export function linePlotSvg(series, { width = 340, height = 190, yRange = null, title = "", xLabel = "step", xMax = null, refs = [] } = {}) {
   const fs = STYLE.fontPx;
-  const legendRows = Math.ceil(series.length / 3);
+  const labelWidth = Math.max(...series.map((s) => s.label.length), 1) * 0.6 * fs + 22;
+  const legendCols = Math.max(1, Math.min(series.length, Math.floor((width - 54) / labelWidth)));
+  const legendRows = Math.ceil(series.length / legendCols);
   const left = 44, right = 10, top = title ? fs + 8 : 6, bottom = fs * 2 + 6 + legendRows * (fs + 3);
   const pw = width - left - right, ph = height - top - bottom;
   const n = Math.max(0, ...series.map((s) => s.values.length));
@@ -129,15 +127,15 @@ export function linePlotSvg(series, { width = 340, height = 190, yRange = null, 
   const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`];
   if (title) out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
   out.push(`<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`);
-  for (const v of [lo, (lo + hi) / 2, hi]) out.push(`<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs - 1}" text-anchor="end" fill="#444">${fmt(v)}</text>`);
+  for (const v of [lo, (lo + hi) / 2, hi]) out.push(`<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs}" text-anchor="end" fill="#444">${fmt(v)}</text>`);
   if (lo < 0 && hi > 0) out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" stroke="#bbb" stroke-dasharray="3,3"/>`);
   for (const r of refs) {
     out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(r.value).toFixed(1)}" y2="${Y(r.value).toFixed(1)}" stroke="${r.colour}" stroke-dasharray="6,3" stroke-width="1.2"><title>${esc(r.label)}: ${r.value.toFixed(3)}</title></line>`);
   }
   const yAxis = top + ph + fs + 2;
-  out.push(`<text x="${left}" y="${yAxis}" font-size="${fs - 1}" fill="#444">0</text>`);
-  out.push(`<text x="${left + pw}" y="${yAxis}" font-size="${fs - 1}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`);
-  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs - 1}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
+  out.push(`<text x="${left}" y="${yAxis}" font-size="${fs}" fill="#444">0</text>`);
+  out.push(`<text x="${left + pw}" y="${yAxis}" font-size="${fs}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`);
+  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
   series.forEach((s, k) => {
     const pts = thin(s.values);
     let seg = [];
@@ -152,9 +150,9 @@ export function linePlotSvg(series, { width = 340, height = 190, yRange = null, 
       else flush();
     }
     flush();
-    const lx = left + (k % 3) * (pw / 3), ly = yAxis + 6 + Math.floor(k / 3) * (fs + 3) + fs - 2;
+    const lx = left + (k % legendCols) * (pw / legendCols), ly = yAxis + 6 + Math.floor(k / legendCols) * (fs + 3) + fs - 2;
     out.push(`<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`);
-    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs - 1}" fill="#222">${esc(s.label)}</text>`);
+    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs}" fill="#222">${esc(s.label)}</text>`);
   });
   out.push("</svg>");
   return out.join("");

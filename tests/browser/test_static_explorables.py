@@ -267,17 +267,18 @@ def test_chapter_2_and_3_explorables_respond(server, browser):
 
 
 def test_no_page_holds_a_dead_control(server, browser):
-    """Every form control in a page's content belongs to a mounted explorable (or is the theme's own)."""
+    """Every form control in a page's article belongs to a mounted explorable (or is the theme's own)."""
     pages = ["index.html"] + sorted(str(x.relative_to(HTML)) for x in (HTML / "book").glob("*.html"))
     for path in pages:
         p = Page(browser, f"{server}/{path}")
         dead = p.page.evaluate(
-            """() => [...document.querySelectorAll('main input, main button, main select, main textarea')]
+            """() => [...document.querySelectorAll('article input, article button, article select, article textarea')]
                  .filter(e => !e.closest('.normlab-explorable[data-mounted="yes"]'))
                  .filter(e => !e.matches('.copybtn, .toggle-button, .headerlink, [class*="theme-switch"]'))
                  .map(e => e.outerHTML.slice(0, 120))"""
         )
         assert not dead, f"{path}: controls that do nothing on a static page: {dead}"
-        assert p.page.locator("main .jupyter-widgets, main .widget-slider").count() == 0, path
+        assert p.page.locator("article").count() == 1, path
+        assert p.page.locator("article .jupyter-widgets, article .widget-slider").count() == 0, path
         p.clean()
         p.page.close()
