@@ -50,6 +50,8 @@ __all__ = [
     "plot_weights",
     "plot_curves",
     "policy_for_beta",
+    "draw_trajectory",
+    "draw_teaching_loop",
     "policy_slider",
     "smallest_font_size",
     "figure_png",
@@ -504,6 +506,103 @@ def plot_curves(
     ax.legend(fontsize=_FS["legend"], loc="best", frameon=False)
     if title is not None:
         ax.set_title(title, fontsize=_FS["title"])
+    return ax
+
+
+def _ranges(steps: list[int]) -> str:
+    """'3, 5-9, 12' for [3, 5, 6, 7, 8, 9, 12]."""
+    out, start, prev = [], steps[0], steps[0]
+    for t in steps[1:] + [None]:
+        if t is not None and t == prev + 1:
+            prev = t
+            continue
+        out.append(str(start) if start == prev else f"{start}-{prev}")
+        if t is not None:
+            start = prev = t
+    return ", ".join(out)
+
+
+def draw_trajectory(world, run, episode: int = 1, ax=None, max_steps: int | None = None, title: str | None = None):
+    """One episode of a :class:`~normlab.TrainingRun` on the grid: where the robot went and what it was taught.
+
+    The robot's own moves are dark arrows between cells; the steps it spent in a cell are written in
+    the cell (``"4-12"``), with a ring where it stayed (STAY or a wall bump); where the teacher
+    instructed another action than the one proposed, a red dashed arrow shows the instruction.
+    Steps of the episode after ``max_steps`` are left out.
+
+    Returns:
+        The Axes (the world drawn underneath with :func:`draw_world`, without feature numbers).
+    """
+    world = _grid(world)
+    steps = np.flatnonzero(np.asarray(run.episode) == int(episode))
+    if steps.size == 0:
+        raise ValueError(f"the run has no episode {episode!r} (it has 1..{int(np.max(run.episode))})")
+    if max_steps is not None:
+        steps = steps[: int(max_steps)]
+    ax = draw_world(world, ax=ax, numbers=False, title=title)
+    in_cell: dict[int, list[int]] = {}
+    moves: set[tuple[int, int]] = set()
+    stays: set[int] = set()
+    taught: set[tuple[int, int]] = set()
+    for t, i in enumerate(steps, start=1):
+        s, a = int(run.state[i]), int(run.action[i])
+        in_cell.setdefault(s, []).append(t)
+        z = int(world.next_states[s, a])
+        (stays.add(s) if z == s else moves.add((s, z)))
+        if int(run.kind[i]) == 1 and int(run.taught_action[i]) not in (-1, a):
+            taught.add((s, int(run.taught_action[i])))
+    for s, z in moves:
+        (r, c), (zr, zc) = divmod(s, world.cols), divmod(z, world.cols)
+        ox, oy = 0.1 * (r - zr), 0.1 * (zc - c)  # a move and its way back side by side, not on top
+        ax.add_patch(
+            FancyArrow(c + ox, r + oy, 0.8 * (zc - c), 0.8 * (zr - r), width=0.04, head_width=0.17,
+                       length_includes_head=True, color=style.ROBOT_COLOUR, zorder=4)
+        )  # fmt: skip
+    for s in stays:
+        r, c = divmod(s, world.cols)
+        ax.add_patch(Circle((c, r), 0.13, fill=False, edgecolor=style.ROBOT_COLOUR, linewidth=2, zorder=4))
+    for s, a in taught:
+        r, c = divmod(s, world.cols)
+        dr, dc = ACTION_DELTAS[a]
+        ax.annotate(
+            "", xy=(c + 0.45 * dc, r + 0.45 * dr), xytext=(c + 0.05 * dc, r + 0.05 * dr),
+            arrowprops=dict(arrowstyle="-|>", color=style.PROPOSAL_COLOUR, linestyle="--", linewidth=1.8),
+            zorder=5,
+        )  # fmt: skip
+    for s, ts in in_cell.items():
+        r, c = divmod(s, world.cols)
+        ax.text(c - 0.45, r - 0.3, _ranges(ts), fontsize=_FS["cell"], ha="left", va="center", zorder=6,
+                bbox=dict(boxstyle="square,pad=0.1", facecolor="white", edgecolor="none", alpha=0.8))  # fmt: skip
+    return ax
+
+
+def draw_teaching_loop(ax=None):
+    """The teaching loop as a diagram: propose, instruct or evaluate, update w, replan (Sec. IV).
+
+    Four boxes in a cycle: the robot proposes the masked argmax of its policy; the teacher instructs
+    (shows the right action, kept in the buffer) or evaluates (scores the proposal, used once); the
+    learner updates w by a gradient step through the planner; the robot replans with Algorithm 1 and
+    takes its own proposed action. Returns the Axes.
+    """
+    if ax is None:
+        _, ax = subplots(width=style.COLUMN_WIDTH, height=2.6)
+    boxes = {
+        "propose": (0.25, 0.82, "1. the robot proposes\na = argmax \u03c0(a | s)"),
+        "feedback": (0.75, 0.82, "2. the teacher instructs (s, a*)\nor evaluates: (s, a, f)"),
+        "update": (0.75, 0.18, "3. the robot updates w by\na gradient step (chapter 4)"),
+        "replan": (0.25, 0.18, "4. it replans \u03c0 (Algorithm 1)\nand takes its own move a"),
+    }
+    for key, (x, y, text) in boxes.items():
+        ax.text(x, y, text, ha="center", va="center", fontsize=_FS["label"], gid=f"box-{key}",
+                bbox=dict(boxstyle="round,pad=0.45", facecolor="#f4f6f8", edgecolor="#555555"))  # fmt: skip
+    arrows = [((0.47, 0.82), (0.53, 0.82)), ((0.75, 0.66), (0.75, 0.34)), ((0.53, 0.18), (0.47, 0.18)),
+              ((0.25, 0.34), (0.25, 0.66))]  # fmt: skip
+    for start, end in arrows:
+        ax.annotate("", xy=end, xytext=start, arrowprops=dict(arrowstyle="-|>", color="#333333", linewidth=2))
+    ax.text(0.5, 0.5, "R(s) = w\u1d40\u03c6(s)", ha="center", va="center", fontsize=_FS["title"])
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.axis("off")
     return ax
 
 

@@ -217,3 +217,30 @@ def test_policy_slider_is_the_policy_explorer():
     box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0, gamma=0.5)
     assert isinstance(box, PolicyExplorer)
     assert box.beta.value == 10 and box.gamma.value == pytest.approx(0.5)
+
+
+def test_draw_trajectory_marks_moves_stays_and_instructions():
+    from matplotlib.patches import Circle, FancyArrow
+
+    w3 = nl.paper_world("3x3")
+    teacher = nl.MixedTeacher(nl.DemonstrationTeacher(w3), nl.EvaluativeTeacher(w3), 0.5)
+    run = nl.train(w3, teacher, np.random.default_rng(0), config=nl.TrainingConfig(episodes=3, max_steps=12))
+    ax = plotting.draw_trajectory(w3, run, episode=2)
+    steps = np.flatnonzero(run.episode == 2)
+    moved = {(int(run.state[i]), int(w3.next_states[run.state[i], run.action[i]])) for i in steps}
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrow)]
+    assert len(arrows) == sum(s != z for s, z in moved)
+    assert any(isinstance(p, Circle) for p in ax.patches) == any(s == z for s, z in moved)
+    texts = " ".join(t.get_text() for t in ax.texts)
+    assert "1" in texts and str(len(steps)) in texts  # every step number is written
+    plt.close(ax.figure)
+    with pytest.raises(ValueError, match="no episode 9"):
+        plotting.draw_trajectory(w3, run, episode=9)
+
+
+def test_draw_teaching_loop_has_the_four_stages():
+    ax = plotting.draw_teaching_loop()
+    gids = {t.get_gid() for t in ax.texts}
+    assert {"box-propose", "box-feedback", "box-update", "box-replan"} <= gids
+    assert len(ax.texts[0].get_text()) > 0
+    plt.close(ax.figure)
