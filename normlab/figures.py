@@ -37,6 +37,8 @@ __all__ = [
     "FEATURE_COLORS",
     "teacher_label",
     "teacher_colours",
+    "FLOORS",
+    "violation_floors_of",
 ]
 
 #: Line colours of features 0..4 (:data:`normlab.style.LINE_COLOURS`; the old name, kept).
@@ -185,13 +187,32 @@ def _legend_panel(ax, handles, title: str) -> None:
     )
 
 
-def plot_figure2(data, weight_teachers=("0", "0.5", "1")):
+#: The reference policies whose violation rates :func:`plot_figure2` draws as floors (diagnostics).
+FLOORS: tuple[tuple[str, str, str], ...] = (
+    ("demonstrator", "demonstrator", ":"),
+    ("R* optimum (hard)", "R* optimum", "--"),
+)
+
+
+def violation_floors_of(world: str, preset: str | None = None) -> dict[str, float]:
+    """The floors drawn in a world's violation panel: :func:`normlab.diagnostics.violation_floors`
+    of the paper world ``world`` (the scripts' violation definition under the reference preset)."""
+    from .diagnostics import violation_floors
+    from .worlds import paper_world
+
+    definition = "scripts" if preset == "reference" else "paper"
+    return violation_floors(paper_world(world), definition=definition)
+
+
+def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
     """The Figure-2 grid, sized for the book's column: returns the matplotlib Figure.
 
     Args:
         data: an :class:`~normlab.experiments.ExperimentResult`, a :class:`MeanCurves`,
             or the path of a ``mean_curves.csv`` (or of its folder).
         weight_teachers: the teachers whose learned weights get a panel each.
+        floors: draw in each violations panel the violation rates of the demonstrator's policy
+            and of the optimum under the teacher's R* (:data:`FLOORS`; grey reference lines).
 
     Per world two rows: goal success, violations and a legend; then one weights
     panel per teacher in ``weight_teachers``. The first world's legend lists the
@@ -213,6 +234,16 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1")):
             top[1].plot(c["violations"], **_line_style(lab, colours))
             if i == 0:
                 teacher_handles.append(h)
+        if floors:
+            values = violation_floors_of(world, mc.preset)
+            for key, short, ls in FLOORS:
+                v = values[key]
+                top[1].axhline(v, color="0.35", ls=ls, lw=1.1, zorder=0, gid=f"floor-{short}")
+                top[1].annotate(
+                    f"{short} {v:.3f}", (1.0, v), xycoords=("axes fraction", "data"), xytext=(-2, 2),
+                    textcoords="offset points", ha="right", va="bottom", fontsize=_FS["tick"], color="0.25",
+                    bbox=dict(boxstyle="square,pad=0.05", facecolor="white", edgecolor="none", alpha=0.75),
+                )  # fmt: skip
         top[0].set_title(f"{world}: goal success", fontsize=_FS["title"])
         top[1].set_title(f"{world}: violations", fontsize=_FS["title"])
         top[0].set_ylim(-0.02, 1.02)

@@ -14,6 +14,7 @@ import pytest  # noqa: E402
 from matplotlib.colors import to_hex  # noqa: E402
 from PIL import Image  # noqa: E402
 
+import normlab as nl  # noqa: E402
 from normlab import experiments as ex  # noqa: E402
 from normlab import figures, plotting, style  # noqa: E402
 
@@ -116,3 +117,18 @@ def test_shipped_figure_is_drawn_from_the_shipped_csv():
     assert plotting.PNG_TEXT_KEY in png.text
     fresh = Image.open(io.BytesIO(plotting.figure_png(figures.plot_figure2(mc), dpi=float(png.text["normlab:dpi"]))))
     assert fresh.size == png.size
+
+
+def test_figure2_draws_the_violation_floors():
+    from normlab.diagnostics import violation_floors
+
+    fig = figures.plot_figure2(SHIPPED)
+    lines = {(ax.get_title(), ln.get_gid()): ln.get_ydata()[0] for ax in fig.axes for ln in ax.lines if ln.get_gid()}
+    for world in ("6x6", "3x3"):
+        floors = violation_floors(nl.paper_world(world))
+        assert lines[(f"{world}: violations", "floor-demonstrator")] == pytest.approx(floors["demonstrator"])
+        assert lines[(f"{world}: violations", "floor-R* optimum")] == pytest.approx(floors["R* optimum (hard)"])
+    plt.close(fig)
+    bare = figures.plot_figure2(SHIPPED, floors=False)
+    assert not any(ln.get_gid() for ax in bare.axes for ln in ax.lines)
+    plt.close(bare)
