@@ -79,7 +79,8 @@ def _shot(report, path: str, width: int) -> None:
 
 
 def test_the_toc_pages_were_built():
-    assert len(PAGES) == 14  # index, intro, 10 chapters, glossary, references
+    chapters = len(re.findall(r"file: book/\d\d_", (ROOT / "_toc.yml").read_text()))
+    assert len(PAGES) == chapters + 4  # index, intro, the chapters, glossary, references
     missing = [p for p in PAGES if not (HTML / p).exists()]
     assert not missing, f"not built: {missing}"
 
@@ -143,16 +144,14 @@ def test_math_renders_offline(base, browser):
 
 
 def test_widget_cells_render_their_html_or_nothing(base, browser):
-    """A widget view alone shows nothing (no repr text, no empty box); the rest of the page is there."""
+    """A widget cell shows its static twin (a mounted explorable), never a repr or a widget view."""
     report = open_page(browser, f"{base}/book/02_mdps_and_gridworlds.html")
     try:
         page = report.page
         outputs = " ".join(page.locator("main div.cell_output").all_inner_texts())
-        assert "IntSlider(" not in outputs and "VBox(" not in outputs  # no widget reprs
-        views = page.locator('script[type="application/vnd.jupyter.widget-view+json"]')
-        assert views.count() >= 1  # the cell is on the page ...
-        box = views.first.locator("xpath=..")
-        assert not box.is_visible()  # ... and its output box takes no room
+        assert "IntSlider(" not in outputs and "VBox(" not in outputs and "StateExplorer(" not in outputs
+        assert page.locator('script[type="application/vnd.jupyter.widget-view+json"]').count() == 0
+        page.wait_for_selector(".normlab-explorable[data-kind='state'][data-mounted='yes']")
         assert page.locator("main img").count() >= 1
         assert page.locator(".exercise").count() >= 2 and page.locator(".solution").count() >= 2
     finally:
