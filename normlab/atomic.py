@@ -1,0 +1,182 @@
+"""All or nothing: commits that an interrupt cannot split, files and folders that appear whole.
+
+- :func:`deferred_interrupts`: a block during which Ctrl-C (SIGINT, also a Jupyter kernel
+  interrupt) is held back and delivered when the block ends. normlab computes a step on copies
+  and then commits it in such a block, so that an interrupt lands either before the step (nothing
+  changed) or after it (the step complete), never in the middle.
+- :func:`atomic_write_text`: a file is written to a temporary file beside it and moved into place
+  with ``os.replace``; an old file is never half-written. A symlink is followed (its target is
+  replaced, the link stays), an existing file keeps its permission bits, and errors name the
+  user's path, not the temporary file.
+- :func:`staged_directory`: a folder of results is written into a temporary folder beside it and
+  moved into place as a whole; an old folder of the same name is replaced, so no stale file of an
+  earlier run is left behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+import signal
+import stat
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+__all__ = ["deferred_interrupts", "atomic_write_text", "staged_directory", "resolve_target"]
+
+
+class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_interrupts():``
+    """Hold back SIGINT inside the block; deliver it (to the previous handler) at its end.
+
+    Only the main thread receives signals, so elsewhere (and where signals cannot be handled)
+    this is a plain block. Blocks nest: an inner block hands a held-back interrupt to the outer one.
+    """
+
+    __slots__ = ("_previous", "_received", "_active")
+
+    def __enter__(self) -> deferred_interrupts:
+        self._received = None
+        self._active = False
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        try:
+            previous = signal.signal(signal.SIGINT, self._hold)
+        except (ValueError, OSError, RuntimeError):  # no signal support here
+            return self
+        # None: installed outside Python; Python's own handler is the nearest equivalent
+        self._previous = signal.default_int_handler if previous is None else previous
+        self._active = True
+        return self
+
+    def _hold(self, signum, frame) -> None:
+        if self._received is None:
+            self._received = (signum, frame)
+
+    def __exit__(self, *exc) -> None:
+        if not self._active:
+            return
+        previous = self._previous
+        signal.signal(signal.SIGINT, previous)
+        if self._received is not None:
+            if callable(previous):
+                previous(*self._received)  # default_int_handler raises KeyboardInterrupt here
+            elif previous == signal.SIG_DFL:
+                signal.raise_signal(signal.SIGINT)
+
+
+def resolve_target(path: Path) -> Path:
+    """The file that writing ``path`` should replace: the final target of a symlink, else ``path``."""
+    path = Path(path)
+    if path.is_symlink():
+        return Path(os.path.realpath(path))
+    return path
+
+
+def _unique(directory: Path, stem: str, suffix: str) -> Path:
+    return directory / f".{stem}.{secrets.token_hex(4)}{suffix}"
+
+
+def _named(e: OSError, path: Path, doing: str) -> OSError:
+    """The same kind of OSError, its message naming the user's ``path`` instead of a temporary file."""
+    reason = e.strerror or str(e)
+    err = (
+        type(e)(e.errno, f"cannot {doing} {str(path)!r}: {reason}")
+        if e.errno
+        else type(e)(f"cannot {doing} {str(path)!r}: {reason}")
+    )
+    return err
+
+
+def _keep_owner_and_mode(fd: int, old: os.stat_result) -> None:
+    if (old.st_uid, old.st_gid) != (os.geteuid(), os.getegid()):
+        with contextlib.suppress(OSError):  # only root may give a file away; others keep their own
+            os.fchown(fd, old.st_uid, old.st_gid)
+    os.fchmod(fd, stat.S_IMODE(old.st_mode))
+
+
+def atomic_write_text(path, text: str, encoding: str = "utf-8") -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace`` (see the module docstring).
+
+    A new file gets the permissions an ordinary ``open(path, "w")`` would give (0o666 less the
+    umask); an existing one keeps its mode. OSErrors name ``path``.
+    """
+    user_path = Path(path)
+    target = resolve_target(user_path)
+    directory = target.parent if str(target.parent) else Path(".")
+    try:
+        old = os.stat(target) if target.exists() else None
+    except OSError as e:
+        raise _named(e, user_path, "write") from None
+    tmp = None
+    try:
+        for _ in range(100):
+            tmp = _unique(directory, target.name, ".tmp")
+            try:
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+                break
+            except FileExistsError:
+                continue
+        else:  # pragma: no cover - 100 collisions of 32 random bits
+            raise FileExistsError(f"no free temporary name beside {str(user_path)!r}")
+        with os.fdopen(fd, "w", encoding=encoding) as f:
+            if old is not None:
+                _keep_owner_and_mode(f.fileno(), old)
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+        tmp = None
+    except OSError as e:
+        raise _named(e, user_path, "write") from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+@contextlib.contextmanager
+def staged_directory(out, may_replace=None) -> Iterator[Path]:
+    """Yield a temporary folder beside ``out``; when the block ends normally, it becomes ``out``.
+
+    If ``out`` exists it is replaced as a whole (``may_replace(out)`` is called first and may
+    raise to refuse). On any exception, KeyboardInterrupt included, the temporary folder is
+    removed and ``out`` is left as it was. A symlink ``out`` is followed: its target is replaced.
+    """
+    user_out = Path(out)
+    target = resolve_target(user_out)
+    if target.exists() and not target.is_dir():
+        raise NotADirectoryError(f"{str(user_out)!r} exists and is not a folder")
+    if target.exists() and may_replace is not None:
+        may_replace(target)
+    parent = target.parent if str(target.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        stage = _unique(parent, target.name, ".tmp")
+        stage.mkdir()
+        if target.exists():
+            os.chmod(stage, stat.S_IMODE(os.stat(target).st_mode))
+    except OSError as e:
+        raise _named(e, user_out, "write into") from None
+    try:
+        yield stage
+        with deferred_interrupts():
+            old = None
+            if target.exists():
+                old = _unique(parent, target.name, ".old")
+                os.rename(target, old)
+            try:
+                os.rename(stage, target)
+            except BaseException:
+                if old is not None:
+                    os.rename(old, target)
+                raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError as e:
+        raise _named(e, user_out, "write into") from None
+    finally:
+        if stage.exists():
+            shutil.rmtree(stage, ignore_errors=True)
