@@ -215,11 +215,23 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
 
 
 @njit(cache=True)
+def _clipped_ratio(f, p):
+    """clip(f / p, -1, 1); for p = 0 (an underflowed probability) its limit sign(f), as the torch path."""
+    if p > 0.0:
+        return min(1.0, max(-1.0, f / p))
+    if f > 0.0:
+        return 1.0
+    if f < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True)
 def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mode):
     """One evaluative step on w (F,) in place: ``w += lr * grad log pi(a|s) * f'``.
 
     f' = f (``mode=0``, the paper) or clip(f / pi(a|s), -1, 1) (``mode=1``, the
-    scripts), with pi(a|s) held constant.
+    scripts), with pi(a|s) held constant (f / 0 clips to sign(f): :func:`_clipped_ratio`).
     """
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
@@ -229,7 +241,7 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     _forward(reward, nxt, beta, gamma, qs, pis, v)
     last = n_sweeps - 1
     if mode == EVAL_CLIPPED:
-        f = min(1.0, max(-1.0, f / pis[last, s, act]))
+        f = _clipped_ratio(f, pis[last, s, act])
     # loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
     for c in range(n_actions):
         g_q[s, c] = f * beta * pis[last, s, c]

@@ -19,6 +19,7 @@ Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``N`` feedback items
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -26,6 +27,8 @@ import numpy as np
 import torch
 
 from . import kernels
+from .atomic import deferred_interrupts
+from .checks import ArgumentTypeError, check_choice, check_int, check_number, check_world
 from .episode import masked_argmax
 from .feedback import Evaluation, Feedback, Instruction
 from .planning import Plan, as_weights, check_planner_params, soft_value_iteration
@@ -66,14 +69,10 @@ class LearnerConfig:
 
     def __post_init__(self) -> None:
         check_planner_params(self.beta, self.gamma, self.iterations)
-        if not (isinstance(self.learning_rate, (int, float)) and self.learning_rate > 0):
-            raise ValueError(f"learning_rate must be > 0, got {self.learning_rate!r}")
+        check_number(self.learning_rate, "learning_rate", 0, low_open=True)
         for name in ("instruction_batch", "instruction_steps"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ValueError(f"{name} must be an int >= 1, got {v!r}")
-        if self.evaluation_scaling not in ("paper", "clipped_ratio"):
-            raise ValueError(f"evaluation_scaling must be 'paper' or 'clipped_ratio', got {self.evaluation_scaling!r}")
+            check_int(getattr(self, name), name, 1)
+        check_choice(self.evaluation_scaling, "evaluation_scaling", ("paper", "clipped_ratio"))
 
 
 @dataclass(frozen=True)
@@ -115,13 +114,36 @@ def evaluation_pseudo_loss(
     lp = log_policy[..., state, action]
     f = torch.as_tensor(value, dtype=lp.dtype)
     if scaling == "clipped_ratio":
-        f = (f / lp.detach().exp()).clamp(-1.0, 1.0)
+        f = clipped_ratio(f, lp.detach().exp())
     return -(f * lp)
 
 
+def clipped_ratio(f: torch.Tensor, p: torch.Tensor) -> torch.Tensor:
+    """clip(f / p, -1, 1), with f / 0 taken as its limit sign(f) (p underflows to 0 for large beta |Q|).
+
+    The kernels' ``evaluation_update_one`` computes the same, so both backends accept the same inputs.
+    """
+    positive = p > 0
+    ratio = torch.where(positive, f / torch.where(positive, p, torch.ones_like(p)), torch.sign(f))
+    return ratio.clamp(-1.0, 1.0)
+
+
 def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:
-    """Kernel planning for weights (B, F) -> dict of numpy q, v, policy, log_policy."""
-    w = np.ascontiguousarray(weights, dtype=np.float64)
+    """Kernel planning for weights (B, F) -> dict of numpy q, v, policy, log_policy.
+
+    Checks its arguments as :func:`~normlab.planning.soft_value_iteration` does (the same
+    errors for the same bad input); the world must be deterministic.
+    """
+    check_world(world)
+    check_planner_params(beta, gamma, iterations)
+    w = as_weights(weights, world.n_features).detach().numpy()
+    if w.ndim != 2:
+        raise ValueError(f"weights must have shape (B, F) = (B, {world.n_features}), got {w.shape}")
+    return _fast_plan(world, np.ascontiguousarray(w, dtype=np.float64), beta, gamma, iterations)
+
+
+def _fast_plan(world: World, w: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:
+    """:func:`fast_plan` without the checks (callers that built the arguments themselves)."""
     n = w.shape[0]
     S, A = world.n_states, world.n_actions
     out = {
@@ -138,6 +160,16 @@ def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iter
     return out
 
 
+def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator in the same state (draws from it leave ``rng`` as it is)."""
+    try:
+        bits = type(rng.bit_generator)(0)
+        bits.state = rng.bit_generator.state
+        return np.random.Generator(bits)
+    except (TypeError, ValueError):  # an unusual bit generator: the general way
+        return copy.deepcopy(rng)
+
+
 @dataclass(frozen=True)
 class PendingUpdate:
     """A validated feedback item with its drawn batch, not yet applied (see Learner.prepare).
@@ -146,8 +178,10 @@ class PendingUpdate:
         feedback: the feedback.
         buffer: the instruction buffer after it.
         states, actions: (N,) the batch the update uses (one pair for an evaluation).
-        rng_state: the generator state before the draw (restored if the update fails).
+        rng_state: the generator state before the draw.
         history_length: the learner's history length it was prepared for.
+        rng_state_after: the generator state after the draw (taken on a copy; the learner's
+            generator adopts it at :meth:`Learner.commit`); None if nothing was drawn.
     """
 
     feedback: Feedback
@@ -156,6 +190,7 @@ class PendingUpdate:
     actions: np.ndarray
     rng_state: dict
     history_length: int
+    rng_state_after: dict | None = None
 
     @property
     def is_instruction(self) -> bool:
@@ -174,7 +209,10 @@ class Learner:
         weights: (F,) initial w; zeros by default (all policies optimal under R = 0).
 
     Every :meth:`give` validates the feedback first and only then changes
-    anything: a bad call leaves weights, buffer and history untouched.
+    anything: a bad call leaves weights, buffer and history untouched. An update is
+    computed on copies and committed at once with interrupts held back
+    (:func:`~normlab.atomic.deferred_interrupts`), so a Ctrl-C during :meth:`give` leaves
+    the learner as before the call or as after it, never in between.
     """
 
     def __init__(
@@ -185,13 +223,12 @@ class Learner:
         backend: Literal["auto", "fast", "torch"] = "auto",
         weights=None,
     ) -> None:
-        if not isinstance(world, World):
-            raise TypeError(f"world must be a normlab World, got {type(world).__name__}")
+        check_world(world)
         self.world = world
         self.config = config if config is not None else LearnerConfig()
         if not isinstance(self.config, LearnerConfig):
-            raise TypeError(f"config must be a LearnerConfig, got {type(self.config).__name__}")
-        if backend not in ("auto", "fast", "torch"):
+            raise ArgumentTypeError(f"config must be a LearnerConfig, got {type(self.config).__name__}")
+        if not isinstance(backend, str) or backend not in ("auto", "fast", "torch"):
             raise ValueError(f"backend must be 'auto', 'fast' or 'torch', got {backend!r}")
         if backend == "auto":
             backend = "fast" if world.is_deterministic else "torch"
@@ -200,7 +237,7 @@ class Learner:
         self.backend = backend
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if not isinstance(self.rng, np.random.Generator):
-            raise TypeError(f"rng must be a numpy Generator, got {type(self.rng).__name__}")
+            raise ArgumentTypeError(f"rng must be a numpy Generator, got {type(self.rng).__name__}")
         w0 = np.zeros(world.n_features) if weights is None else as_weights(weights, world.n_features).detach().numpy()
         if w0.ndim != 1:
             raise ValueError(f"initial weights must have shape (F,) = ({world.n_features},), got {w0.shape}")
@@ -234,18 +271,20 @@ class Learner:
     def plan(self) -> Plan:
         """The plan under the current w (torch tensors, no graph)."""
         if self._plan_cache is None:
-            c = self.config
-            if self.backend == "fast":
-                out = fast_plan(self.world, self._w[None], c.beta, c.gamma, c.iterations)
-                t = {k: torch.from_numpy(v[0]) for k, v in out.items()}
-                reward = self.world.features @ torch.from_numpy(self._w)
-                self._plan_cache = Plan(t["q"], t["v"], t["policy"], t["log_policy"], reward)
-            else:
-                with torch.no_grad():
-                    self._plan_cache = soft_value_iteration(
-                        self.world, torch.from_numpy(self._w), c.beta, c.gamma, c.iterations
-                    )
+            self._plan_cache = self.plan_for(self._w)
         return self._plan_cache
+
+    def plan_for(self, weights: np.ndarray) -> Plan:
+        """The plan under weights (F,) with this learner's backend and config; changes nothing."""
+        c = self.config
+        w = np.array(weights, dtype=np.float64)
+        if self.backend == "fast":
+            out = _fast_plan(self.world, w[None], c.beta, c.gamma, c.iterations)
+            t = {k: torch.from_numpy(v[0]) for k, v in out.items()}
+            reward = self.world.features @ torch.from_numpy(w)
+            return Plan(t["q"], t["v"], t["policy"], t["log_policy"], reward)
+        with torch.no_grad():
+            return soft_value_iteration(self.world, torch.from_numpy(w), c.beta, c.gamma, c.iterations)
 
     @property
     def policy(self) -> np.ndarray:
@@ -269,49 +308,68 @@ class Learner:
     def give(self, feedback: Feedback) -> LearnerStep:
         """Apply one feedback item and record it; validates before changing anything."""
         pending = self.prepare(feedback)
-        if pending.is_instruction:
-            new_w = self._instruction_update(pending.states, pending.actions)
-        else:
-            new_w = self._evaluation_update(feedback)
-        return self.commit(pending, new_w)
+        return self.commit(pending, self.compute_update(pending))
 
     def prepare(self, feedback: Feedback) -> PendingUpdate:
-        """Validate ``feedback`` and draw its instruction batch; changes nothing but the rng.
+        """Validate ``feedback`` and draw its instruction batch from a copy of the rng; changes nothing.
 
-        :meth:`give` is ``commit(p, update(p))``; the batched experiment engine
+        :meth:`give` is ``commit(p, compute_update(p))``; the batched experiment engine
         calls prepare and commit itself around one kernel call for many runs.
         """
         if not isinstance(feedback, (Instruction, Evaluation)):
-            raise TypeError(f"feedback must be an Instruction or Evaluation, got {feedback!r}")
+            raise ArgumentTypeError(f"feedback must be an Instruction or Evaluation, got {feedback!r}")
         self.world.check_state(feedback.state)
         self.world.check_action(feedback.action)
         rng_state = self.rng.bit_generator.state
+        after = None
         if isinstance(feedback, Instruction):
             buffer = self._buffer + [feedback]
             n = min(self.config.instruction_batch, len(buffer))
-            idx = self.rng.choice(len(buffer), size=n, replace=False)
+            rng = _copy_generator(self.rng)
+            idx = rng.choice(len(buffer), size=n, replace=False)
+            after = rng.bit_generator.state
             states = np.array([buffer[i].state for i in idx], dtype=np.int64)
             actions = np.array([buffer[i].action for i in idx], dtype=np.int64)
         else:
             buffer = self._buffer
             states = np.array([feedback.state], dtype=np.int64)
             actions = np.array([feedback.action], dtype=np.int64)
-        return PendingUpdate(feedback, buffer, states, actions, rng_state, len(self._history))
+        return PendingUpdate(feedback, buffer, states, actions, rng_state, len(self._history), after)
 
-    def commit(self, pending: PendingUpdate, new_w: np.ndarray, plan: Plan | None = None) -> LearnerStep:
-        """Make a prepared update take effect with the new weights ``new_w`` (F,)."""
-        if pending.history_length != len(self._history):
-            raise RuntimeError("this update was prepared for an older state of the learner")
+    def compute_update(self, pending: PendingUpdate) -> np.ndarray:
+        """The weights (F,) after a prepared update (a new array); changes nothing."""
+        if pending.is_instruction:
+            return self._instruction_update(pending.states, pending.actions)
+        return self._evaluation_update(pending.feedback)
+
+    @staticmethod
+    def checked_weights(new_w) -> np.ndarray:
+        """``new_w`` as float64 (F,), or FloatingPointError if an update made it non-finite."""
         new_w = np.array(new_w, dtype=np.float64)
         if not np.all(np.isfinite(new_w)):
-            self.rng.bit_generator.state = pending.rng_state
-            raise FloatingPointError(f"update produced non-finite weights {new_w}; nothing was changed")
-        before = self._w
-        self._w = new_w
-        self._buffer = pending.buffer
-        self._plan_cache = plan
-        step = LearnerStep(len(self._history) + 1, pending.feedback, new_w.copy(), before.copy())
-        self._history.append(step)
+            raise FloatingPointError(
+                f"update produced non-finite weights {new_w}; nothing was changed "
+                "(is the learning rate, beta or the feedback value too large?)"
+            )
+        return new_w
+
+    def commit(self, pending: PendingUpdate, new_w: np.ndarray, plan: Plan | None = None) -> LearnerStep:
+        """Make a prepared update take effect with the new weights ``new_w`` (F,), all at once."""
+        if pending.history_length != len(self._history):
+            raise RuntimeError("this update was prepared for an older state of the learner")
+        if pending.rng_state_after is not None and self.rng.bit_generator.state != pending.rng_state:
+            raise RuntimeError("the learner's generator moved since this update was prepared")
+        new_w = self.checked_weights(new_w)
+        if new_w.shape != self._w.shape:
+            raise ValueError(f"new weights must have shape {self._w.shape}, got {new_w.shape}")
+        step = LearnerStep(len(self._history) + 1, pending.feedback, new_w.copy(), self._w.copy())
+        with deferred_interrupts():
+            if pending.rng_state_after is not None:
+                self.rng.bit_generator.state = pending.rng_state_after
+            self._w = new_w
+            self._buffer = pending.buffer
+            self._plan_cache = plan
+            self._history.append(step)
         return step
 
     def _instruction_update(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:

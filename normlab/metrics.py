@@ -15,6 +15,7 @@ from typing import Literal
 import numpy as np
 import torch
 
+from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .worlds import World
 
 __all__ = [
@@ -22,15 +23,27 @@ __all__ = [
     "violation_rate",
     "markov_chain",
     "check_policy",
+    "ROW_SUM_TOLERANCE",
     "ViolationDefinition",
 ]
 
 ViolationDefinition = Literal["paper", "scripts"]
 
 
+#: How far a policy row may sum from 1 (float32 policies of 5 actions are within about 3e-7).
+ROW_SUM_TOLERANCE = 1e-6
+
+
 def check_policy(policy, world: World) -> torch.Tensor:
-    """The policy as a float tensor (..., S, A), checked against the world."""
-    pi = policy if isinstance(policy, torch.Tensor) else torch.as_tensor(np.asarray(policy, dtype=np.float64))
+    """The policy as a float tensor (..., S, A), checked against the world: finite, >= 0, rows summing to 1."""
+    check_world(world)
+    if isinstance(policy, torch.Tensor):
+        pi = policy
+    else:
+        try:
+            pi = torch.as_tensor(np.asarray(policy, dtype=np.float64))
+        except (TypeError, ValueError, OverflowError):
+            raise ArgumentTypeError(f"policy must be numbers of shape (..., S, A), got {policy!r:.80}") from None
     if not pi.is_floating_point():
         pi = pi.to(torch.float64)
     if pi.ndim < 2 or tuple(pi.shape[-2:]) != (world.n_states, world.n_actions):
@@ -39,6 +52,14 @@ def check_policy(policy, world: World) -> torch.Tensor:
         )
     if not bool(torch.isfinite(pi).all()) or bool((pi < 0).any()):
         raise ValueError("policy must hold finite, non-negative probabilities")
+    sums = pi.detach().sum(-1, dtype=torch.float64)
+    err = (sums - 1.0).abs()
+    if err.numel() and float(err.max()) > ROW_SUM_TOLERANCE:
+        idx = np.unravel_index(int(err.argmax()), tuple(err.shape))
+        where = ", ".join(str(int(i)) for i in idx)
+        raise ValueError(
+            f"policy must be stochastic (every row pi(.|s) sums to 1), but row [{where}] sums to {float(sums[idx]):.9g}"
+        )
     return pi
 
 
@@ -47,6 +68,11 @@ def markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = Tru
 
     With ``absorbing_goals`` the goal rows are replaced by delta_{ss'} (Sec. IV-C).
     """
+    policy = check_policy(policy, world)
+    return _markov_chain(policy, world, absorbing_goals)
+
+
+def _markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = True) -> torch.Tensor:
     trans = world.transitions.to(policy.dtype)
     chain = torch.einsum("...sa,saz->...sz", policy, trans)
     if absorbing_goals:
@@ -78,9 +104,8 @@ def goal_success(policy, world: World, horizon: int | None = None):
     pi = check_policy(policy, world)
     if horizon is None:
         horizon = world.n_states
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0:
-        raise ValueError(f"horizon must be an int >= 0, got {horizon!r}")
-    chain = markov_chain(pi, world)
+    horizon = check_int(horizon, "horizon", 0)
+    chain = _markov_chain(pi, world)
     goals = torch.as_tensor(world.goal_mask())
     b = (~goals).to(pi.dtype) / float((~goals).sum())
     b = b.expand(*pi.shape[:-2], world.n_states)
@@ -114,8 +139,7 @@ def violation_rate(
         (...,) rates in [0, 1], torch or numpy like ``policy``.
     """
     pi = check_policy(policy, world)
-    if definition not in ("paper", "scripts"):
-        raise ValueError(f"definition must be 'paper' or 'scripts', got {definition!r}")
+    check_choice(definition, "definition", ("paper", "scripts"))
     trans = world.transitions.to(pi.dtype)
     bad = torch.as_tensor(world.violation_mask(violating_features)).to(pi.dtype)
     viol = torch.einsum("saz,z->sa", trans, bad)

@@ -18,12 +18,12 @@ Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``...`` batch of run
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
+from .checks import ArgumentTypeError, check_int, check_number, check_world
 from .worlds import World
 
 __all__ = [
@@ -57,17 +57,14 @@ class Plan:
 
 
 def check_planner_params(beta: float, gamma: float, iterations: int) -> None:
-    """Raise ValueError for beta <= 0, gamma outside [0, 1], iterations < 1."""
-    if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating, np.integer)):
-        raise TypeError(f"beta must be a number, got {beta!r}")
-    if not (math.isfinite(beta) and beta > 0):
-        raise ValueError(f"beta must be a finite number > 0, got {beta!r}")
-    if isinstance(gamma, bool) or not isinstance(gamma, (int, float, np.floating, np.integer)):
-        raise TypeError(f"gamma must be a number, got {gamma!r}")
-    if not 0.0 <= gamma <= 1.0:
-        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
-    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
-        raise ValueError(f"iterations must be an int >= 1, got {iterations!r}")
+    """Raise for beta not a finite number > 0, gamma outside [0, 1], iterations not an int >= 1.
+
+    The one check of both backends (:func:`soft_value_iteration`, :func:`normlab.learning.fast_plan`,
+    :class:`normlab.learning.LearnerConfig`): they accept exactly the same parameters.
+    """
+    check_number(beta, "beta", 0, low_open=True)
+    check_number(gamma, "gamma", 0.0, 1.0)
+    check_int(iterations, "iterations", 1)
 
 
 def as_weights(weights, n_features: int) -> torch.Tensor:
@@ -81,17 +78,20 @@ def as_weights(weights, n_features: int) -> torch.Tensor:
     else:
         try:
             w = torch.as_tensor(np.asarray(weights, dtype=np.float64))
-        except (TypeError, ValueError):
-            raise TypeError(f"weights must be numbers of shape (..., {n_features}), got {weights!r}") from None
+        except (TypeError, ValueError, OverflowError):
+            raise ArgumentTypeError(
+                f"weights must be numbers of shape (..., {n_features}), got {weights!r:.80}"
+            ) from None
     if w.ndim == 0 or w.shape[-1] != n_features:
         raise ValueError(f"weights must have shape (..., F) with F = {n_features}, got {tuple(w.shape)}")
     if not bool(torch.isfinite(w).all()):
-        raise ValueError(f"weights must be finite, got {w.detach().cpu().numpy()!r}")
+        raise ValueError(f"weights must be finite, got {w.detach().cpu().numpy()!r:.200}")
     return w
 
 
 def reward_of(world: World, weights) -> torch.Tensor:
     """R(s) = w . phi(s): weights (..., F) -> reward (..., S)."""
+    check_world(world)
     w = as_weights(weights, world.n_features)
     return torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
 
@@ -109,6 +109,7 @@ def softmax_value_iteration_tensors(
     ``detach_initial=True`` treats V_0 = R as a constant for gradients, as the
     scripts do; gradients then flow through R in every later sweep.
     """
+    check_planner_params(beta, gamma, iterations)
     v = reward.detach() if detach_initial else reward
     q = None
     for _ in range(iterations):
@@ -140,6 +141,7 @@ def soft_value_iteration(
     Returns:
         :class:`Plan` with q (..., S, A), v (..., S), policy (..., S, A).
     """
+    check_world(world)
     check_planner_params(beta, gamma, iterations)
     w = as_weights(weights, world.n_features)
     reward = torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
@@ -154,6 +156,7 @@ def hard_value_iteration(world: World, weights, gamma: float = 0.9, iterations: 
     Its ``policy`` is uniform over the maximising actions (a tie-aware greedy
     policy), so softmax plans converge to it as beta grows.
     """
+    check_world(world)
     check_planner_params(1.0, gamma, iterations)
     w = as_weights(weights, world.n_features)
     reward = torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
