@@ -18,6 +18,7 @@ Shape letters: ``B`` runs, ``T`` steps, ``S`` states, ``A`` actions, ``F`` featu
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -25,8 +26,11 @@ from typing import Literal
 import numpy as np
 
 from . import episode, kernels
+from .atomic import deferred_interrupts
+from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .episode import EpisodeRules, EpisodeState, SingleStream, Streams
-from .learning import Learner, LearnerConfig, fast_plan
+from .learning import Learner, LearnerConfig, _fast_plan
+from .metrics import check_policy
 from .teachers import LearnerView, Teacher
 from .worlds import World
 
@@ -51,13 +55,10 @@ class TrainingConfig:
 
     def __post_init__(self) -> None:
         for name in ("episodes", "max_steps"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ValueError(f"{name} must be an int >= 1, got {v!r}")
-        if self.violation_definition not in ("paper", "scripts"):
-            raise ValueError(f"violation_definition must be 'paper' or 'scripts', got {self.violation_definition!r}")
-        if self.horizon is not None and (not isinstance(self.horizon, int) or self.horizon < 0):
-            raise ValueError(f"horizon must be None or an int >= 0, got {self.horizon!r}")
+            check_int(getattr(self, name), name, 1)
+        check_choice(self.violation_definition, "violation_definition", ("paper", "scripts"))
+        if self.horizon is not None:
+            check_int(self.horizon, "horizon", 0)
 
 
 @dataclass(frozen=True)
@@ -112,8 +113,21 @@ def kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", 
     """Stochastic goal success and violations of policies (B, S, A) with the kernels -> (B,), (B,).
 
     The same numbers as :func:`normlab.goal_success` and :func:`normlab.violation_rate`
-    for deterministic worlds (``definition="scripts"`` also counts STAY and wall bumps).
+    for deterministic worlds (``definition="scripts"`` also counts STAY and wall bumps), and
+    the same checks of the policy (finite, >= 0, rows summing to 1) and of the arguments.
     """
+    check_world(world)
+    pi = check_policy(policy, world).detach().cpu().numpy()
+    if pi.ndim != 3:
+        raise ValueError(f"policy must have shape (B, S, A), got {pi.shape}")
+    check_choice(definition, "definition", ("paper", "scripts"))
+    if horizon is not None:
+        horizon = check_int(horizon, "horizon", 0)
+    return _kernel_metrics(world, pi, definition, horizon)
+
+
+def _kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
+    """:func:`kernel_metrics` without the checks (policies the kernels just planned)."""
     pi = np.ascontiguousarray(policy, dtype=np.float64)
     gs, pv = np.empty(len(pi)), np.empty(len(pi))
     kernels.goal_success_batch(
@@ -130,8 +144,9 @@ class _Metrics:
         self.world, self.lc, self.tc = world, lc, tc
 
     def __call__(self, weights: np.ndarray):
-        pi = fast_plan(self.world, weights, self.lc.beta, self.lc.gamma, self.lc.iterations)["policy"]
-        gs, pv = kernel_metrics(self.world, pi, self.tc.violation_definition, self.tc.horizon)
+        w = np.ascontiguousarray(weights, dtype=np.float64)
+        pi = _fast_plan(self.world, w, self.lc.beta, self.lc.gamma, self.lc.iterations)["policy"]
+        gs, pv = _kernel_metrics(self.world, pi, self.tc.violation_definition, self.tc.horizon)
         return pi, gs, pv
 
 
@@ -161,15 +176,73 @@ def train_batch(
 
     Returns:
         B :class:`TrainingRun`, equal to what :func:`train` gives for each alone.
+
+    All or nothing: if the call raises, a KeyboardInterrupt included, the generators and the
+    teachers are restored to their state before the call, so that calling again gives what an
+    uninterrupted call would have given.
     """
+    check_world(world)
     lc = learner_config if learner_config is not None else LearnerConfig()
     tc = config if config is not None else TrainingConfig()
+    if not isinstance(lc, LearnerConfig):
+        raise ArgumentTypeError(f"learner_config must be a LearnerConfig, got {type(lc).__name__}")
+    if not isinstance(tc, TrainingConfig):
+        raise ArgumentTypeError(f"config must be a TrainingConfig, got {type(tc).__name__}")
+    if progress is not None and not callable(progress):
+        raise ArgumentTypeError(f"progress must be None or a callable, got {progress!r}")
+    teachers, rngs = _sequence(teachers, "teachers"), _sequence(rngs, "rngs")
     if len(teachers) != len(rngs) or len(teachers) == 0:
         raise ValueError(f"need one teacher per generator, got {len(teachers)} teachers and {len(rngs)} rngs")
+    for t in teachers:
+        if not callable(getattr(t, "feedback", None)):
+            raise ArgumentTypeError(f"teachers must be normlab Teachers (with a feedback method), got {t!r:.60}")
     if len({id(t) for t in teachers}) != len(teachers):
         raise ValueError("each run needs its own teacher object (teachers may keep per-run state)")
+    for r in rngs:
+        if not isinstance(r, (np.random.Generator, Streams)):
+            raise ArgumentTypeError(f"rngs must be numpy Generators or Streams, got {r!r:.60}")
     streams = [r if isinstance(r, Streams) else SingleStream(r) for r in rngs]
+    if len({id(st.learner) for st in streams}) != len(streams):
+        raise ValueError("each run needs its own generator (a shared one would tie the runs together)")
     rules = EpisodeRules.of(world, tc.max_steps, tc.episodes)
+    saved = _snapshot(world, teachers, streams)
+    try:
+        return _train_batch(world, teachers, streams, rules, lc, tc, progress)
+    except BaseException:
+        with deferred_interrupts():
+            _restore(saved, teachers, streams)
+        raise
+
+
+def _sequence(items, name: str) -> list:
+    if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+        raise ArgumentTypeError(f"{name} must be a list (one per run), got {items!r:.60}")
+    return list(items)
+
+
+def _snapshot(world: World, teachers: list, streams: list):
+    """Copies of the teachers and the generator states, to restore after a failed call."""
+    memo = {id(world): world}  # worlds are not changed by training: keep them shared
+    kept = [copy.deepcopy(t, memo) if hasattr(t, "__dict__") else None for t in teachers]
+    return kept, [_generator_states(st) for st in streams]
+
+
+def _generator_states(obj) -> dict:
+    return {k: v.bit_generator.state for k, v in vars(obj).items() if isinstance(v, np.random.Generator)}
+
+
+def _restore(saved, teachers: list, streams: list) -> None:
+    kept, states = saved
+    for t, k in zip(teachers, kept):
+        if k is not None:
+            vars(t).clear()
+            vars(t).update(vars(k))
+    for st, gens in zip(streams, states):
+        for name, state in gens.items():
+            getattr(st, name).bit_generator.state = state
+
+
+def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[TrainingRun]:
     n_runs = len(teachers)
     learners = [Learner(world, lc, rng=streams[b].learner, backend="fast") for b in range(n_runs)]
     measure = _Metrics(world, lc, tc)
