@@ -26,16 +26,23 @@ teacher therefore equals ``train(world, teacher, KeyedStreams(seed))`` step for 
 replaying the recorded feedback in a fresh session gives the same weights bit for bit;
 :meth:`undo` is exactly such a replay without the last step. :meth:`to_json` /
 :meth:`from_json` store a session in the format of :mod:`normlab.session_format` (versioned
-JSON, never pickle) and check the replay on load.
+JSON, never pickle) and check the replay on load: under ``strict`` (the default) every recorded
+field of every step must equal the replayed one, and the work a file may ask for is bounded
+(:class:`~normlab.session_limits.Limits`, raised on purpose with ``limits=``).
 
 Every public call validates its input first and raises a ``ValueError`` / ``TypeError``
-naming the bad value before anything changes.
+naming the bad value before anything changes. Every step is all or nothing: it is computed on
+copies and committed at once with interrupts held back (:mod:`normlab.atomic`), so a Ctrl-C or
+a kernel interrupt leaves the session as it was before the step (or, if it lands during the
+commit, after it), and its file still saves and reloads. :meth:`run_teacher` keeps the steps
+finished before an interrupt; :meth:`undo`, :meth:`reset` and :meth:`restore` are all or nothing.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
@@ -45,20 +52,23 @@ import numpy as np
 
 from . import episode
 from .abstraction import StateAbstraction, block_abstraction
+from .atomic import atomic_write_text, deferred_interrupts
+from .checks import ArgumentTypeError, check_bool, check_int, check_number
 from .episode import EpisodeRules, EpisodeState, KeyedStreams
 from .feedback import RATINGS, Evaluation, Feedback, Instruction
-from .learning import Learner, LearnerConfig, fast_plan
+from .learning import Learner, LearnerConfig, _fast_plan
 from .planning import soft_value_iteration
 from .scripted import ScriptedPerson
 from .session_format import (
     BROWSER_PRODUCER,
     CROSS_TOLERANCE,
     FORMAT,
+    MAX_SEED,
     PRODUCER,
     VERSION,
     Proposal,
     SessionStep,
-    atomic_write_text,
+    compare_step,
     config_to_json,
     parse_session,
     settings_from_dict,
@@ -69,13 +79,16 @@ from .session_format import (
     world_from_spec,
     world_spec,
 )
+from .session_limits import DEFAULT_LIMITS, Limits, replay_work
 from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
-from .training import KINDS, TrainingRun, kernel_metrics
+from .training import KINDS, TrainingRun, _kernel_metrics
 from .worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
 
 __all__ = [
     "FORMAT",
     "VERSION",
+    "Limits",
+    "DEFAULT_LIMITS",
     "Proposal",
     "SessionStep",
     "TeachingSession",
@@ -101,9 +114,17 @@ def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
 
 
 def _check_n_steps(n_steps) -> int:
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
-    return int(n_steps)
+    return check_int(n_steps, "n_steps", 1)
+
+
+#: Teachers whose feedback() changes nothing in them: run_teacher need not copy them for an all-or-nothing step.
+_STATELESS_TEACHERS = (DemonstrationTeacher, EvaluativeTeacher)
+
+
+def _is_stateless(teacher) -> bool:
+    if type(teacher) in _STATELESS_TEACHERS:
+        return True
+    return type(teacher) is MixedTeacher and all(_is_stateless(t) for t in (teacher.demonstrator, teacher.evaluator))
 
 
 class TeachingSession:
@@ -147,24 +168,17 @@ class TeachingSession:
                 same = world_spec(world, None) == world_spec(paper_world(world.name, world.violating_features), None)
                 paper_name = world.name if same else None
         else:
-            raise TypeError(f"world must be a paper world name or a normlab World, got {world!r}")
+            raise ArgumentTypeError(f"world must be a paper world name or a normlab World, got {world!r:.80}")
         if not ground.is_deterministic:
             raise ValueError(f"a teaching session needs a deterministic world; {ground.name!r} is stochastic")
         if context is not None:
             ground = ground.with_context(context)
         config = config if config is not None else LearnerConfig()
         if not isinstance(config, LearnerConfig):
-            raise TypeError(f"config must be a LearnerConfig, got {type(config).__name__}")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be an int >= 0, got {seed!r}")
-        if (
-            isinstance(rating_scale, bool)
-            or not isinstance(rating_scale, (int, float))
-            or not (math.isfinite(rating_scale) and rating_scale > 0)
-        ):
-            raise ValueError(f"rating_scale must be a finite number > 0, got {rating_scale!r}")
-        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-            raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+            raise ArgumentTypeError(f"config must be a LearnerConfig, got {type(config).__name__}")
+        seed = check_int(seed, "seed", 0, MAX_SEED)
+        rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
+        max_steps = check_int(max_steps, "max_steps", 1)
         abstraction = _as_abstraction(teach_on, ground)
         taught = abstraction.abstract if abstraction is not None else ground
         self.ground = ground
@@ -183,12 +197,17 @@ class TeachingSession:
     # -- state -------------------------------------------------------------------------------------
     def reset(self) -> None:
         """Start over: w = 0, no history, a new first episode (same seed, so the same start cell)."""
-        self._streams = KeyedStreams(self.seed)
-        self.learner = Learner(self.world, self.config, rng=self._streams.learner)
-        self._steps: list[SessionStep] = []
-        self._es: EpisodeState = episode.begin(self._rules, EpisodeState(), self._streams)
-        self._proposal: Proposal | None = None
-        self._initial = self._measure()
+        streams = KeyedStreams(self.seed)
+        learner = Learner(self.world, self.config, rng=streams.learner)
+        es = episode.begin(self._rules, EpisodeState(), streams)
+        initial = self._measure(learner.weights, learner.policy)
+        with deferred_interrupts():
+            self._streams = streams
+            self.learner = learner
+            self._steps: list[SessionStep] = []
+            self._es: EpisodeState = es
+            self._proposal: Proposal | None = None
+            self._initial = initial
 
     def fresh(self) -> TeachingSession:
         """A new session with the same world, context, abstraction and settings, and no steps."""
@@ -278,19 +297,22 @@ class TeachingSession:
     def _plan(self, world: World, w: np.ndarray) -> np.ndarray:
         c = self.config
         if world.is_deterministic:
-            return fast_plan(world, np.asarray(w, dtype=np.float64)[None], c.beta, c.gamma, c.iterations)["policy"][0]
+            w = np.ascontiguousarray(np.asarray(w, dtype=np.float64)[None])
+            return _fast_plan(world, w, c.beta, c.gamma, c.iterations)["policy"][0]
         return soft_value_iteration(world, w, c.beta, c.gamma, c.iterations).policy.detach().numpy()
 
     @staticmethod
     def _score(world: World, policy: np.ndarray) -> tuple[float, float]:
-        gs, pv = kernel_metrics(world, policy[None])
+        gs, pv = _kernel_metrics(world, policy[None])
         return float(gs[0]), float(pv[0])
 
-    def _measure(self) -> tuple[float, float, float, float]:
-        gs, pv = self._score(self.world, self.learner.policy)
+    def _measure(self, weights: np.ndarray, policy: np.ndarray) -> tuple[float, float, float, float]:
+        """Metrics of weights (F,) whose policy on the taught world is ``policy`` (S, A); changes nothing."""
+        gs, pv = self._score(self.world, policy)
         if self.abstraction is None:
             return gs, pv, math.nan, math.nan
-        ggs, gpv = self._score(self.ground, self.ground_policy())
+        lifted = self.abstraction.lift_weights(weights).numpy()
+        ggs, gpv = self._score(self.ground, self._plan(self.ground, lifted))
         return gs, pv, ggs, gpv
 
     # -- the step cycle (normlab.episode's rules) -----------------------------------------------------
@@ -307,13 +329,25 @@ class TeachingSession:
             self._proposal = self._make_proposal()
         return self._proposal
 
-    def _step(self, feedback: Feedback | None, rating: int | None, source: str) -> SessionStep:
-        """Apply validated feedback on the current proposal, then let the robot act."""
-        prop = self.propose()
+    def _step(self, feedback: Feedback | None, rating: int | None, source: str, also=None) -> SessionStep:
+        """Apply validated feedback on the current proposal, then let the robot act: all or nothing.
+
+        Everything is computed first without changing the session (the learner's update on a
+        copy of its generator, the new plan, the metrics, the move, the next episode state); then
+        one block commits it with interrupts held back, together with ``also()`` if given.
+        """
+        prop = self._proposal if self._proposal is not None else self._make_proposal()
+        learner = self.learner
+        pending = plan = None
         if feedback is not None:
-            self.learner.give(feedback)  # validates first; raises before any change
+            pending = learner.prepare(feedback)  # validates first; raises before any change
+            new_w = learner.checked_weights(learner.compute_update(pending))
+            plan = learner.plan_for(new_w)
+            policy = plan.policy.numpy()
+        else:
+            new_w, policy = learner.weights, learner.policy
         moved = episode.advance(self._rules, self._es, prop.action)
-        gs, pv, ggs, gpv = self._measure()
+        gs, pv, ggs, gpv = self._measure(new_w, policy)
         kind = "none" if feedback is None else feedback.kind
         rec = SessionStep(
             step=len(self._steps) + 1,
@@ -325,7 +359,7 @@ class TeachingSession:
             rating=rating,
             value=feedback.value if kind == "evaluation" else math.nan,
             source=source,
-            weights=self.learner.weights,
+            weights=new_w.copy(),
             goal_success=gs,
             violations=pv,
             ground_goal_success=ggs,
@@ -333,9 +367,15 @@ class TeachingSession:
             next_state=moved.next_state,
             episode_done=moved.episode_done,
         )
-        self._steps.append(rec)
-        self._proposal = None
-        self._es = episode.begin(self._rules, moved.after, self._streams)
+        after = episode.begin(self._rules, moved.after, self._streams)
+        with deferred_interrupts():
+            if pending is not None:
+                learner.commit(pending, new_w, plan)
+            if also is not None:
+                also()
+            self._steps.append(rec)
+            self._proposal = None
+            self._es = after
         return rec
 
     def instruct(self, action) -> SessionStep:
@@ -372,19 +412,29 @@ class TeachingSession:
         By default a :class:`MixedTeacher` on the taught world that instructs with
         probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed.
         Its random draws at step t come from the session's teacher stream for t.
+        Each step is all or nothing, the teacher's own state included (a teacher that keeps
+        state gives its feedback from a copy, adopted when the step commits); after an
+        interrupt the steps already finished are kept.
         """
         n_steps = _check_n_steps(n_steps)
         if teacher is None:
             teacher = MixedTeacher(DemonstrationTeacher(self.world), EvaluativeTeacher(self.world), p_instruct)
         elif not isinstance(teacher, Teacher):
-            raise TypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
+            raise ArgumentTypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
+        copy_it = not _is_stateless(teacher) and hasattr(teacher, "__dict__")
         out = []
         for _ in range(n_steps):
             prop = self.propose()
             gs, pv = self.metrics["goal_success"], self.metrics["violations"]
             view = LearnerView(self.world, prop.state, prop.action, self.learner.policy, gs, pv)
-            fb = teacher.feedback(view, self._streams.teacher(prop.step))
-            out.append(self._step(fb, None, "teacher"))
+            work = (
+                copy.deepcopy(teacher, {id(self.world): self.world, id(self.ground): self.ground})
+                if copy_it
+                else teacher
+            )
+            fb = work.feedback(view, self._streams.teacher(prop.step))
+            also = (lambda w=work: teacher.__dict__.update(w.__dict__)) if copy_it else None
+            out.append(self._step(fb, None, "teacher", also))
         return out
 
     def undo(self) -> SessionStep:
@@ -399,9 +449,11 @@ class TeachingSession:
 
     # -- replay and persistence -----------------------------------------------------------------------
     def _adopt(self, other: TeachingSession) -> None:
-        self.__dict__.update(other.__dict__)
+        with deferred_interrupts():
+            self.__dict__.update(other.__dict__)
 
-    def _replay_steps(self, steps) -> None:
+    def _replay_steps(self, steps, check=None) -> None:
+        """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step."""
         for rec in steps:
             prop = self.propose()
             if rec.state != prop.state or rec.proposal.action != prop.action:
@@ -413,7 +465,9 @@ class TeachingSession:
             if fb is not None:
                 self.world.check_state(fb.state)
                 self.world.check_action(fb.action)
-            self._step(fb, rec.rating, rec.source)
+            mine = self._step(fb, rec.rating, rec.source)
+            if check is not None:
+                check(rec, mine)
 
     def to_dict(self) -> dict:
         """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
@@ -436,7 +490,13 @@ class TeachingSession:
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
     def save(self, path) -> Path:
-        """Write :meth:`to_json` to ``path`` atomically (temp file + os.replace): an old file is never half-written."""
+        """Write :meth:`to_json` to ``path`` atomically (temp file + os.replace): an old file is never half-written.
+
+        A symlink is followed (its target is replaced), an existing file keeps its mode, and an
+        error names ``path`` (an OSError, or ValueError for a folder).
+        """
+        if not isinstance(path, (str, os.PathLike)):
+            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
         path = Path(path)
         if path.is_dir():
             raise ValueError(f"cannot save the session to {str(path)!r}: it is a directory")
@@ -445,68 +505,100 @@ class TeachingSession:
 
     @classmethod
     def from_json(
-        cls, source, world: str | World | None = None, strict: bool = True, tolerance: float | None = None
+        cls,
+        source,
+        world: str | World | None = None,
+        strict: bool = True,
+        tolerance: float | None = None,
+        limits: Limits | None = None,
     ) -> TeachingSession:
         """Rebuild a session from :meth:`to_json` text (or bytes, or its dict) by replaying it.
 
         Args:
             source: the JSON.
-            world: if given, the file must be a session of this world (a name or a World, with its context).
-            strict: check that the replayed weights equal the recorded ones (else ValueError).
-            tolerance: how far (absolute) a replayed weight may be from the recorded one under ``strict``.
-                None: 0 (bit for bit) for files written by normlab, and
-                :data:`~normlab.session_format.CROSS_TOLERANCE` (1e-9) for files written by the book's
-                static pages (``"producer": "normlab-js ..."``), whose arithmetic differs in the last bits.
+            world: if given, the file must be a session of this world (a name, a World or a
+                session) under the same context V; ValueError saying which differs otherwise.
+            strict: check every recorded field of every step against the replay (the state,
+                proposal and policy, the feedback, the weights, the metrics, the move); else
+                only the recorded feedback is kept and the rest recomputed.
+            tolerance: how far (absolute) a replayed number (weights, policy, metrics) may be from
+                the recorded one under ``strict``. None: 0 (bit for bit) for files written by
+                normlab, and :data:`~normlab.session_format.CROSS_TOLERANCE` (1e-9) for files
+                written by the book's static pages (``"producer": "normlab-js ..."``), whose
+                arithmetic differs in the last bits.
+            limits: bounds on the work the file may ask for
+                (:data:`~normlab.session_limits.DEFAULT_LIMITS`); pass a larger
+                :class:`~normlab.session_limits.Limits` to load a bigger file on purpose.
+
+        Raises:
+            ValueError: naming the field, for any malformed, inconsistent or oversized file.
         """
-        d = parse_session(source)
+        check_bool(strict, "strict")
+        if limits is None:
+            limits = DEFAULT_LIMITS
+        elif not isinstance(limits, Limits):
+            raise ArgumentTypeError(f"limits must be None or a normlab Limits, got {limits!r:.80}")
+        d = parse_session(source, limits)
         if tolerance is None:
             producer = d.get("producer")
             tolerance = CROSS_TOLERANCE if isinstance(producer, str) and producer.startswith(BROWSER_PRODUCER) else 0.0
-        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance >= 0:
-            raise ValueError(f"tolerance must be None or a number >= 0, got {tolerance!r}")
+        tolerance = check_number(tolerance, "tolerance", 0, finite=False)
+        settings = settings_from_dict(d, limits)
         if world is not None:
-            ground = world.ground if isinstance(world, TeachingSession) else TeachingSession(world).ground
-            theirs = world_from_spec(d["world"])
-            if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
-                raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
+            _check_same_world(world_from_spec(d["world"], limits), world)
         try:
-            session = cls(**settings_from_dict(d))
+            session = cls(**settings)
         except (TypeError, ValueError) as e:
             raise ValueError(f"session file has bad settings: {e}") from None
-        steps = [step_from_dict(r, i, session.world.n_features) for i, r in enumerate(d["steps"], start=1)]
+        w = session.world
+        steps = [
+            step_from_dict(r, i, w.n_features, w.n_states, w.n_actions, session.rating_scale)
+            for i, r in enumerate(d["steps"], start=1)
+        ]
+        ground = None if session.abstraction is None else (session.ground.n_states, session.ground.n_actions)
+        work = replay_work([r.kind for r in steps], session.config, (w.n_states, w.n_actions), ground)
+        limits.check("max_work", work, "a replay of this many cell sweeps")
+        check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
         try:
-            session._replay_steps(steps)
-        except (TypeError, ValueError) as e:
+            session._replay_steps(steps, check)
+        except (TypeError, ValueError, FloatingPointError) as e:
+            if str(e).startswith("session file"):
+                raise
             raise ValueError(f"session file does not replay: {e}") from None
-        if strict:
-            for rec, mine in zip(steps, session._steps):
-                if not np.all(np.abs(rec.weights - mine.weights) <= tolerance):
-                    raise ValueError(
-                        f"session file does not replay exactly: weights differ at step {rec.step} "
-                        f"(recorded {rec.weights.tolist()}, replayed {mine.weights.tolist()}, tolerance {tolerance}); "
-                        "load with strict=False"
-                    )
         return session
 
     @classmethod
     def load(
-        cls, path, world: str | World | None = None, strict: bool = True, tolerance: float | None = None
+        cls,
+        path,
+        world: str | World | None = None,
+        strict: bool = True,
+        tolerance: float | None = None,
+        limits: Limits | None = None,
     ) -> TeachingSession:
         """Read a session saved with :meth:`save` or downloaded from the book (see :meth:`from_json`)."""
+        if not isinstance(path, (str, os.PathLike)):
+            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"no session file at {str(path)!r}")
-        return cls.from_json(path.read_bytes(), world=world, strict=strict, tolerance=tolerance)
+        cap = (limits if isinstance(limits, Limits) else DEFAULT_LIMITS).max_bytes
+        try:
+            with open(path, "rb") as f:
+                data = f.read(cap + 1)
+        except OSError as e:
+            raise type(e)(e.errno, f"cannot read {str(path)!r}: {e.strerror}") from None
+        return cls.from_json(data, world=world, strict=strict, tolerance=tolerance, limits=limits)
 
-    def restore(self, source) -> None:
-        """Replace this session by a saved one of the *same* world (a path, or JSON text/bytes).
+    def restore(self, source, limits: Limits | None = None) -> None:
+        """Replace this session by a saved one of the *same* world and context (a path, or JSON text/bytes).
 
         Everything is checked (and replayed) first; on any error this session is unchanged.
         """
         if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and source.lstrip().startswith("{")):
-            other = type(self).load(source, world=self)
+            other = type(self).load(source, world=self, limits=limits)
         else:
-            other = type(self).from_json(source, world=self)
+            other = type(self).from_json(source, world=self, limits=limits)
         self._adopt(other)
 
     # -- views -----------------------------------------------------------------------------------------
@@ -539,6 +631,26 @@ class TeachingSession:
         )
 
 
-def replay(session_json, strict: bool = True) -> TeachingSession:
+def _check_same_world(theirs: World, world) -> None:
+    """ValueError unless the file's ground world ``theirs`` is ``world`` (a name, World or session), context included."""
+    if isinstance(world, TeachingSession):
+        ground = world.ground
+    elif isinstance(world, str):
+        ground = paper_world(world)
+    elif isinstance(world, World):
+        ground = world
+    else:
+        raise ArgumentTypeError(f"world must be None, a paper world name, a World or a session, got {world!r:.80}")
+    if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
+        raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
+    mine, other = sorted(set(ground.violating_features)), sorted(set(theirs.violating_features))
+    if mine != other:
+        raise ValueError(
+            f"the file is a session of {theirs.name!r} under another context: prohibited features V = {other}, "
+            f"not V = {mine}"
+        )
+
+
+def replay(session_json, strict: bool = True, limits: Limits | None = None) -> TeachingSession:
     """A fresh session with the recorded feedback of ``session_json`` replayed (same weights bit for bit)."""
-    return TeachingSession.from_json(session_json, strict=strict)
+    return TeachingSession.from_json(session_json, strict=strict, limits=limits)

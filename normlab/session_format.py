@@ -10,6 +10,12 @@ descriptions, parsing with errors that name what is wrong, NaN-free numbers, and
 atomic writes. The JavaScript twin (``js/src/session_format.js``) reads and writes
 the same format.
 
+A file is untrusted input: every field is checked (:mod:`normlab.session_limits`
+reads them, naming the field in every error), unknown fields are refused, and the
+work a file may ask for is bounded by a :class:`~normlab.session_limits.Limits`.
+:func:`compare_step` is the strict check of a replayed step against the recorded one,
+field by field.
+
 Shape letters: ``A`` actions, ``F`` features.
 """
 
@@ -17,17 +23,26 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field, fields
-from pathlib import Path
 
 import numpy as np
 
 from .abstraction import StateAbstraction
+from .atomic import atomic_write_text
 from .feedback import RATINGS, Evaluation, Feedback, Instruction
 from .learning import LearnerConfig
-from .worlds import GridWorld, World, paper_world
+from .session_limits import (
+    DEFAULT_LIMITS,
+    Limits,
+    file_bool,
+    file_int,
+    file_list,
+    file_number,
+    file_numbers,
+    file_str,
+    short,
+)
+from .worlds import PAPER_MAPS, GridWorld, World, paper_world
 
 __all__ = [
     "FORMAT",
@@ -37,10 +52,16 @@ __all__ = [
     "CROSS_TOLERANCE",
     "STEP_KINDS",
     "SOURCES",
+    "STEP_KEYS",
+    "SESSION_KEYS",
+    "MAX_SEED",
+    "Limits",
+    "DEFAULT_LIMITS",
     "Proposal",
     "SessionStep",
     "step_to_dict",
     "step_from_dict",
+    "compare_step",
     "teach_on_to_json",
     "settings_from_dict",
     "num",
@@ -73,6 +94,42 @@ CROSS_TOLERANCE = 1e-9
 STEP_KINDS: tuple[str, ...] = ("instruction", "evaluation", "none")
 #: Who gave a step's feedback: the person (instruct/evaluate/skip) or an automated teacher.
 SOURCES: tuple[str, ...] = ("person", "teacher")
+#: The fields of a step's JSON object (all required; no others).
+STEP_KEYS: tuple[str, ...] = (
+    "step",
+    "episode",
+    "state",
+    "proposed_action",
+    "policy",
+    "kind",
+    "action",
+    "rating",
+    "value",
+    "source",
+    "weights",
+    "goal_success",
+    "violations",
+    "ground_goal_success",
+    "ground_violations",
+    "next_state",
+    "episode_done",
+)
+#: The fields of a session file: required, and optional (with their defaults when absent).
+SESSION_KEYS: dict[str, object] = {
+    "format": ...,
+    "version": ...,
+    "world": ...,
+    "config": ...,
+    "seed": ...,
+    "steps": ...,
+    "producer": None,
+    "teach_on": None,
+    "rating_scale": 1.0,
+    "max_steps": 100,
+    "n_steps": None,
+}
+#: Seeds are ints in 0..MAX_SEED (numpy's SeedSequence takes more; normlab keeps them to 64 bits).
+MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -167,48 +224,141 @@ def step_to_dict(r: SessionStep) -> dict:
     }
 
 
-def step_from_dict(r: dict, i: int, n_features: int) -> SessionStep:
-    """The ``i``-th (1-based) step of a file, checked; ValueError naming the step and what is wrong."""
+def step_from_dict(
+    r: dict,
+    i: int,
+    n_features: int,
+    n_states: int | None = None,
+    n_actions: int | None = None,
+    rating_scale: float | None = None,
+) -> SessionStep:
+    """The ``i``-th (1-based) step of a file, checked; ValueError naming the step and the field.
+
+    Every field of :data:`STEP_KEYS` must be there with its type and range (states and actions
+    in the taught world when its sizes are given), and the feedback fields must agree with the
+    kind: an instruction has an action and no value, an evaluation a finite value (and, from a
+    person, the rating it came from: value = rating * ``rating_scale``), a skip neither.
+    """
     if not isinstance(r, dict):
         raise ValueError(f"session file: step {i} must be an object, got {type(r).__name__}")
-    try:
-        kind = r["kind"]
-        if kind not in STEP_KINDS:
-            raise ValueError(f"session file: step {i} has unknown kind {kind!r}")
-        policy = np.asarray(r["policy"], dtype=np.float64)
-        prop = Proposal(int(r["state"]), int(r["proposed_action"]), policy, int(r["step"]), int(r["episode"]))
-        rating = r["rating"]
-        if rating is not None and rating not in RATINGS:
-            raise ValueError(f"session file: step {i} has rating {rating!r}, not one of {RATINGS}")
-        rec = SessionStep(
-            step=int(r["step"]),
-            episode=int(r["episode"]),
-            state=int(r["state"]),
-            proposal=prop,
-            kind=kind,
-            action=int(r["action"]),
-            rating=rating,
-            value=unnum(r["value"]),
-            source=str(r["source"]),
-            weights=np.asarray(r["weights"], dtype=np.float64),
-            goal_success=unnum(r["goal_success"]),
-            violations=unnum(r["violations"]),
-            ground_goal_success=unnum(r["ground_goal_success"]),
-            ground_violations=unnum(r["ground_violations"]),
-            next_state=int(r["next_state"]),
-            episode_done=bool(r["episode_done"]),
-        )
-    except KeyError as e:
-        raise ValueError(f"session file: step {i} lacks {e}") from None
-    except (TypeError, AttributeError) as e:
-        raise ValueError(f"session file: step {i} is malformed ({e})") from None
-    if rec.step != i:
-        raise ValueError(f"session file: step {i} is numbered {rec.step}")
-    if kind == "evaluation" and math.isnan(rec.value):
+    for key in STEP_KEYS:
+        if key not in r:
+            raise ValueError(f"session file: step {i} lacks '{key}'")
+    unknown = sorted(set(r) - set(STEP_KEYS), key=str)
+    if unknown:
+        raise ValueError(f"session file: step {i} has unknown fields {short(unknown)}")
+    at = f"step {i} "
+    top_s = None if n_states is None else n_states - 1
+    top_a = None if n_actions is None else n_actions - 1
+    step = file_int(r["step"], at, "step", 1)
+    if step != i:
+        raise ValueError(f"session file: step {i} is numbered {step}")
+    kind = r["kind"]
+    if not isinstance(kind, str) or kind not in STEP_KINDS:
+        raise ValueError(f"session file: step {i} has unknown kind {short(kind)}")
+    source = file_str(r["source"], at, "source", SOURCES)
+    state = file_int(r["state"], at, "state", 0, top_s)
+    proposed = file_int(r["proposed_action"], at, "proposed_action", 0, top_a)
+    action = file_int(r["action"], at, "action", -1, top_a)
+    rating = r["rating"]
+    if rating is not None and (isinstance(rating, bool) or rating not in RATINGS or not isinstance(rating, int)):
+        raise ValueError(f"session file: step {i} has rating {short(rating)}, not one of {RATINGS}")
+    value = math.nan if r["value"] is None else file_number(r["value"], at, "value")
+    if kind == "instruction" and action < 0:
+        raise ValueError(f"session file: instruction at step {i} has no action ('action' is {action})")
+    if kind != "instruction" and action != -1:
+        raise ValueError(f"session file: step {i} ({kind}) must have 'action' -1, got {action}")
+    if kind == "evaluation" and math.isnan(value):
         raise ValueError(f"session file: evaluation at step {i} has no value")
-    if rec.weights.shape != (n_features,):
-        raise ValueError(f"session file: step {i} weights must have {n_features} entries")
-    return rec
+    if kind != "evaluation" and not math.isnan(value):
+        raise ValueError(f"session file: step {i} ({kind}) must have 'value' null, got {short(r['value'])}")
+    person_rates = kind == "evaluation" and source == "person"
+    if person_rates and rating is None:
+        raise ValueError(f"session file: evaluation by the person at step {i} has no rating")
+    if not person_rates and rating is not None:
+        raise ValueError(f"session file: step {i} ({kind} by the {source}) must have 'rating' null, got {rating}")
+    if person_rates and rating_scale is not None and value != float(rating) * float(rating_scale):
+        raise ValueError(
+            f"session file: step {i} has rating {rating} but value {value!r}; "
+            f"with rating_scale {rating_scale} the value is {float(rating) * float(rating_scale)!r}"
+        )
+    n_policy = n_actions if n_actions is not None else len(file_list(r["policy"], at, "policy"))
+    policy = file_numbers(r["policy"], at, "policy", n_policy, 0.0, 1.0)
+    episode = file_int(r["episode"], at, "episode", 1)
+    prop = Proposal(state, proposed, policy, step, episode)
+
+    def metric(key):
+        return math.nan if r[key] is None else file_number(r[key], at, key, 0.0, 1.0)
+
+    return SessionStep(
+        step=step,
+        episode=episode,
+        state=state,
+        proposal=prop,
+        kind=kind,
+        action=action,
+        rating=rating,
+        value=value,
+        source=source,
+        weights=file_numbers(r["weights"], at, "weights", n_features),
+        goal_success=metric("goal_success"),
+        violations=metric("violations"),
+        ground_goal_success=metric("ground_goal_success"),
+        ground_violations=metric("ground_violations"),
+        next_state=file_int(r["next_state"], at, "next_state", 0, top_s),
+        episode_done=file_bool(r["episode_done"], at, "episode_done"),
+    )
+
+
+def _same(a: float, b: float, tolerance: float) -> bool:
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    return a == b if tolerance == 0 else abs(a - b) <= tolerance
+
+
+def compare_step(recorded: SessionStep, replayed: SessionStep, tolerance: float = 0.0) -> None:
+    """Raise ValueError unless every recorded field of a step equals the replayed one (strict loading).
+
+    Integers, strings and flags exactly; numbers (policy, weights, metrics) within
+    ``tolerance`` (0: bit for bit, NaN only equal to NaN).
+    """
+    n = recorded.step
+
+    def differ(key, mine, theirs, tol=None):
+        what = "weights differ" if key == "weights" else f"'{key}' differs"
+        tol_text = f", tolerance {tol}" if tol is not None else ""
+        raise ValueError(
+            f"session file does not replay exactly: {what} at step {n} "
+            f"(recorded {short(theirs, 200)}, replayed {short(mine, 200)}{tol_text}); "
+            "load with strict=False to keep only its feedback"
+        )
+
+    exact = (
+        ("episode", replayed.episode, recorded.episode),
+        ("state", replayed.state, recorded.state),
+        ("proposed_action", replayed.proposal.action, recorded.proposal.action),
+        ("kind", replayed.kind, recorded.kind),
+        ("action", replayed.action, recorded.action),
+        ("rating", replayed.rating, recorded.rating),
+        ("source", replayed.source, recorded.source),
+        ("next_state", replayed.next_state, recorded.next_state),
+        ("episode_done", replayed.episode_done, recorded.episode_done),
+    )
+    for key, mine, theirs in exact:
+        if mine != theirs:
+            differ(key, mine, theirs)
+    if not _same(replayed.value, recorded.value, 0.0):
+        differ("value", replayed.value, recorded.value)
+    for key, mine, theirs in (
+        ("policy", replayed.proposal.policy, recorded.proposal.policy),
+        ("weights", replayed.weights, recorded.weights),
+    ):
+        if mine.shape != theirs.shape or not all(_same(a, b, tolerance) for a, b in zip(mine, theirs)):
+            differ(key, mine.tolist(), theirs.tolist(), tolerance)
+    for key in ("goal_success", "violations", "ground_goal_success", "ground_violations"):
+        mine, theirs = getattr(replayed, key), getattr(recorded, key)
+        if not _same(mine, theirs, tolerance):
+            differ(key, mine, theirs, tolerance)
 
 
 def teach_on_to_json(teach_on):
@@ -226,32 +376,75 @@ def config_to_json(config: LearnerConfig) -> dict:
     return asdict(config)
 
 
-def settings_from_dict(d: dict) -> dict:
-    """The keyword arguments of :class:`~normlab.session.TeachingSession` that a parsed file records."""
-    ground = world_from_spec(d["world"])
-    if not isinstance(d["config"], dict):
-        raise ValueError(f"session file: 'config' must be an object, got {d['config']!r}")
-    known = {f.name for f in fields(LearnerConfig)}
-    unknown = sorted(set(d["config"]) - known)
-    if unknown:
-        raise ValueError(f"session file: unknown learner settings {unknown}")
-    teach_on = d.get("teach_on")
-    if isinstance(teach_on, dict):
-        try:
-            teach_on = StateAbstraction(ground, world_from_spec(teach_on["world"]), teach_on["mapping"])
-        except KeyError as e:
-            raise ValueError(f"session file: teach_on lacks {e}") from None
-    elif isinstance(teach_on, list):
-        teach_on = tuple(teach_on)
-    world = d["world"]["paper"] if d["world"].get("type") == "paper" else ground
+def settings_from_dict(d: dict, limits: Limits = DEFAULT_LIMITS) -> dict:
+    """The keyword arguments of :class:`~normlab.session.TeachingSession` that a parsed file records.
+
+    Every setting is checked (ValueError naming the field), and the world, the learner's config
+    and the abstraction against ``limits``.
+    """
+    ground = world_from_spec(d["world"], limits)
+    config = _config_from_dict(d["config"], limits)
+    teach_on = _teach_on_from_json(d.get("teach_on"), ground, limits)
+    world = ground.name if d["world"].get("type") == "paper" else ground
     return dict(
         world=world,
         context=ground.violating_features,
         teach_on=teach_on,
-        config=LearnerConfig(**d["config"]),
-        seed=d["seed"],
-        rating_scale=d.get("rating_scale", 1.0),
-        max_steps=d.get("max_steps", 100),
+        config=config,
+        seed=file_int(d["seed"], "", "seed", 0, MAX_SEED),
+        rating_scale=_rating_scale(d.get("rating_scale", 1.0)),
+        max_steps=file_int(d.get("max_steps", 100), "", "max_steps", 1),
+    )
+
+
+def _rating_scale(value) -> float:
+    v = file_number(value, "", "rating_scale")
+    if not v > 0:
+        raise ValueError(f"session file: 'rating_scale' must be a finite number > 0, got {short(value)}")
+    return value
+
+
+def _config_from_dict(config, limits: Limits) -> LearnerConfig:
+    if not isinstance(config, dict):
+        raise ValueError(f"session file: 'config' must be an object, got {short(config)}")
+    known = {f.name for f in fields(LearnerConfig)}
+    unknown = sorted(set(config) - known, key=str)
+    if unknown:
+        raise ValueError(f"session file: unknown learner settings {short(unknown)}")
+    try:
+        c = LearnerConfig(**config)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"session file: 'config': {e}") from None
+    limits.check("max_iterations", c.iterations, "config.iterations (sweeps of Algorithm 1)")
+    limits.check("max_instruction_steps", c.instruction_steps, "config.instruction_steps")
+    limits.check("max_instruction_batch", c.instruction_batch, "config.instruction_batch")
+    return c
+
+
+def _teach_on_from_json(teach_on, ground: World, limits: Limits):
+    """None, "rooms", a block size (an int or [rows, cols]) or a StateAbstraction, from the file's value."""
+    if teach_on is None or teach_on == "rooms":
+        return teach_on
+    if isinstance(teach_on, (int, float)) and not isinstance(teach_on, bool):
+        return file_int(teach_on, "", "teach_on", 1, limits.max_states)
+    if isinstance(teach_on, list):
+        if len(teach_on) != 2:
+            raise ValueError(f"session file: 'teach_on' as a block must be [rows, cols], got {short(teach_on)}")
+        return tuple(file_int(v, "", f"teach_on[{j}]", 1, limits.max_states) for j, v in enumerate(teach_on))
+    if isinstance(teach_on, dict):
+        if set(teach_on) != {"mapping", "world"}:
+            raise ValueError(
+                f"session file: 'teach_on' must hold exactly 'mapping' and 'world', got {short(sorted(teach_on, key=str))}"
+            )
+        abstract = world_from_spec(teach_on["world"], limits, where="teach_on.world")
+        mapping = file_list(teach_on["mapping"], "", "teach_on.mapping", ground.n_states)
+        m = [file_int(v, "", f"teach_on.mapping[{j}]", 0, abstract.n_states - 1) for j, v in enumerate(mapping)]
+        try:
+            return StateAbstraction(ground, abstract, np.array(m, dtype=np.int64))
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"session file: 'teach_on': {e}") from None
+    raise ValueError(
+        f"session file: 'teach_on' must be null, 'rooms', a block size or a mapping, got {short(teach_on)}"
     )
 
 
@@ -287,92 +480,160 @@ def world_spec(world: World, paper_name: str | None) -> dict:
     }
 
 
-def world_from_spec(spec) -> World:
+_SPEC_KEYS = {
+    "paper": {"type", "paper", "goal_features", "violating_features", "start_features", "name"},
+    "grid": {"type", "feature_map", "n_features", "goal_features", "violating_features", "start_features", "name"},
+    "world": {"type", "features", "next_states", "goal_features", "violating_features", "start_features", "name"},
+}
+
+
+def _feature_list(value, where: str, key: str, limits: Limits) -> list[int]:
+    items = file_list(value, where, key, limits.max_features)
+    return [file_int(v, where, f"{key}[{j}]", 0, limits.max_features - 1) for j, v in enumerate(items)]
+
+
+def _grid(rows, where: str, key: str, limits: Limits, n_cols_max: int, kind: str) -> list[list]:
+    """A list of equal-length rows (a feature map, a feature table or a next-state table), within limits."""
+    rows = file_list(rows, where, key)
+    if not rows:
+        raise ValueError(f"session file: {where}'{key}' must not be empty")
+    limits.check("max_states", len(rows), f"a world of at least {len(rows)} states")
+    for j, row in enumerate(rows):
+        file_list(row, where, f"{key}[{j}]", n_cols_max)
+    if len({len(r) for r in rows}) != 1:
+        raise ValueError(f"session file: {where}'{key}' is ragged (rows of {sorted({len(r) for r in rows})} entries)")
+    n_cells = len(rows) * (len(rows[0]) if kind == "cells" else 1)
+    limits.check("max_states", n_cells, f"a world of {n_cells} states")
+    return rows
+
+
+def world_from_spec(spec, limits: Limits = DEFAULT_LIMITS, where: str = "world") -> World:
+    """The world of a JSON description (:func:`world_spec`), checked field by field and against ``limits``.
+
+    The description must be exactly what :func:`world_spec` writes for the world it describes
+    (no unknown or contradicting fields); ValueError naming the field otherwise.
+    """
     if not isinstance(spec, dict) or "type" not in spec:
-        raise ValueError(f"session file: 'world' must be an object with a 'type', got {spec!r}")
+        raise ValueError(f"session file: '{where}' must be an object with a 'type', got {short(spec)}")
+    kind = spec["type"]
+    if kind not in _SPEC_KEYS:
+        raise ValueError(f"session file: unknown world type {short(kind)}")
+    missing = sorted(_SPEC_KEYS[kind] - set(spec))
+    if missing:
+        raise ValueError(f"session file: world description lacks {', '.join(repr(k) for k in missing)}")
+    unknown = sorted(set(spec) - _SPEC_KEYS[kind], key=str)
+    if unknown:
+        raise ValueError(f"session file: world description has unknown fields {short(unknown)}")
+    at = f"{where}."
+    feats = {
+        k: _feature_list(spec[k], at, k, limits) for k in ("goal_features", "violating_features", "start_features")
+    }
+    name = file_str(spec["name"], at, "name")
     try:
-        kind = spec["type"]
         if kind == "paper":
-            return paper_world(spec["paper"], spec["violating_features"])
-        if kind == "grid":
-            return GridWorld(
-                spec["feature_map"],
-                goal_features=spec["goal_features"],
-                violating_features=spec["violating_features"],
-                start_features=spec["start_features"],
-                n_features=spec["n_features"],
-                name=spec["name"],
+            paper = file_str(spec["paper"], at, "paper", sorted(PAPER_MAPS))
+            world = paper_world(paper, feats["violating_features"])
+        elif kind == "grid":
+            n_features = file_int(spec["n_features"], at, "n_features", 1, limits.max_features)
+            fmap = _grid(spec["feature_map"], at, "feature_map", limits, limits.max_states, "cells")
+            cells = [
+                [file_int(v, at, f"feature_map[{r}][{c}]", 0, n_features - 1) for c, v in enumerate(row)]
+                for r, row in enumerate(fmap)
+            ]
+            world = GridWorld(cells, n_features=n_features, name=name, **feats)
+        else:
+            phi = _grid(spec["features"], at, "features", limits, limits.max_features, "rows")
+            nxt = _grid(spec["next_states"], at, "next_states", limits, limits.max_actions, "rows")
+            n_states = len(phi)
+            if len(nxt) != n_states:
+                raise ValueError(
+                    f"session file: {at}'next_states' must have {n_states} rows (one per state), got {len(nxt)}"
+                )
+            features = [
+                [file_number(v, at, f"features[{s}][{f}]") for f, v in enumerate(row)] for s, row in enumerate(phi)
+            ]
+            table = np.array(
+                [
+                    [file_int(v, at, f"next_states[{s}][{a}]", 0, n_states - 1) for a, v in enumerate(row)]
+                    for s, row in enumerate(nxt)
+                ],
+                dtype=np.int64,
             )
-        if kind == "world":
-            nxt = np.asarray(spec["next_states"], dtype=np.int64)
-            trans = np.zeros(nxt.shape + (nxt.shape[0],))
-            trans[np.arange(nxt.shape[0])[:, None], np.arange(nxt.shape[1])[None, :], nxt] = 1.0
-            return World(
-                spec["features"],
-                trans,
-                goal_features=spec["goal_features"],
-                violating_features=spec["violating_features"],
-                start_features=spec["start_features"],
-                name=spec["name"],
-            )
-    except KeyError as e:
-        raise ValueError(f"session file: world description lacks {e}") from None
-    except (TypeError, IndexError) as e:
+            trans = np.zeros(table.shape + (n_states,))
+            trans[np.arange(n_states)[:, None], np.arange(table.shape[1])[None, :], table] = 1.0
+            world = World(features, trans, name=name, **feats)
+    except (TypeError, ValueError) as e:
+        if str(e).startswith("session file"):
+            raise
         raise ValueError(f"session file: bad world description ({e})") from None
-    raise ValueError(f"session file: unknown world type {kind!r}")
+    again = world_spec(world, paper if kind == "paper" else None)
+    for key in _SPEC_KEYS[kind]:
+        if again[key] != spec[key]:
+            raise ValueError(
+                f"session file: {at}'{key}' is {short(spec[key])}, but the world it describes has {short(again[key])}"
+            )
+    return world
 
 
-def read_text(source) -> str:
+def read_text(source, limits: Limits = DEFAULT_LIMITS) -> str:
+    """Session JSON as text: str, or UTF-8 bytes; at most ``limits.max_bytes`` of it."""
     if isinstance(source, (bytes, bytearray, memoryview)):
+        data = bytes(source)
+        limits.check("max_bytes", len(data), "reading a file of this many bytes")
         try:
-            return bytes(source).decode("utf-8")
+            return data.decode("utf-8")
         except UnicodeDecodeError:
             raise ValueError("session data is not UTF-8 text: not a normlab session file") from None
     if not isinstance(source, str):
         raise TypeError(f"session JSON must be str or bytes, got {type(source).__name__}")
+    limits.check("max_bytes", len(source), "reading a file of this many characters")
     return source
 
 
-def parse_session(source) -> dict:
+def _no_constants(name: str):
+    raise ValueError(f"not a normlab session: the data holds {name}, which JSON does not allow (a number is needed)")
+
+
+def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
     """Session JSON (str, bytes or dict) -> a checked dict; ValueError naming what is wrong."""
     if isinstance(source, dict):
         d = source
     else:
-        text = read_text(source)
+        text = read_text(source, limits)
         try:
-            d = json.loads(text)
+            d = json.loads(text, parse_constant=_no_constants)
         except json.JSONDecodeError as e:
             raise ValueError(f"not a normlab session: the data is not JSON ({e.msg} at line {e.lineno})") from None
+        except RecursionError:
+            raise ValueError("not a normlab session: the JSON is nested too deeply") from None
+        except ValueError as e:  # e.g. an integer of thousands of digits
+            if str(e).startswith("not a normlab session"):
+                raise
+            raise ValueError(f"not a normlab session: the data is not usable JSON ({e})") from None
     if not isinstance(d, dict):
         raise ValueError(f"not a normlab session: expected a JSON object, got {type(d).__name__}")
     if d.get("format") != FORMAT:
-        raise ValueError(f"not a normlab session: format is {d.get('format')!r}, expected {FORMAT!r}")
-    if d.get("version") != VERSION:
-        raise ValueError(f"unsupported session version {d.get('version')!r}: this normlab reads version {VERSION} only")
+        raise ValueError(f"not a normlab session: format is {short(d.get('format'))}, expected {FORMAT!r}")
+    if d.get("version") != VERSION or isinstance(d.get("version"), bool):
+        raise ValueError(
+            f"unsupported session version {short(d.get('version'))}: this normlab reads version {VERSION} only"
+        )
     for key in ("world", "config", "seed", "steps"):
         if key not in d:
             raise ValueError(f"session file lacks the field {key!r}")
+    unknown = sorted(set(d) - set(SESSION_KEYS), key=str)
+    if unknown:
+        raise ValueError(f"session file has unknown fields {short(unknown)} (a file of a newer normlab?)")
     if not isinstance(d["steps"], list):
         raise ValueError(f"session file: 'steps' must be a list, got {type(d['steps']).__name__}")
+    limits.check("max_recorded_steps", len(d["steps"]), "a replay of this many recorded steps")
+    if d.get("producer") is not None:
+        file_str(d["producer"], "", "producer")
+    if d.get("n_steps") is not None and file_int(d["n_steps"], "", "n_steps", 0) != len(d["steps"]):
+        raise ValueError(f"session file: 'n_steps' is {d['n_steps']}, but the file records {len(d['steps'])} steps")
     return d
 
 
 def strip_name(spec: dict) -> dict:
     """A world description without its label and context: the map itself."""
     return {k: v for k, v in spec.items() if k not in ("name", "violating_features")}
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temp file and os.replace: an old file is never half-written."""
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -150,7 +150,7 @@ def test_undo_is_exact():
         np.testing.assert_array_equal(s.weights, steps[k - 1].weights)
         assert s.state == steps[k].state  # the robot is back where it stood
         ref = mixed()  # a session that never took those steps: same as replaying up to k
-        ref_replay = replay({**ref.to_dict(), "steps": ref.to_dict()["steps"][:k]})
+        ref_replay = replay({**ref.to_dict(), "steps": ref.to_dict()["steps"][:k], "n_steps": k})
         assert s.to_json() == ref_replay.to_json()
         assert s.learner.rng.bit_generator.state == ref_replay.learner.rng.bit_generator.state
 
