@@ -22,10 +22,9 @@ import shutil
 import signal
 import stat
 import threading
-from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["deferred_interrupts", "atomic_write_text", "staged_directory", "resolve_target"]
+__all__ = ["deferred_interrupts", "atomic_write_text", "StagedDirectory", "staged_directory", "resolve_target"]
 
 
 class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_interrupts():``
@@ -137,46 +136,80 @@ def atomic_write_text(path, text: str, encoding: str = "utf-8") -> None:
                 os.unlink(tmp)
 
 
-@contextlib.contextmanager
-def staged_directory(out, may_replace=None) -> Iterator[Path]:
-    """Yield a temporary folder beside ``out``; when the block ends normally, it becomes ``out``.
+class StagedDirectory:
+    """A temporary folder beside ``out`` (:attr:`path`) that :meth:`commit` turns into ``out``.
 
-    If ``out`` exists it is replaced as a whole (``may_replace(out)`` is called first and may
-    raise to refuse). On any exception, KeyboardInterrupt included, the temporary folder is
-    removed and ``out`` is left as it was. A symlink ``out`` is followed: its target is replaced.
+    Made at once, so a bad ``out`` fails before anything is computed. :meth:`commit` replaces an
+    existing ``out`` as a whole (``may_replace(out)`` is called first and may raise to refuse);
+    :meth:`discard` removes the temporary folder and leaves ``out`` as it was. As a context
+    manager it yields :attr:`path`, commits on a normal exit and discards on any exception,
+    KeyboardInterrupt included. A symlink ``out`` is followed: its target is replaced.
     """
-    user_out = Path(out)
-    target = resolve_target(user_out)
-    if target.exists() and not target.is_dir():
-        raise NotADirectoryError(f"{str(user_out)!r} exists and is not a folder")
-    if target.exists() and may_replace is not None:
-        may_replace(target)
-    parent = target.parent if str(target.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        stage = _unique(parent, target.name, ".tmp")
-        stage.mkdir()
-        if target.exists():
-            os.chmod(stage, stat.S_IMODE(os.stat(target).st_mode))
-    except OSError as e:
-        raise _named(e, user_out, "write into") from None
-    try:
-        yield stage
-        with deferred_interrupts():
-            old = None
-            if target.exists():
-                old = _unique(parent, target.name, ".old")
-                os.rename(target, old)
-            try:
-                os.rename(stage, target)
-            except BaseException:
-                if old is not None:
-                    os.rename(old, target)
-                raise
+
+    def __init__(self, out, may_replace=None) -> None:
+        self.out = Path(out)
+        self.target = resolve_target(self.out)
+        self._may_replace = may_replace
+        if self.target.exists() and not self.target.is_dir():
+            raise NotADirectoryError(f"{str(self.out)!r} exists and is not a folder")
+        if self.target.exists() and may_replace is not None:
+            may_replace(self.target)
+        self.parent = self.target.parent if str(self.target.parent) else Path(".")
+        try:
+            self.parent.mkdir(parents=True, exist_ok=True)
+            path = _unique(self.parent, self.target.name, ".tmp")
+            path.mkdir()
+        except OSError as e:
+            raise _named(e, self.out, "write into") from None
+        self.path = path
+        try:
+            if self.target.exists():
+                os.chmod(path, stat.S_IMODE(os.stat(self.target).st_mode))
+        except OSError:
+            self.discard()
+            raise
+
+    def commit(self) -> Path:
+        """Move the temporary folder into place as ``out`` (replacing an old one); returns ``out``."""
+        target = self.target
+        try:
+            if target.exists() and self._may_replace is not None:
+                self._may_replace(target)
+            with deferred_interrupts():
+                old = None
+                if target.exists():
+                    old = _unique(self.parent, target.name, ".old")
+                    os.rename(target, old)
+                try:
+                    os.rename(self.path, target)
+                except BaseException:
+                    if old is not None:
+                        os.rename(old, target)
+                    raise
+        except OSError as e:
+            self.discard()
+            raise _named(e, self.out, "write into") from None
+        except BaseException:
+            self.discard()
+            raise
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
-    except OSError as e:
-        raise _named(e, user_out, "write into") from None
-    finally:
-        if stage.exists():
-            shutil.rmtree(stage, ignore_errors=True)
+        return self.out
+
+    def discard(self) -> None:
+        """Remove the temporary folder (``out`` is left as it was)."""
+        shutil.rmtree(self.path, ignore_errors=True)
+
+    def __enter__(self) -> Path:
+        return self.path
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.discard()
+
+
+def staged_directory(out, may_replace=None) -> StagedDirectory:
+    """A :class:`StagedDirectory` of ``out``: ``with staged_directory(out) as folder: ...`` writes ``out`` whole."""
+    return StagedDirectory(out, may_replace)

@@ -1,4 +1,13 @@
-"""Command line: ``normlab reproduce`` (also ``python -m normlab reproduce``)."""
+"""Command line: ``normlab reproduce`` (also ``python -m normlab reproduce``).
+
+Everything the command is given is checked before any computing (the flags, a ``--config``
+file, the ``--out`` folder); a problem ends in one line on stderr and exit status 2, never a
+traceback. The results are written into a temporary folder beside ``--out`` and moved into place
+when complete (:func:`normlab.experiments.write_results`), so ``--out`` holds a whole run or is
+left as it was, and a rerun into an earlier output folder leaves none of its files behind. An
+interrupt (Ctrl-C) ends with one line and exit status 130; a failure while computing (say, an
+update that overflows) with one line and exit status 1.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +16,35 @@ import json
 import sys
 from dataclasses import fields
 
-from .experiments import PAPER_MIXTURES, ExperimentConfig, run_figure2, write_results
+from .experiments import (
+    PAPER_MIXTURES,
+    ExperimentConfig,
+    check_output_folder,
+    final_paths,
+    output_stage,
+    run_figure2,
+    write_files,
+)
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXIT_USAGE", "EXIT_FAILED", "EXIT_INTERRUPTED"]
+
+#: Exit status for bad flags, a bad config file or a bad output folder (nothing was computed).
+EXIT_USAGE = 2
+#: Exit status for a failure while computing or writing (nothing was written to --out).
+EXIT_FAILED = 1
+#: Exit status after Ctrl-C (nothing was written to --out), as shells report SIGINT.
+EXIT_INTERRUPTED = 130
+
+
+class _UsageError(Exception):
+    """A bad command line: reported in one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad command line in one line (and no usage block)."""
+
+    def error(self, message: str):
+        raise _UsageError(f"{message} (see: {self.prog} --help)")
 
 
 def _floats(text: str) -> tuple[float, ...]:
@@ -31,10 +66,8 @@ def _ints(text: str) -> tuple[int, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="normlab", description="normlab: learning norms from instruction and evaluation"
-    )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="normlab", description="normlab: learning norms from instruction and evaluation")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     rp = sub.add_parser("reproduce", help="rerun the paper's Figure 2 and write curves, summary and figure")
     d = ExperimentConfig()
     rp.add_argument("--worlds", type=_names, default=d.worlds, help="paper worlds (default 6x6,3x3)")
@@ -60,7 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--instruction-steps", type=int, default=d.instruction_steps)
     rp.add_argument("--violating-features", type=_ints, default=d.violating_features, help="the context V (default 3)")
     rp.add_argument("--config", help="a config.json to rerun (other options are ignored)")
-    rp.add_argument("--out", required=True, help="output folder")
+    rp.add_argument(
+        "--out", required=True, help="output folder: new, or an earlier output folder (replaced as a whole)"
+    )
     rp.add_argument("--no-figure", action="store_true", help="skip figure2.png/.pdf")
     prog = rp.add_mutually_exclusive_group()
     prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
@@ -79,43 +114,95 @@ def _config_from_args(args) -> ExperimentConfig:
     return ExperimentConfig(**values)
 
 
-def reproduce(args) -> int:
-    try:
-        cfg = _config_from_args(args)
-    except (ValueError, TypeError, OSError) as e:
-        print(f"normlab reproduce: {e}", file=sys.stderr)
-        return 2
-    total = len(cfg.worlds) * len(cfg.teacher_labels()) * cfg.seeds * cfg.episodes * cfg.max_steps
-    show = args.progress if args.progress is not None else (sys.stderr.isatty() and total >= 20_000)
-    bar = None
-    if show:
-        from tqdm import tqdm
+def _say(message) -> None:
+    """One line on stderr (an OSError without its "[Errno n]" prefix)."""
+    if isinstance(message, OSError) and message.strerror and message.filename is None:
+        message = message.strerror
+    print(f"normlab reproduce: {' '.join(str(message).split())}", file=sys.stderr)
 
-        bar = tqdm(total=total, unit="step", desc="Figure 2 (upper bound)", file=sys.stderr)
-    result = run_figure2(cfg, progress=bar.update if bar is not None else None)
-    if bar is not None:
-        bar.close()
-    paths = write_results(result, args.out)
-    if not args.no_figure:
+
+def _write_figures(result):
+    def write(folder):
         import matplotlib
 
         matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
         from .figures import plot_abstraction, plot_figure2
 
         fig = plot_figure2(result)
         for ext in ("png", "pdf"):
-            fig.savefig(paths["curves"].parent / f"figure2.{ext}", dpi=150)
+            fig.savefig(folder / f"figure2.{ext}", dpi=150)
+        plt.close(fig)
         if any(c.ground_goal_success is not None for c in result.conditions):
-            plot_abstraction(result).savefig(paths["curves"].parent / "abstraction.png", dpi=150)
-    print(json.dumps({"seconds": round(result.seconds, 1), "out": str(paths["curves"].parent)}))
+            fig = plot_abstraction(result)
+            fig.savefig(folder / "abstraction.png", dpi=150)
+            plt.close(fig)
+
+    return write
+
+
+def reproduce(args) -> int:
+    out = args.out
+    try:
+        try:
+            cfg = _config_from_args(args)
+            out = check_output_folder(args.out)
+        except (ValueError, TypeError, OSError) as e:
+            _say(e)
+            return EXIT_USAGE
+        return _run(args, cfg, out)
+    except KeyboardInterrupt:
+        _say(f"interrupted; {str(out)!r} is left as it was")
+        return EXIT_INTERRUPTED
+
+
+def _run(args, cfg: ExperimentConfig, out) -> int:
+    total = len(cfg.worlds) * len(cfg.teacher_labels()) * cfg.seeds * cfg.episodes * cfg.max_steps
+    show = args.progress if args.progress is not None else (sys.stderr.isatty() and total >= 20_000)
+    try:
+        stage = output_stage(out)  # the temporary folder beside --out exists before any computing
+    except (ValueError, TypeError, OSError) as e:
+        _say(e)
+        return EXIT_USAGE
+    bar = None
+    try:
+        if show:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit="step", desc="Figure 2 (upper bound)", file=sys.stderr)
+        try:
+            result = run_figure2(cfg, progress=bar.update if bar is not None else None)
+        finally:
+            if bar is not None:
+                bar.close()
+        paths = write_files(result, stage.path)
+        if not args.no_figure:
+            _write_figures(result)(stage.path)
+        stage.commit()  # the complete folder moves into place as --out
+    except BaseException as e:
+        stage.discard()  # --out is untouched
+        if isinstance(e, (ValueError, TypeError, OSError, FloatingPointError, MemoryError)):
+            reason = e.strerror if isinstance(e, OSError) and e.strerror and e.filename is None else e
+            _say(f"failed ({type(e).__name__}): {reason}; {str(out)!r} is left as it was")
+            return EXIT_FAILED
+        raise
+    print(json.dumps({"seconds": round(result.seconds, 1), "out": str(final_paths(paths, out)["curves"].parent)}))
     return 0
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except _UsageError as e:
+        _say(e)
+        return EXIT_USAGE
+    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C while parsing
+        _say("interrupted")
+        return EXIT_INTERRUPTED
     if args.command == "reproduce":
         return reproduce(args)
-    return 2  # pragma: no cover - argparse enforces the sub-command
+    return EXIT_USAGE  # pragma: no cover - argparse enforces the sub-command
 
 
 if __name__ == "__main__":  # pragma: no cover

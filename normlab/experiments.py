@@ -31,15 +31,18 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 
 from .abstraction import StateAbstraction, block_abstraction
+from .atomic import staged_directory
+from .checks import ArgumentTypeError, check_bool, check_choice, check_int, check_probability, is_int, is_number
 from .learning import LearnerConfig, fast_plan
 from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerSensitiveTeacher, MixedTeacher, Teacher
 from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
@@ -54,6 +57,12 @@ __all__ = [
     "make_teacher",
     "run_figure2",
     "write_results",
+    "check_output_folder",
+    "output_stage",
+    "write_files",
+    "final_paths",
+    "OUTPUT_FILES",
+    "load_config",
     "pad_curves",
 ]
 
@@ -61,6 +70,18 @@ __all__ = [
 PAPER_MIXTURES: tuple[float, ...] = (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)
 #: Label of the learner-sensitive teacher (the eighth curve).
 SENSITIVE = "sensitive"
+#: The files an output folder of :func:`write_results` (and ``normlab reproduce``) may hold.
+OUTPUT_FILES: tuple[str, ...] = (
+    "curves.csv",
+    "mean_curves.csv",
+    "summary.json",
+    "config.json",
+    "figure2.png",
+    "figure2.pdf",
+    "abstraction.png",
+)
+#: Base seeds are ints in 0..MAX_SEED (numpy's SeedSequence words; kept to 64 bits).
+MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -95,19 +116,30 @@ class ExperimentConfig:
     """Ground world on which weights learned on a smaller world are also evaluated."""
 
     def __post_init__(self) -> None:
-        if self.preset not in ("paper", "reference"):
-            raise ValueError(f"preset must be 'paper' or 'reference', got {self.preset!r}")
-        if not self.worlds:
+        check_choice(self.preset, "preset", ("paper", "reference"))
+        worlds = _tuple_of(self.worlds, "worlds", "name")
+        if not worlds:
             raise ValueError("worlds must name at least one paper world")
-        for w in self.worlds:
-            paper_world(w)  # raises on an unknown name
-        for p in self.mixtures:
-            if not 0 <= p <= 1:
-                raise ValueError(f"mixtures must be probabilities in [0, 1], got {p!r}")
-        if not self.mixtures and not self.sensitive:
+        if len(set(worlds)) != len(worlds):
+            raise ValueError(f"worlds must not repeat a world, got {list(worlds)}")
+        mixtures = _tuple_of(self.mixtures, "mixtures", "number")
+        for p in mixtures:
+            check_probability(p, "each of mixtures (a probability of instructing)")
+        labels = [_mix_label(p) for p in mixtures]
+        if len(set(labels)) != len(labels):
+            raise ValueError(f"mixtures must not repeat a value, got {list(mixtures)}")
+        check_bool(self.sensitive, "sensitive")
+        if not mixtures and not self.sensitive:
             raise ValueError("no teachers: give mixtures or sensitive=True")
-        if self.seeds < 1:
-            raise ValueError(f"seeds must be >= 1, got {self.seeds!r}")
+        check_int(self.seeds, "seeds", 1)
+        check_int(self.seed, "seed", 0, MAX_SEED)
+        context = _tuple_of(self.violating_features, "violating_features", "int")
+        for name, value in (("worlds", worlds), ("mixtures", mixtures), ("violating_features", context)):
+            object.__setattr__(self, name, value)  # frozen: lists become tuples once, here
+        if not isinstance(self.ground, str):
+            raise ArgumentTypeError(f"ground must be a paper world name, got {self.ground!r}")
+        for w in (*worlds, self.ground):
+            paper_world(w, context)  # raises on an unknown name or a feature the world lacks
         self.learner_config()
         self.training_config()
 
@@ -135,6 +167,17 @@ class ExperimentConfig:
 
 def _mix_label(p: float) -> str:
     return f"{p:g}"
+
+
+def _tuple_of(values, name: str, kind) -> tuple:
+    """``values`` (a tuple or list) as a tuple, every item a ``kind``: "name", "int" or "number"."""
+    if not isinstance(values, (tuple, list)):
+        raise ArgumentTypeError(f"{name} must be a list, got {values!r}")
+    test = {"name": lambda v: isinstance(v, str), "int": is_int, "number": is_number}[kind]
+    for v in values:
+        if not test(v):
+            raise ArgumentTypeError(f"{name} must be a list of {kind}s, got {v!r} in {list(values)!r}")
+    return tuple(values)
 
 
 def make_teacher(world: World, label: str, preset: str = "paper") -> Teacher:
@@ -272,10 +315,85 @@ def _fmt(x) -> str:
     return "" if x is None or np.isnan(x) else f"{x:.6g}"
 
 
-def write_results(result: ExperimentResult, out: str | Path) -> dict[str, Path]:
-    """Write curves.csv, mean_curves.csv, summary.json and config.json into ``out``."""
+def check_output_folder(out) -> Path:
+    """``out`` as a Path if results can be written there, else a ValueError/OSError saying why.
+
+    ``out`` may be missing (it is created), or a folder that holds only :data:`OUTPUT_FILES`
+    (an earlier output folder: it is replaced as a whole, so no stale file remains). A file, or a
+    folder holding anything else, is refused: replacing it would delete what is not ours. The
+    parent must be a folder (created if missing) where a new folder can be made.
+    """
+    if not isinstance(out, (str, Path)) or str(out) == "":
+        raise ArgumentTypeError(f"out must be a folder path, got {out!r}")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    target = Path(os.path.realpath(out)) if out.is_symlink() else out
+    if target.exists() and not target.is_dir():
+        raise ValueError(f"output folder {str(out)!r} exists and is not a folder")
+    if target.is_dir():
+        _refuse_foreign(target, out)
+    parent = target.parent if str(target.parent) else Path(".")
+    existing = parent
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(13, f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not writable")
+    return out
+
+
+def _refuse_foreign(folder: Path, shown: Path) -> None:
+    try:
+        entries = sorted(os.listdir(folder))
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot read the output folder {str(shown)!r}: {e.strerror}") from None
+    foreign = [e for e in entries if e not in OUTPUT_FILES]
+    if foreign:
+        listed = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+        raise ValueError(
+            f"output folder {str(shown)!r} holds files that normlab did not write ({listed}); "
+            "it would be replaced as a whole: give a new folder or an earlier output folder"
+        )
+
+
+def output_stage(out):
+    """A context manager: a temporary folder beside ``out`` that becomes ``out`` when the block ends.
+
+    ``out`` is checked first (:func:`check_output_folder`) and the temporary folder made at once,
+    so a bad output path fails before any computing. On an exception (KeyboardInterrupt included)
+    the temporary folder is removed and ``out`` is left as it was.
+    """
+    out = check_output_folder(out)
+    return staged_directory(out, may_replace=lambda t: _refuse_foreign(t, out))
+
+
+def write_results(
+    result: ExperimentResult, out: str | Path, extra: Callable[[Path], None] | None = None
+) -> dict[str, Path]:
+    """Write curves.csv, mean_curves.csv, summary.json and config.json into ``out``, all or nothing.
+
+    The files are written into a temporary folder beside ``out`` (then ``extra(folder)``, which may
+    add figures) and the folder is moved into place as a whole (:func:`output_stage`): an
+    interrupted or failed write leaves ``out`` as it was, and a rerun into an earlier output
+    folder leaves no file of the earlier run. See :func:`check_output_folder` for what ``out``
+    may be. Returns the paths of the four files in ``out``.
+    """
+    with output_stage(out) as stage:
+        paths = write_files(result, stage)
+        if extra is not None:
+            extra(stage)
+    return final_paths(paths, out)
+
+
+def final_paths(paths: dict[str, Path], out) -> dict[str, Path]:
+    """The paths of files written into a stage of ``out``, once the stage has become ``out``."""
+    out = Path(out)
+    final = Path(os.path.realpath(out)) if out.is_symlink() else out
+    return {k: final / p.name for k, p in paths.items()}
+
+
+def write_files(result: ExperimentResult, out: Path) -> dict[str, Path]:
+    """Write the four result files into the existing folder ``out`` (no staging: see :func:`write_results`)."""
     n_features = result.conditions[0].runs[0].weights.shape[1]
     wcols = [f"w_{i}" for i in range(n_features)]
     paths = {}
@@ -364,9 +482,30 @@ def write_results(result: ExperimentResult, out: str | Path) -> dict[str, Path]:
 
 
 def load_config(path: str | Path) -> ExperimentConfig:
-    """The :class:`ExperimentConfig` stored in a ``config.json``."""
-    data = json.loads(Path(path).read_text())
+    """The :class:`ExperimentConfig` stored in a ``config.json``; ValueError/OSError naming what is wrong."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"config file {str(path)!r} is not UTF-8 text") from None
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot read the config file {str(path)!r}: {e.strerror}") from None
+    try:
+        data = json.loads(text)
+    except (json.JSONDecodeError, RecursionError, ValueError) as e:
+        raise ValueError(f"config file {str(path)!r} is not JSON ({getattr(e, 'msg', e)})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"config file {str(path)!r} must hold a JSON object, got {type(data).__name__}")
+    known = {f.name for f in fields(ExperimentConfig)}
+    unknown = sorted(set(data) - known, key=str)
+    if unknown:
+        raise ValueError(f"config file {str(path)!r} has unknown settings {unknown}")
     for key in ("worlds", "mixtures", "violating_features"):
         if key in data:
+            if not isinstance(data[key], list):
+                raise ValueError(f"config file {str(path)!r}: {key!r} must be a list, got {data[key]!r}")
             data[key] = tuple(data[key])
-    return ExperimentConfig(**data)
+    try:
+        return ExperimentConfig(**data)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"config file {str(path)!r}: {e}") from None

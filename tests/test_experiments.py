@@ -145,5 +145,6 @@ def test_cli_bad_input(tmp_path, capsys):
 
     assert main(["reproduce", "--preset", "paper", "--worlds", "9x9", "--out", str(tmp_path)]) == 2
     assert "9x9" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        main(["reproduce", "--mixtures", "a,b", "--out", str(tmp_path)])
+    assert main(["reproduce", "--mixtures", "a,b", "--out", str(tmp_path)]) == 2  # one line, no SystemExit
+    err = capsys.readouterr().err
+    assert "--mixtures" in err and len(err.strip().splitlines()) == 1
