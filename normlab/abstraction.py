@@ -18,6 +18,7 @@ from collections import Counter
 
 import numpy as np
 
+from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .feedback import Evaluation, Feedback, Instruction
 from .planning import as_weights
 from .worlds import Action, GridWorld, World
@@ -35,6 +36,8 @@ class StateAbstraction:
     """
 
     def __init__(self, ground: World, abstract: World, mapping) -> None:
+        check_world(ground, "ground")
+        check_world(abstract, "abstract")
         m = np.asarray(mapping)
         if m.shape != (ground.n_states,) or not np.issubdtype(m.dtype, np.integer):
             raise ValueError(f"mapping must be {ground.n_states} ints (one per ground state), got {m!r}")
@@ -114,12 +117,16 @@ def block_abstraction(ground: GridWorld, block=2, rule: str = "uniform") -> Stat
     features carry over (a violating feature no room keeps drops out).
     """
     if not isinstance(ground, GridWorld):
-        raise TypeError(f"block_abstraction needs a GridWorld, got {type(ground).__name__}")
-    br, bc = (block, block) if isinstance(block, (int, np.integer)) else tuple(block)
-    if br < 1 or bc < 1 or ground.rows % br or ground.cols % bc:
+        raise ArgumentTypeError(f"block_abstraction needs a GridWorld, got {type(ground).__name__}")
+    if isinstance(block, (int, np.integer)) and not isinstance(block, (bool, np.bool_)):
+        br = bc = check_int(block, "block", 1)
+    elif isinstance(block, (tuple, list)) and len(block) == 2:
+        br, bc = check_int(block[0], "block rows", 1), check_int(block[1], "block cols", 1)
+    else:
+        raise ArgumentTypeError(f"block must be an int or (rows, cols), got {block!r}")
+    if ground.rows % br or ground.cols % bc:
         raise ValueError(f"block {(br, bc)} must divide the {ground.rows}x{ground.cols} grid")
-    if rule not in ("uniform", "majority"):
-        raise ValueError(f"rule must be 'uniform' or 'majority', got {rule!r}")
+    check_choice(rule, "rule", ("uniform", "majority"))
     kr, kc = ground.rows // br, ground.cols // bc
     fmap = np.empty((kr, kc), dtype=np.int64)
     for i in range(kr):

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import ArgumentTypeError, check_int, check_world
 from .worlds import World
 
 __all__ = [
@@ -85,6 +86,10 @@ class EpisodeRules:
     @classmethod
     def of(cls, world: World, max_steps: int = 100, episodes: int | None = None) -> EpisodeRules:
         """The rules of ``world`` (deterministic, with start cells)."""
+        check_world(world)
+        max_steps = check_int(max_steps, "max_steps", 1)
+        if episodes is not None:
+            episodes = check_int(episodes, "episodes", 1)
         if not world.is_deterministic:
             raise ValueError(f"teaching episodes need a deterministic world; {world.name!r} is stochastic")
         starts = tuple(int(s) for s in world.start_states)
@@ -152,7 +157,7 @@ class SingleStream(Streams):
 
     def __init__(self, rng: np.random.Generator) -> None:
         if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+            raise ArgumentTypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
         self.learner = rng
 
     def start(self, episode: int) -> np.random.Generator:
@@ -168,7 +173,7 @@ class KeyedStreams(Streams):
     """
 
     def __init__(self, seed: int) -> None:
-        self.seed = int(seed)
+        self.seed = check_int(seed, "seed", 0)
         self.learner = np.random.default_rng([self.seed, STREAM_LEARNER])
 
     def start(self, episode: int) -> np.random.Generator:

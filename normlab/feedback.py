@@ -14,6 +14,8 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
+from .checks import ArgumentTypeError, check_number
+
 __all__ = [
     "Instruction",
     "Evaluation",
@@ -31,7 +33,7 @@ RATINGS: tuple[int, ...] = (-2, -1, 0, 1, 2)
 
 def _index(value, name: str) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {value!r}")
+        raise ArgumentTypeError(f"{name} must be an int, got {value!r}")
     if value < 0:
         raise ValueError(f"{name} must be >= 0, got {value}")
     return int(value)
@@ -83,7 +85,7 @@ class Evaluation:
         object.__setattr__(self, "action", _index(self.action, "action"))
         v = self.value
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise TypeError(f"evaluation value must be a number, got {v!r}")
+            raise ArgumentTypeError(f"evaluation value must be a number, got {v!r}")
         if not math.isfinite(float(v)):
             raise ValueError(f"evaluation value must be finite, got {v!r}")
         object.__setattr__(self, "value", float(v))
@@ -91,9 +93,10 @@ class Evaluation:
     @classmethod
     def from_rating(cls, state: int, action: int, rating: int, scale: float = 1.0) -> Evaluation:
         """A person's rating on the 5-point scale -2..+2, times ``scale``, as f."""
-        if isinstance(rating, bool) or rating not in RATINGS:
+        if isinstance(rating, (bool, np.bool_)) or not isinstance(rating, (int, np.integer)) or rating not in RATINGS:
             raise ValueError(f"rating must be one of {RATINGS}, got {rating!r}")
-        return cls(state, action, float(rating) * float(scale))
+        scale = check_number(scale, "rating scale", 0, low_open=True)
+        return cls(state, action, float(rating) * scale)
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "state": self.state, "action": self.action, "value": self.value}

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from .checks import ArgumentTypeError, check_bool, check_int
 from .teachers import DemonstrationTeacher
 
 if TYPE_CHECKING:
@@ -37,10 +36,8 @@ class ScriptedPerson:
     """
 
     def __init__(self, warmup: int = 5, instruct_after_setback: bool = True) -> None:
-        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
-            raise ValueError(f"warmup must be an int >= 0, got {warmup!r}")
-        self.warmup = warmup
-        self.instruct_after_setback = bool(instruct_after_setback)
+        self.warmup = check_int(warmup, "warmup", 0)
+        self.instruct_after_setback = check_bool(instruct_after_setback, "instruct_after_setback")
 
     def rating(self, session: TeachingSession, state: int, action: int) -> int:
         """The script's rating -2..+2 of ``action`` in ``state``."""
@@ -58,8 +55,11 @@ class ScriptedPerson:
 
     def teach(self, session: TeachingSession, n_steps: int) -> list[SessionStep]:
         """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``."""
-        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+        from .session import TeachingSession
+
+        if not isinstance(session, TeachingSession):
+            raise ArgumentTypeError(f"session must be a TeachingSession, got {type(session).__name__}")
+        n_steps = check_int(n_steps, "n_steps", 1)
         demo = DemonstrationTeacher(session.world)
         out = []
         for _ in range(int(n_steps)):

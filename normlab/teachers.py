@@ -25,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 
+from .checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability, check_world
 from .feedback import Evaluation, Feedback, Instruction
 from .worlds import Action, World
 
@@ -97,8 +98,10 @@ def path_costs(
         cost_to_go (S,) float, inf where no goal can be reached;
         actions (S,) int, -1 where no goal can be reached, STAY on goals.
     """
-    if goal not in ("nearest", "first"):
-        raise ValueError(f"goal must be 'nearest' or 'first', got {goal!r}")
+    check_world(world)
+    check_choice(goal, "goal", ("nearest", "first"))
+    step_cost = check_number(step_cost, "step_cost", 0)
+    violation_cost = check_number(violation_cost, "violation_cost", 0)
     goals = list(world.goal_states)
     if goal == "first":
         goals = goals[:1]
@@ -196,6 +199,10 @@ def context_reward(
     norm. With V = {3} this is the scripts' vector except that blue and orange,
     which the context does not prohibit, are not penalised.
     """
+    check_world(world)
+    goal_reward = check_number(goal_reward, "goal_reward")
+    violation_reward = check_number(violation_reward, "violation_reward")
+    step_reward = check_number(step_reward, "step_reward")
     feats = (
         world.violating_features
         if violating_features is None
@@ -221,7 +228,36 @@ def policy_evaluation(
     The scripts' own evaluation (reward on arrival, the last swept V) is
     :func:`scripts_advantage`.
     """
-    pi = np.asarray(policy, dtype=np.float64)
+    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 0)
+    return _policy_evaluation(pi, world, r, gamma, sweeps)
+
+
+def _evaluation_args(policy, world: World, reward_weights, gamma, sweeps, min_sweeps: int):
+    """The checked arguments of a policy evaluation: policy (..., S, A), w* (F,), gamma, sweeps."""
+    from .metrics import check_policy
+
+    pi = check_policy(policy, world).detach().cpu().numpy().astype(np.float64, copy=False)
+    r = _reward_weights(reward_weights, world)
+    gamma = check_number(gamma, "gamma", 0.0, 1.0)
+    if sweeps is not None:
+        sweeps = check_int(sweeps, "sweeps", min_sweeps)
+    return pi, r, gamma, sweeps
+
+
+def _reward_weights(reward_weights, world: World) -> np.ndarray:
+    try:
+        r = np.asarray(reward_weights, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(
+            f"reward_weights must be {world.n_features} numbers, got {reward_weights!r:.80}"
+        ) from None
+    if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
+        raise ValueError(f"reward_weights must be finite with shape ({world.n_features},), got {r!r}")
+    return r
+
+
+def _policy_evaluation(pi: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None):
+    """:func:`policy_evaluation` without the checks (the teacher's hot path)."""
     r = world.features_np @ np.asarray(reward_weights, dtype=np.float64)  # (S,)
     trans = world.transitions_np
     chain = np.einsum("...sa,saz->...sz", pi, trans)
@@ -242,6 +278,11 @@ def policy_evaluation(
 def advantage(policy, world: World, reward_weights, gamma: float, sweeps: int | None = None) -> np.ndarray:
     """A^pi(s, a) = Q^pi(s, a) - V^pi(s): policy (..., S, A) -> (..., S, A)."""
     q, v = policy_evaluation(policy, world, reward_weights, gamma, sweeps)
+    return q - v[..., None]
+
+
+def _advantage(pi: np.ndarray, world: World, reward_weights, gamma: float, sweeps: int | None) -> np.ndarray:
+    q, v = _policy_evaluation(np.asarray(pi, dtype=np.float64), world, reward_weights, gamma, sweeps)
     return q - v[..., None]
 
 
@@ -271,7 +312,8 @@ def scripts_advantage(
     for UP, RIGHT, DOWN, LEFT, STAY. :func:`advantage` is the paper's
     A^pi = Q^pi - V^pi with R* paid in the current state.
     """
-    return _shortest_decimal(_scripts_advantage_f32(policy, world, reward_weights, gamma, sweeps))
+    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 1)
+    return _shortest_decimal(_scripts_advantage_f32(pi, world, r, gamma, sweeps))
 
 
 def _scripts_advantage_f32(policy, world: World, reward_weights, gamma: float, sweeps: int) -> np.ndarray:
@@ -331,8 +373,8 @@ class EvaluativeTeacher(Teacher):
         violating_features: Sequence[int] | int | None = None,
         advantage: Literal["paper", "scripts"] = "paper",
     ) -> None:
-        if advantage not in ("paper", "scripts"):
-            raise ValueError(f"advantage must be 'paper' or 'scripts', got {advantage!r}")
+        check_world(world)
+        check_choice(advantage, "advantage", ("paper", "scripts"))
         if isinstance(reward, str):
             if reward == "context":
                 r = context_reward(world, violating_features)
@@ -343,17 +385,23 @@ class EvaluativeTeacher(Teacher):
             else:
                 raise ValueError(f"reward must be 'context', 'scripts' or an array, got {reward!r}")
         else:
-            r = np.asarray(reward, dtype=np.float64)
+            try:
+                r = np.asarray(reward, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ArgumentTypeError(
+                    f"reward must be 'context', 'scripts' or an array, got {reward!r:.80}"
+                ) from None
             if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
                 raise ValueError(f"reward must be finite with shape ({world.n_features},), got {r!r}")
         if gamma is None:
             gamma = 0.99 if advantage == "scripts" else 0.9
-        if not 0 <= gamma <= 1:
-            raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+        gamma = check_number(gamma, "gamma", 0.0, 1.0)
         if sweeps is None and advantage == "scripts":
             sweeps = 100
-        if sweeps is not None and (isinstance(sweeps, bool) or not isinstance(sweeps, int) or sweeps < 1):
-            raise ValueError(f"sweeps must be None or an int >= 1, got {sweeps!r}")
+        if sweeps is not None:
+            sweeps = check_int(sweeps, "sweeps", 1)
+        elif not gamma < 1:
+            raise ValueError(f"exact policy evaluation needs gamma < 1, got {gamma}; pass sweeps")
         self.world = world
         self.reward_weights = r
         self.gamma = float(gamma)
@@ -361,16 +409,19 @@ class EvaluativeTeacher(Teacher):
         self.advantage = advantage
 
     def advantages(self, policy: np.ndarray) -> np.ndarray:
-        """f (..., S, A) of policy (..., S, A) under R*, by the chosen ``advantage``."""
+        """f (..., S, A) of policy (..., S, A) under R*, by the chosen ``advantage`` (the policy is checked)."""
         if self.advantage == "scripts":
             return scripts_advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
         return advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
 
     def value(self, view: LearnerView) -> float:
+        """f of the view's proposal (its policy is the learner's own, so it is not checked again)."""
         if self.advantage == "scripts":  # the round trip for the one value handed out
             f = _scripts_advantage_f32(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
             return float(_shortest_decimal(f[view.state, view.action]))
-        return float(self.advantages(view.policy)[view.state, view.action])
+        return float(
+            _advantage(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)[view.state, view.action]
+        )
 
     def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Evaluation:
         return Evaluation(view.state, view.action, self.value(view))
@@ -386,8 +437,10 @@ class MixedTeacher(Teacher):
     """
 
     def __init__(self, demonstrator: DemonstrationTeacher, evaluator: EvaluativeTeacher, p_instruct: float) -> None:
-        if isinstance(p_instruct, bool) or not isinstance(p_instruct, (int, float)) or not 0 <= p_instruct <= 1:
-            raise ValueError(f"p_instruct must be a probability in [0, 1], got {p_instruct!r}")
+        p_instruct = check_probability(p_instruct, "p_instruct")
+        for name, part in (("demonstrator", demonstrator), ("evaluator", evaluator)):
+            if not callable(getattr(part, "feedback", None)):
+                raise ArgumentTypeError(f"{name} must be a normlab Teacher, got {part!r:.60}")
         self.demonstrator = demonstrator
         self.evaluator = evaluator
         self.p_instruct = float(p_instruct)
@@ -445,10 +498,12 @@ class LearnerSensitiveTeacher(MixedTeacher):
         memory: float = 0.9,
     ) -> None:
         super().__init__(demonstrator, evaluator, 1.0)
-        if rule not in ("findings", "scripts"):
-            raise ValueError(f"rule must be 'findings' or 'scripts', got {rule!r}")
-        if not 0 <= memory < 1:
-            raise ValueError(f"memory must lie in [0, 1), got {memory!r}")
+        check_choice(rule, "rule", ("findings", "scripts"))
+        bias, w_last, w_score, w_setback = (
+            check_number(v, n)
+            for v, n in ((bias, "bias"), (w_last, "w_last"), (w_score, "w_score"), (w_setback, "w_setback"))
+        )
+        memory = check_number(memory, "memory", 0.0, 1.0, high_open=True)
         self.rule = rule
         self.bias, self.w_last, self.w_score, self.w_setback = bias, w_last, w_score, w_setback
         self.memory = memory
@@ -485,12 +540,12 @@ class HumanTeacher(Teacher):
     """
 
     def __init__(self, rating_scale: float = 1.0) -> None:
-        self.rating_scale = float(rating_scale)
+        self.rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
         self._queue: deque[tuple[str, int]] = deque()
 
     def instruct(self, action: int) -> None:
         if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
-            raise TypeError(f"action must be an int or Action, got {action!r}")
+            raise ArgumentTypeError(f"action must be an int or Action, got {action!r}")
         self._queue.append(("instruction", int(action)))
 
     def evaluate(self, rating: int) -> None:

@@ -16,6 +16,8 @@ from enum import IntEnum
 import numpy as np
 import torch
 
+from .checks import ArgumentTypeError, check_int
+
 __all__ = [
     "Action",
     "Feature",
@@ -56,16 +58,23 @@ class Feature(IntEnum):
 FEATURE_NAMES: tuple[str, ...] = ("white", "blue", "orange", "yellow", "green")
 
 
+def _float_array(values, name: str, shape: str) -> np.ndarray:
+    try:
+        return np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise ArgumentTypeError(f"{name} must be numbers of shape {shape}, got {values!r:.80}") from None
+
+
 def _as_feature_tuple(values, name: str) -> tuple[int, ...]:
     if isinstance(values, (int, np.integer)) and not isinstance(values, bool):
         values = (int(values),)
     try:
         out = tuple(values)
     except TypeError:
-        raise TypeError(f"{name} must be an int or a sequence of ints, got {values!r}") from None
+        raise ArgumentTypeError(f"{name} must be an int or a sequence of ints, got {values!r}") from None
     for v in out:
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise TypeError(f"{name} must contain ints, got {v!r} in {values!r}")
+            raise ArgumentTypeError(f"{name} must contain ints, got {v!r} in {values!r}")
     return tuple(int(v) for v in out)
 
 
@@ -92,8 +101,10 @@ class World:
         start_features: Sequence[int] | int = (0,),
         name: str = "world",
     ) -> None:
-        phi = np.asarray(features, dtype=np.float64)
-        trans = np.asarray(transitions, dtype=np.float64)
+        phi = _float_array(features, "features", "(S, F)")
+        trans = _float_array(transitions, "transitions", "(S, A, S)")
+        if not isinstance(name, str):
+            raise ArgumentTypeError(f"name must be a string, got {name!r:.60}")
         if phi.ndim != 2 or phi.shape[0] == 0 or phi.shape[1] == 0:
             raise ValueError(f"features must have shape (S, F) with S, F > 0, got {phi.shape}")
         if not np.all(np.isfinite(phi)):
@@ -259,14 +270,14 @@ class World:
     # -- checks used by other modules ------------------------------------------------------------
     def check_state(self, state, name: str = "state") -> int:
         if isinstance(state, bool) or not isinstance(state, (int, np.integer)):
-            raise TypeError(f"{name} must be an int, got {state!r}")
+            raise ArgumentTypeError(f"{name} must be an int, got {state!r}")
         if not 0 <= int(state) < self.n_states:
             raise ValueError(f"{name} {state} is out of range: {self.name!r} has states 0..{self.n_states - 1}")
         return int(state)
 
     def check_action(self, action, name: str = "action") -> int:
         if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
-            raise TypeError(f"{name} must be an int or Action, got {action!r}")
+            raise ArgumentTypeError(f"{name} must be an int or Action, got {action!r}")
         if not 0 <= int(action) < self.n_actions:
             raise ValueError(f"{name} {action} is out of range: actions are 0..{self.n_actions - 1}")
         return int(action)
@@ -301,7 +312,7 @@ def parse_feature_map(feature_map) -> np.ndarray:
         try:
             rows = [list(r) for r in feature_map]
         except TypeError:
-            raise TypeError(f"feature_map must be rows of ints, got {feature_map!r}") from None
+            raise ArgumentTypeError(f"feature_map must be rows of ints, got {feature_map!r:.80}") from None
         lengths = {len(r) for r in rows}
         if len(lengths) > 1:
             raise ValueError(f"feature map is ragged: row lengths {[len(r) for r in rows]}")
@@ -384,6 +395,7 @@ class GridWorld(World):
 
     def state(self, row: int, col: int) -> int:
         """The state index of cell (row, col)."""
+        row, col = check_int(row, "row"), check_int(col, "col")
         if not (0 <= row < self.rows and 0 <= col < self.cols):
             raise ValueError(f"cell ({row}, {col}) is off the {self.rows}x{self.cols} grid")
         return row * self.cols + col
