@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import normlab as nl
+from normlab.learning import fast_plan
 
 
 def feed(learner, world):
@@ -127,3 +128,150 @@ def test_reset(world3):
     learner.instruct(6, 0)
     learner.reset()
     assert learner.buffer == () and learner.history == () and np.array_equal(learner.weights, np.zeros(5))
+
+
+# -- the two backends accept the same inputs, and an interrupted update changes nothing --------------
+def snapshot(learner) -> tuple:
+    return (
+        learner.weights.tobytes(),
+        learner.buffer,
+        len(learner.history),
+        learner.rng.bit_generator.state,
+    )
+
+
+@pytest.mark.parametrize("backend", ["fast", "torch"])
+@pytest.mark.parametrize("kind", ["instruction", "evaluation"])
+def test_an_interrupted_update_leaves_the_learner_as_it_was(world3, monkeypatch, backend, kind):
+    def fresh():
+        learner = nl.Learner(
+            world3, nl.LearnerConfig(instruction_steps=5), rng=np.random.default_rng(3), backend=backend
+        )
+        learner.instruct(6, nl.Action.UP)
+        return learner
+
+    learner = fresh()
+    before = snapshot(learner)
+
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(nl.Learner, f"_{kind}_update", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        learner.instruct(3, nl.Action.UP) if kind == "instruction" else learner.evaluate(6, 0, 1.0)
+    monkeypatch.undo()
+    assert snapshot(learner) == before  # the generator too: its draw was made on a copy
+    # and it goes on exactly as a learner that was never interrupted
+    ref = fresh()
+    learner.instruct(3, nl.Action.RIGHT)
+    ref.instruct(3, nl.Action.RIGHT)
+    assert snapshot(learner) == snapshot(ref)
+
+
+def test_a_real_sigint_during_the_commit_is_held_until_it_is_whole(world3, monkeypatch):
+    import signal
+
+    learner = nl.Learner(world3, nl.LearnerConfig(instruction_steps=5), rng=np.random.default_rng(3))
+    real_step = nl.LearnerStep
+
+    def ctrl_c_then_record(*a, **k):  # LearnerStep is built just before the commit block
+        signal.raise_signal(signal.SIGINT)
+        return real_step(*a, **k)
+
+    monkeypatch.setattr("normlab.learning.LearnerStep", ctrl_c_then_record)
+    with pytest.raises(KeyboardInterrupt):
+        learner.instruct(6, nl.Action.UP)
+    monkeypatch.undo()
+    # the interrupt arrived before the commit: nothing changed
+    assert len(learner.history) == 0 and learner.buffer == () and not learner.weights.any()
+
+
+def test_prepare_changes_nothing_and_commit_refuses_a_moved_generator(world3):
+    learner = nl.Learner(world3, rng=np.random.default_rng(5))
+    state = learner.rng.bit_generator.state
+    pending = learner.prepare(nl.Instruction(6, 0))
+    assert learner.rng.bit_generator.state == state and learner.buffer == ()
+    learner.rng.random()
+    with pytest.raises(RuntimeError, match="generator moved"):
+        learner.commit(pending, learner.compute_update(pending))
+    with pytest.raises(RuntimeError, match="older state"):
+        p2 = learner.prepare(nl.Instruction(6, 0))
+        learner.give(nl.Instruction(6, 0))
+        learner.commit(p2, learner.compute_update(p2))
+
+
+@pytest.mark.parametrize("backend", ["fast", "torch"])
+def test_clipped_ratio_survives_an_underflowed_probability(world3, backend):
+    """pi(a|s) = 0 in float64 (beta |Q| > 745): the ratio's limit sign(f), in both backends."""
+    w = np.array([0.0, 0.0, 0.0, -200.0, 0.0])
+    cfg = nl.LearnerConfig(evaluation_scaling="clipped_ratio")
+    learner = nl.Learner(world3, cfg, backend=backend, weights=w)
+    s, a = world3.state(1, 0), nl.Action.RIGHT  # RIGHT enters the yellow centre
+    assert learner.policy[s, a] == 0.0
+    for f in (2.0, -2.0, 0.0):
+        step = nl.Learner(world3, cfg, backend=backend, weights=w).evaluate(s, a, f)
+        assert np.all(np.isfinite(step.weights))
+
+
+def test_clipped_ratio_backends_agree_at_underflow(world3):
+    w = np.array([0.0, 0.0, 0.0, -200.0, 0.0])
+    cfg = nl.LearnerConfig(evaluation_scaling="clipped_ratio")
+    s, a = world3.state(1, 0), nl.Action.RIGHT
+    fast = nl.Learner(world3, cfg, backend="fast", weights=w).evaluate(s, a, -3.0).weights
+    torch_ = nl.Learner(world3, cfg, backend="torch", weights=w).evaluate(s, a, -3.0).weights
+    np.testing.assert_allclose(fast, torch_, atol=1e-9)
+
+
+BAD_PLANNER = [
+    (dict(beta=float("nan")), ValueError),
+    (dict(beta=float("inf")), ValueError),
+    (dict(beta=0.0), ValueError),
+    (dict(beta="10"), TypeError),
+    (dict(beta=True), TypeError),
+    (dict(gamma=float("nan")), ValueError),
+    (dict(gamma=1.5), ValueError),
+    (dict(gamma=None), TypeError),
+    (dict(iterations=0), ValueError),
+    (dict(iterations=2.0), TypeError),
+    (dict(learning_rate=float("inf")), ValueError),
+    (dict(learning_rate=-1e-3), ValueError),
+    (dict(instruction_steps=np.float64(3)), TypeError),
+    (dict(evaluation_scaling="exact"), ValueError),
+]
+
+
+@pytest.mark.parametrize("kwargs, exc", BAD_PLANNER, ids=[str(k) for k, _ in BAD_PLANNER])
+def test_backends_refuse_the_same_parameters(world3, kwargs, exc):
+    with pytest.raises(exc, match=next(iter(kwargs))):
+        nl.LearnerConfig(**kwargs)
+    planner = {k: v for k, v in kwargs.items() if k in ("beta", "gamma", "iterations")}
+    if planner:
+        args = {"beta": 10.0, "gamma": 0.9, "iterations": 50, **planner}
+        with pytest.raises(exc, match=next(iter(planner))):
+            nl.soft_value_iteration(world3, np.zeros(5), **args)
+        with pytest.raises(exc, match=next(iter(planner))):
+            fast_plan(world3, np.zeros((1, 5)), args["beta"], args["gamma"], args["iterations"])
+
+
+@pytest.mark.parametrize("weights", [[np.nan] * 5, [np.inf] * 5, [0.0] * 4, "abc", [[0.0] * 5] * 2])
+def test_backends_refuse_the_same_weights(world3, weights):
+    errors = []
+    for backend in ("fast", "torch"):
+        with pytest.raises((ValueError, TypeError)) as e:
+            nl.Learner(world3, backend=backend, weights=weights)
+        errors.append(type(e.value))
+    assert errors[0] is errors[1]
+
+
+def test_backends_refuse_the_same_feedback(world3):
+    for bad in (nl.Instruction(99, 0), nl.Evaluation(0, 7, 1.0), "up", None):
+        errors = []
+        for backend in ("fast", "torch"):
+            learner = nl.Learner(world3, backend=backend)
+            with pytest.raises((ValueError, TypeError)) as e:
+                learner.give(bad)
+            errors.append((type(e.value), str(e.value)))
+            assert (
+                learner.history == () and learner.rng.bit_generator.state == nl.Learner(world3).rng.bit_generator.state
+            )
+        assert errors[0] == errors[1]

@@ -3,6 +3,7 @@ import pytest
 import torch
 
 import normlab as nl
+from normlab.training import kernel_metrics
 
 
 def test_w0_values_match_the_scripts(world6, world3):
@@ -63,3 +64,49 @@ def test_metrics_reject_bad_policies(world3):
         nl.violation_rate(np.full((9, 5), 0.2), world3, definition="other")
     with pytest.raises(ValueError, match="horizon"):
         nl.goal_success(np.full((9, 5), 0.2), world3, horizon=-1)
+
+
+@pytest.mark.parametrize(
+    "fn",
+    [
+        lambda pi, w: nl.goal_success(pi, w),
+        lambda pi, w: nl.violation_rate(pi, w),
+        lambda pi, w: nl.markov_chain(torch.as_tensor(pi), w),
+        lambda pi, w: kernel_metrics(w, pi[None]),
+    ],
+    ids=["goal_success", "violation_rate", "markov_chain", "kernel_metrics"],
+)
+def test_non_stochastic_policies_are_refused_everywhere(world3, fn):
+    pi = np.full((world3.n_states, world3.n_actions), 0.2)
+    fn(pi, world3)  # a uniform policy is fine
+    pi[4] = [0.5, 0.5, 0.5, 0.0, 0.0]  # a row that sums to 1.5
+    with pytest.raises(ValueError, match=r"stochastic.*row \[(0, )?4\] sums to 1.5"):
+        fn(pi, world3)
+    with pytest.raises(ValueError, match="finite"):
+        fn(np.full((world3.n_states, world3.n_actions), np.nan), world3)
+    with pytest.raises(TypeError, match="World"):
+        fn(np.full((world3.n_states, world3.n_actions), 0.2), "3x3")
+
+
+def test_float32_policies_pass_the_row_check(world6):
+    pi = nl.soft_value_iteration(world6, torch.randn(5, dtype=torch.float32)).policy
+    assert pi.dtype == torch.float32
+    assert 0 <= float(nl.goal_success(pi, world6)) <= 1
+
+
+def test_metric_arguments_are_checked(world3):
+    pi = np.full((world3.n_states, world3.n_actions), 0.2)
+    for bad in (1.5, True, -1, np.float64(2)):
+        with pytest.raises(ValueError, match="horizon"):
+            nl.goal_success(pi, world3, horizon=bad)
+        with pytest.raises(ValueError, match="horizon"):
+            kernel_metrics(world3, pi[None], horizon=bad)
+    assert float(nl.goal_success(pi, world3, horizon=np.int64(3))) == pytest.approx(
+        float(nl.goal_success(pi, world3, horizon=3))
+    )
+    with pytest.raises(ValueError, match="definition"):
+        nl.violation_rate(pi, world3, definition="strict")
+    with pytest.raises(ValueError, match="definition"):
+        kernel_metrics(world3, pi[None], definition="strict")
+    with pytest.raises(TypeError, match="policy must be numbers"):
+        nl.goal_success([["a"] * 5] * 9, world3)

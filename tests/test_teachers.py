@@ -253,3 +253,53 @@ def test_is_optimal_counts_ties(world6):
     s = world6.state(1, 0)
     assert demo.is_optimal(s, A.RIGHT)
     assert not demo.is_optimal(s, A.DOWN)
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda w: nl.DemonstrationTeacher(w, step_cost=NAN), "step_cost"),
+        (lambda w: nl.DemonstrationTeacher(w, violation_cost=INF), "violation_cost"),
+        (lambda w: nl.DemonstrationTeacher(w, step_cost=-1), "step_cost"),
+        (lambda w: nl.DemonstrationTeacher("3x3"), "World"),
+        (lambda w: nl.context_reward(w, goal_reward=NAN), "goal_reward"),
+        (lambda w: nl.context_reward(w, step_reward="x"), "step_reward"),
+        (lambda w: nl.EvaluativeTeacher(w, gamma=NAN), "gamma"),
+        (lambda w: nl.EvaluativeTeacher(w, gamma="0.9"), "gamma"),
+        (lambda w: nl.EvaluativeTeacher(w, gamma=1.0), "gamma < 1"),
+        (lambda w: nl.EvaluativeTeacher(w, sweeps=2.7), "sweeps"),
+        (lambda w: nl.EvaluativeTeacher(w, reward=[NAN] * 5), "reward"),
+        (lambda w: nl.EvaluativeTeacher(w, reward=["a"] * 5), "reward"),
+        (lambda w: nl.MixedTeacher(nl.DemonstrationTeacher(w), nl.EvaluativeTeacher(w), NAN), "p_instruct"),
+        (lambda w: nl.MixedTeacher("demo", nl.EvaluativeTeacher(w), 0.5), "demonstrator"),
+        (lambda w: nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(w), nl.EvaluativeTeacher(w), bias=INF), "bias"),
+        (lambda w: nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(w), nl.EvaluativeTeacher(w), memory=1), "memory"),
+        (
+            lambda w: nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(w), nl.EvaluativeTeacher(w), w_score=NAN),
+            "w_score",
+        ),
+        (lambda w: nl.HumanTeacher(rating_scale=NAN), "rating_scale"),
+        (lambda w: nl.HumanTeacher(rating_scale=0), "rating_scale"),
+        (lambda w: nl.policy_evaluation(np.full((9, 5), 0.2), w, np.ones(5), 0.9, sweeps=2.5), "sweeps"),
+        (lambda w: nl.policy_evaluation(np.full((9, 5), 0.2), w, np.ones(5), NAN), "gamma"),
+        (lambda w: nl.policy_evaluation(np.full((9, 5), 0.3), w, np.ones(5), 0.9), "stochastic"),
+        (lambda w: nl.advantage(np.full((9, 5), 0.2), w, [NAN] * 5, 0.9), "reward_weights"),
+        (lambda w: nl.scripts_advantage(np.full((9, 5), 0.2), w, nl.SCRIPTS_REWARD, gamma=INF), "gamma"),
+        (lambda w: nl.Evaluation.from_rating(0, 0, 1, scale=NAN), "scale"),
+        (lambda w: nl.Evaluation.from_rating(0, 0, 1.0), "rating"),
+    ],
+)
+def test_non_finite_and_wrong_type_parameters_are_named(world3, make, match):
+    with pytest.raises(ValueError, match=match):
+        make(world3)
+
+
+def test_numpy_scalars_are_accepted_like_python_numbers(world3):
+    t = nl.MixedTeacher(
+        nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3, gamma=np.float32(0.9)), np.float64(0.5)
+    )
+    assert t.p_instruct == 0.5 and t.evaluator.gamma == pytest.approx(0.9)
+    assert nl.EvaluativeTeacher(world3, sweeps=np.int64(20)).sweeps == 20

@@ -92,3 +92,56 @@ def test_bad_training_arguments(world3):
         nl.train_batch(world3, [t, t], [np.random.default_rng(0), np.random.default_rng(1)])
     with pytest.raises(ValueError, match="one teacher per generator"):
         nl.train_batch(world3, [mixed(world3, 0.5)], [])
+
+
+class Boom(Exception):
+    pass
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, Boom])
+def test_an_interrupted_run_leaves_generators_and_teachers_as_they_were(world3, exc):
+    def teachers():
+        return [
+            nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(world3), nl.EvaluativeTeacher(world3)),
+            mixed(world3, 0.5),
+        ]
+
+    ts, rngs = teachers(), [np.random.default_rng(1), nl.episode.KeyedStreams(4)]
+    states = [rngs[0].bit_generator.state, rngs[1].learner.bit_generator.state]
+    calls = []
+
+    def progress(n):
+        calls.append(n)
+        if len(calls) == 7:
+            raise exc
+
+    with pytest.raises(exc):
+        nl.train_batch(world3, ts, rngs, config=SMALL, progress=progress)
+    assert [rngs[0].bit_generator.state, rngs[1].learner.bit_generator.state] == states
+    assert ts[0].score == 0.0 and ts[0].last_good is None  # the teacher's memory is back at the start
+    again = nl.train_batch(world3, ts, rngs, config=SMALL)
+    ref = nl.train_batch(world3, teachers(), [np.random.default_rng(1), nl.episode.KeyedStreams(4)], config=SMALL)
+    for a, b in zip(again, ref):
+        assert np.array_equal(a.weights, b.weights) and np.array_equal(a.kind, b.kind)
+
+
+def test_training_refuses_wrong_types_and_shared_generators(world3):
+    t1, t2 = mixed(world3, 0.5), mixed(world3, 0.5)
+    g = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="own generator"):
+        nl.train_batch(world3, [t1, t2], [g, g])
+    with pytest.raises(TypeError, match="Teacher"):
+        nl.train(world3, "teacher", g)
+    with pytest.raises(TypeError, match="World"):
+        nl.train("3x3", t1, g)
+    with pytest.raises(TypeError, match="LearnerConfig"):
+        nl.train(world3, t1, g, learner_config={"beta": 10})
+    with pytest.raises(TypeError, match="TrainingConfig"):
+        nl.train(world3, t1, g, config={"episodes": 1})
+    with pytest.raises(TypeError, match="rngs"):
+        nl.train(world3, t1, 0)
+    with pytest.raises(TypeError, match="progress"):
+        nl.train_batch(world3, [t1], [g], progress=3)
+    with pytest.raises(ValueError, match="horizon"):
+        nl.TrainingConfig(horizon=-1)
+    assert nl.TrainingConfig(horizon=np.int64(5)).horizon == 5

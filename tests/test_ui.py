@@ -215,3 +215,60 @@ def test_panel_output_carries_its_static_twin(panel):
     assert cfg["figure2"] == "normlab-figure2.js"
     again = TeachingSession.from_json(cfg["session"])  # the static panel starts from this very session
     assert again.to_json() == panel.session.to_json()
+
+
+# -- an interrupt during a click (Ctrl-C, or the kernel's interrupt button) ------------------------------
+def _interrupt(*a, **k):
+    raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize(
+    "click",
+    [
+        lambda p: p.instruct_buttons[nl.Action.UP].click(),
+        lambda p: p.evaluate_buttons[2].click(),
+        lambda p: p.teacher_button.click(),
+    ],
+    ids=["instruct", "evaluate", "teacher"],
+)
+def test_an_interrupted_click_leaves_the_panels_session_unchanged(panel, monkeypatch, tmp_path, click):
+    panel.instruct_buttons[nl.Action.UP].click()
+    before, shown = panel.session.to_json(), step_shown(panel)
+    monkeypatch.setattr("normlab.learning.Learner._instruction_update", _interrupt)
+    monkeypatch.setattr("normlab.learning.Learner._evaluation_update", _interrupt)
+    with pytest.raises(KeyboardInterrupt):  # the panel does not swallow an interrupt
+        click(panel)
+    monkeypatch.undo()
+    assert panel.session.to_json() == before and step_shown(panel) == shown  # nothing half-done
+    path = tmp_path / "s.json"
+    panel.path.value = str(path)
+    panel.save_button.click()
+    assert TeachingSession.load(path).to_json() == before
+    panel.instruct_buttons[nl.Action.RIGHT].click()  # and teaching goes on
+    assert not is_error(panel) and step_shown(panel) == shown + 1
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="normlab/ui.py: TeachingPanel._run catches Exception only, so after an interrupt that lands "
+    "between steps of 'Let the teacher continue' the view is not redrawn (the session itself is whole)",
+)
+def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monkeypatch):
+    real = nl.episode.advance
+    calls = []
+
+    def interrupt_third(*a, **k):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr("normlab.episode.advance", interrupt_third)
+    panel.teacher_steps.value = 5
+    try:
+        panel.teacher_button.click()
+    except KeyboardInterrupt:
+        pass
+    monkeypatch.undo()
+    assert panel.session.n_steps == 2  # the two finished steps are kept, whole
+    assert step_shown(panel) == 2

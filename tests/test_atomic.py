@@ -1,0 +1,110 @@
+import os
+import signal
+import stat
+import threading
+
+import pytest
+
+from normlab.atomic import atomic_write_text, deferred_interrupts, staged_directory
+
+
+def test_an_interrupt_in_the_block_is_delivered_after_it():
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with deferred_interrupts():
+            signal.raise_signal(signal.SIGINT)  # a Ctrl-C in the middle of a commit
+            done.append("the rest of the commit")
+    assert done == ["the rest of the commit"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_nested_blocks_hand_the_interrupt_outwards():
+    order = []
+    with pytest.raises(KeyboardInterrupt):
+        with deferred_interrupts():
+            with deferred_interrupts():
+                signal.raise_signal(signal.SIGINT)
+            order.append("inner block ended without raising")
+    assert order == ["inner block ended without raising"]
+
+
+def test_a_custom_handler_is_called_once_and_restored():
+    calls = []
+    old = signal.signal(signal.SIGINT, lambda s, f: calls.append(s))
+    try:
+        with deferred_interrupts():
+            signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
+            assert calls == []
+        assert calls == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def test_off_the_main_thread_it_is_a_plain_block():
+    out = []
+
+    def work():
+        with deferred_interrupts():
+            out.append(signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+
+    t = threading.Thread(target=work)
+    t.start()
+    t.join()
+    assert out == [True]
+
+
+def test_atomic_write_keeps_mode_and_follows_symlinks(tmp_path):
+    real = tmp_path / "real.json"
+    real.write_text("old")
+    real.chmod(0o640)
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    atomic_write_text(link, "new")
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert real.read_text() == "new" and stat.S_IMODE(real.stat().st_mode) == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.json", "real.json"]
+
+
+def test_a_new_file_gets_the_umask_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        atomic_write_text(tmp_path / "new.json", "x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "new.json").stat().st_mode) == 0o644
+
+
+def test_errors_name_the_users_path_not_the_temporary_file(tmp_path):
+    missing = tmp_path / "no" / "such" / "dir" / "s.json"
+    with pytest.raises(FileNotFoundError) as e:
+        atomic_write_text(missing, "x")
+    assert str(missing) in str(e.value) and ".tmp" not in str(e.value)
+
+
+def test_staged_directory_is_whole_or_absent(tmp_path):
+    out = tmp_path / "out"
+    with staged_directory(out) as folder:
+        (folder / "a.txt").write_text("1")
+        assert not out.exists()
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt"]
+    with pytest.raises(KeyboardInterrupt):
+        with staged_directory(out) as folder:
+            (folder / "b.txt").write_text("half")
+            raise KeyboardInterrupt
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt"]  # untouched
+    with staged_directory(out) as folder:
+        (folder / "c.txt").write_text("2")
+    assert sorted(p.name for p in out.iterdir()) == ["c.txt"]  # replaced whole: no stale a.txt
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_staged_directory_may_refuse_to_replace(tmp_path):
+    (tmp_path / "out").mkdir()
+
+    def refuse(path):
+        raise ValueError(f"not replacing {path}")
+
+    with pytest.raises(ValueError, match="not replacing"):
+        staged_directory(tmp_path / "out", may_replace=refuse)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
