@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PYTEST := $(BIN)/python -m pytest -p no:cacheprovider
 
-.PHONY: setup test unit js-test lint format book book-assets live nbval browser bench reproduce clean
+.PHONY: setup test unit fuzz js-test lint format book book-assets live nbval browser bench reproduce clean
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -28,6 +28,10 @@ format: setup
 
 unit: setup
 	$(PYTEST) -q tests --ignore=tests/browser
+
+## fuzz: the property-based session tests and the loader fuzz with ten times the examples of make unit
+fuzz: setup
+	NORMLAB_EXAMPLES_SCALE=10 $(PYTEST) -q tests/test_session_properties.py tests/test_session_fuzz.py
 
 ## js-test: the JavaScript twin of the teaching maths against normlab's vectors (node --test)
 js-test:

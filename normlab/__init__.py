@@ -20,6 +20,7 @@ from .learning import (
 from .metrics import goal_success, markov_chain, violation_rate
 from .planning import Plan, hard_value_iteration, soft_value_iteration
 from .session import TeachingSession
+from .session_limits import Limits
 from .teachers import (
     SCRIPTS_REWARD,
     DemonstrationTeacher,
@@ -59,6 +60,7 @@ __all__ = [
     "LearnerSensitiveTeacher",
     "LearnerStep",
     "LearnerView",
+    "Limits",
     "MixedTeacher",
     "NoPathError",
     "PAPER_MAPS",

@@ -261,7 +261,7 @@ def step_from_dict(
     proposed = file_int(r["proposed_action"], at, "proposed_action", 0, top_a)
     action = file_int(r["action"], at, "action", -1, top_a)
     rating = r["rating"]
-    if rating is not None and (isinstance(rating, bool) or rating not in RATINGS or not isinstance(rating, int)):
+    if rating is not None and (isinstance(rating, bool) or not isinstance(rating, int) or rating not in RATINGS):
         raise ValueError(f"session file: step {i} has rating {short(rating)}, not one of {RATINGS}")
     value = math.nan if r["value"] is None else file_number(r["value"], at, "value")
     if kind == "instruction" and action < 0:
@@ -516,7 +516,7 @@ def world_from_spec(spec, limits: Limits = DEFAULT_LIMITS, where: str = "world")
     if not isinstance(spec, dict) or "type" not in spec:
         raise ValueError(f"session file: '{where}' must be an object with a 'type', got {short(spec)}")
     kind = spec["type"]
-    if kind not in _SPEC_KEYS:
+    if not isinstance(kind, str) or kind not in _SPEC_KEYS:
         raise ValueError(f"session file: unknown world type {short(kind)}")
     missing = sorted(_SPEC_KEYS[kind] - set(spec))
     if missing:
@@ -590,18 +590,37 @@ def read_text(source, limits: Limits = DEFAULT_LIMITS) -> str:
     return source
 
 
-def _no_constants(name: str):
-    raise ValueError(f"not a normlab session: the data holds {name}, which JSON does not allow (a number is needed)")
+class _NotANumber:
+    """What the JSON extensions NaN, Infinity and -Infinity parse to: no number, so every field check refuses it."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"{self.name} (not a JSON number)"
 
 
 def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
-    """Session JSON (str, bytes or dict) -> a checked dict; ValueError naming what is wrong."""
+    """Session JSON (str, bytes or dict) -> a checked dict; ValueError naming what is wrong.
+
+    A dict must be JSON data (what ``json.loads`` gives): it is passed through JSON once, so
+    that tuples, numpy values, NaN or objects in it are refused or normalised like text.
+    """
     if isinstance(source, dict):
-        d = source
+        try:
+            d = json.loads(json.dumps(source, allow_nan=True), parse_constant=_NotANumber)
+        except (TypeError, RecursionError) as e:
+            raise ValueError(f"not a normlab session: the dict is not JSON data ({e})") from None
+        except ValueError as e:
+            if str(e).startswith("not a normlab session"):
+                raise
+            raise ValueError(f"not a normlab session: the dict is not JSON data ({e})") from None
     else:
         text = read_text(source, limits)
         try:
-            d = json.loads(text, parse_constant=_no_constants)
+            d = json.loads(text, parse_constant=_NotANumber)
         except json.JSONDecodeError as e:
             raise ValueError(f"not a normlab session: the data is not JSON ({e.msg} at line {e.lineno})") from None
         except RecursionError:

@@ -60,7 +60,7 @@ FEATURE_NAMES: tuple[str, ...] = ("white", "blue", "orange", "yellow", "green")
 
 def _float_array(values, name: str, shape: str) -> np.ndarray:
     try:
-        return np.asarray(values, dtype=np.float64)
+        return np.array(values, dtype=np.float64)  # a copy: the world cannot change under its caller's feet
     except (TypeError, ValueError, OverflowError):
         raise ArgumentTypeError(f"{name} must be numbers of shape {shape}, got {values!r:.80}") from None
 

@@ -296,19 +296,32 @@ def test_every_malformed_field_is_a_value_error_that_names_it(path, value, match
         TeachingSession.from_json(edited(d, path, value))  # as a dict: JSON text cannot even hold 1e999
 
 
+def test_nan_and_infinity_in_a_file_name_their_field():
+    text = small(n=1).to_json(indent=None)
+    with pytest.raises(ValueError, match=r"'seed' must be an integer.*got NaN"):
+        TeachingSession.from_json(text.replace('"seed": 2', '"seed": NaN'))
+    first = json.loads(text)["steps"][0]["weights"][0]
+    with pytest.raises(ValueError, match=r"step 1 'weights\[0\]' must be a number, got -Infinity"):
+        TeachingSession.from_json(text.replace(repr(first), "-Infinity", 1))
+    d = small(n=1).to_dict()
+    d["rating_scale"] = float("inf")  # a dict handed over directly goes through JSON too
+    with pytest.raises(ValueError, match="'rating_scale' must be a number, got Infinity"):
+        TeachingSession.from_json(d)
+
+
 @pytest.mark.parametrize(
-    "text, match",
+    "source, match",
     [
-        ('{"format": "normlab.teaching-session", "version": 1, "x": NaN}', "NaN"),
-        ('{"format": "normlab.teaching-session", "version": 1, "x": -Infinity}', "Infinity"),
         ("[" * 50_000 + "]" * 50_000, "nested too deeply|not JSON"),
         ('{"format": "normlab.teaching-session", "version": 1, "seed": ' + "9" * 5000 + "}", "not usable JSON"),
         (b"\xef\xbb\xbf{}", "not JSON|format"),
+        ({"format": "normlab.teaching-session", "x": object()}, "not JSON data"),
+        ({"format": "normlab.teaching-session", "x": np.float32(1)}, "not JSON data"),
     ],
 )
-def test_hostile_json_is_a_value_error(text, match):
+def test_hostile_json_is_a_value_error(source, match):
     with pytest.raises(ValueError, match=match):
-        TeachingSession.from_json(text)
+        TeachingSession.from_json(source)
 
 
 # -- bounded work ------------------------------------------------------------------------------------
