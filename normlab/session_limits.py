@@ -49,7 +49,7 @@ class Limits:
     """
 
     max_bytes: int = 64 * 2**20
-    """Size of the file (64 MiB; a 10,000-step session is about 12 MiB)."""
+    """Size of the file (64 MiB; a 10,000-step session of the 6x6 is about 7 MB)."""
     max_recorded_steps: int = 50_000
     """Recorded steps (the replay takes every one)."""
     max_states: int = 1024
