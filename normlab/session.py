@@ -557,7 +557,7 @@ class TeachingSession:
         ]
         ground = None if session.abstraction is None else (session.ground.n_states, session.ground.n_actions)
         work = replay_work([r.kind for r in steps], session.config, (w.n_states, w.n_actions), ground)
-        limits.check("max_work", work, "a replay of this many cell sweeps")
+        limits.check("max_work", work, "the work of its replay (cell sweeps)")
         check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
         try:
             session._replay_steps(steps, check)
@@ -582,10 +582,11 @@ class TeachingSession:
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"no session file at {str(path)!r}")
-        cap = (limits if isinstance(limits, Limits) else DEFAULT_LIMITS).max_bytes
+        lim = limits if isinstance(limits, Limits) else DEFAULT_LIMITS
         try:
+            lim.check("max_bytes", path.stat().st_size, "its size in bytes")
             with open(path, "rb") as f:
-                data = f.read(cap + 1)
+                data = f.read(lim.max_bytes + 1)  # a file that grows meanwhile is still bounded
         except OSError as e:
             raise type(e)(e.errno, f"cannot read {str(path)!r}: {e.strerror}") from None
         return cls.from_json(data, world=world, strict=strict, tolerance=tolerance, limits=limits)

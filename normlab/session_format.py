@@ -463,14 +463,14 @@ def read_text(source, limits: Limits = DEFAULT_LIMITS) -> str:
     """Session JSON as text: str, or UTF-8 bytes; at most ``limits.max_bytes`` of it."""
     if isinstance(source, (bytes, bytearray, memoryview)):
         data = bytes(source)
-        limits.check("max_bytes", len(data), "reading a file of this many bytes")
+        limits.check("max_bytes", len(data), "its size in bytes")
         try:
             return data.decode("utf-8")
         except UnicodeDecodeError:
             raise ValueError("session data is not UTF-8 text: not a normlab session file") from None
     if not isinstance(source, str):
         raise TypeError(f"session JSON must be str or bytes, got {type(source).__name__}")
-    limits.check("max_bytes", len(source), "reading a file of this many characters")
+    limits.check("max_bytes", len(source), "its size in characters")
     return source
 
 
@@ -529,7 +529,7 @@ def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
         raise ValueError(f"session file has unknown fields {short(unknown)} (a file of a newer normlab?)")
     if not isinstance(d["steps"], list):
         raise ValueError(f"session file: 'steps' must be a list, got {type(d['steps']).__name__}")
-    limits.check("max_recorded_steps", len(d["steps"]), "a replay of this many recorded steps")
+    limits.check("max_recorded_steps", len(d["steps"]), "the number of its recorded steps")
     if d.get("producer") is not None:
         file_str(d["producer"], "", "producer")
     if d.get("n_steps") is not None and file_int(d["n_steps"], "", "n_steps", 0) != len(d["steps"]):

@@ -76,11 +76,11 @@ class Limits:
                 check_int(v, f"Limits.{f.name}", 1)
 
     def check(self, name: str, value: float, what: str) -> None:
-        """Raise ValueError if ``value`` exceeds the limit ``name`` (a field of this class)."""
+        """Raise ValueError if ``value`` (``what`` the file asks for) exceeds the limit ``name``."""
         limit = getattr(self, name)
         if value > limit:
             raise ValueError(
-                f"session file asks for {what} = {value:.3g}, over the loader's limit {name} = {limit:.3g}; "
+                f"session file is over the loader's limit {name} = {limit:,.6g}: {what} is {value:,.6g}; "
                 f"if you trust the file, load it with limits=Limits({name}=...)"
             )
 

@@ -60,13 +60,13 @@ def _grid(rows, where: str, key: str, limits: Limits, n_cols_max: int, kind: str
     rows = file_list(rows, where, key)
     if not rows:
         raise ValueError(f"session file: {where}'{key}' must not be empty")
-    limits.check("max_states", len(rows), f"a world of at least {len(rows)} states")
+    limits.check("max_states", len(rows), "the number of states of its world (at least)")
     for j, row in enumerate(rows):
         file_list(row, where, f"{key}[{j}]", n_cols_max)
     if len({len(r) for r in rows}) != 1:
         raise ValueError(f"session file: {where}'{key}' is ragged (rows of {sorted({len(r) for r in rows})} entries)")
     n_cells = len(rows) * (len(rows[0]) if kind == "cells" else 1)
-    limits.check("max_states", n_cells, f"a world of {n_cells} states")
+    limits.check("max_states", n_cells, "the number of states of its world")
     return rows
 
 

@@ -354,7 +354,7 @@ def test_the_limits_name_themselves_and_can_be_raised_on_purpose():
     with pytest.raises(ValueError, match="max_bytes"):
         TeachingSession.from_json(json.dumps(d), limits=Limits(max_bytes=100))
     big = edited(d, ["config", "iterations"], 2000)
-    with pytest.raises(ValueError, match="max_iterations = 1e\\+03"):
+    with pytest.raises(ValueError, match="max_iterations = 1,000: config.iterations .* is 2,000"):
         TeachingSession.from_json(big, strict=False)
     assert TeachingSession.from_json(big, strict=False, limits=Limits(max_iterations=2000)).config.iterations == 2000
     with pytest.raises(ValueError, match="Limits.max_states"):
