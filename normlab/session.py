@@ -476,7 +476,10 @@ class TeachingSession:
             "version": VERSION,
             "producer": PRODUCER,
             "world": self._world_spec,
-            "teach_on": teach_on_to_json(self._teach_on),
+            # a StateAbstraction is written as the session uses it: its abstract world under this context
+            "teach_on": teach_on_to_json(
+                self.abstraction if isinstance(self._teach_on, StateAbstraction) else self._teach_on
+            ),
             "config": config_to_json(self.config),
             "seed": self.seed,
             "rating_scale": self.rating_scale,

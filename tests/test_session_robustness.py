@@ -410,3 +410,12 @@ def test_seed_and_numbers_of_the_session_are_checked():
         with pytest.raises(ValueError, match=match):
             TeachingSession("3x3", **kw)
     assert TeachingSession("3x3", rating_scale=np.float32(0.5)).rating_scale == 0.5
+
+
+def test_an_abstraction_is_saved_under_the_sessions_context():
+    six = nl.paper_world("6x6")
+    s = TeachingSession(six, context=(1, 3), teach_on=nl.block_abstraction(six, 2), config=FAST)
+    s.run_teacher(2)
+    d = s.to_dict()
+    assert d["teach_on"]["world"]["violating_features"] == d["world"]["violating_features"] == [1, 3]
+    assert TeachingSession.from_json(d).to_dict() == d
