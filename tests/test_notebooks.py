@@ -68,7 +68,7 @@ def should_have_output(source: str) -> bool:
 def test_every_chapter_in_the_toc_is_here():
     listed = re.findall(r"file: book/(\d\d_\w+)", TOC)
     assert listed == [p.stem for p in CHAPTERS]
-    assert len(CHAPTERS) == 10
+    assert len(CHAPTERS) == len(listed) >= 11
 
 
 def test_should_have_output_examples():
