@@ -251,6 +251,13 @@ class TeachingPanel(_StaticTwin, W.VBox):
         t0 = time.perf_counter()
         try:
             result = action()
+        except KeyboardInterrupt:
+            # a kernel interrupt: the session is whole (a step is all or nothing), so show what it holds
+            try:
+                self.refresh()
+            finally:
+                self._say(f"interrupted: the session keeps its {self.session.n_steps} whole steps", ok=False)
+            raise
         except (ValueError, TypeError, OSError) as e:
             self._say(f"not done: {escape(str(e))}", ok=False)
             return False

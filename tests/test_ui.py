@@ -248,11 +248,6 @@ def test_an_interrupted_click_leaves_the_panels_session_unchanged(panel, monkeyp
     assert not is_error(panel) and step_shown(panel) == shown + 1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="normlab/ui.py: TeachingPanel._run catches Exception only, so after an interrupt that lands "
-    "between steps of 'Let the teacher continue' the view is not redrawn (the session itself is whole)",
-)
 def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monkeypatch):
     real = nl.episode.advance
     calls = []
@@ -272,3 +267,4 @@ def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monk
     monkeypatch.undo()
     assert panel.session.n_steps == 2  # the two finished steps are kept, whole
     assert step_shown(panel) == 2
+    assert "interrupted: the session keeps its 2 whole steps" in panel.status.value

@@ -11,7 +11,8 @@ import { fromRating, instruction, Learner, RATINGS } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
 import { learnerConfig, plan } from "./planning.js";
 import {
-  FORMAT, PRODUCER, VERSION, paperNameOf, parseSession, stepFromDict, stepToDict, worldFromSpec, worldSpec,
+  FORMAT, PRODUCER, VERSION, checkLimit, compareStep, paperNameOf, parseSession, replayWork, stepFromDict, stepToDict,
+  worldFromSpec, worldSpec,
 } from "./session_format.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
 import { ACTIONS, GridWorld, paperWorld } from "./worlds.js";
@@ -290,20 +291,21 @@ export function sessionFromDict(source, { tolerance = null, world = null } = {})
   } catch (e) {
     throw new Error(`session file has bad settings: ${e.message}`);
   }
-  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, session.world.nFeatures));
+  const w = session.world;
+  checkLimit("maxStates", session.ground.nStates, "world states");
+  checkLimit("maxFeatures", w.nFeatures, "features");
+  checkLimit("maxIterations", session.config.iterations, "sweeps of Algorithm 1");
+  checkLimit("maxInstructionSteps", session.config.instruction_steps, "gradient steps per instruction");
+  checkLimit("maxInstructionBatch", session.config.instruction_batch, "instruction batch");
+  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, w.nFeatures));
+  const groundSize = session.abstraction ? [session.ground.nStates, session.ground.nActions] : null;
+  checkLimit("maxWork", replayWork(steps.map((r) => r.kind), session.config, [w.nStates, w.nActions], groundSize), "cell sweeps of replay work");
   try {
     session._replaySteps(steps);
   } catch (e) {
     throw new Error(`session file does not replay: ${e.message}`);
   }
   const tol = tolerance ?? (d.producer === PRODUCER ? 0 : CROSS_TOLERANCE);
-  steps.forEach((rec, i) => {
-    const mine = session._steps[i].weights;
-    for (let f = 0; f < mine.length; f++) {
-      if (!(Math.abs(mine[f] - rec.weights[f]) <= tol)) {
-        throw new Error(`session file does not replay within ${tol}: weights differ at step ${rec.step} (recorded ${Array.from(rec.weights)}, replayed ${Array.from(mine)})`);
-      }
-    }
-  });
+  steps.forEach((rec, i) => compareStep(rec, session._steps[i], tol));
   return session;
 }

@@ -83,13 +83,57 @@ export function stepToDict(r) {
   };
 }
 
-const KEYS = ["step", "episode", "state", "proposed_action", "policy", "kind", "action", "rating", "value", "source",
-  "weights", "goal_success", "violations", "ground_goal_success", "ground_violations", "next_state", "episode_done"];
+/** The fields of a step's JSON object (all required; no others): normlab.session_format.STEP_KEYS. */
+export const STEP_KEYS = Object.freeze(["step", "episode", "state", "proposed_action", "policy", "kind", "action", "rating",
+  "value", "source", "weights", "goal_success", "violations", "ground_goal_success", "ground_violations", "next_state",
+  "episode_done"]);
+const KEYS = STEP_KEYS;
+/** The fields of a session file (normlab.session_format.SESSION_KEYS): no others are accepted. */
+export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config", "seed", "steps", "producer", "teach_on",
+  "rating_scale", "max_steps", "n_steps"]);
+
+/**
+ * Bounds on what a file may ask the page to replay (normlab.session_limits.Limits, with a smaller
+ * budget of work: a page should answer within seconds). Work counts cell sweeps as replay_work does.
+ */
+export const LIMITS = Object.freeze({
+  maxBytes: 64 * 2 ** 20, maxRecordedSteps: 50000, maxStates: 1024, maxActions: 8, maxFeatures: 256,
+  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 5e9,
+});
+
+/** Cell sweeps of replaying steps of ``kinds`` (normlab.session_limits.replay_work). */
+export function replayWork(kinds, config, [s, a], ground = null) {
+  const plan = config.iterations * s * a;
+  let measure = plan + s * s * a;
+  if (ground) measure += config.iterations * ground[0] * ground[1] + ground[0] * ground[0] * ground[1];
+  const nInstr = kinds.filter((k) => k === "instruction").length, nEval = kinds.filter((k) => k === "evaluation").length;
+  return kinds.length * measure + nInstr * 2 * plan * config.instruction_steps + nEval * 2 * plan;
+}
+
+/** Raise unless ``value`` (``what`` the file asks for) is within the limit ``name``. */
+export function checkLimit(name, value, what, limits = LIMITS) {
+  if (value > limits[name]) {
+    throw new Error(`session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`);
+  }
+}
 
 /** The i-th (1-based) step of a file, checked (normlab.session_format.step_from_dict). */
 export function stepFromDict(r, i, nFeatures) {
   if (!r || typeof r !== "object" || Array.isArray(r)) throw new Error(`session file: step ${i} must be an object`);
   for (const k of KEYS) if (!(k in r)) throw new Error(`session file: step ${i} lacks '${k}'`);
+  const unknown = Object.keys(r).filter((k) => !KEYS.includes(k)).sort();
+  if (unknown.length) throw new Error(`session file: step ${i} has unknown fields ${JSON.stringify(unknown)}`);
+  if (!STEP_KINDS.includes(r.kind)) throw new Error(`session file: step ${i} has unknown kind ${JSON.stringify(r.kind)}`);
+  if (!SOURCES.includes(r.source)) throw new Error(`session file: step ${i} has unknown source ${JSON.stringify(r.source)}`);
+  if (typeof r.episode_done !== "boolean") throw new Error(`session file: step ${i} has 'episode_done' ${JSON.stringify(r.episode_done)}, not true or false`);
+  for (const k of ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"]) {
+    if (r[k] !== null && !(typeof r[k] === "number" && Number.isFinite(r[k]))) {
+      throw new Error(`session file: step ${i} has '${k}' ${JSON.stringify(r[k])}, not a finite number or null`);
+    }
+  }
+  if (!Array.isArray(r.policy) || !r.policy.every((x) => typeof x === "number" && Number.isFinite(x))) {
+    throw new Error(`session file: step ${i} has a 'policy' that is not a list of finite numbers`);
+  }
   if (!STEP_KINDS.includes(r.kind)) throw new Error(`session file: step ${i} has unknown kind ${JSON.stringify(r.kind)}`);
   if (r.rating !== null && !RATINGS.includes(r.rating)) {
     throw new Error(`session file: step ${i} has rating ${JSON.stringify(r.rating)}, not one of [-2, -1, 0, 1, 2]`);
@@ -98,7 +142,7 @@ export function stepFromDict(r, i, nFeatures) {
     if (!Number.isInteger(r[k])) throw new Error(`session file: step ${i} is malformed ('${k}' must be an int, got ${JSON.stringify(r[k])})`);
   }
   if (r.step !== i) throw new Error(`session file: step ${i} is numbered ${r.step}`);
-  if (!Array.isArray(r.weights) || r.weights.length !== nFeatures || !r.weights.every((x) => typeof x === "number")) {
+  if (!Array.isArray(r.weights) || r.weights.length !== nFeatures || !r.weights.every((x) => typeof x === "number" && Number.isFinite(x))) {
     throw new Error(`session file: step ${i} weights must have ${nFeatures} entries`);
   }
   const value = r.value === null ? NaN : r.value;
@@ -129,6 +173,7 @@ export function stepFromDict(r, i, nFeatures) {
 export function parseSession(source) {
   let d = source;
   if (typeof source === "string") {
+    checkLimit("maxBytes", source.length, "characters");
     try {
       d = JSON.parse(source);
     } catch (e) {
@@ -139,6 +184,41 @@ export function parseSession(source) {
   if (d.format !== FORMAT) throw new Error(`not a normlab session: format is ${JSON.stringify(d.format)}, expected '${FORMAT}'`);
   if (d.version !== VERSION) throw new Error(`unsupported session version ${JSON.stringify(d.version)}: this reader reads version ${VERSION} only`);
   for (const k of ["world", "config", "seed", "steps"]) if (!(k in d)) throw new Error(`session file lacks the field '${k}'`);
+  const unknown = Object.keys(d).filter((k) => !SESSION_KEYS.includes(k)).sort();
+  if (unknown.length) throw new Error(`session file has unknown fields ${JSON.stringify(unknown)} (a file of a newer normlab?)`);
   if (!Array.isArray(d.steps)) throw new Error("session file: 'steps' must be a list");
+  checkLimit("maxRecordedSteps", d.steps.length, "recorded steps");
+  if (d.n_steps !== undefined && d.n_steps !== null && d.n_steps !== d.steps.length) {
+    throw new Error(`session file: 'n_steps' is ${JSON.stringify(d.n_steps)} but the file holds ${d.steps.length} steps`);
+  }
   return d;
+}
+
+const same = (a, b, tol) => (Number.isNaN(a) && Number.isNaN(b)) || a === b || Math.abs(a - b) <= tol;
+
+/**
+ * Raise unless every recorded field of a step equals the replayed one (normlab.session_format.compare_step):
+ * integers, strings and flags exactly, the evaluation value exactly, numbers within ``tol``.
+ */
+export function compareStep(recorded, replayed, tol) {
+  const n = recorded.step;
+  const differ = (key, mine, theirs) => {
+    const what = key === "weights" ? "weights differ" : `'${key}' differs`;
+    throw new Error(`session file does not replay within ${tol}: ${what} at step ${n} (recorded ${JSON.stringify(Array.from([].concat(theirs))).slice(0, 200)}, replayed ${JSON.stringify(Array.from([].concat(mine))).slice(0, 200)})`);
+  };
+  for (const [key, mine, theirs] of [["episode", replayed.episode, recorded.episode], ["state", replayed.state, recorded.state],
+    ["proposed_action", replayed.proposal.action, recorded.proposal.action], ["kind", replayed.kind, recorded.kind],
+    ["action", replayed.action, recorded.action], ["rating", replayed.rating, recorded.rating],
+    ["source", replayed.source, recorded.source], ["next_state", replayed.nextState, recorded.nextState],
+    ["episode_done", replayed.episodeDone, recorded.episodeDone]]) {
+    if (mine !== theirs) differ(key, mine, theirs);
+  }
+  if (!same(replayed.value, recorded.value, 0)) differ("value", replayed.value, recorded.value);
+  for (const [key, mine, theirs] of [["weights", replayed.weights, recorded.weights], ["policy", replayed.proposal.policy, recorded.proposal.policy]]) {
+    if (mine.length !== theirs.length || !Array.from(mine).every((x, i) => same(x, theirs[i], tol))) differ(key, Array.from(mine), Array.from(theirs));
+  }
+  for (const [key, mine, theirs] of [["goal_success", replayed.goalSuccess, recorded.goalSuccess], ["violations", replayed.violations, recorded.violations],
+    ["ground_goal_success", replayed.groundGoalSuccess, recorded.groundGoalSuccess], ["ground_violations", replayed.groundViolations, recorded.groundViolations]]) {
+    if (!same(mine, theirs, tol)) differ(key, mine, theirs);
+  }
 }

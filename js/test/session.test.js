@@ -119,3 +119,20 @@ test("tampered and foreign files are refused with the reason", () => {
   const six = new TeachingSession({ world: "6x6" }).ground;
   assert.throws(() => sessionFromDict(py, { world: six }), /session of world '3x3', not of '6x6'/);
 });
+
+test("strict loading compares every recorded field and bounds the work, as normlab does", () => {
+  const py = V["3x3 clipped"].session;
+  const edit = (fn) => { const d = JSON.parse(JSON.stringify(py)); fn(d); return d; };
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[3].policy[0] += 1e-6; })), /'policy' differs at step 4|policy/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[7].goal_success += 1e-6; })), /'goal_success' differs at step 8/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[2].next_state = (d.steps[2].next_state + 1) % 9; })), /'next_state' differs at step 3/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[0].mood = "happy"; })), /step 1 has unknown fields \["mood"\]/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.extra = 1; })), /unknown fields \["extra"\]/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[1].episode_done = "yes"; })), /'episode_done' "yes"/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.n_steps = 3; })), /'n_steps' is 3/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.config.instruction_steps = 20000; })), /maxInstructionSteps/);
+  const big = JSON.parse(JSON.stringify(V["6x6 cells"].session));
+  big.config.instruction_steps = 9000; // 118 instructions x 9000 gradient steps: refused before any replay
+  assert.throws(() => sessionFromDict(big), /replay work = .*over the page's limit maxWork/);
+  assert.equal(sessionFromDict(py).nSteps, py.n_steps); // the untouched file still loads
+});
