@@ -50,7 +50,7 @@ EvaluationScaling = Literal["paper", "clipped_ratio"]
 
 @dataclass(frozen=True)
 class LearnerConfig:
-    """Hyperparameters of the learner (paper / reference-notes defaults)."""
+    """Hyperparameters of the learner: the authors' scripts' values (reference notes); the paper gives none of them."""
 
     beta: float = 10.0
     """Softmax inverse temperature of the planner."""

@@ -133,10 +133,11 @@ def soft_value_iteration(
     Args:
         world: the MDP/R.
         weights: (..., F) reward weights w; a float tensor keeps its autograd graph.
-        beta: softmax inverse temperature (> 0); paper 10.
-        gamma: discount in [0, 1]; paper 0.9.
-        iterations: number of sweeps (no convergence test); paper 50.
-        detach_initial: treat V_0 = R as a constant for gradients (scripts).
+        beta: softmax inverse temperature (> 0); 10 as in the authors' scripts (the paper gives no value).
+        gamma: discount in [0, 1]; 0.9 as in the scripts (no value in the paper).
+        iterations: number of sweeps (no convergence test); 50 as in the scripts (the paper: "while not
+            converged or under max iterations").
+        detach_initial: treat V_0 = R as a constant for gradients (the scripts' choice).
 
     Returns:
         :class:`Plan` with q (..., S, A), v (..., S), policy (..., S, A).
