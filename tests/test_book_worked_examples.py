@@ -86,7 +86,7 @@ def test_chapter3_planner_beta_is_teacher_beta_times_gamma(world6):
     ],
 )
 def test_exercise_answers_agree_with_the_solutions_text(label, by_hand):
-    assert exercises.check(label, by_hand) == f"{label}: correct."
+    assert exercises.verdict(label, by_hand) == f"{label}: correct."
 
 
 def test_instruct_exercise_answer_is_the_one_the_solution_prints():

@@ -10,15 +10,16 @@ def test_every_check_computes_its_answer():
         exercises.answer_of(label)  # computes without error
 
 
-def test_check_messages(capsys):
-    assert exercises.check("ex-worlds-count", None).endswith(
-        "not answered yet: replace None by your answer and run the cell again."
+def test_verdicts_and_the_printed_check(capsys):
+    assert exercises.verdict("ex-worlds-count", None) == (
+        "ex-worlds-count: not answered yet (replace None by your answer, run again)."
     )
-    assert exercises.check("ex-worlds-count", 8) == "ex-worlds-count: correct."
-    wrong = exercises.check("ex-worlds-count", 2)
+    assert exercises.verdict("ex-worlds-count", 8) == "ex-worlds-count: correct."
+    wrong = exercises.verdict("ex-worlds-count", 2)
     assert wrong.startswith("ex-worlds-count: not quite (2).") and "Hint" in wrong
-    assert "no such exercise" in exercises.check("ex-nope", 1)
-    assert "correct" in capsys.readouterr().out  # printed for the notebook reader
+    assert "no such exercise" in exercises.verdict("ex-nope", 1)
+    assert exercises.check("ex-worlds-count", 8) is None  # a cell ending with it shows the verdict once
+    assert capsys.readouterr().out == "ex-worlds-count: correct.\n"
     with pytest.raises(ValueError, match="no exercise"):
         exercises.answer_of("ex-nope")
 

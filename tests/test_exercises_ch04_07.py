@@ -27,7 +27,7 @@ HAND_ANSWERS = {
 
 @pytest.mark.parametrize("label", sorted(HAND_ANSWERS))
 def test_the_hand_answer_is_correct(label, capsys):
-    assert exercises.check(label, HAND_ANSWERS[label]) == f"{label}: correct."
+    assert exercises.verdict(label, HAND_ANSWERS[label]) == f"{label}: correct."
 
 
 @pytest.mark.parametrize(
@@ -41,7 +41,7 @@ def test_the_hand_answer_is_correct(label, capsys):
     ],
 )
 def test_a_wrong_answer_gets_the_hint(label, wrong, capsys):
-    message = exercises.check(label, wrong)
+    message = exercises.verdict(label, wrong)
     assert message.startswith(f"{label}: not quite") and "Hint" in message
 
 

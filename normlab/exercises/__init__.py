@@ -6,9 +6,14 @@ computes the right answer from normlab itself, so no answer is hard-coded in a n
 tells the reader whether their value is right without raising, so a notebook with an
 unanswered exercise still runs top to bottom (the book's cells are tests too):
 
-    >>> from normlab.exercises import check
+    >>> from normlab.exercises import check, verdict
     >>> check("ex-worlds-count", None)
-    'ex-worlds-count: not answered yet: replace None by your answer and run the cell again.'
+    ex-worlds-count: not answered yet (replace None by your answer, run again).
+    >>> verdict("ex-worlds-count", 8)
+    'ex-worlds-count: correct.'
+
+:func:`check` prints the verdict (and returns nothing, so a cell that ends with it shows it
+once); :func:`verdict` returns it without printing, for solutions that assert on it.
 
 Shape letters: as in the rest of normlab.
 """
@@ -23,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Check", "register", "check", "checks", "answer_of"]
+__all__ = ["Check", "register", "check", "verdict", "checks", "answer_of"]
 
 
 @dataclass(frozen=True)
@@ -95,18 +100,19 @@ def _same(mine, right, tolerance: float) -> bool:
     return a.shape == b.shape and bool(np.all(np.abs(a - b) <= tolerance))
 
 
-def check(label: str, mine) -> str:
-    """Say whether ``mine`` answers exercise ``label``; prints and returns the message (never raises)."""
+def verdict(label: str, mine) -> str:
+    """Whether ``mine`` answers exercise ``label``: "correct", "not quite" (with a hint) or "not answered yet"."""
     table = checks()
     if label not in table:
-        msg = f"{label}: no such exercise (known: {', '.join(sorted(table))})"
-    elif mine is None or mine is Ellipsis or (isinstance(mine, float) and math.isnan(mine)):
-        msg = f"{label}: not answered yet: replace None by your answer and run the cell again."
-    else:
-        c = table[label]
-        if _same(mine, c.answer(), c.tolerance):
-            msg = f"{label}: correct."
-        else:
-            msg = f"{label}: not quite ({mine!r})." + (f" Hint: {c.hint}" if c.hint else "")
-    print(msg)
-    return msg
+        return f"{label}: no such exercise (known: {', '.join(sorted(table))})"
+    if mine is None or mine is Ellipsis or (isinstance(mine, float) and math.isnan(mine)):
+        return f"{label}: not answered yet (replace None by your answer, run again)."
+    c = table[label]
+    if _same(mine, c.answer(), c.tolerance):
+        return f"{label}: correct."
+    return f"{label}: not quite ({mine!r})." + (f" Hint: {c.hint}" if c.hint else "")
+
+
+def check(label: str, mine) -> None:
+    """Print the :func:`verdict` of ``mine`` for exercise ``label`` (never raises; returns None)."""
+    print(verdict(label, mine))
