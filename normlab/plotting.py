@@ -349,14 +349,22 @@ def draw_policy(world, policy, ax=None, threshold: float = style.ARROWS.threshol
 
 
 def _robust_range(v: np.ndarray) -> tuple[float, float]:
-    """Colour range of ``v`` without its outliers (beyond 3 interquartile ranges of the quartiles)."""
+    """Colour range of ``v`` without its outliers (beyond 3 interquartile ranges of the quartiles).
+
+    When the values without the outliers span less than 5% of the whole range (most values equal,
+    a few that matter: a map of where something happens), the whole range is used instead.
+    """
     finite = v[np.isfinite(v)]
     if finite.size == 0:
         return 0.0, 1.0
     q1, q3 = np.percentile(finite, [25, 75])
     spread = max(q3 - q1, 1e-12 * max(1.0, abs(q3)))
     inliers = finite[(finite >= q1 - 3 * spread) & (finite <= q3 + 3 * spread)]
-    return float(inliers.min()), float(inliers.max())
+    lo, hi = float(inliers.min()), float(inliers.max())
+    full = float(finite.max() - finite.min())
+    if full > 0 and hi - lo < 0.05 * full:
+        return float(finite.min()), float(finite.max())
+    return lo, hi
 
 
 def draw_values(
@@ -433,6 +441,7 @@ def draw_values(
     ]
     bar = ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04, extend=extend)
     bar.ax.tick_params(labelsize=_FS["tick"])
+    bar.ax.yaxis.get_offset_text().set_fontsize(_FS["tick"])  # e.g. "1e-6" above the ticks
     _frame(ax, world, title)
     return ax
 

@@ -8,17 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import style
 from .study import MIXTURES, StudyResult
 
 __all__ = ["plot_p_evaluate", "plot_tradeoff", "group_colours"]
 
 
-def _axes(ax, figsize=(6, 4)):
+def _axes(ax):
+    """``ax``, or a new Axes in the book's style, sized for the column (normlab.plotting.subplots)."""
     if ax is not None:
         return ax
-    import matplotlib.pyplot as plt
+    from .plotting import subplots
 
-    return plt.subplots(figsize=figsize, layout="constrained")[1]
+    return subplots()[1]
 
 
 def group_colours(result: StudyResult) -> dict[str, str]:
@@ -47,7 +49,7 @@ def plot_p_evaluate(result: StudyResult, ax=None):
     ax.set_xlabel(f"step of the session (bins of {result.config.bin_size})")
     ax.set_ylabel("P(evaluate)")
     ax.set_title("Evaluating over the course of a session")
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=style.FONT_SIZES["legend"], loc="best")
     return ax
 
 
@@ -80,7 +82,7 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
                 [vx], [vy], marker="s", s=46, color=shade(0.25 + 0.75 * p), edgecolor="k", lw=0.5, zorder=2, label=label
             )
         for p, vx, vy in (pts[0], pts[-1]):
-            ax.annotate(f"A:E {p:g}:{1 - p:g}", (vx, vy), textcoords="offset points", xytext=(5, -10), fontsize=7)
+            ax.annotate(f"A:E {p:g}:{1 - p:g}", (vx, vy), textcoords="offset points", xytext=(5, -10), fontsize=style.FONT_SIZES["tick"])
     for g in sorted({e["group"] for e in rows}):
         sub = [e for e in rows if e["group"] == g]
         ax.scatter(
@@ -97,5 +99,5 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
     ax.set_ylabel("final goal success")
     ax.set_title(f"{condition} condition: sessions against the mixtures")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=style.FONT_SIZES["legend"], loc="best")
     return ax

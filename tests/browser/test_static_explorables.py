@@ -88,7 +88,7 @@ class Page:
         self.page.goto(url, wait_until="load")
         self.page.wait_for_function(
             "() => [...document.querySelectorAll('.normlab-explorable')].every(e => e.dataset.mounted === 'yes')",
-            timeout=20000,
+            timeout=60000,  # generous: CI machines are small and busy
         )
 
     def text(self, selector: str) -> str:
