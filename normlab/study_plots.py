@@ -53,11 +53,12 @@ def plot_p_evaluate(result: StudyResult, ax=None):
     return ax
 
 
-def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax=None):
+def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax=None, legend: bool = True):
     """Each session of a Figure 2 ``condition`` ("6x6" or "3x3"): final goal success against
     ``x`` = ``"violations"`` (final) or ``"instructions"`` (its teaching effort), with the seven
     mixtures as reference points. A mixture's point is the mean, over these sessions, of its
-    seed-mean curve at each session's own number of steps (instructions: P times the steps)."""
+    seed-mean curve at each session's own number of steps (instructions: P times the steps).
+    ``legend=False`` leaves the legend out (for the other panels of a grid)."""
     if x not in ("violations", "instructions"):
         raise ValueError(f"x must be 'violations' or 'instructions', got {x!r}")
     ax = _axes(ax)
@@ -77,12 +78,18 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
         shade = mpl.colormaps["Greys"]
         ax.plot([q[1] for q in pts], [q[2] for q in pts], "--", color="0.6", lw=1, zorder=1)
         for p, vx, vy in pts:
-            label = "Figure 2 mixtures (dark: more instruction)" if p == pts[0][0] else None
+            label = "Figure 2 mixtures" if p == pts[0][0] else None
             ax.scatter(
                 [vx], [vy], marker="s", s=46, color=shade(0.25 + 0.75 * p), edgecolor="k", lw=0.5, zorder=2, label=label
             )
         for p, vx, vy in (pts[0], pts[-1]):
-            ax.annotate(f"A:E {p:g}:{1 - p:g}", (vx, vy), textcoords="offset points", xytext=(5, -10), fontsize=style.FONT_SIZES["tick"])
+            ax.annotate(
+                f"A:E {p:g}:{1 - p:g}",
+                (vx, vy),
+                textcoords="offset points",
+                xytext=(5, -10),
+                fontsize=style.FONT_SIZES["tick"],
+            )
     for g in sorted({e["group"] for e in rows}):
         sub = [e for e in rows if e["group"] == g]
         ax.scatter(
@@ -97,7 +104,7 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel("final violations" if x == "violations" else "instructions given")
     ax.set_ylabel("final goal success")
-    ax.set_title(f"{condition} condition: sessions against the mixtures")
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=style.FONT_SIZES["legend"], loc="best")
+    ax.set_title(f"{condition}: goal success vs {'violations' if x == 'violations' else 'effort'}")
+    if legend and ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=style.FONT_SIZES["legend"], loc="best", frameon=False)
     return ax

@@ -49,6 +49,11 @@ def lab(tmp_path_factory):
     serve = tmp / "book"
     serve.mkdir()
     shutil.copy(NOTEBOOK, serve / NOTEBOOK.name)
+    shutil.copytree(NOTEBOOK.parent / "data", serve / "data")  # the chapter loads a session file from there
+    # JupyterLab 4 renders only the cells in view ("windowing"); the panel must stay in the DOM
+    tracker = tmp / "settings" / "@jupyterlab" / "notebook-extension" / "tracker.jupyterlab-settings"
+    tracker.parent.mkdir(parents=True)
+    tracker.write_text('{"windowingMode": "none"}')
     port = _free_port()
     env = dict(os.environ)
     bindir = str(Path(sys.executable).parent)
