@@ -44,9 +44,16 @@ from .abstraction import StateAbstraction, block_abstraction
 from .atomic import staged_directory
 from .checks import ArgumentTypeError, check_bool, check_choice, check_int, check_probability, is_int, is_number
 from .learning import LearnerConfig, fast_plan
-from .teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerSensitiveTeacher, MixedTeacher, Teacher
+from .teachers import (
+    DemonstrationTeacher,
+    EvaluativeTeacher,
+    LearnerSensitiveTeacher,
+    MixedTeacher,
+    Teacher,
+    check_sensitive_params,
+)
 from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
-from .worlds import World, paper_world
+from .worlds import World, named_world
 
 __all__ = [
     "ExperimentConfig",
@@ -64,6 +71,8 @@ __all__ = [
     "OUTPUT_FILES",
     "load_config",
     "pad_curves",
+    "run_runs",
+    "SENSITIVE_FIELDS",
 ]
 
 #: Figure 2's P(instruct) values, from pure demonstration to pure evaluation.
@@ -89,7 +98,8 @@ class ExperimentConfig:
     """Everything that defines a Figure-2 run (written to ``config.json``)."""
 
     worlds: tuple[str, ...] = ("6x6", "3x3")
-    """Paper worlds to train on; the 3x3 is the abstraction of the 6x6."""
+    """Worlds to train on (:func:`~normlab.worlds.named_world`: paper worlds or generated
+    ``"rooms-RxC"``); the 3x3 is the abstraction of the 6x6."""
     mixtures: tuple[float, ...] = PAPER_MIXTURES
     """P(instruct) of each fixed-mixture teacher."""
     sensitive: bool = True
@@ -114,6 +124,18 @@ class ExperimentConfig:
     """The context V (Fig. 2: {3})."""
     ground: str = "6x6"
     """Ground world on which weights learned on a smaller world are also evaluated."""
+    sensitive_rule: Literal["findings", "scripts"] = "findings"
+    """The learner-sensitive teacher's ``rule`` (:class:`~normlab.teachers.LearnerSensitiveTeacher`)."""
+    sensitive_bias: float = 2.0
+    """Its ``bias``: the logit of instructing at the start."""
+    sensitive_w_last: float = 1.0
+    """Its ``w_last``: how much an appropriate last proposal lowers that logit."""
+    sensitive_w_score: float = 4.0
+    """Its ``w_score``: how much the accumulated score lowers it."""
+    sensitive_w_setback: float = 5.0
+    """Its ``w_setback``: how much a setback after accumulated success raises it."""
+    sensitive_memory: float = 0.9
+    """Its ``memory``: the weight of the past in the accumulated score, in [0, 1)."""
 
     def __post_init__(self) -> None:
         check_choice(self.preset, "preset", ("paper", "reference"))
@@ -137,11 +159,28 @@ class ExperimentConfig:
         for name, value in (("worlds", worlds), ("mixtures", mixtures), ("violating_features", context)):
             object.__setattr__(self, name, value)  # frozen: lists become tuples once, here
         if not isinstance(self.ground, str):
-            raise ArgumentTypeError(f"ground must be a paper world name, got {self.ground!r}")
+            raise ArgumentTypeError(f"ground must be a world name, got {self.ground!r}")
         for w in (*worlds, self.ground):
-            paper_world(w, context)  # raises on an unknown name or a feature the world lacks
+            named_world(w, context)  # raises on an unknown name or a feature the world lacks
         self.learner_config()
         self.training_config()
+        check_sensitive_params(**self.sensitive_params(), prefix="sensitive_")
+
+    def sensitive_params(self) -> dict:
+        """The learner-sensitive teacher's keyword arguments (``rule``, ``bias``, ... ``memory``)."""
+        return {name[len("sensitive_") :]: getattr(self, name) for name in SENSITIVE_FIELDS}
+
+    def to_dict(self) -> dict:
+        """The settings as ``config.json`` holds them (:func:`load_config` reads them back).
+
+        The learner-sensitive teacher's parameters (:data:`SENSITIVE_FIELDS`) are written only where
+        they differ from their defaults, so that a Figure 2 folder reads exactly as before they existed.
+        """
+        out = asdict(self)
+        for name in SENSITIVE_FIELDS:
+            if out[name] == _DEFAULTS[name] and type(out[name]) is type(_DEFAULTS[name]):
+                del out[name]
+        return out
 
     def learner_config(self) -> LearnerConfig:
         return LearnerConfig(
@@ -165,6 +204,11 @@ class ExperimentConfig:
         return [_mix_label(p) for p in self.mixtures] + ([SENSITIVE] if self.sensitive else [])
 
 
+#: The learner-sensitive teacher's parameters in :class:`ExperimentConfig` (``sensitive_`` + its argument).
+SENSITIVE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(ExperimentConfig) if f.name.startswith("sensitive_"))
+_DEFAULTS = {f.name: f.default for f in fields(ExperimentConfig)}
+
+
 def _mix_label(p: float) -> str:
     return f"{p:g}"
 
@@ -180,8 +224,12 @@ def _tuple_of(values, name: str, kind) -> tuple:
     return tuple(values)
 
 
-def make_teacher(world: World, label: str, preset: str = "paper") -> Teacher:
-    """A fresh teacher for one run: a mixture ``"0.5"`` or ``"sensitive"``."""
+def make_teacher(world: World, label: str, preset: str = "paper", **sensitive) -> Teacher:
+    """A fresh teacher for one run: a mixture ``"0.5"`` or ``"sensitive"``.
+
+    ``sensitive``: keyword arguments of :class:`~normlab.teachers.LearnerSensitiveTeacher`
+    (``rule``, ``bias``, ``w_last``, ``w_score``, ``w_setback``, ``memory``; its defaults otherwise).
+    """
     if preset == "reference":
         demo = DemonstrationTeacher(world, goal="first")
         ev = EvaluativeTeacher(world, reward="scripts", advantage="scripts", gamma=0.99, sweeps=100)
@@ -189,7 +237,7 @@ def make_teacher(world: World, label: str, preset: str = "paper") -> Teacher:
         demo = DemonstrationTeacher(world)
         ev = EvaluativeTeacher(world)
     if label == SENSITIVE:
-        return LearnerSensitiveTeacher(demo, ev)
+        return LearnerSensitiveTeacher(demo, ev, **sensitive)
     return MixedTeacher(demo, ev, float(label))
 
 
@@ -219,7 +267,8 @@ class ConditionResult:
 class ExperimentResult:
     config: ExperimentConfig
     conditions: tuple[ConditionResult, ...] = field(repr=False)
-    seconds: float = 0.0
+    seconds: float | None = 0.0
+    """Wall time of the computation; None where it would make the files depend on the machine (sweeps)."""
 
     def condition(self, world: str, teacher: str) -> ConditionResult:
         for c in self.conditions:
@@ -269,7 +318,7 @@ def _ground_metrics(ground: World, weights: np.ndarray, cfg: ExperimentConfig) -
 
 def _abstraction_of(ground: World, world: World) -> StateAbstraction | None:
     """The block abstraction of ``ground`` whose abstract world is ``world``, if there is one."""
-    if world.name == ground.name or ground.rows % world.rows or ground.cols % world.cols:
+    if world.name == ground.name or world.shape == ground.shape or ground.rows % world.rows or ground.cols % world.cols:
         return None
     try:
         abst = block_abstraction(ground, (ground.rows // world.rows, ground.cols // world.cols))
@@ -291,23 +340,58 @@ def run_figure2(
     cfg = config if config is not None else ExperimentConfig()
     t0 = time.perf_counter()
     labels = cfg.teacher_labels()
-    ground = paper_world(cfg.ground, cfg.violating_features)
+    ground = named_world(cfg.ground, cfg.violating_features)
     conditions = []
     for name in cfg.worlds:
-        world = paper_world(name, cfg.violating_features)
-        teachers = [make_teacher(world, lab, cfg.preset) for lab in labels for _ in range(cfg.seeds)]
-        rngs = [np.random.default_rng([cfg.seed, i]) for _ in labels for i in range(cfg.seeds)]
-        runs = train_batch(world, teachers, rngs, cfg.learner_config(), cfg.training_config(), progress)
-        abst = _abstraction_of(ground, world)
-        for j, lab in enumerate(labels):
-            chunk = tuple(runs[j * cfg.seeds : (j + 1) * cfg.seeds])
-            ggs = gpv = None
-            if abst is not None:
-                pairs = [_ground_metrics(ground, abst.lift_weights(r.weights).numpy(), cfg) for r in chunk]
-                ggs = tuple(p[0] for p in pairs)
-                gpv = tuple(p[1] for p in pairs)
-            conditions.append(ConditionResult(name, lab, chunk, ggs, gpv))
+        world = named_world(name, cfg.violating_features)
+        seeds = range(cfg.seeds)
+        conditions += _train_conditions(cfg, name, world, ground, [(lab, seeds) for lab in labels], progress)
     return ExperimentResult(cfg, tuple(conditions), time.perf_counter() - t0)
+
+
+def _train_conditions(cfg, name, world, ground, parts, progress=None) -> list[ConditionResult]:
+    """Runs of one world (``name`` in the config), all in one batch: ``parts`` lists (teacher label, seed indices)."""
+    sensitive = cfg.sensitive_params()
+    teachers = [make_teacher(world, lab, cfg.preset, **sensitive) for lab, seeds in parts for _ in seeds]
+    rngs = [np.random.default_rng([cfg.seed, i]) for _, seeds in parts for i in seeds]
+    runs = train_batch(world, teachers, rngs, cfg.learner_config(), cfg.training_config(), progress)
+    abst = _abstraction_of(ground, world)
+    out, start = [], 0
+    for lab, seeds in parts:
+        chunk = tuple(runs[start : start + len(seeds)])
+        start += len(seeds)
+        ggs = gpv = None
+        if abst is not None:
+            pairs = [_ground_metrics(ground, abst.lift_weights(r.weights).numpy(), cfg) for r in chunk]
+            ggs = tuple(p[0] for p in pairs)
+            gpv = tuple(p[1] for p in pairs)
+        out.append(ConditionResult(name, lab, chunk, ggs, gpv))
+    return out
+
+
+def run_runs(
+    config: ExperimentConfig,
+    world: str,
+    teacher: str,
+    seeds: Sequence[int],
+    progress: Callable[[int], None] | None = None,
+) -> ConditionResult:
+    """Runs ``seeds`` (seed indices i) of one condition of ``config``, exactly as :func:`run_figure2` has them.
+
+    Run i uses ``np.random.default_rng([config.seed, i])`` and a fresh teacher, and a run's numbers
+    do not depend on the batch it is trained in (:func:`~normlab.training.train_batch`), so the
+    runs of a condition can be split into pieces, trained anywhere, and put back together.
+    """
+    if world not in config.worlds:
+        raise ValueError(f"world {world!r} is not one of the config's worlds {list(config.worlds)}")
+    if teacher not in config.teacher_labels():
+        raise ValueError(f"teacher {teacher!r} is not one of the config's teachers {config.teacher_labels()}")
+    seeds = [check_int(i, "each seed index", 0, config.seeds - 1) for i in seeds]
+    if not seeds:
+        raise ValueError("seeds must name at least one seed index")
+    ground = named_world(config.ground, config.violating_features)
+    parts = [(teacher, seeds)]
+    return _train_conditions(config, world, named_world(world, config.violating_features), ground, parts, progress)[0]
 
 
 def _fmt(x) -> str:
@@ -473,11 +557,10 @@ def write_files(result: ExperimentResult, out: Path) -> dict[str, Path]:
                     ]
                 )
     paths["summary"] = out / "summary.json"
-    paths["summary"].write_text(
-        json.dumps({"seconds": round(result.seconds, 2), "conditions": result.summary()}, indent=2) + "\n"
-    )
+    seconds = None if result.seconds is None else round(result.seconds, 2)
+    paths["summary"].write_text(json.dumps({"seconds": seconds, "conditions": result.summary()}, indent=2) + "\n")
     paths["config"] = out / "config.json"
-    paths["config"].write_text(json.dumps(asdict(result.config), indent=2) + "\n")
+    paths["config"].write_text(json.dumps(result.config.to_dict(), indent=2) + "\n")
     return paths
 
 

@@ -44,6 +44,7 @@ __all__ = [
     "MixedTeacher",
     "HumanTeacher",
     "LearnerSensitiveTeacher",
+    "check_sensitive_params",
 ]
 
 
@@ -498,12 +499,9 @@ class LearnerSensitiveTeacher(MixedTeacher):
         memory: float = 0.9,
     ) -> None:
         super().__init__(demonstrator, evaluator, 1.0)
-        check_choice(rule, "rule", ("findings", "scripts"))
-        bias, w_last, w_score, w_setback = (
-            check_number(v, n)
-            for v, n in ((bias, "bias"), (w_last, "w_last"), (w_score, "w_score"), (w_setback, "w_setback"))
-        )
-        memory = check_number(memory, "memory", 0.0, 1.0, high_open=True)
+        rule, bias, w_last, w_score, w_setback, memory = check_sensitive_params(
+            rule, bias, w_last, w_score, w_setback, memory
+        ).values()
         self.rule = rule
         self.bias, self.w_last, self.w_score, self.w_setback = bias, w_last, w_score, w_setback
         self.memory = memory
@@ -528,6 +526,18 @@ class LearnerSensitiveTeacher(MixedTeacher):
         self.score = self.memory * self.score + (1 - self.memory) * float(good)
         self.last_good = good
         return fb
+
+
+def check_sensitive_params(
+    rule="findings", bias=2.0, w_last=1.0, w_score=4.0, w_setback=5.0, memory=0.9, prefix: str = ""
+) -> dict:
+    """The checked parameters of :class:`LearnerSensitiveTeacher` as a dict (errors name ``prefix`` + the name)."""
+    check_choice(rule, f"{prefix}rule", ("findings", "scripts"))
+    out = {"rule": rule}
+    for name, v in (("bias", bias), ("w_last", w_last), ("w_score", w_score), ("w_setback", w_setback)):
+        out[name] = check_number(v, prefix + name)
+    out["memory"] = check_number(memory, f"{prefix}memory", 0.0, 1.0, high_open=True)
+    return out
 
 
 class HumanTeacher(Teacher):

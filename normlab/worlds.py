@@ -28,6 +28,9 @@ __all__ = [
     "parse_feature_map",
     "paper_world",
     "PAPER_MAPS",
+    "rooms_world",
+    "named_world",
+    "MAX_ROOMS_CELLS",
 ]
 
 
@@ -436,3 +439,54 @@ def paper_world(name: str, violating_features: Sequence[int] | int = (3,)) -> Gr
     if key not in PAPER_MAPS:
         raise ValueError(f"unknown paper world {name!r}: expected one of {sorted(PAPER_MAPS)}")
     return GridWorld(PAPER_MAPS[key], goal_features=(4,), violating_features=violating_features, n_features=5, name=key)
+
+
+#: Largest generated world, in cells: a GridWorld holds dense (S, A, S) transitions (48x48: 212 MB).
+MAX_ROOMS_CELLS = 48 * 48
+
+
+def rooms_world(rows: int, cols: int | None = None, violating_features: Sequence[int] | int = (3,)) -> GridWorld:
+    """The paper's 3x3 rooms blown up to ``rows`` x ``cols`` cells: each room a (rows/3) x (cols/3) block.
+
+    ``rooms_world(6)`` has the 6x6 map, ``rooms_world(30)`` is the 30x30 world of
+    ``benchmarks/bench_scaling.py``. The generator is deterministic (the name is the whole recipe):
+    only the size changes, so the features, the context V, the goal room and the shape of every
+    least-cost path stay the paper's, and the 3x3 is an exact block abstraction of every size
+    (weights taught on the 3x3 are measured on a big world through the lift). A random map would
+    mix the cost of size with the difficulty of the map. Named ``"rooms-RxC"`` (see :func:`named_world`).
+    """
+    rows = check_int(rows, "rows", 3)
+    cols = rows if cols is None else check_int(cols, "cols", 3)
+    if rows % 3 or cols % 3:
+        raise ValueError(f"a rooms world needs rows and cols that are multiples of 3, got {rows}x{cols}")
+    if rows * cols > MAX_ROOMS_CELLS:
+        raise ValueError(
+            f"a rooms world may have at most {MAX_ROOMS_CELLS} cells (dense S x A x S transitions), got {rows}x{cols}"
+        )
+    fmap = np.kron(PAPER_MAPS["3x3"], np.ones((rows // 3, cols // 3), dtype=np.int64))
+    return GridWorld(
+        fmap, goal_features=(4,), violating_features=violating_features, n_features=5, name=f"rooms-{rows}x{cols}"
+    )
+
+
+def named_world(name: str, violating_features: Sequence[int] | int = (3,)) -> GridWorld:
+    """A world by name: a paper world (``"6x6"``, ``"3x3"``, ``"5x10"``) or a generated ``"rooms-RxC"``.
+
+    ``"rooms-30x30"`` is :func:`rooms_world` (30, 30). Raises a ValueError naming the name.
+    """
+    if not isinstance(name, str):
+        raise ArgumentTypeError(f"a world name must be a string, got {name!r}")
+    key = name.strip().lower()
+    if key.startswith("rooms-"):
+        size = key[len("rooms-") :].split("x")
+        if len(size) != 2 or not all(p.isdigit() for p in size):
+            raise ValueError(f"unknown world {name!r}: a generated world is named 'rooms-RxC', e.g. 'rooms-30x30'")
+        return rooms_world(int(size[0]), int(size[1]), violating_features)
+    try:
+        return paper_world(name, violating_features)
+    except ValueError as e:
+        if "unknown paper world" not in str(e):
+            raise
+        raise ValueError(
+            f"unknown world {name!r}: expected one of {sorted(PAPER_MAPS)} or a generated 'rooms-RxC' (R, C multiples of 3)"
+        ) from None
