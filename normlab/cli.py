@@ -1,4 +1,4 @@
-"""Command line: ``normlab reproduce``, ``normlab figure`` and ``normlab study`` (also ``python -m normlab ...``).
+"""Command line: ``normlab reproduce``, ``normlab sweep``, ``normlab figure`` and ``normlab study`` (also ``python -m normlab ...``).
 
 For ``normlab reproduce``:
 
@@ -9,6 +9,15 @@ when complete (:func:`normlab.experiments.write_results`), so ``--out`` holds a 
 left as it was, and a rerun into an earlier output folder leaves none of its files behind. An
 interrupt (Ctrl-C) ends with one line and exit status 130; a failure while computing (say, an
 update that overflows) with one line and exit status 1.
+
+``--scheduler local[:N]`` or ``--scheduler tcp://HOST:PORT`` runs the same runs as tasks on a Dask
+cluster (:mod:`normlab.cluster`); the files are the same bytes (``summary.json``'s seconds aside).
+
+``normlab sweep CONFIG --out DIR`` (:mod:`normlab.sweep`) follows the same discipline: the config,
+the folder (new, or holding this same sweep) and the scheduler are checked before any computing.
+Every finished task is stored in ``DIR/tasks`` at once, so an interrupt (exit 130) or a failure
+(exit 1) keeps them, and the same command computes only what is missing. ``--dry-run`` prints the
+plan and a calibrated estimate of the CPU time and writes nothing.
 """
 
 from __future__ import annotations
@@ -17,6 +26,7 @@ import argparse
 import json
 import sys
 from dataclasses import fields
+from pathlib import Path
 
 from .experiments import (
     PAPER_MIXTURES,
@@ -99,12 +109,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", required=True, help="output folder: new, or an earlier output folder (replaced as a whole)"
     )
     rp.add_argument("--no-figure", action="store_true", help="skip figure2.png/.pdf")
+    rp.add_argument("--scheduler", help=_SCHEDULER_HELP)
     fg = sub.add_parser("figure", help="re-draw figure2.png/.pdf and abstraction.png from a results folder")
     fg.add_argument("folder", help="a folder written by `normlab reproduce` (mean_curves.csv, config.json)")
     fg.add_argument("--out", help="where to write the pictures (default: the folder)")
-    prog = rp.add_mutually_exclusive_group()
-    prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
-    prog.add_argument("--quiet", dest="progress", action="store_false", help="no progress bar")
+    for p in (rp, _sweep_parser(sub)):
+        prog = p.add_mutually_exclusive_group()
+        prog.add_argument("--progress", dest="progress", action="store_true", default=None, help="show a progress bar")
+        prog.add_argument("--quiet", dest="progress", action="store_false", help="no progress bar")
     from .study import StudyConfig
 
     d = StudyConfig()
@@ -120,6 +132,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_SCHEDULER_HELP = (
+    "where tasks run: omitted in this process; 'local' or 'local:N' a local Dask cluster of N worker "
+    "processes; tcp://HOST:PORT an existing Dask scheduler"
+)
+
+
+def _sweep_parser(sub):
+    sw = sub.add_parser("sweep", help="run a grid of experiments as tasks (in-process or on Dask), resumable")
+    sw.add_argument("config", help="a sweep config, YAML (.yaml/.yml) or JSON: base, grid, points, runs_per_task")
+    sw.add_argument("--out", required=True, help="output folder: new, empty, or holding this same sweep (resumed)")
+    sw.add_argument("--scheduler", help=_SCHEDULER_HELP)
+    sw.add_argument(
+        "--dry-run", action="store_true", help="print tasks and a calibrated CPU-time estimate; compute nothing"
+    )
+    sw.add_argument("--retries", type=int, default=2, help="attempts after a task raises (default 2)")
+    sw.add_argument("--calibration-steps", type=int, default=20, help="steps of each calibration run (--dry-run)")
+    sw.add_argument("--no-figure", action="store_true", help="skip grid.png")
+    return sw
+
+
 def _config_from_args(args) -> ExperimentConfig:
     if args.config:
         from .experiments import load_config
@@ -131,11 +163,11 @@ def _config_from_args(args) -> ExperimentConfig:
     return ExperimentConfig(**values)
 
 
-def _say(message) -> None:
+def _say(message, command: str = "reproduce") -> None:
     """One line on stderr (an OSError without its "[Errno n]" prefix)."""
     if isinstance(message, OSError) and message.strerror and message.filename is None:
         message = message.strerror
-    print(f"normlab reproduce: {' '.join(str(message).split())}", file=sys.stderr)
+    print(f"normlab {command}: {' '.join(str(message).split())}", file=sys.stderr)
 
 
 def reproduce(args) -> int:
@@ -144,16 +176,28 @@ def reproduce(args) -> int:
         try:
             cfg = _config_from_args(args)
             out = check_output_folder(args.out)
+            executor = _executor(args.scheduler) if args.scheduler is not None else None
         except (ValueError, TypeError, OSError) as e:
             _say(e)
             return EXIT_USAGE
-        return _run(args, cfg, out)
+        try:
+            return _run(args, cfg, out, executor)
+        finally:
+            if executor is not None:
+                executor.close()
     except KeyboardInterrupt:
         _say(f"interrupted; {str(out)!r} is left as it was")
         return EXIT_INTERRUPTED
 
 
-def _run(args, cfg: ExperimentConfig, out) -> int:
+def _executor(scheduler, retries: int = 2):
+    from .cluster import check_scheduler, open_executor
+
+    check_scheduler(scheduler)  # the address's form first, then connect (or start a local cluster)
+    return open_executor(scheduler, retries)
+
+
+def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
     total = len(cfg.worlds) * len(cfg.teacher_labels()) * cfg.seeds * cfg.episodes * cfg.max_steps
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and total >= 20_000)
     try:
@@ -163,15 +207,18 @@ def _run(args, cfg: ExperimentConfig, out) -> int:
         return EXIT_USAGE
     bar = None
     try:
-        if show:
-            from tqdm import tqdm
+        if executor is not None:
+            result = _run_tasks(cfg, executor, show)
+        else:
+            if show:
+                from tqdm import tqdm
 
-            bar = tqdm(total=total, unit="step", desc="Figure 2 (upper bound)", file=sys.stderr)
-        try:
-            result = run_figure2(cfg, progress=bar.update if bar is not None else None)
-        finally:
-            if bar is not None:
-                bar.close()
+                bar = tqdm(total=total, unit="step", desc="Figure 2 (upper bound)", file=sys.stderr)
+            try:
+                result = run_figure2(cfg, progress=bar.update if bar is not None else None)
+            finally:
+                if bar is not None:
+                    bar.close()
         paths = write_files(result, stage.path)
         if not args.no_figure:
             _redraw(stage.path)  # from the folder's mean_curves.csv, as `normlab figure` does
@@ -184,6 +231,92 @@ def _run(args, cfg: ExperimentConfig, out) -> int:
             return EXIT_FAILED
         raise
     print(json.dumps({"seconds": round(result.seconds, 1), "out": str(final_paths(paths, out)["curves"].parent)}))
+    return 0
+
+
+def _run_tasks(cfg, executor, show: bool):
+    from .sweep import SweepConfig, plan_tasks, run_experiment
+
+    bar = None
+    if show:
+        from .progress import TaskBar
+
+        bar = TaskBar(plan_tasks(SweepConfig((cfg,), ())), 0, desc="Figure 2")
+    try:
+        return run_experiment(cfg, executor, on_task=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def sweep(args) -> int:
+    """``normlab sweep CONFIG --out DIR``: check everything, then compute what is missing, store, write."""
+    from .sweep import TaskStore, plan_tasks, prepare_folder, run_sweep
+    from .sweep_config import load_sweep
+
+    def say(message) -> None:
+        _say(message, "sweep")
+
+    out = args.out
+    try:
+        try:
+            from .checks import check_int
+
+            check_int(args.retries, "--retries", 0, 100)
+            check_int(args.calibration_steps, "--calibration-steps", 1, 10_000)
+            config = load_sweep(args.config)
+            prepare_folder(args.out, config, create=False)
+            if args.scheduler is not None:
+                from .cluster import check_scheduler
+
+                check_scheduler(args.scheduler)
+        except (ValueError, TypeError, OSError) as e:
+            say(e)
+            return EXIT_USAGE
+        tasks = plan_tasks(config)
+        store = TaskStore(Path(args.out) / "tasks", config.digest)
+        stored = [t for t in tasks if store.meta(t) is not None]
+        if args.dry_run:
+            from .cost import calibrate, estimate
+
+            costs = calibrate(config.points, args.calibration_steps)
+            plan = estimate(tasks, costs, {t.key for t in stored})
+            print(json.dumps({"points": len(config.points), **plan, "out": str(args.out)}, indent=1))
+            return 0
+        try:
+            executor = _executor(args.scheduler, args.retries) if args.scheduler is not None else None
+        except (ValueError, TypeError, OSError) as e:
+            say(e)
+            return EXIT_USAGE
+        show = args.progress if args.progress is not None else sys.stderr.isatty()
+        bar = None
+        try:
+            if show:
+                from .progress import TaskBar
+
+                bar = TaskBar(tasks, len(stored))
+                bar.skip(stored)
+            report = run_sweep(config, args.out, executor, on_task=bar, retries=args.retries, figure=not args.no_figure)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as e:
+            if isinstance(e, (ValueError, TypeError, OSError, RuntimeError, FloatingPointError, MemoryError)):
+                n = sum(store.meta(t) is not None for t in tasks)
+                say(f"failed ({type(e).__name__}): {e}; {n} of {len(tasks)} tasks are stored in {str(out)!r}")
+                return EXIT_FAILED
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+            if executor is not None:
+                executor.close()
+    except KeyboardInterrupt:
+        n = sum(store.meta(t) is not None for t in tasks) if "tasks" in locals() else 0
+        total = len(tasks) if "tasks" in locals() else 0
+        say(f"interrupted; {n} of {total} tasks are stored in {str(out)!r}: run the same command to compute the rest")
+        return EXIT_INTERRUPTED
+    summary = {k: report[k] for k in ("tasks", "computed", "skipped")}
+    print(json.dumps({**summary, "out": str(args.out), "grid": str(report["paths"]["grid"])}))
     return 0
 
 
@@ -258,6 +391,8 @@ def main(argv=None) -> int:
         return reproduce(args)
     if args.command == "study":
         return study(args)
+    if args.command == "sweep":
+        return sweep(args)
     if args.command == "figure":
         return figure(args)
     return EXIT_USAGE  # pragma: no cover - argparse enforces the sub-command

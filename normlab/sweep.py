@@ -1,0 +1,352 @@
+"""Sweeps: many experiments split into tasks of whole runs, stored as they finish, put back in order.
+
+A :class:`~normlab.sweep_config.SweepConfig` lists points (each a whole
+:class:`~normlab.experiments.ExperimentConfig`). :func:`plan_tasks` cuts every (point, world,
+teacher) condition into tasks of at most ``runs_per_task`` seeds. A task carries its config and
+its seed indices, so :func:`run_task` gives the same arrays wherever and in whatever company it
+runs (run i of a condition uses ``default_rng([seed, i])``, and a run's numbers do not depend on
+its batch). :func:`run_sweep` sends the tasks to an executor (:mod:`normlab.cluster`: in-process
+or Dask), stores each result in ``OUT/tasks/`` the moment it arrives (one file per task, written
+atomically), skips tasks already stored, and when every task is there writes the results
+(:mod:`normlab.sweep_results`). The output folder::
+
+    sweep.json             the normalised sweep (its identity: another sweep is refused here)
+    tasks/t000000.npz      one file per finished task (what a rerun skips)
+    points/p0000/          per point: config.json, curves.csv, mean_curves.csv, summary.json,
+                           as `normlab reproduce --config points/p0000/config.json` writes them
+    grid.csv, grid.png     one row per point and condition: mean and 95% CI across seeds
+    timing.json            CPU and wall seconds per task: the one file that depends on the machine
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import secrets
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import atomic_write_text
+from .checks import ArgumentTypeError
+from .experiments import ConditionResult, ExperimentConfig, ExperimentResult, run_runs
+from .sweep_config import FORMAT, SweepConfig
+from .training import TrainingRun
+
+__all__ = [
+    "Task",
+    "plan_tasks",
+    "run_task",
+    "TaskStore",
+    "prepare_folder",
+    "run_sweep",
+    "run_experiment",
+    "code_fingerprint",
+]
+
+_RUN_FIELDS = ("goal_success", "violations", "weights", "kind", "value", "state", "action", "taught_action", "episode")
+_SWEEP_FILES = ("sweep.json", "tasks", "points", "grid.csv", "grid.png", "timing.json")
+
+
+@dataclass(frozen=True)
+class Task:
+    """Runs ``seeds`` of one (point, world, teacher) condition; everything needed to compute them."""
+
+    index: int
+    """Position in the plan (tasks are put back together in this order)."""
+    point: int
+    world: str
+    teacher: str
+    seeds: tuple[int, ...]
+    """Seed indices i: run i uses ``default_rng([config.seed, i])``."""
+    config: ExperimentConfig
+
+    @property
+    def key(self) -> str:
+        """The task's name, also its file name in ``tasks/``."""
+        return f"t{self.index:06d}"
+
+
+def plan_tasks(sweep: SweepConfig) -> list[Task]:
+    """Every task of the sweep, in the order of the result files: point, world, teacher, seeds."""
+    tasks = []
+    for p, cfg in enumerate(sweep.points):
+        for world in cfg.worlds:
+            for teacher in cfg.teacher_labels():
+                for start in range(0, cfg.seeds, sweep.runs_per_task):
+                    seeds = tuple(range(start, min(start + sweep.runs_per_task, cfg.seeds)))
+                    tasks.append(Task(len(tasks), p, world, teacher, seeds, cfg))
+    return tasks
+
+
+_FINGERPRINT: str | None = None
+
+
+def code_fingerprint() -> str:
+    """sha256 of normlab's source and the versions of what computes: equal fingerprints, equal numbers."""
+    global _FINGERPRINT
+    if _FINGERPRINT is None:
+        import numba
+        import torch
+
+        h = hashlib.sha256()
+        root = Path(__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+        h.update(f"numpy {np.__version__} numba {numba.__version__} torch {torch.__version__}".encode())
+        _FINGERPRINT = h.hexdigest()[:16]
+    return _FINGERPRINT
+
+
+def _on_dask_worker() -> bool:
+    try:
+        from distributed import get_worker
+
+        get_worker()
+    except (ImportError, ValueError):
+        return False
+    return True
+
+
+def run_task(task: Task, fingerprint: str | None = None) -> dict:
+    """Compute a task: ``{"meta": {...}, "arrays": {"0.goal_success": ..., ...}}`` (picklable, plain numpy).
+
+    On a Dask worker the kernels use one thread (run one worker process per core). A worker whose
+    normlab or numeric packages differ from the client's (``fingerprint``) refuses the task.
+    """
+    if fingerprint is not None and fingerprint != code_fingerprint():
+        raise RuntimeError(
+            f"this worker ({socket.gethostname()}) runs other normlab code or packages "
+            f"(fingerprint {code_fingerprint()}, the client's {fingerprint}): install the same versions"
+        )
+    if _on_dask_worker():
+        import numba
+        import torch
+
+        numba.set_num_threads(1)
+        torch.set_num_threads(1)
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    cond = run_runs(task.config, task.world, task.teacher, task.seeds)
+    arrays = {}
+    for j, run in enumerate(cond.runs):
+        for name in _RUN_FIELDS:
+            arrays[f"{j}.{name}"] = getattr(run, name)
+        if cond.ground_goal_success is not None:
+            arrays[f"{j}.ground_goal_success"] = cond.ground_goal_success[j]
+            arrays[f"{j}.ground_violations"] = cond.ground_violations[j]
+    meta = {
+        "task": task.key,
+        "point": task.point,
+        "world": task.world,
+        "teacher": task.teacher,
+        "seeds": list(task.seeds),
+        "runs": len(cond.runs),
+        "steps": int(sum(r.n_steps for r in cond.runs)),
+        "cpu_seconds": round(time.process_time() - cpu0, 4),
+        "wall_seconds": round(time.perf_counter() - wall0, 4),
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+        "fingerprint": code_fingerprint(),
+    }
+    return {"meta": meta, "arrays": arrays}
+
+
+class TaskStore:
+    """The ``tasks/`` folder of a sweep: one ``.npz`` per finished task, written whole or not at all."""
+
+    def __init__(self, folder: Path, digest: str) -> None:
+        self.folder, self.digest = Path(folder), digest
+
+    def path(self, task: Task) -> Path:
+        return self.folder / f"{task.key}.npz"
+
+    def save(self, task: Task, result: dict) -> None:
+        """Write the result to a temporary file, flush it to disk and move it into place."""
+        meta = {**result["meta"], "sweep": self.digest}
+        if meta["task"] != task.key or meta["seeds"] != list(task.seeds):
+            raise ValueError(f"result of {meta['task']} handed in for task {task.key}")
+        tmp = self.folder / f".{task.key}.{secrets.token_hex(4)}.tmp"
+        try:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, meta=np.array(json.dumps(meta)), **result["arrays"])
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, self.path(task))
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+
+    def meta(self, task: Task) -> dict | None:
+        """The stored task's metadata, or None if it is not stored (or not this sweep's, or unreadable)."""
+        try:
+            with np.load(self.path(task), allow_pickle=False) as z:
+                meta = json.loads(str(z["meta"]))
+        except (OSError, ValueError, KeyError, EOFError):
+            return None
+        ok = meta.get("sweep") == self.digest and meta.get("task") == task.key and meta.get("seeds") == list(task.seeds)
+        return meta if ok else None
+
+    def load(self, task: Task) -> ConditionResult:
+        """The stored runs of a task as a (partial) ConditionResult."""
+        with np.load(self.path(task), allow_pickle=False) as z:
+            return _condition(task, {name: z[name] for name in z.files})
+
+
+def _condition(task: Task, arrays: dict) -> ConditionResult:
+    """A task's runs (arrays named ``"j.field"``) as a ConditionResult of its seeds."""
+    n = len(task.seeds)
+    runs = tuple(TrainingRun(**{name: arrays[f"{j}.{name}"] for name in _RUN_FIELDS}) for j in range(n))
+    ground = "0.ground_goal_success" in arrays
+    ggs = tuple(arrays[f"{j}.ground_goal_success"] for j in range(n)) if ground else None
+    gpv = tuple(arrays[f"{j}.ground_violations"] for j in range(n)) if ground else None
+    return ConditionResult(task.world, task.teacher, runs, ggs, gpv)
+
+
+class _MemoryStore:
+    """Task results held in memory (``normlab reproduce --scheduler``: the folder is written whole at the end)."""
+
+    def __init__(self) -> None:
+        self.results: dict[str, ConditionResult] = {}
+
+    def load(self, task: Task) -> ConditionResult:
+        return self.results[task.key]
+
+
+def run_experiment(
+    config: ExperimentConfig,
+    scheduler=None,
+    on_task: Callable[[Task, dict, int, int], None] | None = None,
+    runs_per_task: int = 10,
+) -> ExperimentResult:
+    """:func:`~normlab.experiments.run_figure2` of ``config`` as tasks on ``scheduler``: the same result.
+
+    The conditions, runs and arrays equal run_figure2's bit for bit (so the files are the same
+    bytes); only ``seconds`` (the wall time here) differs.
+    """
+    from .cluster import open_executor
+    from .sweep_results import point_result
+
+    sweep = SweepConfig((config,), (), runs_per_task)
+    tasks = plan_tasks(sweep)
+    store = _MemoryStore()
+    t0 = time.perf_counter()
+    executor = scheduler if hasattr(scheduler, "map") else open_executor(scheduler)
+    try:
+        for task, result in executor.map(run_task, tasks, code_fingerprint()):
+            store.results[task.key] = _condition(task, result["arrays"])
+            if on_task is not None:
+                on_task(task, result["meta"], len(store.results), len(tasks))
+    finally:
+        if executor is not scheduler:
+            executor.close()
+    result = point_result(0, sweep, tasks, store)
+    return ExperimentResult(config, result.conditions, time.perf_counter() - t0)
+
+
+def prepare_folder(out, sweep: SweepConfig, create: bool = True) -> Path:
+    """Check ``out`` for this sweep (new, empty, or holding this same sweep) and set it up.
+
+    A folder holding another sweep (a different ``sweep.json``), files normlab sweep did not write,
+    or the tasks of other normlab code is refused with a ValueError that says what differs.
+    """
+    if not isinstance(out, (str, Path)) or str(out) == "":
+        raise ArgumentTypeError(f"out must be a folder path, got {out!r}")
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"output folder {str(out)!r} exists and is not a folder")
+    record = {**sweep.to_dict(), "digest": sweep.digest, "code": code_fingerprint()}
+    entries = sorted(os.listdir(out)) if out.is_dir() else []
+    if "sweep.json" in entries:
+        try:
+            old = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            raise ValueError(f"output folder {str(out)!r} has an unreadable sweep.json; give a new folder") from None
+        if not isinstance(old, dict) or old.get("format") != FORMAT:
+            raise ValueError(f"output folder {str(out)!r} holds a sweep.json of another format; give a new folder")
+        if old.get("digest") != sweep.digest:
+            raise ValueError(
+                f"output folder {str(out)!r} holds another sweep ({_difference(old, record)}); "
+                "give a new --out, or the config it was made with"
+            )
+        if old.get("code") != record["code"]:
+            raise ValueError(
+                f"output folder {str(out)!r} was computed by other normlab code or packages "
+                f"(fingerprint {old.get('code')}, now {record['code']}); its tasks would not match: give a new folder"
+            )
+    elif entries:
+        foreign = [e for e in entries if not e.startswith(".")]
+        raise ValueError(
+            f"output folder {str(out)!r} holds files that normlab sweep did not write "
+            f"({', '.join(foreign[:5] or entries[:5])}); give a new or empty folder"
+        )
+    elif not create:
+        return out
+    if create:
+        (out / "tasks").mkdir(parents=True, exist_ok=True)
+        if "sweep.json" not in entries:
+            atomic_write_text(out / "sweep.json", json.dumps(record, indent=1) + "\n")
+    return out
+
+
+def _difference(old: dict, new: dict) -> str:
+    """Where two sweep records first differ, e.g. "points[2].beta: 5.0 there, 10.0 here"."""
+    if old.get("runs_per_task") != new.get("runs_per_task"):
+        return f"runs_per_task: {old.get('runs_per_task')} there, {new['runs_per_task']} here"
+    a, b = old.get("points") or [], new["points"]
+    if len(a) != len(b):
+        return f"{len(a)} points there, {len(b)} here"
+    for j, (pa, pb) in enumerate(zip(a, b)):
+        for key in sorted(set(pa) | set(pb)):
+            if pa.get(key) != pb.get(key):
+                return f"points[{j}].{key}: {json.dumps(pa.get(key))} there, {json.dumps(pb.get(key))} here"
+    return "its sweep.json differs"
+
+
+def run_sweep(
+    sweep: SweepConfig,
+    out,
+    scheduler=None,
+    on_task: Callable[[Task, dict, int, int], None] | None = None,
+    retries: int = 2,
+    figure: bool = True,
+) -> dict:
+    """Compute the tasks not yet in ``out/tasks``, store each as it finishes, then write the results.
+
+    Args:
+        sweep: the checked sweep.
+        out: its output folder (see :func:`prepare_folder`).
+        scheduler: where tasks run (:func:`normlab.cluster.open_executor`); or an executor.
+        on_task: called after each task is stored with (task, its metadata, tasks done, tasks in all).
+        retries: attempts after a task raises (Dask; a lost worker is handled by the scheduler).
+        figure: also draw ``grid.png``.
+
+    Returns the paths of the result files and the counts of tasks computed and skipped. An
+    interrupt or a failure leaves every finished task stored: rerunning computes only the rest.
+    """
+    from .cluster import open_executor
+    from .sweep_results import write_outputs
+
+    out = prepare_folder(out, sweep)
+    store = TaskStore(out / "tasks", sweep.digest)
+    tasks = plan_tasks(sweep)
+    todo = [t for t in tasks if store.meta(t) is None]
+    t0 = time.perf_counter()
+    executor = scheduler if hasattr(scheduler, "map") else open_executor(scheduler, retries)
+    done = len(tasks) - len(todo)
+    try:
+        for task, result in executor.map(run_task, todo, code_fingerprint()):
+            if result["meta"].get("fingerprint") != code_fingerprint():  # pragma: no cover - run_task refuses first
+                raise RuntimeError(f"task {task.key} came back from other normlab code")
+            store.save(task, result)
+            done += 1
+            if on_task is not None:
+                on_task(task, result["meta"], done, len(tasks))
+    finally:
+        if executor is not scheduler:
+            executor.close()
+    paths = write_outputs(sweep, tasks, store, out, figure=figure, wall_seconds=time.perf_counter() - t0)
+    return {"paths": paths, "computed": len(todo), "skipped": len(tasks) - len(todo), "tasks": len(tasks)}
