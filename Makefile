@@ -14,7 +14,8 @@ $(STAMP): requirements.txt pyproject.toml
 	$(BIN)/pip install -q --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
-## setup: create .venv/ with everything normlab, its tests and its book need
+## setup: create .venv/ with everything normlab, its tests and its book need (requirements.txt whole:
+## it includes the cluster extra, dask and distributed, that normlab sweep --scheduler and its tests use)
 setup: $(STAMP)
 
 ## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests

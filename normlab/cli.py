@@ -264,12 +264,12 @@ def sweep(args) -> int:
 
             check_int(args.retries, "--retries", 0, 100)
             check_int(args.calibration_steps, "--calibration-steps", 1, 10_000)
-            config = load_sweep(args.config)
-            prepare_folder(args.out, config, create=False)
             if args.scheduler is not None:
                 from .cluster import check_scheduler
 
                 check_scheduler(args.scheduler)
+            config = load_sweep(args.config)
+            prepare_folder(args.out, config, create=False)
         except (ValueError, TypeError, OSError) as e:
             say(e)
             return EXIT_USAGE

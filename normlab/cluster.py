@@ -136,7 +136,7 @@ def open_executor(scheduler=None, retries: int = 2):
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # no fixed port to collide with
             silence_logs=logging.ERROR,
         )
         return DaskExecutor(distributed.Client(cluster), cluster, retries, own_client=True)

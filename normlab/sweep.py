@@ -234,7 +234,7 @@ def run_experiment(
     tasks = plan_tasks(sweep)
     store = _MemoryStore()
     t0 = time.perf_counter()
-    executor = scheduler if hasattr(scheduler, "map") else open_executor(scheduler)
+    executor = scheduler if _is_executor(scheduler) else open_executor(scheduler)
     try:
         for task, result in executor.map(run_task, tasks, code_fingerprint()):
             store.results[task.key] = _condition(task, result["arrays"])
@@ -306,6 +306,12 @@ def _difference(old: dict, new: dict) -> str:
     return "its sweep.json differs"
 
 
+def _is_executor(obj) -> bool:
+    from .cluster import DaskExecutor, InProcess
+
+    return isinstance(obj, (InProcess, DaskExecutor))
+
+
 def run_sweep(
     sweep: SweepConfig,
     out,
@@ -319,7 +325,8 @@ def run_sweep(
     Args:
         sweep: the checked sweep.
         out: its output folder (see :func:`prepare_folder`).
-        scheduler: where tasks run (:func:`normlab.cluster.open_executor`); or an executor.
+        scheduler: where tasks run (:func:`normlab.cluster.open_executor`: None, "local[:N]", an
+            address or a ``distributed.Client``), or an executor of :mod:`normlab.cluster`.
         on_task: called after each task is stored with (task, its metadata, tasks done, tasks in all).
         retries: attempts after a task raises (Dask; a lost worker is handled by the scheduler).
         figure: also draw ``grid.png``.
@@ -335,7 +342,7 @@ def run_sweep(
     tasks = plan_tasks(sweep)
     todo = [t for t in tasks if store.meta(t) is None]
     t0 = time.perf_counter()
-    executor = scheduler if hasattr(scheduler, "map") else open_executor(scheduler, retries)
+    executor = scheduler if _is_executor(scheduler) else open_executor(scheduler, retries)
     done = len(tasks) - len(todo)
     try:
         for task, result in executor.map(run_task, todo, code_fingerprint()):

@@ -154,10 +154,12 @@ def _normalise(settings: dict, where: str) -> dict:
         t = out.pop("teacher")
         if t == SENSITIVE:
             out["mixtures"], out["sensitive"] = [], True
-        elif isinstance(t, (int, float)) and not isinstance(t, bool):
+        elif _plain_number(t) and 0 <= t <= 1:
             out["mixtures"], out["sensitive"] = [float(t)], False
         else:
-            raise ValueError(f"{where}: teacher must be a probability of instructing or 'sensitive', got {t!r}")
+            raise ValueError(
+                f"{where}: teacher must be a probability of instructing in [0, 1] or 'sensitive', got {t!r}"
+            )
     for key, value in out.items():
         if isinstance(value, list):
             out[key] = tuple(float(v) if key == "mixtures" and _plain_number(v) else v for v in value)
@@ -217,7 +219,7 @@ def sweep_from_dict(data, where: str = "sweep config") -> SweepConfig:
         for combo in itertools.product(*grid.values()):
             chosen = {**p, **dict(zip(grid, combo))}
             label = f"{where}, point {len(configs)} ({_describe(chosen)})"
-            settings = _normalise({**base, **chosen}, label)
+            settings = {**_normalise(base, f"{where}, base"), **_normalise(chosen, label)}  # a point's own win
             try:
                 cfg = ExperimentConfig(**settings)
             except (TypeError, ValueError) as e:

@@ -148,3 +148,41 @@ def test_cli_bad_input(tmp_path, capsys):
     assert main(["reproduce", "--mixtures", "a,b", "--out", str(tmp_path)]) == 2  # one line, no SystemExit
     err = capsys.readouterr().err
     assert "--mixtures" in err and len(err.strip().splitlines()) == 1
+
+
+def test_run_runs_gives_any_slice_of_a_condition_as_run_figure2_does():
+    cfg = ex.ExperimentConfig(worlds=("6x6", "3x3"), mixtures=(0.5,), seeds=3, episodes=1, max_steps=6)
+    whole = ex.run_figure2(cfg)
+    for world in cfg.worlds:
+        for label in cfg.teacher_labels():
+            part = ex.run_runs(cfg, world, label, [2, 1])
+            cond = whole.condition(world, label)
+            for got, i in zip(part.runs, (2, 1)):
+                assert np.array_equal(got.weights, cond.runs[i].weights)
+                assert np.array_equal(got.goal_success, cond.runs[i].goal_success)
+            if cond.ground_goal_success is not None:
+                assert np.array_equal(part.ground_goal_success[0], cond.ground_goal_success[2])
+    with pytest.raises(ValueError, match="seed index"):
+        ex.run_runs(cfg, "3x3", "0.5", [3])
+    with pytest.raises(ValueError, match="teacher"):
+        ex.run_runs(cfg, "3x3", "0.7", [0])
+
+
+def test_sensitive_parameters_reach_the_teacher_and_config_json_only_when_changed(tmp_path):
+    import inspect
+
+    defaults = inspect.signature(nl.LearnerSensitiveTeacher).parameters
+    cfg = ex.ExperimentConfig()
+    assert cfg.sensitive_params() == {k: defaults[k].default for k in cfg.sensitive_params()}
+    assert not any(k.startswith("sensitive_") for k in cfg.to_dict())  # Figure 2's config.json as before
+    changed = ex.ExperimentConfig(sensitive_w_score=2.0, sensitive_memory=0.5)
+    assert changed.to_dict()["sensitive_w_score"] == 2.0 and "sensitive_bias" not in changed.to_dict()
+    path = tmp_path / "config.json"
+    path.write_text(json.dumps(changed.to_dict()))
+    assert ex.load_config(path) == changed
+    t = ex.make_teacher(nl.paper_world("3x3"), "sensitive", **changed.sensitive_params())
+    assert (t.w_score, t.memory, t.bias) == (2.0, 0.5, 2.0)
+    with pytest.raises(ValueError, match="sensitive_memory"):
+        ex.ExperimentConfig(sensitive_memory=1.0)
+    with pytest.raises(ValueError, match="sensitive_rule"):
+        ex.ExperimentConfig(sensitive_rule="mine")

@@ -111,3 +111,29 @@ def test_general_world_validation():
 def test_parse_feature_map_accepts_numpy():
     out = parse_feature_map(np.array([[0, 4]], dtype=np.int32))
     assert out.dtype == np.int64 and out.tolist() == [[0, 4]]
+
+
+def test_rooms_worlds_blow_up_the_3x3_and_keep_its_abstraction():
+    assert np.array_equal(nl.worlds.rooms_world(6).feature_map, nl.paper_world("6x6").feature_map)
+    big = nl.worlds.named_world("rooms-30x30")
+    assert big.name == "rooms-30x30" and big.n_states == 900 and big.n_features == 5
+    abst = nl.block_abstraction(big, 10)
+    assert np.array_equal(abst.abstract.feature_map, nl.paper_world("3x3").feature_map)
+    wide = nl.worlds.named_world("rooms-6x12", violating_features=(1, 3))
+    assert wide.shape == (6, 12) and wide.violating_features == (1, 3)
+    assert nl.worlds.named_world("World1").name == "5x10"
+
+
+@pytest.mark.parametrize(
+    "name, match",
+    [
+        ("rooms-7x7", "multiples of 3"),
+        ("rooms-60x60", "at most"),
+        ("rooms-x", "rooms-RxC"),
+        ("9x9", "rooms-RxC"),
+        (3, "string"),
+    ],
+)
+def test_bad_world_names_say_what_is_wrong(name, match):
+    with pytest.raises(ValueError, match=match):
+        nl.worlds.named_world(name)

@@ -1,0 +1,122 @@
+"""A sweep on a local Dask cluster of 1 and 2 workers, and what a study of 30x30 worlds would cost.
+
+Prints JSON (and writes it to --out): the wall time of one sweep (6x6, three teachers, a few
+seeds) in-process and on LocalClusters of 1 and 2 single-threaded worker processes (cluster start
+excluded, files checked equal), the CPU seconds per run-step the tasks measured, the calibration
+of :mod:`normlab.cost` on the 6x6 and on the 30x30 rooms world, and the projection of a study of
+10,000 runs of 30x30 worlds (20 episodes of 100 steps) onto N machines:
+
+    wall = max(R T c / (N k e), ceil(R / (N k)) T c / e)
+
+R runs, T steps a run (at most episodes x max_steps), c CPU seconds a run-step at 30x30
+(p c_I + (1 - p) c_E, measured), N machines of k cores, e the parallel efficiency measured here
+(speed-up of 2 workers over 1, divided by 2).
+
+    python benchmarks/bench_sweep.py [--seeds 8] [--episodes 5] [--out results/bench/sweep.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import machine  # noqa: E402
+
+from normlab.cluster import open_executor  # noqa: E402
+from normlab.cost import calibrate, project  # noqa: E402
+from normlab.experiments import ExperimentConfig  # noqa: E402
+from normlab.sweep import run_sweep  # noqa: E402
+from normlab.sweep_config import sweep_from_dict  # noqa: E402
+
+
+def _files(folder: Path) -> dict:
+    out = {}
+    for root, dirs, names in os.walk(folder):
+        dirs[:] = [d for d in dirs if d != "tasks"]
+        for n in names:
+            if n != "timing.json":
+                out[os.path.relpath(os.path.join(root, n), folder)] = Path(root, n).read_bytes()
+    return out
+
+
+def _sweep(spec: dict, scheduler, tmp: Path, name: str) -> dict:
+    start = time.perf_counter()
+    executor = open_executor(scheduler)
+    started = time.perf_counter() - start
+    try:
+        t0 = time.perf_counter()
+        report = run_sweep(sweep_from_dict(spec), tmp / name, executor, figure=False)
+        wall = time.perf_counter() - t0
+    finally:
+        executor.close()
+    timing = json.loads((tmp / name / "timing.json").read_text())
+    return {
+        "scheduler": scheduler or "in-process",
+        "tasks": report["tasks"],
+        "wall_seconds": round(wall, 2),
+        "cluster_start_seconds": round(started, 2),
+        "task_cpu_seconds": timing["cpu_seconds"],
+        "run_steps": timing["run_steps"],
+        "cpu_ms_per_run_step": timing["per_world"],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--out", default="results/bench/sweep.json")
+    args = ap.parse_args()
+    spec = {
+        "base": {"worlds": ["6x6"], "episodes": args.episodes, "seeds": args.seeds},
+        "grid": {"teacher": [1, 0.5, 0]},
+        "runs_per_task": 2,
+    }
+    out = {"machine": machine(), "sweep": spec}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        runs = {}
+        for name, scheduler in (("in_process", None), ("local_1", "local:1"), ("local_2", "local:2")):
+            runs[name] = _sweep(spec, scheduler, tmp, name)
+            print(name, runs[name]["wall_seconds"], file=sys.stderr)
+        same = _files(tmp / "in_process") == _files(tmp / "local_1") == _files(tmp / "local_2")
+    out["runs"] = runs
+    out["files_identical"] = same
+    speedup = runs["local_1"]["wall_seconds"] / runs["local_2"]["wall_seconds"]
+    out["speedup_2_over_1_workers"] = round(speedup, 2)
+    efficiency = min(1.0, speedup / 2)
+    out["parallel_efficiency"] = round(efficiency, 2)
+
+    costs = calibrate([ExperimentConfig(worlds=("6x6", "rooms-30x30"))], steps=20)
+    cal = {
+        c.world: {"instruction_step_ms": 1e3 * c.instruction_seconds, "evaluation_step_ms": 1e3 * c.evaluation_seconds}
+        for c in costs.values()
+    }
+    out["calibration_one_core"] = {w: {k: round(v, 3) for k, v in d.items()} for w, d in cal.items()}
+    big = cal["rooms-30x30"]
+    p = 0.5  # a study of mixtures: as many instructions as evaluations
+    c = (p * big["instruction_step_ms"] + (1 - p) * big["evaluation_step_ms"]) / 1e3
+    runs_, steps = 10_000, 20 * 100
+    out["projection"] = {
+        "study": f"{runs_} runs of rooms-30x30, 20 episodes x 100 steps (an upper bound: {steps} steps a run), P(instruct) = {p}",
+        "formula": "wall = max(R T c / (N k e), ceil(R / (N k)) T c / e)",
+        "inputs": {"R": runs_, "T": steps, "c_seconds": round(c, 4), "e": round(efficiency, 2)},
+        "machines": [
+            project(runs_, steps, c, n, k, efficiency) for n, k in ((1, 2), (1, 32), (10, 32), (100, 32), (400, 32))
+        ],
+    }
+    text = json.dumps(out, indent=2)
+    print(text)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
