@@ -2,7 +2,8 @@
 
 Prints JSON (and writes it to --out): the wall time of one sweep (6x6, three teachers, a few
 seeds) in-process and on LocalClusters of 1 and 2 single-threaded worker processes (cluster start
-excluded, files checked equal), the CPU seconds per run-step the tasks measured, the calibration
+excluded, files checked equal; each cluster size tried twice, alternating, and the fastest kept,
+as the machine is shared), the CPU seconds per run-step the tasks measured, the calibration
 of :mod:`normlab.cost` on the 6x6 and on the 30x30 rooms world, and the projection of a study of
 10,000 runs of 30x30 worlds (20 episodes of 100 steps) onto N machines:
 
@@ -71,6 +72,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=2, help="tries of each cluster size (the fastest is kept)")
     ap.add_argument("--out", default="results/bench/sweep.json")
     args = ap.parse_args()
     spec = {
@@ -78,14 +80,22 @@ def main() -> None:
         "grid": {"teacher": [1, 0.5, 0]},
         "runs_per_task": 2,
     }
-    out = {"machine": machine(), "sweep": spec}
+    out = {"machine": machine(), "sweep": spec, "load_average_1min_before": round(os.getloadavg()[0], 2)}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         runs = {}
-        for name, scheduler in (("in_process", None), ("local_1", "local:1"), ("local_2", "local:2")):
-            runs[name] = _sweep(spec, scheduler, tmp, name)
-            print(name, runs[name]["wall_seconds"], file=sys.stderr)
-        same = _files(tmp / "in_process") == _files(tmp / "local_1") == _files(tmp / "local_2")
+        # alternate 1 and 2 workers and keep each one's fastest: the machine is shared with others
+        order = [("in_process", None)] + [("local_1", "local:1"), ("local_2", "local:2")] * args.repeats
+        for j, (name, scheduler) in enumerate(order):
+            got = _sweep(spec, scheduler, tmp, f"{name}_{j}")
+            got["load_average_1min_after"] = round(os.getloadavg()[0], 2)
+            print(name, got["wall_seconds"], got["load_average_1min_after"], file=sys.stderr)
+            runs.setdefault(name, []).append(got)
+        folders = [tmp / f"{name}_{j}" for j, (name, _) in enumerate(order)]
+        same = all(_files(f) == _files(folders[0]) for f in folders[1:])
+    best = {name: min(tries, key=lambda r: r["wall_seconds"]) for name, tries in runs.items()}
+    out["walls"] = {name: [r["wall_seconds"] for r in tries] for name, tries in runs.items()}
+    runs = best
     out["runs"] = runs
     out["files_identical"] = same
     speedup = runs["local_1"]["wall_seconds"] / runs["local_2"]["wall_seconds"]

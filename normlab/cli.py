@@ -235,7 +235,8 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
 
 
 def _run_tasks(cfg, executor, show: bool):
-    from .sweep import SweepConfig, plan_tasks, run_experiment
+    from .sweep import plan_tasks, run_experiment
+    from .sweep_config import SweepConfig
 
     bar = None
     if show:
@@ -284,7 +285,8 @@ def sweep(args) -> int:
             print(json.dumps({"points": len(config.points), **plan, "out": str(args.out)}, indent=1))
             return 0
         try:
-            executor = _executor(args.scheduler, args.retries) if args.scheduler is not None else None
+            needed = args.scheduler is not None and len(stored) < len(tasks)  # nothing to compute, no cluster
+            executor = _executor(args.scheduler, args.retries) if needed else None
         except (ValueError, TypeError, OSError) as e:
             say(e)
             return EXIT_USAGE

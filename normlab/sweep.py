@@ -7,7 +7,7 @@ its seed indices, so :func:`run_task` gives the same arrays wherever and in what
 runs (run i of a condition uses ``default_rng([seed, i])``, and a run's numbers do not depend on
 its batch). :func:`run_sweep` sends the tasks to an executor (:mod:`normlab.cluster`: in-process
 or Dask), stores each result in ``OUT/tasks/`` the moment it arrives (one file per task, written
-atomically), skips tasks already stored, and when every task is there writes the results
+atomically: :mod:`normlab.sweep_store`), skips tasks already stored, and when every task is there writes the results
 (:mod:`normlab.sweep_results`). The output folder::
 
     sweep.json             the normalised sweep (its identity: another sweep is refused here)
@@ -20,23 +20,15 @@ atomically), skips tasks already stored, and when every task is there writes the
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
-import secrets
 import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
-import numpy as np
-
-from .atomic import atomic_write_text
-from .checks import ArgumentTypeError
-from .experiments import ConditionResult, ExperimentConfig, ExperimentResult, run_runs
-from .sweep_config import FORMAT, SweepConfig
-from .training import TrainingRun
+from .experiments import ExperimentConfig, ExperimentResult, run_runs
+from .sweep_config import SweepConfig
+from .sweep_store import RUN_FIELDS, MemoryStore, TaskStore, code_fingerprint, condition_of, prepare_folder
 
 __all__ = [
     "Task",
@@ -48,9 +40,6 @@ __all__ = [
     "run_experiment",
     "code_fingerprint",
 ]
-
-_RUN_FIELDS = ("goal_success", "violations", "weights", "kind", "value", "state", "action", "taught_action", "episode")
-_SWEEP_FILES = ("sweep.json", "tasks", "points", "grid.csv", "grid.png", "timing.json")
 
 
 @dataclass(frozen=True)
@@ -84,25 +73,6 @@ def plan_tasks(sweep: SweepConfig) -> list[Task]:
     return tasks
 
 
-_FINGERPRINT: str | None = None
-
-
-def code_fingerprint() -> str:
-    """sha256 of normlab's source and the versions of what computes: equal fingerprints, equal numbers."""
-    global _FINGERPRINT
-    if _FINGERPRINT is None:
-        import numba
-        import torch
-
-        h = hashlib.sha256()
-        root = Path(__file__).parent
-        for path in sorted(root.rglob("*.py")):
-            h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
-        h.update(f"numpy {np.__version__} numba {numba.__version__} torch {torch.__version__}".encode())
-        _FINGERPRINT = h.hexdigest()[:16]
-    return _FINGERPRINT
-
-
 def _on_dask_worker() -> bool:
     try:
         from distributed import get_worker
@@ -134,7 +104,7 @@ def run_task(task: Task, fingerprint: str | None = None) -> dict:
     cond = run_runs(task.config, task.world, task.teacher, task.seeds)
     arrays = {}
     for j, run in enumerate(cond.runs):
-        for name in _RUN_FIELDS:
+        for name in RUN_FIELDS:
             arrays[f"{j}.{name}"] = getattr(run, name)
         if cond.ground_goal_success is not None:
             arrays[f"{j}.ground_goal_success"] = cond.ground_goal_success[j]
@@ -155,67 +125,6 @@ def run_task(task: Task, fingerprint: str | None = None) -> dict:
     return {"meta": meta, "arrays": arrays}
 
 
-class TaskStore:
-    """The ``tasks/`` folder of a sweep: one ``.npz`` per finished task, written whole or not at all."""
-
-    def __init__(self, folder: Path, digest: str) -> None:
-        self.folder, self.digest = Path(folder), digest
-
-    def path(self, task: Task) -> Path:
-        return self.folder / f"{task.key}.npz"
-
-    def save(self, task: Task, result: dict) -> None:
-        """Write the result to a temporary file, flush it to disk and move it into place."""
-        meta = {**result["meta"], "sweep": self.digest}
-        if meta["task"] != task.key or meta["seeds"] != list(task.seeds):
-            raise ValueError(f"result of {meta['task']} handed in for task {task.key}")
-        tmp = self.folder / f".{task.key}.{secrets.token_hex(4)}.tmp"
-        try:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, meta=np.array(json.dumps(meta)), **result["arrays"])
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, self.path(task))
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-
-    def meta(self, task: Task) -> dict | None:
-        """The stored task's metadata, or None if it is not stored (or not this sweep's, or unreadable)."""
-        try:
-            with np.load(self.path(task), allow_pickle=False) as z:
-                meta = json.loads(str(z["meta"]))
-        except (OSError, ValueError, KeyError, EOFError):
-            return None
-        ok = meta.get("sweep") == self.digest and meta.get("task") == task.key and meta.get("seeds") == list(task.seeds)
-        return meta if ok else None
-
-    def load(self, task: Task) -> ConditionResult:
-        """The stored runs of a task as a (partial) ConditionResult."""
-        with np.load(self.path(task), allow_pickle=False) as z:
-            return _condition(task, {name: z[name] for name in z.files})
-
-
-def _condition(task: Task, arrays: dict) -> ConditionResult:
-    """A task's runs (arrays named ``"j.field"``) as a ConditionResult of its seeds."""
-    n = len(task.seeds)
-    runs = tuple(TrainingRun(**{name: arrays[f"{j}.{name}"] for name in _RUN_FIELDS}) for j in range(n))
-    ground = "0.ground_goal_success" in arrays
-    ggs = tuple(arrays[f"{j}.ground_goal_success"] for j in range(n)) if ground else None
-    gpv = tuple(arrays[f"{j}.ground_violations"] for j in range(n)) if ground else None
-    return ConditionResult(task.world, task.teacher, runs, ggs, gpv)
-
-
-class _MemoryStore:
-    """Task results held in memory (``normlab reproduce --scheduler``: the folder is written whole at the end)."""
-
-    def __init__(self) -> None:
-        self.results: dict[str, ConditionResult] = {}
-
-    def load(self, task: Task) -> ConditionResult:
-        return self.results[task.key]
-
-
 def run_experiment(
     config: ExperimentConfig,
     scheduler=None,
@@ -232,12 +141,12 @@ def run_experiment(
 
     sweep = SweepConfig((config,), (), runs_per_task)
     tasks = plan_tasks(sweep)
-    store = _MemoryStore()
+    store = MemoryStore()
     t0 = time.perf_counter()
     executor = scheduler if _is_executor(scheduler) else open_executor(scheduler)
     try:
         for task, result in executor.map(run_task, tasks, code_fingerprint()):
-            store.results[task.key] = _condition(task, result["arrays"])
+            store.results[task.key] = condition_of(task, result["arrays"])
             if on_task is not None:
                 on_task(task, result["meta"], len(store.results), len(tasks))
     finally:
@@ -245,65 +154,6 @@ def run_experiment(
             executor.close()
     result = point_result(0, sweep, tasks, store)
     return ExperimentResult(config, result.conditions, time.perf_counter() - t0)
-
-
-def prepare_folder(out, sweep: SweepConfig, create: bool = True) -> Path:
-    """Check ``out`` for this sweep (new, empty, or holding this same sweep) and set it up.
-
-    A folder holding another sweep (a different ``sweep.json``), files normlab sweep did not write,
-    or the tasks of other normlab code is refused with a ValueError that says what differs.
-    """
-    if not isinstance(out, (str, Path)) or str(out) == "":
-        raise ArgumentTypeError(f"out must be a folder path, got {out!r}")
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"output folder {str(out)!r} exists and is not a folder")
-    record = {**sweep.to_dict(), "digest": sweep.digest, "code": code_fingerprint()}
-    entries = sorted(os.listdir(out)) if out.is_dir() else []
-    if "sweep.json" in entries:
-        try:
-            old = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            raise ValueError(f"output folder {str(out)!r} has an unreadable sweep.json; give a new folder") from None
-        if not isinstance(old, dict) or old.get("format") != FORMAT:
-            raise ValueError(f"output folder {str(out)!r} holds a sweep.json of another format; give a new folder")
-        if old.get("digest") != sweep.digest:
-            raise ValueError(
-                f"output folder {str(out)!r} holds another sweep ({_difference(old, record)}); "
-                "give a new --out, or the config it was made with"
-            )
-        if old.get("code") != record["code"]:
-            raise ValueError(
-                f"output folder {str(out)!r} was computed by other normlab code or packages "
-                f"(fingerprint {old.get('code')}, now {record['code']}); its tasks would not match: give a new folder"
-            )
-    elif entries:
-        foreign = [e for e in entries if not e.startswith(".")]
-        raise ValueError(
-            f"output folder {str(out)!r} holds files that normlab sweep did not write "
-            f"({', '.join(foreign[:5] or entries[:5])}); give a new or empty folder"
-        )
-    elif not create:
-        return out
-    if create:
-        (out / "tasks").mkdir(parents=True, exist_ok=True)
-        if "sweep.json" not in entries:
-            atomic_write_text(out / "sweep.json", json.dumps(record, indent=1) + "\n")
-    return out
-
-
-def _difference(old: dict, new: dict) -> str:
-    """Where two sweep records first differ, e.g. "points[2].beta: 5.0 there, 10.0 here"."""
-    if old.get("runs_per_task") != new.get("runs_per_task"):
-        return f"runs_per_task: {old.get('runs_per_task')} there, {new['runs_per_task']} here"
-    a, b = old.get("points") or [], new["points"]
-    if len(a) != len(b):
-        return f"{len(a)} points there, {len(b)} here"
-    for j, (pa, pb) in enumerate(zip(a, b)):
-        for key in sorted(set(pa) | set(pb)):
-            if pa.get(key) != pb.get(key):
-                return f"points[{j}].{key}: {json.dumps(pa.get(key))} there, {json.dumps(pb.get(key))} here"
-    return "its sweep.json differs"
 
 
 def _is_executor(obj) -> bool:
