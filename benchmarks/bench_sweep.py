@@ -10,8 +10,10 @@ of :mod:`normlab.cost` on the 6x6 and on the 30x30 rooms world, and the projecti
     wall = max(R T c / (N k e), ceil(R / (N k)) T c / e)
 
 R runs, T steps a run (at most episodes x max_steps), c CPU seconds a run-step at 30x30
-(p c_I + (1 - p) c_E, measured), N machines of k cores, e the parallel efficiency measured here
-(speed-up of 2 workers over 1, divided by 2).
+(p c_I + (1 - p) c_E, measured), N machines of k cores, e the parallel efficiency measured here: the share of
+a single worker's wall time spent in tasks, times the speed-up of 2 workers over 1 divided by the
+cores the machine actually gave at the time (measured just before with two pure-Python loops:
+this 2-core machine is shared, and often gives one core's worth).
 
     python benchmarks/bench_sweep.py [--seeds 8] [--episodes 5] [--out results/bench/sweep.json]
 """
@@ -44,6 +46,27 @@ def _files(folder: Path) -> dict:
             if n != "timing.json":
                 out[os.path.relpath(os.path.join(root, n), folder)] = Path(root, n).read_bytes()
     return out
+
+
+def _burn(n: int = 20_000_000) -> float:
+    t0 = time.perf_counter()
+    s = 0
+    for i in range(n):
+        s += i
+    return time.perf_counter() - t0
+
+
+def available_cores() -> float:
+    """Cores this machine gives us now: 2 x (one pure-Python loop alone) / (two side by side)."""
+    import multiprocessing as mp
+
+    alone = _burn()
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_burn, [1000, 1000])  # start both processes before timing
+        t0 = time.perf_counter()
+        pool.map(_burn, [20_000_000, 20_000_000])
+        both = time.perf_counter() - t0
+    return round(2 * alone / both, 2)
 
 
 def _sweep(spec: dict, scheduler, tmp: Path, name: str) -> dict:
@@ -87,9 +110,11 @@ def main() -> None:
         # alternate 1 and 2 workers and keep each one's fastest: the machine is shared with others
         order = [("in_process", None)] + [("local_1", "local:1"), ("local_2", "local:2")] * args.repeats
         for j, (name, scheduler) in enumerate(order):
+            cores = available_cores()
             got = _sweep(spec, scheduler, tmp, f"{name}_{j}")
+            got["available_cores_before"] = cores
             got["load_average_1min_after"] = round(os.getloadavg()[0], 2)
-            print(name, got["wall_seconds"], got["load_average_1min_after"], file=sys.stderr)
+            print(name, got["wall_seconds"], cores, got["load_average_1min_after"], file=sys.stderr)
             runs.setdefault(name, []).append(got)
         folders = [tmp / f"{name}_{j}" for j, (name, _) in enumerate(order)]
         same = all(_files(f) == _files(folders[0]) for f in folders[1:])
@@ -100,7 +125,13 @@ def main() -> None:
     out["files_identical"] = same
     speedup = runs["local_1"]["wall_seconds"] / runs["local_2"]["wall_seconds"]
     out["speedup_2_over_1_workers"] = round(speedup, 2)
-    efficiency = min(1.0, speedup / 2)
+    # what the machine gave when 2 workers ran (others share its 2 cores), and how much of it we used
+    cores = min(2.0, runs["local_2"]["available_cores_before"])
+    out["speedup_over_available_cores"] = round(speedup / cores, 2)
+    # e for the projection: a worker's busy share (task CPU / wall with 1 worker: Dask's overhead),
+    # times the 2-worker speed-up over the cores the machine gave (capped at 1)
+    overhead = min(1.0, runs["local_1"]["task_cpu_seconds"] / runs["local_1"]["wall_seconds"])
+    efficiency = overhead * min(1.0, speedup / cores)
     out["parallel_efficiency"] = round(efficiency, 2)
 
     costs = calibrate([ExperimentConfig(worlds=("6x6", "rooms-30x30"))], steps=20)

@@ -317,6 +317,11 @@ def sweep(args) -> int:
         total = len(tasks) if "tasks" in locals() else 0
         say(f"interrupted; {n} of {total} tasks are stored in {str(out)!r}: run the same command to compute the rest")
         return EXIT_INTERRUPTED
+    if len(report["platforms"]) > 1:
+        say(
+            f"note: the tasks ran on {len(report['platforms'])} kinds of CPU ({'; '.join(report['platforms'])}); "
+            "numpy's and OpenBLAS's kernels may differ between them in the last bit (see timing.json)"
+        )
     summary = {k: report[k] for k in ("tasks", "computed", "skipped")}
     print(json.dumps({**summary, "out": str(args.out), "grid": str(report["paths"]["grid"])}))
     return 0

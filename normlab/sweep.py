@@ -28,7 +28,15 @@ from dataclasses import dataclass
 
 from .experiments import ExperimentConfig, ExperimentResult, run_runs
 from .sweep_config import SweepConfig
-from .sweep_store import RUN_FIELDS, MemoryStore, TaskStore, code_fingerprint, condition_of, prepare_folder
+from .sweep_store import (
+    RUN_FIELDS,
+    MemoryStore,
+    TaskStore,
+    code_fingerprint,
+    condition_of,
+    numeric_platform,
+    prepare_folder,
+)
 
 __all__ = [
     "Task",
@@ -121,6 +129,7 @@ def run_task(task: Task, fingerprint: str | None = None) -> dict:
         "wall_seconds": round(time.perf_counter() - wall0, 4),
         "worker": f"{socket.gethostname()}:{os.getpid()}",
         "fingerprint": code_fingerprint(),
+        "platform": numeric_platform(),
     }
     return {"meta": meta, "arrays": arrays}
 
@@ -181,7 +190,8 @@ def run_sweep(
         retries: attempts after a task raises (Dask; a lost worker is handled by the scheduler).
         figure: also draw ``grid.png``.
 
-    Returns the paths of the result files and the counts of tasks computed and skipped. An
+    Returns the paths of the result files, the counts of tasks computed and skipped, and the kinds
+    of CPU the tasks ran on (numbers agree bit for bit within one kind; see the README). An
     interrupt or a failure leaves every finished task stored: rerunning computes only the rest.
     """
     from .cluster import open_executor
@@ -205,5 +215,11 @@ def run_sweep(
     finally:
         if executor is not scheduler:
             executor.close()
-    paths = write_outputs(sweep, tasks, store, out, figure=figure, wall_seconds=time.perf_counter() - t0)
-    return {"paths": paths, "computed": len(todo), "skipped": len(tasks) - len(todo), "tasks": len(tasks)}
+    paths, platforms = write_outputs(sweep, tasks, store, out, figure=figure, wall_seconds=time.perf_counter() - t0)
+    return {
+        "paths": paths,
+        "computed": len(todo),
+        "skipped": len(tasks) - len(todo),
+        "tasks": len(tasks),
+        "platforms": platforms,
+    }

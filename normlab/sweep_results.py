@@ -128,7 +128,8 @@ def _timing(tasks, store, wall_seconds: float) -> dict:
     for t in tasks:
         m = store.meta(t)
         per_task[t.key] = {
-            k: m[k] for k in ("point", "world", "teacher", "runs", "steps", "cpu_seconds", "wall_seconds", "worker")
+            k: m.get(k)
+            for k in ("point", "world", "teacher", "runs", "steps", "cpu_seconds", "wall_seconds", "worker", "platform")
         }
         w = per_world.setdefault(t.world, {"runs": 0, "steps": 0, "cpu_seconds": 0.0})
         w["runs"] += m["runs"]
@@ -142,12 +143,16 @@ def _timing(tasks, store, wall_seconds: float) -> dict:
         "cpu_seconds": round(sum(v["cpu_seconds"] for v in per_task.values()), 3),
         "run_steps": sum(v["steps"] for v in per_task.values()),
         "per_world": per_world,
+        "platforms": sorted({str(v["platform"]) for v in per_task.values()}),
         "tasks": per_task,
     }
 
 
-def write_outputs(sweep, tasks, store, out: Path, figure: bool = True, wall_seconds: float = 0.0) -> dict[str, Path]:
-    """points/ (replaced as a whole), grid.csv, grid.png and timing.json, from the stored tasks."""
+def write_outputs(sweep, tasks, store, out: Path, figure: bool = True, wall_seconds: float = 0.0):
+    """points/ (replaced as a whole), grid.csv, grid.png and timing.json, from the stored tasks.
+
+    Returns the paths and the kinds of CPU the tasks ran on (:func:`normlab.sweep_store.numeric_platform`).
+    """
     rows = []
     with staged_directory(out / "points") as stage:
         for p in range(len(sweep.points)):
@@ -162,8 +167,9 @@ def write_outputs(sweep, tasks, store, out: Path, figure: bool = True, wall_seco
         paths["figure"] = out / "grid.png"
         _draw(rows, sweep, paths["figure"])
     paths["timing"] = out / "timing.json"
-    atomic_write_text(paths["timing"], json.dumps(_timing(tasks, store, wall_seconds), indent=1) + "\n")
-    return paths
+    timing = _timing(tasks, store, wall_seconds)
+    atomic_write_text(paths["timing"], json.dumps(timing, indent=1) + "\n")
+    return paths, timing["platforms"]
 
 
 def _draw(rows, sweep, path: Path) -> None:

@@ -26,13 +26,34 @@ from .training import TrainingRun
 if TYPE_CHECKING:  # pragma: no cover
     from .sweep import Task
 
-__all__ = ["TaskStore", "MemoryStore", "prepare_folder", "code_fingerprint", "condition_of", "RUN_FIELDS"]
+__all__ = [
+    "TaskStore",
+    "MemoryStore",
+    "prepare_folder",
+    "code_fingerprint",
+    "numeric_platform",
+    "condition_of",
+    "RUN_FIELDS",
+]
 
 #: The arrays of a TrainingRun that a task file holds (as ``"j.field"`` for run j of the task).
 RUN_FIELDS = ("goal_success", "violations", "weights", "kind", "value", "state", "action", "taught_action", "episode")
 
 
 _FINGERPRINT: str | None = None
+
+
+def numeric_platform() -> str:
+    """The CPU traits that choose numpy's and OpenBLAS's kernels (recorded per task, see the README)."""
+    import platform
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # pragma: no cover - numpy < 2
+        features = {}
+    simd = [k for k in ("AVX512_SKX", "AVX512F", "AVX2", "FMA3", "ASIMD", "SVE") if features.get(k)]
+    core = os.environ.get("OPENBLAS_CORETYPE", "")
+    return " ".join([platform.machine(), *simd] + ([f"OPENBLAS_CORETYPE={core}"] if core else []))
 
 
 def code_fingerprint() -> str:
