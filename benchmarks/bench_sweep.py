@@ -32,9 +32,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import machine  # noqa: E402
 
 from normlab.cluster import open_executor  # noqa: E402
-from normlab.cost import calibrate, project  # noqa: E402
+from normlab.cost import calibrate, estimate, project  # noqa: E402
 from normlab.experiments import ExperimentConfig  # noqa: E402
-from normlab.sweep import run_sweep  # noqa: E402
+from normlab.sweep import plan_tasks, run_sweep  # noqa: E402
 from normlab.sweep_config import sweep_from_dict  # noqa: E402
 
 
@@ -134,6 +134,14 @@ def main() -> None:
     efficiency = overhead * min(1.0, speedup / cores)
     out["parallel_efficiency"] = round(efficiency, 2)
 
+    sweep = sweep_from_dict(spec)  # what --dry-run would have said, against what the tasks measured
+    guess = estimate(plan_tasks(sweep), calibrate(sweep.points, steps=20))
+    out["dry_run_estimate"] = {
+        "cpu_seconds_estimate": guess["cpu_seconds_estimate"],
+        "run_steps_at_most": guess["run_steps_at_most"],
+        "measured_task_cpu_seconds_1_worker": runs["local_1"]["task_cpu_seconds"],
+        "measured_run_steps": runs["local_1"]["run_steps"],
+    }
     costs = calibrate([ExperimentConfig(worlds=("6x6", "rooms-30x30"))], steps=20)
     cal = {
         c.world: {"instruction_step_ms": 1e3 * c.instruction_seconds, "evaluation_step_ms": 1e3 * c.evaluation_seconds}

@@ -7,11 +7,12 @@ step), and both grow with the number of states. :func:`calibrate` measures both,
 for every world (and learner setting that changes the cost) of a sweep, by training one short run
 with each pure teacher. Then
 
-    CPU seconds <= sum over tasks of  runs x episodes x max_steps x (p c_I + (1 - p) c_E)
+    CPU seconds ~ sum over tasks of  runs x episodes x max_steps x (p c_I + (1 - p) c_E)
 
 with c_I, c_E the measured seconds of an instruction and an evaluation step and p the teacher's
 probability of instructing (the learner-sensitive teacher: its starting rate sigmoid(bias)). It
-is an upper bound in the steps: an episode that reaches the goal ends before ``max_steps``.
+counts every step an episode may take (one that reaches the goal ends before ``max_steps``), each
+at the cost of a run's first steps (on the 6x6, within 5% of its later steps).
 :func:`project` turns CPU seconds into wall time on N machines.
 """
 
@@ -123,7 +124,7 @@ _SIZES: dict[str, int] = {}
 
 
 def estimate(tasks, costs: dict[tuple, StepCost], stored: set[str] = frozenset()) -> dict:
-    """Counts and the CPU-time bound of the tasks not yet stored, with the calibration used."""
+    """Counts and the CPU-time estimate (an upper bound in steps) of the tasks not yet stored, with the calibration."""
     todo = [t for t in tasks if t.key not in stored]
     seconds = sum(task_seconds(t, costs) for t in todo)
     steps = sum(len(t.seeds) * t.config.episodes * t.config.max_steps for t in todo)
@@ -133,8 +134,8 @@ def estimate(tasks, costs: dict[tuple, StepCost], stored: set[str] = frozenset()
         "to_compute": len(todo),
         "runs": sum(len(t.seeds) for t in todo),
         "run_steps_at_most": steps,
-        "cpu_seconds_at_most": round(seconds, 1),
-        "cpu_hours_at_most": round(seconds / 3600, 3),
+        "cpu_seconds_estimate": round(seconds, 1),
+        "cpu_hours_estimate": round(seconds / 3600, 3),
         "calibration": [
             {
                 **{k: v for k, v in asdict(c).items() if not k.endswith("_seconds")},
@@ -143,7 +144,10 @@ def estimate(tasks, costs: dict[tuple, StepCost], stored: set[str] = frozenset()
             }
             for c in costs.values()
         ],
-        "note": "an upper bound in the steps: every episode runs to max_steps (one that reaches the goal ends sooner)",
+        "note": (
+            "every episode counted to max_steps (one that reaches the goal ends sooner, so fewer steps), "
+            "each step at the cost measured on one core over the calibration's first steps"
+        ),
     }
 
 

@@ -25,7 +25,7 @@ def test_the_bound_is_runs_times_steps_times_the_mixed_step_cost():
     assert instruct_share(sweep.points[1], "sensitive") == pytest.approx(p)
     plan = estimate(tasks, costs, stored={tasks[0].key})
     assert (plan["tasks"], plan["stored"], plan["to_compute"], plan["runs"]) == (2, 1, 1, 5)
-    assert plan["cpu_seconds_at_most"] == pytest.approx(round(100 * (p * 0.004 + (1 - p) * 0.001), 1))
+    assert plan["cpu_seconds_estimate"] == pytest.approx(round(100 * (p * 0.004 + (1 - p) * 0.001), 1))
 
 
 def test_projection_divides_cpu_time_over_workers_but_never_below_one_run_a_worker():

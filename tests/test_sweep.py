@@ -207,7 +207,7 @@ def test_dry_run_counts_tasks_and_estimates_cpu_time_and_writes_nothing(tmp_path
     assert plan["run_steps_at_most"] == 12 * 2 * 8
     (cal,) = plan["calibration"]
     assert cal["world"] == "3x3" and cal["instruction_step_ms"] > 0 and cal["evaluation_step_ms"] > 0
-    assert plan["cpu_seconds_at_most"] > 0
+    assert plan["cpu_seconds_estimate"] > 0
     assert not out.exists()
 
 
