@@ -21,6 +21,8 @@ from .metrics import goal_success, markov_chain, violation_rate
 from .planning import Plan, hard_value_iteration, soft_value_iteration
 from .session import TeachingSession
 from .session_limits import Limits
+from .sweep import run_sweep
+from .sweep_config import SweepConfig, load_sweep
 from .teachers import (
     SCRIPTS_REWARD,
     DemonstrationTeacher,
@@ -38,7 +40,18 @@ from .teachers import (
     scripts_advantage,
 )
 from .training import KINDS, TrainingConfig, TrainingRun, train, train_batch
-from .worlds import ACTION_DELTAS, FEATURE_NAMES, PAPER_MAPS, Action, Feature, GridWorld, World, paper_world
+from .worlds import (
+    ACTION_DELTAS,
+    FEATURE_NAMES,
+    PAPER_MAPS,
+    Action,
+    Feature,
+    GridWorld,
+    World,
+    named_world,
+    paper_world,
+    rooms_world,
+)
 
 __version__ = "0.1.0"
 
@@ -68,6 +81,7 @@ __all__ = [
     "RATINGS",
     "SCRIPTS_REWARD",
     "StateAbstraction",
+    "SweepConfig",
     "Teacher",
     "TeachingSession",
     "TrainingConfig",
@@ -81,11 +95,15 @@ __all__ = [
     "goal_success",
     "hard_value_iteration",
     "instruction_nll",
+    "load_sweep",
     "markov_chain",
     "masked_argmax",
+    "named_world",
     "paper_world",
     "path_costs",
     "policy_evaluation",
+    "rooms_world",
+    "run_sweep",
     "scripts_advantage",
     "soft_value_iteration",
     "train",

@@ -7,8 +7,8 @@ its seed indices, so :func:`run_task` gives the same arrays wherever and in what
 runs (run i of a condition uses ``default_rng([seed, i])``, and a run's numbers do not depend on
 its batch). :func:`run_sweep` sends the tasks to an executor (:mod:`normlab.cluster`: in-process
 or Dask), stores each result in ``OUT/tasks/`` the moment it arrives (one file per task, written
-atomically: :mod:`normlab.sweep_store`), skips tasks already stored, and when every task is there writes the results
-(:mod:`normlab.sweep_results`). The output folder::
+atomically: :mod:`normlab.sweep_store`), skips tasks already stored, and when every task is there
+writes the results (:mod:`normlab.sweep_results`). The output folder::
 
     sweep.json             the normalised sweep (its identity: another sweep is refused here)
     tasks/t000000.npz      one file per finished task (what a rerun skips)
