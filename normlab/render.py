@@ -117,6 +117,7 @@ def grid_svg(
             )
         if values is not None:
             v = float(np.asarray(values, dtype=np.float64)[s])
+            v = 0.0 if abs(v) < 0.005 else v  # no "-0.00"
             shown = ("%.0f" if abs(v) >= 10 else "%.2f") % v if math.isfinite(v) else "\u221e"
             out.append(
                 f'<text x="{x + cell / 2:.1f}" y="{y + cell - 6}" font-size="11" text-anchor="middle" fill="#222">{shown}</text>'

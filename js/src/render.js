@@ -50,7 +50,7 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
     const ink = textColourOn(fill);
     if (values) {
       const v = values[s];
-      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? v.toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
+      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? (Math.abs(v) < 0.005 ? 0 : v).toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
     }
     out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`);
     if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
