@@ -17,6 +17,7 @@ import argparse
 import functools
 import http.server
 import json
+import sys
 import threading
 from pathlib import Path
 
@@ -26,14 +27,10 @@ from playwright.sync_api import sync_playwright
 ROOT = Path(__file__).resolve().parents[1]
 HTML = ROOT / "_build" / "html"
 PAGE = "book/09_teach_the_robot.html"
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+sys.path.insert(0, str(ROOT / "tests" / "browser"))
+from _chromium import CHROMIUM, CHROMIUM_ARGS  # noqa: E402, I001  (the browser tests' flags, one list)
+
+ARGS = CHROMIUM_ARGS
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
@@ -77,7 +74,7 @@ def main() -> None:
     threading.Thread(target=httpd.serve_forever, daemon=True).start()
     sizes: list[int] = []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
         page.on("response", lambda r: sizes.append(len(r.body())) if r.ok else None)
         page.goto(f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}", wait_until="networkidle")

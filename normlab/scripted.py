@@ -152,11 +152,7 @@ class StudyLikePerson:
         """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``, drawing from ``rng``."""
         from .study import person_evidence
 
-        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
-        rng = _check_rng(rng)
-        demo = DemonstrationTeacher(session.world)
-        rater = ScriptedPerson()
+        rng, demo, rater = _start_teaching(session, n_steps, rng)
         out = []
         for _ in range(int(n_steps)):
             ev = person_evidence(session.world, session.history, self.score_rate, self.setback_threshold)
@@ -167,11 +163,7 @@ class StudyLikePerson:
                 instruct = u < self.p_instruct_after_setback
             else:
                 instruct = u >= self.p_evaluate(ev.appropriate, ev.score)
-            prop = session.propose()
-            if instruct and demo.has_path(prop.state):
-                out.append(session.instruct(demo.preferred_action(prop.state)))
-            else:
-                out.append(session.evaluate(rater.rating(session, prop.state, prop.action)))
+            out.append(_give(session, instruct, demo, rater))
         return out
 
 
@@ -189,17 +181,24 @@ class NoRulePerson:
 
     def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
         """Teach ``n_steps`` steps, drawing each choice from ``rng``."""
-        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
-        rng = _check_rng(rng)
-        demo = DemonstrationTeacher(session.world)
-        rater = ScriptedPerson()
+        rng, demo, rater = _start_teaching(session, n_steps, rng)
         out = []
         for _ in range(int(n_steps)):
             instruct = rng.random() < self.p_instruct
-            prop = session.propose()
-            if instruct and demo.has_path(prop.state):
-                out.append(session.instruct(demo.preferred_action(prop.state)))
-            else:
-                out.append(session.evaluate(rater.rating(session, prop.state, prop.action)))
+            out.append(_give(session, instruct, demo, rater))
         return out
+
+
+def _start_teaching(session: TeachingSession, n_steps, rng):
+    """Check a ``teach`` call's arguments; the rng, the demonstrator and the rater it teaches with."""
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+    return _check_rng(rng), DemonstrationTeacher(session.world), ScriptedPerson()
+
+
+def _give(session: TeachingSession, instruct: bool, demo: DemonstrationTeacher, rater: ScriptedPerson) -> SessionStep:
+    """One step of a scripted person: the demonstrator's action if ``instruct`` (and a path exists), else a rating."""
+    prop = session.propose()
+    if instruct and demo.has_path(prop.state):
+        return session.instruct(demo.preferred_action(prop.state))
+    return session.evaluate(rater.rating(session, prop.state, prop.action))

@@ -245,15 +245,17 @@ def _evaluation_args(policy, world: World, reward_weights, gamma, sweeps, min_sw
     return pi, r, gamma, sweeps
 
 
-def _reward_weights(reward_weights, world: World) -> np.ndarray:
+def _reward_weights(
+    reward_weights, world: World, name: str = "reward_weights", expected: str | None = None
+) -> np.ndarray:
+    """``reward_weights`` as a finite (F,) float64 vector, or a clear error naming ``name``."""
+    expected = expected or f"{world.n_features} numbers"
     try:
         r = np.asarray(reward_weights, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ArgumentTypeError(
-            f"reward_weights must be {world.n_features} numbers, got {reward_weights!r:.80}"
-        ) from None
+        raise ArgumentTypeError(f"{name} must be {expected}, got {reward_weights!r:.80}") from None
     if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
-        raise ValueError(f"reward_weights must be finite with shape ({world.n_features},), got {r!r}")
+        raise ValueError(f"{name} must be finite with shape ({world.n_features},), got {r!r}")
     return r
 
 
@@ -386,14 +388,7 @@ class EvaluativeTeacher(Teacher):
             else:
                 raise ValueError(f"reward must be 'context', 'scripts' or an array, got {reward!r}")
         else:
-            try:
-                r = np.asarray(reward, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise ArgumentTypeError(
-                    f"reward must be 'context', 'scripts' or an array, got {reward!r:.80}"
-                ) from None
-            if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
-                raise ValueError(f"reward must be finite with shape ({world.n_features},), got {r!r}")
+            r = _reward_weights(reward, world, "reward", "'context', 'scripts' or an array")
         if gamma is None:
             gamma = 0.99 if advantage == "scripts" else 0.9
         gamma = check_number(gamma, "gamma", 0.0, 1.0)
