@@ -240,10 +240,17 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
                 v = values[key]
                 top[1].axhline(v, color="0.35", ls=ls, lw=1.1, zorder=0, gid=f"floor-{short}")
                 top[1].annotate(
-                    f"{short} {v:.3f}", (1.0, v), xycoords=("axes fraction", "data"), xytext=(-2, 2),
-                    textcoords="offset points", ha="right", va="bottom", fontsize=_FS["tick"], color="0.25",
-                    bbox=dict(boxstyle="square,pad=0.05", facecolor="white", edgecolor="none", alpha=0.75),
-                )  # fmt: skip
+                    f"{short} {v:.3f}",
+                    (0.5, v),
+                    xycoords=("axes fraction", "data"),
+                    xytext=(0, 2),
+                    textcoords="offset points",
+                    ha="center",
+                    va="bottom",
+                    fontsize=_FS["tick"],
+                    color="0.25",
+                    bbox=dict(boxstyle="square,pad=0.05", facecolor="white", edgecolor="none", alpha=0.9),
+                )  # fmt: skip  (mid-run: the curves have settled by then, and most end at a floor on the right)
         top[0].set_title(f"{world}: goal success", fontsize=_FS["title"])
         top[1].set_title(f"{world}: violations", fontsize=_FS["title"])
         top[0].set_ylim(-0.02, 1.02)

@@ -89,6 +89,8 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
                 textcoords="offset points",
                 xytext=(5, -10),
                 fontsize=style.FONT_SIZES["tick"],
+                zorder=4,  # above the sessions' dots, on a white ground so that it reads where they crowd
+                bbox=dict(boxstyle="square,pad=0.1", facecolor="white", edgecolor="none", alpha=0.85),
             )
     for g in sorted({e["group"] for e in rows}):
         sub = [e for e in rows if e["group"] == g]

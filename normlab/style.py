@@ -60,9 +60,11 @@ LINE_COLOURS: tuple[str, ...] = ("#7f7f7f", "#2f6fb8", "#d0690a", "#a88a00", "#3
 #: Colours of features beyond the paper's five, in turn.
 EXTRA_COLOURS: tuple[str, ...] = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f00")
 
-#: Figure 2's mixture teachers, from pure demonstration (P(instruct) = 1) to pure
-#: evaluation (0): viridis sampled on [0, 0.58], so that the lightest still shows on white (3:1).
-MIXTURE_COLOURS: tuple[str, ...] = ("#440154", "#482374", "#424186", "#365d8d", "#2b748e", "#228c8d", "#20a386")
+#: Figure 2's mixture teachers, from pure demonstration (P(instruct) = 1, indigo) to pure
+#: evaluation (0, magenta): a cool-to-warm ramp of seven hues, any two of which differ by at
+#: least 30 in CIELAB (a sequential map such as viridis made neighbours look alike), each at
+#: least 4.2:1 on white.
+MIXTURE_COLOURS: tuple[str, ...] = ("#2c2d84", "#2166ac", "#1a8079", "#3f8a2c", "#8c7a00", "#c05a1b", "#a0207a")
 #: The learner-sensitive teacher (drawn dashed).
 SENSITIVE_COLOUR = "#000000"
 

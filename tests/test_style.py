@@ -2,6 +2,7 @@
 
 import re
 
+import numpy as np
 import pytest
 
 import normlab as nl
@@ -125,9 +126,24 @@ def test_fonts_keep_their_size_on_the_page():
     assert min(rc[k] for k in ("xtick.labelsize", "ytick.labelsize", "legend.fontsize", "axes.labelsize")) >= 10.5
 
 
-def test_mixture_colours_are_viridis_samples():
-    import matplotlib
-    from matplotlib.colors import to_hex
+def _cielab(colour: str) -> np.ndarray:
+    """CIE L*a*b* (D65) of an sRGB colour."""
+    from matplotlib.colors import to_rgb
 
-    ramp = matplotlib.colormaps["viridis"]
-    assert [to_hex(ramp(0.58 * i / 6)) for i in range(7)] == list(style.MIXTURE_COLOURS)
+    rgb = np.array(to_rgb(colour))
+    lin = np.where(rgb > 0.04045, ((rgb + 0.055) / 1.055) ** 2.4, rgb / 12.92)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ lin
+    t = xyz / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(t > 0.008856, np.cbrt(t), 7.787 * t + 16 / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_mixture_colours_tell_apart_and_show_on_white():
+    """Figure 2's seven teachers: any two differ by >= 30 in CIELAB, each >= 4.2:1 on white."""
+    colours = list(style.MIXTURE_COLOURS)
+    assert len(set(colours)) == 7
+    for i, a in enumerate(colours):
+        assert style.contrast_ratio(a, "#ffffff") >= 4.2, a
+        for b in colours[i + 1 :]:
+            assert np.linalg.norm(_cielab(a) - _cielab(b)) >= 30, (a, b)
+    assert np.linalg.norm(_cielab("#ffffff") - [100, 0, 0]) < 0.1  # the conversion itself

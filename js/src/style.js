@@ -8,7 +8,7 @@ export const STYLE = Object.freeze({
   /** Line colour of each feature's weight: darker shades, grey for white. */
   lineColours: Object.freeze(["#7f7f7f", "#2f6fb8", "#d0690a", "#a88a00", "#3d8f3d"]),
   /** Figure 2's mixtures, from pure demonstration to pure evaluation. */
-  mixtureColours: Object.freeze(["#440154", "#482374", "#424186", "#365d8d", "#2b748e", "#228c8d", "#20a386"]),
+  mixtureColours: Object.freeze(["#2c2d84", "#2166ac", "#1a8079", "#3f8a2c", "#8c7a00", "#c05a1b", "#a0207a"]),
   goalColour: "#2e8b57",
   violationColour: "#c0392b",
   goalColourLight: "#7cc196",
