@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from . import episode
+from ._text import wrap_fields
 from .abstraction import StateAbstraction, block_abstraction
 from .atomic import atomic_write_text, deferred_interrupts
 from .checks import ArgumentTypeError, check_bool, check_int, check_number
@@ -283,6 +284,10 @@ class TeachingSession:
             self._initial if s is None else (s.goal_success, s.violations, s.ground_goal_success, s.ground_violations)
         )
         return {"goal_success": gs, "violations": pv, "ground_goal_success": ggs, "ground_violations": gpv}
+
+    def __str__(self) -> str:
+        """The repr, wrapped at its fields to the book's print width."""
+        return wrap_fields(repr(self))
 
     def __repr__(self) -> str:
         on = f", taught on {self.world.name!r}" if self.abstraction is not None else ""

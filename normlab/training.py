@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 
 from . import episode, kernels
+from ._text import wrap_fields
 from .atomic import deferred_interrupts
 from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .episode import EpisodeRules, EpisodeState, SingleStream, Streams
@@ -100,6 +101,10 @@ class TrainingRun:
     def n_evaluations(self) -> int:
         """Teacher effort: evaluations given."""
         return int(np.sum(self.kind == 2))
+
+    def __str__(self) -> str:
+        """The repr, wrapped at its fields to the book's print width."""
+        return wrap_fields(repr(self))
 
     def __repr__(self) -> str:
         return (

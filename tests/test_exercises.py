@@ -12,7 +12,7 @@ def test_every_check_computes_its_answer():
 
 def test_verdicts_and_the_printed_check(capsys):
     assert exercises.verdict("ex-worlds-count", None) == (
-        "ex-worlds-count: not answered yet (replace None by your answer, run again)."
+        "ex-worlds-count: not answered yet (replace None, run again)."
     )
     assert exercises.verdict("ex-worlds-count", 8) == "ex-worlds-count: correct."
     wrong = exercises.verdict("ex-worlds-count", 2)

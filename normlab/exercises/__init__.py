@@ -8,7 +8,7 @@ unanswered exercise still runs top to bottom (the book's cells are tests too):
 
     >>> from normlab.exercises import check, verdict
     >>> check("ex-worlds-count", None)
-    ex-worlds-count: not answered yet (replace None by your answer, run again).
+    ex-worlds-count: not answered yet (replace None, run again).
     >>> verdict("ex-worlds-count", 8)
     'ex-worlds-count: correct.'
 
@@ -106,7 +106,7 @@ def verdict(label: str, mine) -> str:
     if label not in table:
         return f"{label}: no such exercise (known: {', '.join(sorted(table))})"
     if mine is None or mine is Ellipsis or (isinstance(mine, float) and math.isnan(mine)):
-        return f"{label}: not answered yet (replace None by your answer, run again)."
+        return f"{label}: not answered yet (replace None, run again)."
     c = table[label]
     if _same(mine, c.answer(), c.tolerance):
         return f"{label}: correct."
