@@ -6,7 +6,7 @@ export const CSS = `
 .nl-row { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; margin: 6px 0; }
 .nl-label { min-width: 5.5em; font-weight: 600; }
 .nl-check { display: inline-flex; align-items: center; gap: 4px; white-space: nowrap; }
-.nl-swatch { display: inline-block; width: 14px; height: 14px; border: 1px solid #555; border-radius: 2px; }
+.nl-swatch { display: inline-block; width: 12px; height: 12px; border: 1px solid #999; border-radius: 50%; margin: 0 1px 0 3px; vertical-align: -1px; }
 .nl-panel button { font: inherit; padding: 4px 10px; border: 1px solid #8c959f; border-radius: 6px; background: #f6f8fa; cursor: pointer; min-height: 34px; }
 .nl-panel button:hover:not(:disabled) { background: #eaeef2; }
 .nl-panel button:disabled { opacity: 0.45; cursor: not-allowed; }

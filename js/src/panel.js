@@ -66,7 +66,7 @@ export class StaticPanel {
     this.contextBoxes = FEATURE_NAMES.map((name, f) => {
       const box = h("input", { type: "checkbox", class: `nl-context nl-context-${f}`, "data-feature": f, disabled: f === 4 });
       return h("label", { class: "nl-check", title: f === 4 ? "green is the goal: it cannot be prohibited" : `prohibit ${name} cells (feature ${f})` },
-        box, h("span", { class: "nl-swatch", style: `background:${STYLE.featureColours[f]}` }), ` ${f} ${name}`);
+        box, h("span", { class: "nl-swatch", style: `background:${STYLE.featureColours[f]}` }), ` ${f} ${name}${f === 4 ? " (the goal: never prohibited)" : ""}`);
     });
     this.roomsBox = h("input", { type: "checkbox", class: "nl-rooms" });
     this.newButton = h("button", { class: "nl-new", type: "button", onclick: () => this.act(() => this.newSession()) }, "New session");
@@ -398,10 +398,12 @@ export class StaticPanel {
     const pvPlot = linePlotSvg(series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
     const rows = mixtures.map((p) => {
       const c = cond.teachers[p];
-      return `<tr><td>A:E = ${p}:${+(1 - p).toFixed(1)}</td><td>${at(c, "goal_success", t).toFixed(3)}</td><td>${at(c, "violations", t).toFixed(3)}</td><td>${(p * t).toFixed(0)}</td><td>${((1 - p) * t).toFixed(0)}</td><td>${c.final_goal_success.toFixed(3)}</td><td>${c.final_violations.toFixed(3)}</td><td>${c.instructions_mean.toFixed(0)} / ${c.evaluations_mean.toFixed(0)}</td></tr>`;
+      return `<tr><td>A:E = ${p}:${+(1 - p).toFixed(1)}</td><td>${at(c, "goal_success", t).toFixed(3)}</td><td>${at(c, "violations", t).toFixed(3)}</td><td>${(p * t).toFixed(0)}</td><td>${((1 - p) * t).toFixed(0)}</td><td>${c.final_goal_success.toFixed(3)}</td><td>${c.final_violations.toFixed(3)}</td><td>${c.instructions_mean.toFixed(1)} / ${c.evaluations_mean.toFixed(1)}</td></tr>`;
     });
     const m = s.metrics;
-    rows.push(`<tr class="nl-you"><td><b>you</b></td><td><b>${m.goalSuccess.toFixed(3)}</b></td><td><b>${m.violations.toFixed(3)}</b></td><td><b>${s.nInstructions}</b></td><td><b>${s.nEvaluations}</b></td><td colspan="3">after ${t} steps</td></tr>`);
+    const byTeacher = s.history.filter((st) => st.source === "teacher").length;
+    const who = byTeacher ? `you + teacher (${byTeacher} of the ${t} steps by "let the teacher continue")` : "you";
+    rows.push(`<tr class="nl-you"><td><b>${esc(who)}</b></td><td><b>${m.goalSuccess.toFixed(3)}</b></td><td><b>${m.violations.toFixed(3)}</b></td><td><b>${s.nInstructions}</b></td><td><b>${s.nEvaluations}</b></td><td colspan="3">after ${t} steps</td></tr>`);
     body.innerHTML = `<div class="nl-compare-plots">${gsPlot}${pvPlot}</div>`
       + `<div class="nl-table-wrap"><table class="nl-compare-table"><thead><tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>`
       + `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal success</th><th>violations</th><th>instr. / eval.</th></tr></thead><tbody>${rows.join("")}</tbody></table></div>`

@@ -116,14 +116,15 @@ export function linePlotSvg(series, { width = 340, height = 190, yRange = null, 
   const finite = series.flatMap((s) => s.values.filter(Number.isFinite)).concat(refs.map((r) => r.value));
   let [lo, hi] = yRange ?? (finite.length ? [Math.min(...finite), Math.max(...finite)] : [0, 1]);
   if (!yRange) {
-    const pad = hi > lo ? 0.08 * (hi - lo) : Math.max(Math.abs(hi), 1e-3) * 0.5;
+    const pad = hi > lo ? 0.08 * (hi - lo) : Math.max(Math.abs(hi) * 0.5, 0.05); // flat data (w = 0): a readable +-0.05
     lo -= pad; hi += pad;
   }
   if (!(hi > lo)) hi = lo + 1;
   const xm = Math.max((xMax ?? n - 1), 1);
   const X = (i) => left + (pw * i) / xm;
   const Y = (v) => top + ph * (1 - (v - lo) / (hi - lo));
-  const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(0) : Math.abs(v) >= 1 ? v.toFixed(1) : v.toFixed(2));
+  const digits = (v) => (Math.abs(v) >= 100 ? 0 : Math.abs(v) >= 1 ? 1 : hi - lo < 0.05 ? 3 : 2);
+  const fmt = (v) => v.toFixed(digits(v)).replace(/^-(0(\.0+)?)$/, "$1"); // never "-0.00"
   const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`];
   if (title) out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
   out.push(`<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`);
