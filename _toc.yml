@@ -21,5 +21,6 @@ parts:
       - file: book/11_class_study
   - caption: Reference
     chapters:
+      - file: book/faithful
       - file: book/glossary
       - file: book/references

@@ -590,7 +590,7 @@ def draw_teaching_loop(ax=None):
 
     Four boxes in a cycle: the robot proposes the masked argmax of its policy; the teacher instructs
     (shows the right action, kept in the buffer) or evaluates (scores the proposal, used once); the
-    learner updates w by a gradient step through the planner; the robot replans with Algorithm 1 and
+    learner updates w by gradient steps through the planner; the robot replans with Algorithm 1 and
     takes its own proposed action. Returns the Axes.
     """
     if ax is None:
@@ -598,7 +598,7 @@ def draw_teaching_loop(ax=None):
     boxes = {
         "propose": (0.25, 0.82, "1. the robot proposes\na = argmax \u03c0(a | s)"),
         "feedback": (0.75, 0.82, "2. the teacher instructs (s, a*)\nor evaluates: (s, a, f)"),
-        "update": (0.75, 0.18, "3. the robot updates w by\na gradient step (chapter 4)"),
+        "update": (0.75, 0.18, "3. the robot updates w by\ngradient steps (chapter 4)"),
         "replan": (0.25, 0.18, "4. it replans \u03c0 (Algorithm 1)\nand takes its own move a"),
     }
     for key, (x, y, text) in boxes.items():

@@ -17,7 +17,9 @@ Per page (index, every chapter, glossary, references; the list comes from ``_toc
   ``shown width / natural width`` of its size, that text is ``text_px x ratio`` CSS px.
   A picture without that record fails: nothing vouches for its text;
 - then at 390 px (a phone, same page resized): the page itself does not scroll sideways
-  (boxes inside it may: a 76-character table does not fit 38 characters);
+  (boxes inside it may: a 76-character table does not fit 38 characters), and every figure's
+  smallest text is still at least the laptop's threshold (a figure keeps its laptop size in a
+  box that scrolls sideways);
 - a full-page screenshot at both widths in artifacts/pages/.
 """
 
@@ -80,7 +82,7 @@ def _shot(report, path: str, width: int) -> None:
 
 def test_the_toc_pages_were_built():
     chapters = len(re.findall(r"file: book/\d\d_", (ROOT / "_toc.yml").read_text()))
-    assert len(PAGES) == chapters + 4  # index, intro, the chapters, glossary, references
+    assert len(PAGES) == chapters + 5  # index, intro, the chapters, the two presets, glossary, references
     missing = [p for p in PAGES if not (HTML / p).exists()]
     assert not missing, f"not built: {missing}"
 
@@ -126,6 +128,9 @@ def test_page(base, browser, path):
         _shot(report, path, PHONE)
         spill = overflowing(page)
         assert spill["documentWidth"] <= spill["viewport"], f"the page scrolls sideways at {PHONE} px: {spill}"
+        # on a phone a figure keeps its laptop size inside a box that scrolls (normlab-book.css)
+        small = [f for f in figure_text(page, HTML) if f["shown_text_px"] < threshold - 0.05]
+        assert not small, f"figure text smaller than {threshold} px at {PHONE} px: {small}"
         assert not report.problems(), "\n".join(report.problems())
     finally:
         report.close()
