@@ -56,6 +56,8 @@ repository:
 
 html:
   use_multitoc_numbering: true
+  # a page icon, so that a browser does not ask the server for /favicon.ico (a 404 in the console)
+  favicon: book/_assets/favicon.png
 
 sphinx:
   # The book's own Sphinx extension (tools/book_static.py): no ipywidgets state or
