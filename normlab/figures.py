@@ -250,7 +250,7 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
                     fontsize=_FS["tick"],
                     color="0.25",
                     bbox=dict(boxstyle="square,pad=0.05", facecolor="white", edgecolor="none", alpha=0.9),
-                )  # fmt: skip  (mid-run: the curves have settled by then, and most end at a floor on the right)
+                )  # mid-run: the curves have settled by then, and most end at a floor on the right
         top[0].set_title(f"{world}: goal success", fontsize=_FS["title"])
         top[1].set_title(f"{world}: violations", fontsize=_FS["title"])
         top[0].set_ylim(-0.02, 1.02)
