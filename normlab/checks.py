@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 
@@ -28,6 +29,7 @@ __all__ = [
     "check_choice",
     "check_bool",
     "check_world",
+    "read_text_file",
 ]
 
 
@@ -123,3 +125,13 @@ def check_world(world, name: str = "world"):
     if not isinstance(world, World):
         raise ArgumentTypeError(f"{name} must be a normlab World, got {type(world).__name__} {world!r:.60}")
     return world
+
+
+def read_text_file(path, where: str) -> str:
+    """The UTF-8 text of ``path``; a ValueError or OSError naming ``where`` (e.g. "config file 'x.json'")."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{where} is not UTF-8 text") from None
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot read the {where}: {e.strerror}") from None

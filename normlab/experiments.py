@@ -42,7 +42,16 @@ import numpy as np
 
 from .abstraction import StateAbstraction, block_abstraction
 from .atomic import staged_directory
-from .checks import ArgumentTypeError, check_bool, check_choice, check_int, check_probability, is_int, is_number
+from .checks import (
+    ArgumentTypeError,
+    check_bool,
+    check_choice,
+    check_int,
+    check_probability,
+    is_int,
+    is_number,
+    read_text_file,
+)
 from .learning import LearnerConfig, fast_plan
 from .teachers import (
     DemonstrationTeacher,
@@ -567,12 +576,7 @@ def write_files(result: ExperimentResult, out: Path) -> dict[str, Path]:
 def load_config(path: str | Path) -> ExperimentConfig:
     """The :class:`ExperimentConfig` stored in a ``config.json``; ValueError/OSError naming what is wrong."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ValueError(f"config file {str(path)!r} is not UTF-8 text") from None
-    except OSError as e:
-        raise type(e)(e.errno, f"cannot read the config file {str(path)!r}: {e.strerror}") from None
+    text = read_text_file(path, f"config file {str(path)!r}")
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError, ValueError) as e:

@@ -191,8 +191,7 @@ class NoRulePerson:
 
 def _start_teaching(session: TeachingSession, n_steps, rng):
     """Check a ``teach`` call's arguments; the rng, the demonstrator and the rater it teaches with."""
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+    check_int(n_steps, "n_steps", 1)
     return _check_rng(rng), DemonstrationTeacher(session.world), ScriptedPerson()
 
 

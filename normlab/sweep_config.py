@@ -31,7 +31,7 @@ import typing
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from .checks import check_int
+from .checks import check_int, read_text_file
 from .experiments import SENSITIVE, ExperimentConfig
 
 __all__ = ["SweepConfig", "load_sweep", "sweep_from_dict", "SETTINGS", "SHORTCUTS", "FORMAT"]
@@ -104,12 +104,7 @@ def load_sweep(path) -> SweepConfig:
     """The :class:`SweepConfig` in a YAML (``.yaml``/``.yml``) or JSON file; one-line ValueError/OSError."""
     path = Path(path)
     where = f"sweep config {str(path)!r}"
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ValueError(f"{where} is not UTF-8 text") from None
-    except OSError as e:
-        raise type(e)(e.errno, f"cannot read the {where}: {e.strerror}") from None
+    text = read_text_file(path, where)
     if path.suffix.lower() in (".yaml", ".yml"):
         try:
             import yaml

@@ -94,19 +94,10 @@ def test_a_sigint_during_the_commit_lands_after_the_whole_step(monkeypatch):
     assert replay(s.to_json()).to_json() == s.to_json()
 
 
-def test_run_teacher_keeps_the_finished_steps_and_a_stateful_teacher_stays_in_step(monkeypatch):
+def test_run_teacher_keeps_the_finished_steps_and_a_stateful_teacher_stays_in_step(monkeypatch, interrupt_step):
     s = TeachingSession("3x3", seed=4, config=FAST)
     teacher = nl.LearnerSensitiveTeacher(nl.DemonstrationTeacher(s.world), nl.EvaluativeTeacher(s.world))
-    real = nl.episode.advance
-    calls = []
-
-    def interrupt_third(*a, **k):
-        calls.append(1)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(*a, **k)
-
-    monkeypatch.setattr("normlab.episode.advance", interrupt_third)
+    interrupt_step(3)
     with pytest.raises(KeyboardInterrupt):
         s.run_teacher(5, teacher=teacher)
     monkeypatch.undo()

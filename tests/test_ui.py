@@ -248,17 +248,8 @@ def test_an_interrupted_click_leaves_the_panels_session_unchanged(panel, monkeyp
     assert not is_error(panel) and step_shown(panel) == shown + 1
 
 
-def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monkeypatch):
-    real = nl.episode.advance
-    calls = []
-
-    def interrupt_third(*a, **k):
-        calls.append(1)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(*a, **k)
-
-    monkeypatch.setattr("normlab.episode.advance", interrupt_third)
+def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monkeypatch, interrupt_step):
+    interrupt_step(3)
     panel.teacher_steps.value = 5
     try:
         panel.teacher_button.click()
