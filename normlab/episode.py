@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .checks import ArgumentTypeError, check_int, check_world
+from .tolerance import close
 from .worlds import World
 
 __all__ = [
@@ -40,6 +41,7 @@ __all__ = [
     "advance",
     "finished",
     "masked_argmax",
+    "is_proposal",
     "Streams",
     "SingleStream",
     "KeyedStreams",
@@ -195,6 +197,23 @@ def begin(rules: EpisodeRules, es: EpisodeState, streams: Streams) -> EpisodeSta
 def propose(rules: EpisodeRules, policy: np.ndarray, es: EpisodeState) -> int:
     """The robot's proposal in its state: the masked argmax of ``policy`` (S, A) there."""
     return masked_argmax(policy[es.state], rules.action_mask[es.state])
+
+
+def is_proposal(rules: EpisodeRules, policy: np.ndarray, es: EpisodeState, action: int, tolerance: float) -> bool:
+    """Whether ``action`` is the robot's proposal in its state up to ``tolerance`` (replaying a file).
+
+    True for the masked argmax itself, and for an allowed action whose probability is within
+    ``tolerance`` of the largest (:func:`normlab.tolerance.close`): a near tie that another
+    machine's last bits may have broken the other way. ``tolerance`` 0: the argmax only.
+    """
+    if action == propose(rules, policy, es):
+        return True
+    if tolerance == 0:
+        return False
+    row, mask = policy[es.state], rules.action_mask[es.state]
+    if not (0 <= action < row.shape[0]) or not mask[action]:
+        return False
+    return close(row[action], np.where(mask, row, -np.inf).max(), tolerance)
 
 
 def advance(rules: EpisodeRules, es: EpisodeState, action: int) -> Advance:

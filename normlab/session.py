@@ -23,11 +23,13 @@ Randomness comes from ``seed`` only, through the independent streams of
 :class:`~normlab.episode.KeyedStreams`: the learner's instruction batches, one generator per
 episode for its start cell, one per step for an automated teacher. A session driven by a
 teacher therefore equals ``train(world, teacher, KeyedStreams(seed))`` step for step, and
-replaying the recorded feedback in a fresh session gives the same weights bit for bit;
-:meth:`undo` is exactly such a replay without the last step. :meth:`to_json` /
+replaying the recorded feedback in a fresh session on the same machine gives the same weights
+bit for bit; :meth:`undo` is exactly such a replay without the last step. :meth:`to_json` /
 :meth:`from_json` store a session in the format of :mod:`normlab.session_format` (versioned
 JSON, never pickle) and check the replay on load: under ``strict`` (the default) every recorded
-field of every step must equal the replayed one, and the work a file may ask for is bounded
+field of every step must equal the replayed one (its numbers within
+:data:`~normlab.session_format.CROSS_TOLERANCE`, since a file may come from another machine or
+the book's pages), and the work a file may ask for is bounded
 (:class:`~normlab.session_limits.Limits`, raised on purpose with ``limits=``).
 
 Every public call validates its input first and raises a ``ValueError`` / ``TypeError``
@@ -43,6 +45,7 @@ Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 import os
@@ -61,7 +64,6 @@ from .learning import Learner, LearnerConfig, _fast_plan
 from .planning import soft_value_iteration
 from .scripted import ScriptedPerson
 from .session_format import (
-    BROWSER_PRODUCER,
     CROSS_TOLERANCE,
     FORMAT,
     MAX_SEED,
@@ -457,10 +459,21 @@ class TeachingSession:
         with deferred_interrupts():
             self.__dict__.update(other.__dict__)
 
-    def _replay_steps(self, steps, check=None) -> None:
-        """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step."""
+    def _replay_steps(self, steps, check=None, tolerance: float = 0.0) -> None:
+        """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step.
+
+        A recorded proposal that is not this machine's argmax is taken if it is a near tie
+        within ``tolerance`` (:func:`normlab.episode.is_proposal`); any other is refused.
+        """
         for rec in steps:
             prop = self.propose()
+            if (
+                rec.state == prop.state
+                and rec.proposal.action != prop.action
+                and episode.is_proposal(self._rules, self.learner.policy, self._es, rec.proposal.action, tolerance)
+            ):
+                # a near tie recorded on another machine: the file's choice is within the tolerance
+                prop = self._proposal = dataclasses.replace(prop, action=rec.proposal.action)
             if rec.state != prop.state or rec.proposal.action != prop.action:
                 raise ValueError(
                     f"step {rec.step} does not replay: recorded state/action {rec.state}/{rec.proposal.action}, "
@@ -529,11 +542,13 @@ class TeachingSession:
             strict: check every recorded field of every step against the replay (the state,
                 proposal and policy, the feedback, the weights, the metrics, the move); else
                 only the recorded feedback is kept and the rest recomputed.
-            tolerance: how far (absolute) a replayed number (weights, policy, metrics) may be from
-                the recorded one under ``strict``. None: 0 (bit for bit) for files written by
-                normlab, and :data:`~normlab.session_format.CROSS_TOLERANCE` (1e-9) for files
-                written by the book's static pages (``"producer": "normlab-js ..."``), whose
-                arithmetic differs in the last bits.
+            tolerance: how far a replayed number (weights, policy, metrics) may be from the
+                recorded one under ``strict``, relative to the larger of 1 and the numbers
+                (:func:`normlab.tolerance.close`); a recorded proposal may be any action within it
+                of the argmax (a near tie). None: :data:`~normlab.session_format.CROSS_TOLERANCE`
+                (1e-9) for every file, whichever machine or language made it (another CPU kind,
+                BLAS or browser rounds the last bits differently); 0: bit for bit, for a file
+                replayed on the machine that wrote it.
             limits: bounds on the work the file may ask for
                 (:data:`~normlab.session_limits.DEFAULT_LIMITS`); pass a larger
                 :class:`~normlab.session_limits.Limits` to load a bigger file on purpose.
@@ -547,10 +562,7 @@ class TeachingSession:
         elif not isinstance(limits, Limits):
             raise ArgumentTypeError(f"limits must be None or a normlab Limits, got {limits!r:.80}")
         d = parse_session(source, limits)
-        if tolerance is None:
-            producer = d.get("producer")
-            tolerance = CROSS_TOLERANCE if isinstance(producer, str) and producer.startswith(BROWSER_PRODUCER) else 0.0
-        tolerance = check_number(tolerance, "tolerance", 0, finite=False)
+        tolerance = CROSS_TOLERANCE if tolerance is None else check_number(tolerance, "tolerance", 0, finite=False)
         settings = settings_from_dict(d, limits)
         if world is not None:
             _check_same_world(world_from_spec(d["world"], limits), world)
@@ -568,7 +580,7 @@ class TeachingSession:
         limits.check("max_work", work, "the work of its replay (cell sweeps)")
         check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
         try:
-            session._replay_steps(steps, check)
+            session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE)
         except (TypeError, ValueError, FloatingPointError) as e:
             if str(e).startswith("session file"):
                 raise
@@ -661,5 +673,5 @@ def _check_same_world(theirs: World, world) -> None:
 
 
 def replay(session_json, strict: bool = True, limits: Limits | None = None) -> TeachingSession:
-    """A fresh session with the recorded feedback of ``session_json`` replayed (same weights bit for bit)."""
+    """A fresh session with the recorded feedback of ``session_json`` replayed (checked as :meth:`TeachingSession.from_json`)."""
     return TeachingSession.from_json(session_json, strict=strict, limits=limits)

@@ -42,6 +42,7 @@ from .session_limits import (
     file_str,
     short,
 )
+from .tolerance import REPLAY_TOLERANCE, close
 from .world_specs import strip_name, world_from_spec, world_spec
 from .worlds import World
 
@@ -84,12 +85,15 @@ VERSION = 1
 PRODUCER = "normlab 0.1.0"
 #: The prefix of files written by the JavaScript twin of the book's static pages (js/src/session_format.js).
 BROWSER_PRODUCER = "normlab-js"
-#: How far a replayed weight may differ from the recorded one in a file of the other language (absolute).
-#: The JavaScript twin runs the same loops in the same order; it is not bit for bit because
-#: Chromium's Math.exp and Math.log differ from glibc's in the last bit for some inputs (about 10%).
-#: Over the shipped 120-230-step test sessions the weights agree to about 2e-14; 1e-9 leaves room for
-#: sessions thousands of steps long while catching any edited weight.
-CROSS_TOLERANCE = 1e-9
+#: How far a replayed number (weights, policy, metrics) may be from the recorded one, for every file:
+#: ``|a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|)`` (:func:`normlab.tolerance.close`). A file made on
+#: another machine (another CPU kind or BLAS rounds the last bits differently) or by the JavaScript
+#: twin of the book's pages (Chromium's Math.exp and Math.log differ from glibc's in the last bit for
+#: about 10% of inputs) replays with the same loops but not to the same bits. Over the shipped
+#: 120-230-step sessions they agree to about 2e-14; 1e-9 leaves room for sessions thousands of steps
+#: long while refusing any edited weight (1e-6) and, exactly, any edited rating, action or state.
+#: ``tolerance=0`` asks for bit for bit (a file replayed on the machine that wrote it).
+CROSS_TOLERANCE = REPLAY_TOLERANCE
 
 #: The kinds of a step: an instruction, an evaluation, or no feedback (a skip).
 STEP_KINDS: tuple[str, ...] = ("instruction", "evaluation", "none")
@@ -312,16 +316,15 @@ def step_from_dict(
 
 
 def _same(a: float, b: float, tolerance: float) -> bool:
-    if math.isnan(a) or math.isnan(b):
-        return math.isnan(a) and math.isnan(b)
-    return a == b if tolerance == 0 else abs(a - b) <= tolerance
+    return close(a, b, tolerance)
 
 
 def compare_step(recorded: SessionStep, replayed: SessionStep, tolerance: float = 0.0) -> None:
     """Raise ValueError unless every recorded field of a step equals the replayed one (strict loading).
 
-    Integers, strings and flags exactly; numbers (policy, weights, metrics) within
-    ``tolerance`` (0: bit for bit, NaN only equal to NaN).
+    Integers, strings and flags exactly; the feedback value exactly (it is the file's, given
+    again); numbers (policy, weights, metrics) within ``tolerance`` by
+    :func:`normlab.tolerance.close` (0: bit for bit; NaN only equal to NaN).
     """
     n = recorded.step
 

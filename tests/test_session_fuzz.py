@@ -29,6 +29,7 @@ from hypothesis import strategies as st  # noqa: E402
 import normlab as nl  # noqa: E402
 from normlab.session import Limits, TeachingSession  # noqa: E402
 from normlab.session_format import CROSS_TOLERANCE  # noqa: E402
+from normlab.tolerance import close  # noqa: E402
 
 CONFIG = nl.LearnerConfig(instruction_steps=5, iterations=30)
 LIMITS = Limits(max_work=3e7, max_bytes=2**20, max_states=200, max_recorded_steps=400)
@@ -170,7 +171,7 @@ def _equal(a, b, tol: float) -> bool:
     if isinstance(a, bool) or isinstance(b, bool):
         return a is b
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
-        return (math.isnan(a) and math.isnan(b)) or abs(a - b) <= tol
+        return (math.isnan(a) and math.isnan(b)) or close(a, b, tol)
     return a == b
 
 
@@ -189,7 +190,7 @@ def test_mutated_session_files_load_exactly_or_give_a_value_error(case):
         event("loaded")
         outcome = "loaded"
         d = source if isinstance(source, dict) else json.loads(source)
-        tol = CROSS_TOLERANCE if str(d.get("producer", "")).startswith("normlab-js") else 0.0
+        tol = CROSS_TOLERANCE  # every file, whoever made it (normlab.tolerance.close)
         mine = s.to_dict()
         assert len(mine["steps"]) == len(d["steps"])
         for theirs, ours in zip(d["steps"], mine["steps"]):

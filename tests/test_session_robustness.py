@@ -4,6 +4,7 @@
 test_session_fuzz.py.)
 """
 
+import dataclasses
 import json
 import os
 import signal
@@ -198,17 +199,103 @@ def test_a_person_rating_must_match_its_value():
         TeachingSession.from_json(edited(d, ["rating_scale"], 1.0))
 
 
-def test_browser_files_get_the_tolerance_for_every_number():
+def test_every_file_gets_the_machine_tolerance_for_every_number():
+    """One tolerance for every producer: |a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|); tolerance=0 is bit for bit."""
     d = small().to_dict()
-    d["producer"] = "normlab-js 0.1.0"
-    nudged = edited(d, ["steps", 3, "goal_success"], d["steps"][3]["goal_success"] + CROSS_TOLERANCE / 2)
-    TeachingSession.from_json(nudged)  # within the tolerance of a file of the other language
-    far = edited(d, ["steps", 3, "goal_success"], d["steps"][3]["goal_success"] + 1e-6)
-    with pytest.raises(ValueError, match="'goal_success' differs at step 4"):
-        TeachingSession.from_json(far)
-    d["producer"] = "normlab 0.1.0"
-    with pytest.raises(ValueError, match="'goal_success' differs"):
-        TeachingSession.from_json(nudged | {"producer": "normlab 0.1.0"})  # Python's own files: bit for bit
+    for producer in ("normlab-js 0.1.0", "normlab 0.1.0"):
+        d["producer"] = producer
+        nudged = edited(d, ["steps", 3, "goal_success"], d["steps"][3]["goal_success"] + CROSS_TOLERANCE / 2)
+        TeachingSession.from_json(nudged)  # within the tolerance: another machine's last bits
+        with pytest.raises(ValueError, match="'goal_success' differs at step 4"):
+            TeachingSession.from_json(nudged, tolerance=0.0)  # bit for bit: the machine that wrote it
+        far = edited(d, ["steps", 3, "goal_success"], d["steps"][3]["goal_success"] + 1e-6)
+        with pytest.raises(ValueError, match="'goal_success' differs at step 4"):
+            TeachingSession.from_json(far)
+
+
+def _ulps(x: float, n: int) -> float:
+    """x moved by n units in the last place (n < 0: down)."""
+    for _ in range(abs(n)):
+        x = float(np.nextafter(x, np.inf if n > 0 else -np.inf))
+    return x
+
+
+def _as_if_from_another_machine(d: dict, rng: np.random.Generator) -> tuple[dict, int]:
+    """Every recomputed float of every step moved by 1-8 ULPs either way (what another CPU kind gives)."""
+    out = json.loads(json.dumps(d))
+    moved = 0
+    for step in out["steps"]:
+        for key in ("weights", "policy"):
+            step[key] = [_ulps(v, int(rng.choice([-1, 1]) * rng.integers(1, 9))) for v in step[key]]
+            moved += len(step[key])
+        for key in ("goal_success", "violations"):
+            step[key] = _ulps(step[key], int(rng.choice([-1, 1]) * rng.integers(1, 9)))
+            moved += 1
+    return out, moved
+
+
+@pytest.mark.parametrize("world,teach_on", [("3x3", None), ("6x6", "rooms"), ("5x10", None)])
+def test_a_file_from_another_machine_loads_strictly_and_an_edit_does_not(tmp_path, world, teach_on):
+    s = TeachingSession(world, teach_on=teach_on, seed=4, config=FAST)
+    s.instruct(nl.Action.UP)
+    s.propose()
+    s.evaluate(2)
+    s.run_teacher(12)  # automated evaluations: the teacher's linear solve, the machine-sensitive part
+    s.propose()
+    s.evaluate(-1)
+    path = s.save(tmp_path / "laptop.json")
+    other, moved = _as_if_from_another_machine(json.loads(path.read_text()), np.random.default_rng(0))
+    assert moved > 100 and other != json.loads(path.read_text())
+    (tmp_path / "instructor.json").write_text(json.dumps(other))
+    again = TeachingSession.load(tmp_path / "instructor.json")  # strict=True: every field of every step
+    np.testing.assert_allclose(again.weights, s.weights, rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="does not replay exactly"):
+        TeachingSession.load(tmp_path / "instructor.json", tolerance=0.0)
+    # real edits are refused, within the same tolerance
+    weight = edited(other, ["steps", 5, "weights", 3], other["steps"][5]["weights"][3] + 1e-6)
+    with pytest.raises(ValueError, match="weights differ at step 6"):
+        TeachingSession.from_json(weight)
+    person = next(i for i, r in enumerate(other["steps"]) if r["kind"] == "evaluation" and r["source"] == "person")
+    rating = edited(edited(other, ["steps", person, "rating"], 1), ["steps", person, "value"], 1.0)
+    with pytest.raises(ValueError, match="differs at step|does not replay"):
+        TeachingSession.from_json(rating)
+    action = next(i for i, r in enumerate(other["steps"]) if r["kind"] == "instruction")
+    shown = edited(other, ["steps", action, "action"], (other["steps"][action]["action"] + 1) % 5)
+    with pytest.raises(ValueError, match="differs at step|does not replay"):
+        TeachingSession.from_json(shown)
+
+
+def _forced(session: TeachingSession, action: int) -> None:
+    """Skip with the robot's proposal replaced by ``action`` (what a file of another machine may record)."""
+    prop = session.propose()
+    session._proposal = dataclasses.replace(prop, action=action)
+    session.skip()
+
+
+def test_a_near_tie_broken_the_other_way_replays_and_a_real_choice_does_not():
+    s = TeachingSession("3x3", seed=0, config=FAST)
+    prop = s.propose()
+    assert prop.state == 6 and prop.action == nl.Action.UP  # w = 0: UP, RIGHT, STAY tie at 0.2
+    assert prop.policy[nl.Action.RIGHT] == prop.policy[nl.Action.UP]
+    _forced(s, nl.Action.RIGHT)  # another machine's rounding could pick RIGHT
+    s.instruct(nl.Action.UP)
+    d = s.to_dict()
+    again = TeachingSession.from_json(d)  # strict, within the tolerance: the file's choice is taken
+    assert [r.proposal.action for r in again.history] == [nl.Action.RIGHT, again.history[1].proposal.action]
+    assert again.to_dict()["steps"] == d["steps"]
+    with pytest.raises(ValueError, match="step 1 does not replay"):
+        TeachingSession.from_json(d, tolerance=0.0)  # bit for bit: only this machine's argmax
+    # a proposal that is not near the argmax is refused, whatever the tolerance
+    t = TeachingSession("3x3", seed=0, config=FAST)
+    t.instruct(nl.Action.UP)
+    prop = t.propose()
+    worse = min((a for a in range(5) if t._rules.action_mask[prop.state, a]), key=lambda a: prop.policy[a])
+    assert prop.policy[prop.action] - prop.policy[worse] > 1e-6
+    _forced(t, worse)
+    with pytest.raises(ValueError, match="step 2 does not replay"):
+        TeachingSession.from_json(t.to_dict())
+    with pytest.raises(ValueError, match="step 2 does not replay"):
+        TeachingSession.from_json(t.to_dict(), strict=False)
 
 
 def test_a_file_of_another_context_or_world_is_refused_with_which(tmp_path):

@@ -7,6 +7,7 @@
 // [seed, 1, episode] for start cells and [seed, 2, step] for an automated teacher.
 
 import { defaultRng } from "./random.js";
+import { close } from "./tolerance.js";
 
 export const STREAM_LEARNER = 0, STREAM_START = 1, STREAM_TEACHER = 2;
 
@@ -60,6 +61,21 @@ export function begin(rules, es, streams) {
 export function propose(rules, policy, es) {
   const A = rules.world.nActions, s = es.state;
   return maskedArgmax(policy.subarray(s * A, (s + 1) * A), rules.world.actionMask.subarray(s * A, (s + 1) * A));
+}
+
+/**
+ * Whether `action` is the robot's proposal in its state up to `tolerance` (replaying a file): the
+ * masked argmax, or an allowed action whose probability is within `tolerance` of the largest (a near
+ * tie that another machine's last bits may have broken the other way). tolerance 0: the argmax only.
+ */
+export function isProposal(rules, policy, es, action, tolerance) {
+  if (action === propose(rules, policy, es)) return true;
+  if (tolerance === 0) return false;
+  const A = rules.world.nActions, s = es.state, mask = rules.world.actionMask;
+  if (!(action >= 0 && action < A) || !mask[s * A + action]) return false;
+  let best = -Infinity;
+  for (let a = 0; a < A; a++) if (mask[s * A + a] && policy[s * A + a] > best) best = policy[s * A + a];
+  return close(policy[s * A + action], best, tolerance);
 }
 
 /** The robot takes `action` (its own proposal); the episode ends on a goal or at the step limit. */

@@ -6,7 +6,7 @@
 // the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
 
 import { blockAbstraction } from "./abstraction.js";
-import { advance, begin, EPISODE_START, episodeRules, KeyedStreams, propose } from "./episode.js";
+import { advance, begin, EPISODE_START, episodeRules, isProposal, KeyedStreams, propose } from "./episode.js";
 import { fromRating, instruction, Learner, RATINGS } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
 import { learnerConfig, plan } from "./planning.js";
@@ -15,10 +15,15 @@ import {
   worldFromSpec, worldSpec,
 } from "./session_format.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
+import { REPLAY_TOLERANCE } from "./tolerance.js";
 import { ACTIONS, GridWorld, paperWorld } from "./worlds.js";
 
-/** How far a replayed weight may differ from a recorded one when the file came from the other language. */
-export const CROSS_TOLERANCE = 1e-9;
+/**
+ * How far a replayed number may be from the recorded one, for every file (normlab.session_format.CROSS_TOLERANCE):
+ * |a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|). Another machine, browser or language rounds the last bits
+ * differently; tolerance 0 asks for bit for bit.
+ */
+export const CROSS_TOLERANCE = REPLAY_TOLERANCE;
 
 export class TeachingSession {
   /**
@@ -214,9 +219,14 @@ export class TeachingSession {
     return last;
   }
 
-  _replaySteps(steps) {
+  /** Give the recorded feedback again; a recorded proposal within `tolerance` of the argmax (a near tie) is taken. */
+  _replaySteps(steps, tolerance = 0) {
     for (const rec of steps) {
-      const prop = this.propose();
+      let prop = this.propose();
+      if (rec.state === prop.state && rec.proposal.action !== prop.action
+        && isProposal(this._rules, this.learner.policy, this._es, rec.proposal.action, tolerance)) {
+        prop = this._proposal = Object.freeze({ ...prop, action: rec.proposal.action });
+      }
       if (rec.state !== prop.state || rec.proposal.action !== prop.action) {
         throw new Error(`step ${rec.step} does not replay: recorded state/action ${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`);
       }
@@ -265,8 +275,8 @@ export class TeachingSession {
 
 /**
  * A session rebuilt from a file (text or object) by replaying its recorded feedback; checks that
- * the replayed weights equal the recorded ones within ``tolerance`` (default: exact for files this
- * code wrote, CROSS_TOLERANCE for files written by normlab in Python).
+ * the replayed numbers equal the recorded ones within ``tolerance`` (default CROSS_TOLERANCE for every
+ * file, whoever wrote it; 0: bit for bit).
  */
 export function sessionFromDict(source, { tolerance = null, world = null } = {}) {
   const d = parseSession(source);
@@ -300,12 +310,12 @@ export function sessionFromDict(source, { tolerance = null, world = null } = {})
   const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, w.nFeatures));
   const groundSize = session.abstraction ? [session.ground.nStates, session.ground.nActions] : null;
   checkLimit("maxWork", replayWork(steps.map((r) => r.kind), session.config, [w.nStates, w.nActions], groundSize), "cell sweeps of replay work");
+  const tol = tolerance ?? CROSS_TOLERANCE;
   try {
-    session._replaySteps(steps);
+    session._replaySteps(steps, tol);
   } catch (e) {
     throw new Error(`session file does not replay: ${e.message}`);
   }
-  const tol = tolerance ?? (d.producer === PRODUCER ? 0 : CROSS_TOLERANCE);
   steps.forEach((rec, i) => compareStep(rec, session._steps[i], tol));
   return session;
 }

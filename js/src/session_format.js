@@ -6,6 +6,7 @@
 
 import { GridWorld, World, paperWorld, PAPER_MAPS } from "./worlds.js";
 import { RATINGS } from "./learning.js";
+import { close } from "./tolerance.js";
 
 export const FORMAT = "normlab.teaching-session";
 export const VERSION = 1;
@@ -194,7 +195,7 @@ export function parseSession(source) {
   return d;
 }
 
-const same = (a, b, tol) => (Number.isNaN(a) && Number.isNaN(b)) || a === b || Math.abs(a - b) <= tol;
+const same = close; // normlab.tolerance.close: |a - b| <= tol * max(1, |a|, |b|)
 
 /**
  * Raise unless every recorded field of a step equals the replayed one (normlab.session_format.compare_step):

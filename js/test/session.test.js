@@ -136,3 +136,27 @@ test("strict loading compares every recorded field and bounds the work, as norml
   assert.throws(() => sessionFromDict(big), /replay work = .*over the page's limit maxWork/);
   assert.equal(sessionFromDict(py).nSteps, py.n_steps); // the untouched file still loads
 });
+
+test("every file replays within the machine tolerance, near ties included; tolerance 0 is bit for bit", async () => {
+  const { close } = await import("../src/tolerance.js");
+  assert.ok(close(0.3, 0.30000000000000004, 1e-12) && close(2e-17, 3e-17, 1e-12) && close(NaN, NaN, 0));
+  assert.ok(!close(0.1, 0.1 + 1e-6, 1e-9) && !close(1, Infinity, 1) && !close(0.3, 0.30000000000000004, 0));
+  assert.ok(close(1e6, 1e6 + 1e-4, 1e-9) && !close(1e6, 1e6 + 1e-2, 1e-9)); // relative above 1
+  // a file of this very code, its numbers moved by a few ULPs as another browser or CPU would give them
+  const s = new TeachingSession({ world: "3x3", seed: 4, config: { instruction_steps: 5 } });
+  s.instruct("up"); s.runTeacher(8, 0.5); s.propose(); s.evaluate(-1);
+  const d = s.toDict();
+  const moved = JSON.parse(JSON.stringify(d));
+  for (const r of moved.steps) r.weights = r.weights.map((w) => w * (1 + 4 * Number.EPSILON));
+  assert.equal(sessionFromDict(moved).nSteps, d.n_steps);
+  assert.throws(() => sessionFromDict(moved, { tolerance: 0 }), /weights differ at step 1/);
+  // the first proposal at w = 0 ties UP, RIGHT and STAY at 0.2: a file that took RIGHT replays
+  const t = new TeachingSession({ world: "3x3", seed: 0, config: { instruction_steps: 5 } });
+  const prop = t.propose();
+  assert.equal(prop.action, 0);
+  t._proposal = Object.freeze({ ...prop, action: 1 });
+  t.skip(); t.instruct(0);
+  const tied = t.toDict();
+  assert.deepEqual(sessionFromDict(tied).toDict().steps, tied.steps);
+  assert.throws(() => sessionFromDict(tied, { tolerance: 0 }), /step 1 does not replay/);
+});
