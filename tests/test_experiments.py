@@ -77,7 +77,8 @@ def test_reference_preset_pure_teachers_on_the_3x3_are_deterministic(seed):
         assert np.allclose(first.weights[-1], weights, atol=1e-6, rtol=0)
     # the first evaluative feedback is the scripts' f for UP from the bottom-left cell at w = 0
     ev = result.condition("3x3", "0").runs[0]
-    assert (ev.state[1], ev.action[1], ev.value[1]) == (6, nl.Action.UP, 0.19508076)
+    # a float32 read back as its shortest decimal: within a few float32 ULPs (1.5e-8 here) on any CPU
+    assert (ev.state[1], ev.action[1]) == (6, nl.Action.UP) and ev.value[1] == pytest.approx(0.19508076, abs=1e-7)
 
 
 def test_pad_curves_repeats_the_last_value():

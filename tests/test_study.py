@@ -26,6 +26,7 @@ from normlab.study import (
     run_study,
     write_study,
 )
+from normlab.tolerance import VECTOR_TOLERANCE, json_differences
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "book" / "data" / "class_study"
@@ -369,8 +370,13 @@ def test_the_shipped_class_is_what_the_tool_writes():
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     again = tool.teach(StudyLikePerson(), *tool.STUDY_WORLDS[0], seed=0, rng=np.random.default_rng([tool.SEED, 0]))
-    assert (SHIPPED / "study_like" / "person-01.json").read_text() == again.to_json(), (
-        "book/data/class_study is stale: rerun python tools/make_synthetic_sessions.py (the learner changed?)"
+    # made on another machine maybe: structure and ints exactly, floats within VECTOR_TOLERANCE (1e-12)
+    diff = json_differences(
+        json.loads((SHIPPED / "study_like" / "person-01.json").read_text()), again.to_dict(), VECTOR_TOLERANCE
+    )
+    assert diff == [], (
+        "book/data/class_study is stale: rerun python tools/make_synthetic_sessions.py (the learner changed?) "
+        + "; ".join(diff)
     )
     sessions, skipped = collect_sessions(SHIPPED / "single")
     assert [s.id for s in sessions] == ["evaluates-only-02", "instructs-only-01"] and not skipped

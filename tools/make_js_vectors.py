@@ -8,8 +8,10 @@ these files. Each family is a function returning a JSON-able dict, registered wi
     python tools/make_js_vectors.py random     # write only the named families
     python tools/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
 
-The files are deterministic (same inputs, same bytes), so ``--check`` (and
-tests/test_js_vectors.py) catch stale vectors. Numbers: ints that fit in a double exactly
+The files are deterministic on one machine (same inputs, same bytes). Another kind of CPU rounds
+the last bits differently, so ``--check`` (and tests/test_js_vectors.py) compare a committed file
+with a fresh one by structure, strings and integers exactly and floats within
+``normlab.tolerance.VECTOR_TOLERANCE`` (1e-12); writing keeps a file that is current within it. Numbers: ints that fit in a double exactly
 (< 2**53) are JSON numbers; wider ones (uint64 outputs, 128-bit states, big seeds) are decimal
 strings; floats are written by ``repr`` and so parse back in JavaScript to the same double.
 """
@@ -25,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 VECTORS_DIR = ROOT / "js" / "test" / "vectors"
 
 FAMILIES: dict[str, Callable[[], dict]] = {}
@@ -81,23 +84,40 @@ def _selected(names: Sequence[str] | None) -> list[str]:
     return list(names)
 
 
+def differences(name: str, out_dir: Path = VECTORS_DIR) -> list[str]:
+    """How the committed ``<name>.json`` differs from a fresh generation (empty: it is current).
+
+    Structure, strings and integers exactly; floats within
+    :data:`normlab.tolerance.VECTOR_TOLERANCE` (1e-12, relative to the larger of 1 and the
+    numbers): the file may have been made on another kind of CPU, whose last bits differ
+    (measured up to 1.1e-14), while any real change of the maths moves far more.
+    """
+    from normlab.tolerance import VECTOR_TOLERANCE, json_differences
+
+    path = out_dir / f"{name}.json"
+    if not path.exists():
+        return [f"{path} is missing"]
+    committed = json.loads(path.read_text(encoding="utf-8"))
+    return json_differences(committed, json.loads(render(name)), VECTOR_TOLERANCE)
+
+
 def stale_families(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR) -> list[str]:
-    """The families whose committed file is missing or differs from a fresh generation."""
-    stale = []
-    for name in _selected(names):
-        path = out_dir / f"{name}.json"
-        if not path.exists() or path.read_text(encoding="utf-8") != render(name):
-            stale.append(name)
-    return stale
+    """The families whose committed file is missing or differs from a fresh one beyond the tolerance."""
+    return [name for name in _selected(names) if differences(name, out_dir)]
 
 
-def write(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR) -> list[Path]:
+def write(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR, force: bool = False) -> list[Path]:
+    """Write the named families; a file within the tolerance of a fresh one is kept unless ``force``.
+
+    So regenerating on another kind of CPU changes no committed file whose maths did not change.
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name in _selected(names):
         path = out_dir / f"{name}.json"
-        path.write_text(render(name), encoding="utf-8")
-        paths.append(path)
+        if force or differences(name, out_dir):
+            path.write_text(render(name), encoding="utf-8")
+            paths.append(path)
     return paths
 
 
@@ -108,17 +128,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a committed file is stale")
     parser.add_argument("--out-dir", type=Path, default=VECTORS_DIR, help="default: js/test/vectors")
+    parser.add_argument("--force", action="store_true", help="rewrite files that are current within the tolerance")
     args = parser.parse_args(argv)
     if args.check:
-        stale = stale_families(args.families, args.out_dir)
-        for name in stale:
-            print(
-                f"stale: {args.out_dir / (name + '.json')} (run python tools/make_js_vectors.py {name})",
-                file=sys.stderr,
-            )
+        stale = 0
+        for name in _selected(args.families):
+            diff = differences(name, args.out_dir)
+            if diff:
+                stale += 1
+                print(
+                    f"stale: {args.out_dir / (name + '.json')} (run python tools/make_js_vectors.py {name}): "
+                    + "; ".join(diff),
+                    file=sys.stderr,
+                )
         return 1 if stale else 0
-    for path in write(args.families, args.out_dir):
+    written = write(args.families, args.out_dir, force=args.force)
+    for path in written:
         print(f"wrote {path}")
+    if not written:
+        print("every vector file is current (within the tolerance): nothing written")
     return 0
 
 

@@ -3,7 +3,8 @@
     python tools/make_synthetic_sessions.py                 # -> book/data/class_study (about a minute)
     python tools/make_synthetic_sessions.py --out DIR --no-browser
 
-Deterministic: the same files, byte for byte, at every run. The class is 24 sessions of 40 to 60
+Deterministic: the same files, byte for byte, at every run on one machine (another kind of CPU
+may differ in the last bits; tests/test_study.py compares within normlab.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
 steps, each with the learner's default settings (those of Figure 2) and ``rating_scale`` 1:
 
 - ``study_like/`` 12 :class:`~normlab.scripted.StudyLikePerson` (instruct while starting out and
