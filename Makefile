@@ -18,7 +18,10 @@ $(STAMP): requirements.txt pyproject.toml
 ## it includes the cluster extra, dask and distributed, that normlab sweep --scheduler and its tests use)
 setup: $(STAMP)
 
-## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests
+## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests.
+## Headless, as a stranger's server or CI runner is: MPLBACKEND=Agg for every step (the chapters
+## must show their figures anyway; tests/browser/test_book_figures.py checks the built pages).
+test: export MPLBACKEND = Agg
 test: lint unit js-test book nbval browser
 
 lint: setup

@@ -40,6 +40,11 @@ def _code_cells(nb: dict):
             yield i, "".join(cell["source"]), cell
 
 
+def strip_magics(source: str) -> str:
+    """The cell's Python: IPython line magics (``%matplotlib inline``) and shell lines blanked."""
+    return "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
+
+
 def should_have_output(source: str) -> bool:
     """Whether running ``source`` shows something: it prints or displays, or ends on an expression.
 
@@ -56,7 +61,7 @@ def should_have_output(source: str) -> bool:
     >>> should_have_output("np.set_printoptions(precision=4)")
     False
     """
-    tree = ast.parse(source)
+    tree = ast.parse(strip_magics(source))
     if any(isinstance(n, ast.Call) and _call_name(n) in DISPLAYING_CALLS for n in ast.walk(tree)):
         return True
     if not tree.body or not isinstance(tree.body[-1], ast.Expr) or source.rstrip().endswith(";"):
@@ -147,3 +152,102 @@ def test_intro_has_one_table_of_contents():
     links = re.findall(r"\{doc\}`(\d+) <(\d\d_\w+)>`", intro)
     assert [int(n) for n, _ in links] == list(range(1, len(CHAPTERS) + 1))
     assert [name for _, name in links] == [p.stem for p in CHAPTERS]
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_figures_show_whatever_the_backend(path):
+    """``%matplotlib inline`` first: with MPLBACKEND=Agg (headless servers, CI) plt.show() shows nothing otherwise.
+
+    And every cell that calls plt.show() was saved with its picture.
+    """
+    nb = _load(path)
+    first = next(src for _, src, _ in _code_cells(nb))
+    assert first.startswith("%matplotlib inline\n"), (
+        f"{path.name}: the first code cell must start with %matplotlib inline"
+    )
+    blank = [
+        i
+        for i, src, cell in _code_cells(nb)
+        if "plt.show()" in src and not any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
+    ]
+    assert not blank, f"{path.name}: cells {blank} call plt.show() but were saved without a figure (make execute)"
+
+
+#: The most significant digits a chapter prints of a float; more shows another machine's last bits.
+MAX_DIGITS = 12
+FLOAT = re.compile(r"(?<![\w.])[-+]?(\d+\.\d*|\.\d+)(?:[eE][-+]?\d+)?|(?<![\w.])[-+]?\d+[eE][-+]?\d+")
+
+
+def significant_digits(number: str) -> int:
+    """Digits of a float's mantissa from its first non-zero one: '0.0123' 3, '1.50e-3' 3, '0.1000000000000000055' 19."""
+    mantissa = re.split("[eE]", number)[0].lstrip("+-").replace(".", "").lstrip("0")
+    return len(mantissa)
+
+
+def long_floats(text: str) -> list[str]:
+    return [m.group(0) for m in FLOAT.finditer(text) if significant_digits(m.group(0)) > MAX_DIGITS]
+
+
+def test_long_floats_examples():
+    assert long_floats("value=0.010156682975727064)") == ["0.010156682975727064"]
+    assert long_floats("max = 1.1e-15 and 5.8e-16, w = 0.1235, n = 123456789012345") == []
+    assert long_floats("[-9.951258441073342e-05, 0.5]") == ["-9.951258441073342e-05"]
+    assert significant_digits("0.000120") == 3 and significant_digits("123.456789012") == 12
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_chapters_print_at_the_precision_of_their_prose(path):
+    """No printed float with more than 12 significant digits: those last digits differ between machines.
+
+    Outputs of widget cells are skipped: their text/html is the static twin's data (a session the
+    page's JavaScript replays within the session tolerance), and nbval does not compare them.
+    """
+    nb = _load(path)
+    found = []
+    for i, _, cell in _code_cells(nb):
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            if "application/vnd.jupyter.widget-view+json" in data:
+                continue
+            texts = [out.get("text", "")] + [v for k, v in data.items() if k.startswith("text/")]
+            for text in texts:
+                text = "".join(text) if isinstance(text, list) else text
+                found += [(i, f) for f in long_floats(text)]
+    assert not found, f"{path.name}: cells print floats beyond {MAX_DIGITS} significant digits: {found[:5]}"
+
+
+def _nbval_hook():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("book_conftest", BOOK / "conftest.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_nbval_compares_numbers_within_the_replay_tolerance():
+    """book/conftest.py: nbval takes a fresh output as its committed one only if they differ in floats within 1e-9."""
+    from nbformat import NotebookNode
+    from nbval.plugin import IPyNbCell
+
+    hook = _nbval_hook()
+    assert IPyNbCell.compare_outputs is hook._compare
+
+    class Cell:
+        sanitize = staticmethod(lambda text: re.sub("0x[0-9a-f]+", "0xADDR", text))
+
+    def out(text, html=None):
+        data = {"text/plain": text} | ({"text/html": html} if html else {})
+        return NotebookNode(output_type="execute_result", data=NotebookNode(data), metadata={})
+
+    def stream(text):
+        return NotebookNode(output_type="stream", name="stdout", text=text)
+
+    ref = [stream("w = [0.30000000000000004, 1]\n"), out("at 0x1f: 1.0000000000001", "<b>2.5e-17</b>")]
+    same = [stream("w = [0.3, 1]\n"), out("at 0x2a: 1.0000000000002", "<b>2.6e-17</b>")]
+    fixed = hook.within_tolerance(Cell, same, ref)
+    assert fixed[0]["text"] == ref[0]["text"] and fixed[1]["data"]["text/html"] == ref[1]["data"]["text/html"]
+    assert fixed[1]["data"]["text/plain"] == ref[1]["data"]["text/plain"]  # sanitized addresses, close numbers
+    assert same[0]["text"] == "w = [0.3, 1]\n"  # the fresh outputs themselves are not changed
+    for other in ("w = [0.3, 2]\n", "w = [0.3001, 1]\n", "W = [0.3, 1]\n", "w = [0.3, 1, 1]\n"):
+        assert hook.within_tolerance(Cell, [stream(other)], ref[:1])[0]["text"] == other
