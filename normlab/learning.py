@@ -31,7 +31,7 @@ from .atomic import deferred_interrupts
 from .checks import ArgumentTypeError, check_choice, check_int, check_number, check_world
 from .episode import masked_argmax
 from .feedback import Evaluation, Feedback, Instruction
-from .planning import Plan, as_weights, check_planner_params, soft_value_iteration
+from .planning import Plan, as_weights, check_finite_plan, check_planner_params, soft_value_iteration
 from .worlds import World
 
 __all__ = [
@@ -157,6 +157,7 @@ def _fast_plan(world: World, w: np.ndarray, beta: float, gamma: float, iteration
         kernels.plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
     else:
         kernels.plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
+    check_finite_plan(out["q"], out["v"], out["policy"])
     return out
 
 

@@ -33,6 +33,7 @@ __all__ = [
     "hard_value_iteration",
     "as_weights",
     "check_planner_params",
+    "check_finite_plan",
     "reward_of",
 ]
 
@@ -114,10 +115,32 @@ def softmax_value_iteration_tensors(
     q = None
     for _ in range(iterations):
         q = torch.einsum("saz,...z->...sa", transitions, v)
-        pi = torch.softmax(beta * q, dim=-1)
+        pi = torch.softmax(_scaled(q, beta), dim=-1)
         v = reward + gamma * (pi * q).sum(-1)
-    log_pi = torch.log_softmax(beta * q, dim=-1)
-    return Plan(q=q, v=v, policy=log_pi.exp(), log_policy=log_pi, reward=reward)
+    log_pi = torch.log_softmax(_scaled(q, beta), dim=-1)
+    plan = Plan(q=q, v=v, policy=log_pi.exp(), log_policy=log_pi, reward=reward)
+    check_finite_plan(plan.q.detach(), plan.v.detach(), plan.policy.detach())
+    return plan
+
+
+def _scaled(q: torch.Tensor, beta: float) -> torch.Tensor:
+    """beta (Q - max_a Q): (..., S, A); the same softmax as beta Q, and finite wherever Q is (as the kernels)."""
+    return beta * (q - q.detach().amax(dim=-1, keepdim=True))
+
+
+def check_finite_plan(q, v, policy) -> None:
+    """ValueError unless a plan's Q (..., S, A), V (..., S) and policy (..., S, A) are all finite.
+
+    Weights so large that the values overflow float64 (|w| |phi| / (1 - gamma) near 1e308) give
+    no policy; both backends raise this error rather than return NaN.
+    """
+    for name, x in (("Q", q), ("V", v), ("policy", policy)):
+        finite = torch.isfinite(x).all() if isinstance(x, torch.Tensor) else np.isfinite(x).all()
+        if not bool(finite):
+            raise ValueError(
+                f"the weights are too large to plan with: {name} is not finite (the values R + gamma V "
+                "overflow float64); scale the weights down (|w| well below 1e307)"
+            )
 
 
 def soft_value_iteration(
@@ -167,6 +190,7 @@ def hard_value_iteration(world: World, weights, gamma: float = 0.9, iterations: 
     for _ in range(iterations):
         q = torch.einsum("saz,...z->...sa", trans, v)
         v = reward + gamma * q.max(-1).values
+    check_finite_plan(q, v, q)
     best = q >= q.max(-1, keepdim=True).values - 1e-12
     pi = best.to(q.dtype) / best.sum(-1, keepdim=True)
     return Plan(q=q, v=v, policy=pi, log_policy=pi.log(), reward=reward)

@@ -46,9 +46,11 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 import math
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -98,6 +100,17 @@ __all__ = [
     "ScriptedPerson",
     "replay",
 ]
+
+
+def _serialised(method):
+    """Run a session method under the session's lock: concurrent calls take turns, each whole."""
+
+    @functools.wraps(method)
+    def locked(self, *args, **kwargs):
+        with self._lock:
+            return method(self, *args, **kwargs)
+
+    return locked
 
 
 def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
@@ -195,9 +208,11 @@ class TeachingSession:
         self._teach_on = teach_on
         self._world_spec = world_spec(ground, paper_name)
         self._rules = EpisodeRules.of(taught, self.max_steps)
+        self._lock = threading.RLock()  # one step at a time, whichever thread calls (see _serialised)
         self.reset()
 
     # -- state -------------------------------------------------------------------------------------
+    @_serialised
     def reset(self) -> None:
         """Start over: w = 0, no history, a new first episode (same seed, so the same start cell)."""
         streams = KeyedStreams(self.seed)
@@ -216,6 +231,7 @@ class TeachingSession:
         """A new session with the same world, context, abstraction and settings, and no steps."""
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)
+        new._lock = threading.RLock()
         new.reset()
         return new
 
@@ -330,6 +346,7 @@ class TeachingSession:
         a = episode.propose(self._rules, policy, self._es)
         return Proposal(self._es.state, a, row, len(self._steps) + 1, self._es.episode)
 
+    @_serialised
     def propose(self) -> Proposal:
         """The robot's current state and planned action (masked argmax of its policy); shows it for evaluation."""
         if self._proposal is None:
@@ -385,6 +402,7 @@ class TeachingSession:
             self._es = after
         return rec
 
+    @_serialised
     def instruct(self, action) -> SessionStep:
         """Show the robot the right action here (an :class:`Action` or its int 0..4); it then acts."""
         if isinstance(action, str):
@@ -395,6 +413,7 @@ class TeachingSession:
         a = self.world.check_action(action)
         return self._step(Instruction(self.state, a), None, "person")
 
+    @_serialised
     def evaluate(self, rating) -> SessionStep:
         """Rate the proposed action on the 5-point scale -2..+2 (f = rating * rating_scale); it then acts.
 
@@ -409,10 +428,12 @@ class TeachingSession:
             Evaluation.from_rating(p.state, p.action, int(rating), self.rating_scale), int(rating), "person"
         )
 
+    @_serialised
     def skip(self) -> SessionStep:
         """No feedback: the robot just takes its proposed action."""
         return self._step(None, None, "person")
 
+    @_serialised
     def run_teacher(self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | None = None) -> list[SessionStep]:
         """Let an automated teacher continue for ``n_steps`` steps.
 
@@ -444,6 +465,7 @@ class TeachingSession:
             out.append(self._step(fb, None, "teacher", also))
         return out
 
+    @_serialised
     def undo(self) -> SessionStep:
         """Take back the last step: replay all earlier steps into a fresh learner (exact). Returns the step undone."""
         if not self._steps:
@@ -457,7 +479,9 @@ class TeachingSession:
     # -- replay and persistence -----------------------------------------------------------------------
     def _adopt(self, other: TeachingSession) -> None:
         with deferred_interrupts():
+            lock = self._lock
             self.__dict__.update(other.__dict__)
+            self._lock = lock
 
     def _replay_steps(self, steps, check=None, tolerance: float = 0.0) -> None:
         """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step.
@@ -487,6 +511,7 @@ class TeachingSession:
             if check is not None:
                 check(rec, mine)
 
+    @_serialised
     def to_dict(self) -> dict:
         """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
         return {
@@ -611,6 +636,7 @@ class TeachingSession:
             raise type(e)(e.errno, f"cannot read {str(path)!r}: {e.strerror}") from None
         return cls.from_json(data, world=world, strict=strict, tolerance=tolerance, limits=limits)
 
+    @_serialised
     def restore(self, source, limits: Limits | None = None) -> None:
         """Replace this session by a saved one of the *same* world and context (a path, or JSON text/bytes).
 

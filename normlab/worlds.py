@@ -31,7 +31,12 @@ __all__ = [
     "rooms_world",
     "named_world",
     "MAX_ROOMS_CELLS",
+    "MAX_FEATURES",
 ]
+
+#: The most features a grid world may have (ids 0 .. MAX_FEATURES - 1): phi is a dense (S, F) array,
+#: so a feature id of 10**12 would ask for terabytes. Far above any map of the book (5) or a sweep.
+MAX_FEATURES = 4096
 
 
 class Action(IntEnum):
@@ -328,10 +333,12 @@ def parse_feature_map(feature_map) -> np.ndarray:
             isinstance(v, (int, np.integer)) or (isinstance(v, (float, np.floating)) and float(v).is_integer())
         ):
             raise ValueError(f"feature map entries must be non-negative integers, got {v!r}")
-    out = np.array([int(v) for v in flat], dtype=np.int64).reshape(arr.shape)
-    if np.any(out < 0):
-        raise ValueError(f"feature map entries must be non-negative integers, got {int(out.min())}")
-    return out
+        if not 0 <= int(v) < MAX_FEATURES:
+            raise ValueError(
+                f"feature map entries must be non-negative feature ids 0..{MAX_FEATURES - 1} "
+                f"(normlab.worlds.MAX_FEATURES), got {int(v)}"
+            )
+    return np.array([int(v) for v in flat], dtype=np.int64).reshape(arr.shape)
 
 
 class GridWorld(World):
@@ -364,8 +371,12 @@ class GridWorld(World):
         top = int(fmap.max()) + 1
         if n_features is None:
             n_features = max(top, len(FEATURE_NAMES))
-        if isinstance(n_features, bool) or not isinstance(n_features, (int, np.integer)) or n_features < top:
-            raise ValueError(f"n_features must be an int >= {top} for this map, got {n_features!r}")
+        if (
+            isinstance(n_features, bool)
+            or not isinstance(n_features, (int, np.integer))
+            or not top <= n_features <= MAX_FEATURES
+        ):
+            raise ValueError(f"n_features must be an int from {top} (this map) to {MAX_FEATURES}, got {n_features!r}")
         n_states = n_rows * n_cols
         phi = np.zeros((n_states, int(n_features)))
         phi[np.arange(n_states), fmap.ravel()] = 1.0

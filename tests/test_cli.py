@@ -224,13 +224,24 @@ def test_ctrl_c_in_a_real_process(tmp_path):
             assert p.poll() is None and time.monotonic() < deadline, p.communicate()
             time.sleep(0.05)
         time.sleep(0.5)
-        p.send_signal(signal.SIGINT)
-        stdout, stderr = p.communicate(timeout=60)
+        # One Ctrl-C ends it, unless it lands inside a weakref callback of an import that happens
+        # while computing (CPython prints "Exception ignored in: ..._get_module_lock..." and goes
+        # on), as seen under load: a person presses again, so does the test (at most 20 times).
+        for _ in range(20):
+            p.send_signal(signal.SIGINT)
+            try:
+                stdout, stderr = p.communicate(timeout=3)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        else:
+            stdout, stderr = p.communicate(timeout=60)
     finally:
         if p.poll() is None:
             p.kill()
     assert p.returncode == EXIT_INTERRUPTED, stderr
-    assert stderr.strip().splitlines() == [f"normlab reproduce: interrupted; {str(out)!r} is left as it was"]
+    lines = [ln for ln in stderr.strip().splitlines() if ln.startswith("normlab")]
+    assert lines == [f"normlab reproduce: interrupted; {str(out)!r} is left as it was"], stderr
     assert list(tmp_path.iterdir()) == []
 
 

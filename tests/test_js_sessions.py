@@ -41,7 +41,7 @@ def test_a_browser_session_loads_in_python(tmp_path):
     assert browser["producer"].startswith("normlab-js")
     path = tmp_path / "from-the-page.json"
     path.write_text(out.stdout)
-    session = TeachingSession.load(path)  # tolerance chosen from the producer
+    session = TeachingSession.load(path)  # within CROSS_TOLERANCE, as every file
     assert session.n_steps == browser["n_steps"] == 139 and session.n_instructions > 100
     for mine, theirs in zip(session.history, browser["steps"]):
         assert (mine.state, mine.proposal.action, mine.kind, mine.action, mine.rating, mine.next_state) == (

@@ -138,3 +138,29 @@ def test_bad_weights(world3):
         nl.soft_value_iteration(world3, torch.tensor([0.0, float("nan"), 0, 0, 0]))
     with pytest.raises(ValueError, match=r"shape"):
         nl.soft_value_iteration(world3, torch.tensor(1.0))
+
+
+@pytest.mark.parametrize("big", [1e308, -1e308, 1.7e308])
+def test_weights_too_large_to_plan_are_an_error_in_both_backends(big):
+    from normlab.learning import fast_plan
+
+    w = nl.paper_world("3x3")
+    for plan in (
+        lambda: nl.soft_value_iteration(w, np.full(5, big)),
+        lambda: nl.hard_value_iteration(w, np.full(5, big)),
+        lambda: fast_plan(w, np.full((1, 5), big), 10.0, 0.9, 50),
+    ):
+        with pytest.raises(ValueError, match="too large to plan with: Q is not finite"):
+            plan()
+
+
+def test_very_large_weights_still_plan_the_same_in_both_backends():
+    """1e307 fits float64 (the values stay below 1.8e308): both backends give the same finite policy."""
+    from normlab.learning import fast_plan
+
+    w = nl.paper_world("3x3")
+    weights = np.array([1e307, -1e307, 0.0, -5e306, 1e306])
+    torch_pi = nl.soft_value_iteration(w, weights).policy.numpy()
+    fast_pi = fast_plan(w, weights[None], 10.0, 0.9, 50)["policy"][0]
+    assert np.isfinite(torch_pi).all()
+    np.testing.assert_allclose(torch_pi, fast_pi, atol=1e-12)

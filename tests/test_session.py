@@ -283,10 +283,14 @@ def test_replay_is_bit_for_bit():
 
 def test_tampered_weights_detected():
     d = mixed(n=2).to_dict()
-    d["steps"][1]["weights"][0] += 1e-12
+    d["steps"][1]["weights"][0] += 1e-6  # an edit: far beyond another machine's last bits (CROSS_TOLERANCE)
     with pytest.raises(ValueError, match="weights differ at step 2"):
         replay(d)
     assert replay(d, strict=False).n_steps == len(d["steps"])
+    d["steps"][1]["weights"][0] -= 1e-6 - 1e-12  # within the tolerance: loads; bit for bit: refused
+    assert replay(d).n_steps == len(d["steps"])
+    with pytest.raises(ValueError, match="weights differ at step 2"):
+        TeachingSession.from_json(d, tolerance=0.0)
 
 
 def test_custom_grid_world_round_trip():

@@ -497,3 +497,54 @@ def test_an_abstraction_is_saved_under_the_sessions_context():
     d = s.to_dict()
     assert d["teach_on"]["world"]["violating_features"] == d["world"]["violating_features"] == [1, 3]
     assert TeachingSession.from_json(d).to_dict() == d
+
+
+# -- threads --------------------------------------------------------------------------------------
+def test_concurrent_calls_take_turns_and_the_file_still_loads():
+    """Two threads teaching one session (a panel and a script, say): every call is whole, in some order."""
+    import threading
+
+    s = TeachingSession("3x3", seed=1, config=FAST)
+    errors = []
+    start = threading.Barrier(2)
+
+    def person(ops):
+        start.wait()
+        try:
+            for op in ops:
+                if op == "instruct":
+                    s.instruct(nl.Action.UP)
+                elif op == "evaluate":
+                    s.propose()
+                    try:
+                        s.evaluate(1)
+                    except ValueError as e:  # the other thread's step took the proposal: a clear refusal
+                        assert "call propose()" in str(e)
+                        errors.append("no proposal")
+                else:
+                    s.skip()
+        except Exception as e:  # anything else is a failure of the session
+            errors.append(repr(e))
+
+    ops = ["skip", "instruct", "evaluate"] * 8
+    threads = [threading.Thread(target=person, args=(ops,)), threading.Thread(target=person, args=(ops[::-1],))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads)
+    assert all(e == "no proposal" for e in errors), errors
+    assert s.n_steps == 2 * len(ops) - errors.count("no proposal")
+    assert [r.step for r in s.history] == list(range(1, s.n_steps + 1))
+    again = TeachingSession.from_json(s.to_json(), tolerance=0.0)  # strict, bit for bit: same machine
+    assert again.to_json() == s.to_json()
+
+
+def test_the_lock_is_the_sessions_own():
+    s = small()
+    other = s.fresh()
+    assert other._lock is not s._lock
+    lock = s._lock
+    s.undo()  # adopts a replayed session, keeps its own lock
+    s.restore(other.to_json())
+    assert s._lock is lock

@@ -137,3 +137,13 @@ def test_rooms_worlds_blow_up_the_3x3_and_keep_its_abstraction():
 def test_bad_world_names_say_what_is_wrong(name, match):
     with pytest.raises(ValueError, match=match):
         nl.worlds.named_world(name)
+
+
+@pytest.mark.parametrize("entry", [2**70, 10**12, nl.worlds.MAX_FEATURES, -1])
+def test_a_feature_id_beyond_the_limits_is_a_value_error_naming_it(entry):
+    with pytest.raises(ValueError, match=f"non-negative feature ids 0..{nl.worlds.MAX_FEATURES - 1}.*got {entry}"):
+        nl.GridWorld([[0, entry], [4, 0]])
+    with pytest.raises(ValueError, match="n_features must be an int from 5"):
+        nl.GridWorld([[0, 4]], violating_features=(), n_features=10**9)
+    top = nl.GridWorld([[0, nl.worlds.MAX_FEATURES - 1], [4, 0]], violating_features=())
+    assert top.n_features == nl.worlds.MAX_FEATURES
