@@ -328,20 +328,24 @@ def sweep(args) -> int:
 
 
 def study(args) -> int:
-    """``normlab study DIR --out OUT``: one-line errors and exit 2 for bad input, 1 if no session could be read."""
+    """``normlab study DIR --out OUT``: one line on stderr; exit 2 for bad input (nothing written), 1
+    for a failure while writing (``--out`` left as it was: :func:`normlab.study.write_study` writes
+    it whole) or when no session could be read, 130 after Ctrl-C while writing."""
     from pathlib import Path
 
-    from .study import DEFAULT_FIGURE2, StudyConfig, analyse, collect_sessions, write_study
+    from .study import DEFAULT_FIGURE2, StudyConfig, analyse, check_study_folder, collect_sessions, write_study
 
-    def fail(message: str, code: int = 2) -> int:
-        print(f"normlab study: {message}", file=sys.stderr)
+    def fail(message, code: int = EXIT_USAGE) -> int:
+        _say(message if str(message) else type(message).__name__, "study")
         return code
 
     folder, out = Path(args.folder), Path(args.out)
     if not folder.is_dir():
         return fail(f"no folder at {str(folder)!r}")
-    if out.exists() and not out.is_dir():
-        return fail(f"--out {str(out)!r} is a file, not a folder")
+    try:
+        check_study_folder(out)  # a file, or a folder normlab study did not write: refused before any work
+    except (ValueError, TypeError, OSError) as e:
+        return fail(e)
     figure2 = DEFAULT_FIGURE2 if args.figure2 is None else None if args.figure2 == "none" else Path(args.figure2)
     if args.figure2 not in (None, "none") and not (figure2 / "mean_curves.csv").is_file():
         return fail(f"--figure2 {args.figure2!r} has no mean_curves.csv (write it with normlab reproduce)")
@@ -356,9 +360,16 @@ def study(args) -> int:
         for s in skipped:
             print(f"normlab study: skipped {s.file}: {s.reason}", file=sys.stderr)
         result = analyse(sessions, cfg, figure2, skipped)
-        write_study(result, out, figures=not args.no_figures)
     except (ValueError, OSError) as e:
-        return fail(str(e).splitlines()[0] if str(e) else type(e).__name__)
+        return fail(e)
+    try:
+        write_study(result, out, figures=not args.no_figures)
+    except KeyboardInterrupt:
+        return fail(f"interrupted; {str(out)!r} is left as it was", EXIT_INTERRUPTED)
+    except Exception as e:  # a full disk, a permission, an error while drawing: one line, --out as it was
+        named = isinstance(e, OSError) and e.strerror and e.filename is None
+        reason = e.strerror if named else str(e) or "no message"
+        return fail(f"failed ({type(e).__name__}): {reason}; {str(out)!r} is left as it was", EXIT_FAILED)
     if not result.sessions:
         return fail(f"no session file could be read under {str(folder)!r} (reasons in {out / 'study.json'})", 1)
     share = result.share["share"]

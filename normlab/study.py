@@ -6,7 +6,7 @@ chose selectively: an appropriate proposal in the last trial made evaluating nex
 followed accumulated success people instructed (z = 5.5). :func:`run_study` asks the same
 questions of a folder of :class:`~normlab.session.TeachingSession` files (saved from Python or
 downloaded from the book's static page), and :func:`write_study` writes ``study.json``,
-``study.csv`` (one row per step), ``sessions.csv`` and figures.
+``study.csv`` (one row per step), ``sessions.csv`` and figures, as a whole folder or not at all.
 
 Definitions (all on the world the robot is taught on, under the session's own context V, so
 sessions of different worlds, contexts and abstractions mix):
@@ -73,10 +73,12 @@ Shape letters: ``T`` steps of a session, ``N`` regression rows, ``K`` regression
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import json
 import math
+import os
 import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -84,6 +86,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .atomic import staged_directory
+from .safe_text import printable, show_name, show_path, spreadsheet_text
 from .teachers import DemonstrationTeacher
 from .worlds import World, paper_world
 
@@ -105,6 +109,8 @@ __all__ = [
     "figure2_condition",
     "analyse",
     "run_study",
+    "STUDY_FILES",
+    "check_study_folder",
     "write_study",
 ]
 
@@ -212,7 +218,8 @@ class StudySession:
     """One loaded (replayed and verified) session file.
 
     Attributes:
-        id: its path under the folder, without ``.json`` (``"group/name"``).
+        id: its path under the folder, without ``.json`` (``"group/name"``; names shown with
+            :func:`~normlab.safe_text.show_name`, so any bytes).
         group: the first sub-folder (a class, a section, a condition), or ``""``.
         producer: ``"python"`` or ``"browser"`` (the book's static page).
         session: the replayed :class:`TeachingSession`.
@@ -243,11 +250,10 @@ def collect_sessions(folder, exclude=None) -> tuple[list[StudySession], list[Ski
     A file is skipped, with its reason, when it is not ``.json``, is not a normlab session, does
     not replay exactly (edited by hand: :meth:`TeachingSession.load` verifies every weight; browser
     files within 1e-9), has no steps, or repeats an earlier file. Hidden files, and files under
-    ``exclude`` (e.g. the output folder), are ignored. Nothing raises for a bad file.
+    ``exclude`` (e.g. the output folder), are ignored. Nothing raises for a bad file or a bad name:
+    names of any bytes are shown escaped (:func:`normlab.safe_text.show_name`: ``\\xNN`` for a
+    byte that is not UTF-8), in ids, groups and the skipped list alike.
     """
-    from .session import TeachingSession
-    from .session_format import BROWSER_PRODUCER
-
     root = Path(folder)
     if not root.is_dir():
         raise ValueError(f"no folder at {str(root)!r}")
@@ -257,38 +263,45 @@ def collect_sessions(folder, exclude=None) -> tuple[list[StudySession], list[Ski
         rel = path.relative_to(root)
         if any(part.startswith(".") for part in rel.parts):
             continue
-        if skip_dir is not None and path.resolve().is_relative_to(skip_dir):
-            continue
-        name = rel.as_posix()
-        if path.suffix.lower() != ".json":
-            skipped.append(SkippedFile(name, "not a .json file"))
-            continue
+        name = show_path(rel)
         try:
-            session = TeachingSession.load(path)
-        except Exception as e:  # a foreign or broken file must never stop the run
+            item = _read_session(path, rel, name, skip_dir, seen)
+        except Exception as e:  # a foreign or broken file (or name) must never stop the run
             reason = str(e) if isinstance(e, ValueError) else f"{type(e).__name__}: {e}"
             if "weights differ at step" in reason:  # the loader's message lists both weight vectors
                 reason = reason.split(" (recorded")[0] + ": the file was changed after it was written"
-            skipped.append(SkippedFile(name, _one_line(reason)))
+            skipped.append(SkippedFile(name, _one_line(printable(reason))))
             continue
-        if session.n_steps == 0:
-            skipped.append(SkippedFile(name, "the session has no steps"))
-            continue
-        digest = hashlib.sha256(session.to_json().encode()).hexdigest()
-        if digest in seen:
-            skipped.append(SkippedFile(name, f"the same session as {seen[digest]}"))
-            continue
-        seen[digest] = name
-        try:
-            producer = json.loads(path.read_text(encoding="utf-8")).get("producer", "")
-        except (OSError, ValueError):  # pragma: no cover - it just loaded
-            producer = ""
-        browser = isinstance(producer, str) and producer.startswith(BROWSER_PRODUCER)
-        group = rel.parts[0] if len(rel.parts) > 1 else ""
-        sessions.append(
-            StudySession(rel.with_suffix("").as_posix(), group, "browser" if browser else "python", session)
-        )
+        if isinstance(item, StudySession):
+            sessions.append(item)
+        elif item is not None:
+            skipped.append(SkippedFile(name, item))
     return sessions, skipped
+
+
+def _read_session(path: Path, rel: Path, name: str, skip_dir: Path | None, seen: dict) -> StudySession | str | None:
+    """The session in ``path`` (shown as ``name``), the reason to skip it, or None to ignore it."""
+    from .session import TeachingSession
+    from .session_format import BROWSER_PRODUCER
+
+    if skip_dir is not None and path.resolve().is_relative_to(skip_dir):
+        return None
+    if path.suffix.lower() != ".json":
+        return "not a .json file"
+    session = TeachingSession.load(path)
+    if session.n_steps == 0:
+        return "the session has no steps"
+    digest = hashlib.sha256(session.to_json().encode()).hexdigest()
+    if digest in seen:
+        return f"the same session as {seen[digest]}"
+    seen[digest] = name
+    try:
+        producer = json.loads(path.read_text(encoding="utf-8")).get("producer", "")
+    except (OSError, ValueError):  # pragma: no cover - it just loaded
+        producer = ""
+    browser = isinstance(producer, str) and producer.startswith(BROWSER_PRODUCER)
+    group = show_name(rel.parts[0]) if len(rel.parts) > 1 else ""
+    return StudySession(show_path(rel.with_suffix("")), group, "browser" if browser else "python", session)
 
 
 # -- Figure 2 as the reference -----------------------------------------------------------------------
@@ -789,18 +802,19 @@ def run_study(folder, config: StudyConfig | None = None, figure2=DEFAULT_FIGURE2
 
 
 def _cell(v):
-    """A CSV cell: floats to 6 significant digits, NaN and None empty."""
+    """A CSV cell: floats to 6 significant digits, NaN and None empty, text guarded against formulas."""
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return ""
+    if isinstance(v, str):
+        return spreadsheet_text(v)
     return f"{v:.6g}" if isinstance(v, float) else v
 
 
-def _csv(path: Path, rows, columns) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        wr = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
-        wr.writeheader()
-        for r in rows:
-            wr.writerow({k: _cell(v) for k, v in r.items()})
+def _csv(fh, rows, columns) -> None:
+    wr = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
+    wr.writeheader()
+    for r in rows:
+        wr.writerow({k: _cell(v) for k, v in r.items()})
 
 
 def _clean(x):
@@ -820,36 +834,121 @@ def _clean(x):
     return x
 
 
+#: The files ``normlab study`` (:func:`write_study`) writes; the figures only when drawn.
+STUDY_FILES: tuple[str, ...] = ("study.json", "study.csv", "sessions.csv", "p_evaluate.png", "tradeoff.png")
+
+
+def _is_study_json(path: Path) -> bool:
+    """``path`` is a ``study.json`` that :func:`write_study` wrote (its top-level keys)."""
+    try:
+        with open(path, "rb") as fh:
+            data = json.load(fh)
+    except (OSError, ValueError, RecursionError):
+        return False
+    return isinstance(data, dict) and {"normlab", "definitions", "share_both", "regressions"} <= set(data)
+
+
+def _refuse_foreign(folder: Path, shown) -> None:
+    try:
+        entries = sorted(os.listdir(folder))
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot read the output folder {str(shown)!r}: {e.strerror}") from None
+    if not entries:
+        return
+    foreign = [show_name(e) for e in entries if e not in STUDY_FILES]
+    why = (
+        f"holds files that normlab study did not write ({', '.join(foreign[:5])}{', ...' if len(foreign) > 5 else ''})"
+        if foreign
+        else "holds no study.json that normlab study wrote"
+        if not _is_study_json(folder / "study.json")
+        else ""
+    )
+    if why:
+        raise ValueError(
+            f"output folder {str(shown)!r} {why}; it would be replaced as a whole: "
+            "give a new or empty folder, or one that normlab study wrote"
+        )
+
+
+def check_study_folder(out) -> Path:
+    """``out`` as a Path if a study may be written there, else a ValueError (or OSError) saying why.
+
+    ``out`` may be missing (it is created), empty, or a folder that normlab study wrote: it holds
+    only :data:`STUDY_FILES` and its ``study.json`` is one that :func:`write_study` wrote (a JSON
+    object with the keys ``normlab``, ``definitions``, ``share_both`` and ``regressions``). Such a
+    folder is replaced as a whole. Anything else (a file, other files, a user's own ``study.csv``)
+    is refused: replacing it would delete what is not ours. A symlink is followed.
+    """
+    if not isinstance(out, (str, Path)) or str(out) == "":
+        raise TypeError(f"out must be a folder path, got {out!r}")
+    out = Path(out)
+    target = Path(os.path.realpath(out)) if out.is_symlink() else out
+    if target.exists() and not target.is_dir():
+        raise ValueError(f"output folder {str(out)!r} is a file, not a folder")
+    if target.is_dir():
+        _refuse_foreign(target, out)
+    return out
+
+
+@contextlib.contextmanager
+def _writing(path: Path, shown: Path, mode: str):
+    """``path`` open for writing (and synced to the disk at the end); OSErrors name ``shown``."""
+    try:
+        kw = {"newline": "", "encoding": "utf-8", "errors": "backslashreplace"} if "b" not in mode else {}
+        with open(path, mode, **kw) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot write {str(shown)!r}: {e.strerror or e}") from None
+
+
 def write_study(result: StudyResult, out, figures: bool = True) -> dict[str, Path]:
     """Write ``study.json``, ``study.csv`` (one row per step), ``sessions.csv`` and, with
-    ``figures``, ``p_evaluate.png`` and ``tradeoff.png`` into ``out``; returns the paths."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} is a file, not a folder")
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {"json": out / "study.json", "csv": out / "study.csv", "sessions": out / "sessions.csv"}
+    ``figures``, ``p_evaluate.png`` and ``tradeoff.png`` into ``out``, all or nothing; returns the paths.
+
+    The files are written into a temporary folder beside ``out`` that is then moved into place as
+    a whole (:func:`normlab.atomic.staged_directory`): a failure (a full disk, an error while
+    drawing) or an interrupt leaves ``out`` as it was, and a rerun leaves no file of the earlier
+    one (no old figure beside new tables). See :func:`check_study_folder` for what ``out`` may be.
+    Text cells of the CSV files are guarded against formulas (:func:`normlab.safe_text.spreadsheet_text`).
+    """
+    out = check_study_folder(out)
+    with staged_directory(out, may_replace=lambda target: _refuse_foreign(target, out)) as stage:
+        names = _write_files(result, Path(stage), out, figures)
+    return {key: out / name for key, name in names.items()}
+
+
+def _write_files(result: StudyResult, stage: Path, out: Path, figures: bool) -> dict[str, str]:
+    names = {"json": "study.json", "csv": "study.csv", "sessions": "sessions.csv"}
     text = json.dumps(_clean(result.to_dict()), indent=1, allow_nan=False)
-    paths["json"].write_text(text + "\n", encoding="utf-8")
+    with _writing(stage / names["json"], out / names["json"], "w") as fh:
+        fh.write(text + "\n")
     step_cols = list(result.steps[0]) if result.steps else ["session", "step"]
-    _csv(paths["csv"], result.steps, step_cols)
+    with _writing(stage / names["csv"], out / names["csv"], "w") as fh:
+        _csv(fh, result.steps, step_cols)
     sess_cols = list(result.session_table[0]) if result.session_table else ["session"]
-    _csv(paths["sessions"], result.session_table, sess_cols)
-    if figures and result.sessions:
-        from matplotlib.figure import Figure
+    with _writing(stage / names["sessions"], out / names["sessions"], "w") as fh:
+        _csv(fh, result.session_table, sess_cols)
+    if not (figures and result.sessions):
+        return names
+    from matplotlib.figure import Figure
 
-        from .study_plots import plot_p_evaluate, plot_tradeoff
+    from .study_plots import plot_p_evaluate, plot_tradeoff
 
-        fig = Figure(figsize=(6, 4), layout="constrained")
-        plot_p_evaluate(result, ax=fig.add_subplot())
-        paths["p_evaluate"] = out / "p_evaluate.png"
-        fig.savefig(paths["p_evaluate"], dpi=120)
-        conditions = sorted({e["condition"] for e in result.session_table if e["condition"]}, reverse=True)
-        if conditions and result.references:
-            fig = Figure(figsize=(10, 4 * len(conditions)), layout="constrained")
-            axes = fig.subplots(len(conditions), 2, squeeze=False)
-            for row, cond in zip(axes, conditions):
-                plot_tradeoff(result, cond, x="violations", ax=row[0])
-                plot_tradeoff(result, cond, x="instructions", ax=row[1])
-            paths["tradeoff"] = out / "tradeoff.png"
-            fig.savefig(paths["tradeoff"], dpi=120)
-    return paths
+    fig = Figure(figsize=(6, 4), layout="constrained")
+    plot_p_evaluate(result, ax=fig.add_subplot())
+    names["p_evaluate"] = "p_evaluate.png"
+    with _writing(stage / names["p_evaluate"], out / names["p_evaluate"], "wb") as fh:
+        fig.savefig(fh, format="png", dpi=120)
+    conditions = sorted({e["condition"] for e in result.session_table if e["condition"]}, reverse=True)
+    if conditions and result.references:
+        fig = Figure(figsize=(10, 4 * len(conditions)), layout="constrained")
+        axes = fig.subplots(len(conditions), 2, squeeze=False)
+        for row, cond in zip(axes, conditions):
+            plot_tradeoff(result, cond, x="violations", ax=row[0])
+            plot_tradeoff(result, cond, x="instructions", ax=row[1])
+        names["tradeoff"] = "tradeoff.png"
+        with _writing(stage / names["tradeoff"], out / names["tradeoff"], "wb") as fh:
+            fig.savefig(fh, format="png", dpi=120)
+    return names

@@ -1,9 +1,13 @@
 """normlab.study: a folder of teaching sessions analysed as the paper's human study (Sec. III-A)."""
 
+import csv
+import errno
 import importlib.util
 import json
 import math
+import os
 import shutil
+import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -12,6 +16,7 @@ import pytest
 
 import normlab as nl
 from normlab.cli import main
+from normlab.safe_text import show_name
 from normlab.scripted import NoRulePerson, ScriptedPerson, StudyLikePerson
 from normlab.session import TeachingSession
 from normlab.study import (
@@ -397,3 +402,267 @@ def test_write_study_refuses_a_file(tmp_path, study_like):
     (tmp_path / "f").write_text("")
     with pytest.raises(ValueError, match="is a file"):
         write_study(analyse(study_like[:1], figure2=None), tmp_path / "f")
+
+
+# -- hostile names and the output folder (issue 19) -------------------------------------------------------
+def _tiny(i, world=CORRIDOR):
+    """A short, distinct session (6 steps of a study-like person, then a -1 rating)."""
+    s = teach(StudyLikePerson(), 6, i, [19, i], world=world)
+    s.propose(), s.evaluate(-1)
+    return s
+
+
+def _save(folder, name, session):
+    """``session`` saved at ``folder/name`` (str or bytes: any bytes on Linux)."""
+    path = os.path.join(os.fsencode(folder), os.fsencode(name))
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(session.to_json())
+
+
+@pytest.fixture(scope="module")
+def small_class(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("small") / "class"
+    for i, name in enumerate(["a/one.json", "a/two.json", "b/three.json"]):
+        _save(folder, name, _tiny(i))
+    return folder
+
+
+def _study(capsys, folder, out, *extra):
+    code = main(["study", str(folder), "--out", str(out), "--figure2", "none", *extra])
+    cap = capsys.readouterr()
+    return code, cap.err
+
+
+def _snapshot(folder: Path) -> dict:
+    """The names beside ``folder``, and every entry under it: its mode and (a file) its bytes."""
+    inside = {p.relative_to(folder): (p.stat().st_mode, p.is_file() and p.read_bytes()) for p in folder.rglob("*")}
+    return {"beside": sorted(os.listdir(folder.parent)), "mode": folder.stat().st_mode, **inside}
+
+
+def _one_line(err: str) -> None:
+    assert err.startswith("normlab study: ") and err.count("\n") == 1 and "Traceback" not in err, err
+
+
+def _cells(path: Path) -> list[list[str]]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.reader(fh))
+
+
+def _number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def test_text_from_names_and_files_never_runs_as_a_formula(tmp_path, capsys):
+    folder = tmp_path / "class"
+    formula = '=HYPERLINK("http://evil.example/?"&A1,"click")'
+    _save(folder, '=HYPERLINK("x")/a.json', _tiny(0, nl.GridWorld(CORRIDOR.feature_map, name=formula)))
+    _save(folder, "+cmd/-2.json", _tiny(1, nl.GridWorld(CORRIDOR.feature_map, name="-1")))
+    _save(folder, "@SUM(1).json", _tiny(2, nl.GridWorld(CORRIDOR.feature_map, name="\tcmd|' /C calc'!A0")))
+    out = tmp_path / "out"
+    code, err = _study(capsys, folder, out, "--no-figures")
+    assert code == 0, err
+    for name in ("study.csv", "sessions.csv"):
+        rows = _cells(out / name)
+        for row in rows[1:]:
+            for cell in row:
+                assert cell[:1] not in set("=+-@\t\r\n") or _number(cell), (name, cell)
+    table = {r[0]: dict(zip(_cells(out / "sessions.csv")[0], r)) for r in _cells(out / "sessions.csv")[1:]}
+    assert set(table) == {"'+cmd/-2", '\'=HYPERLINK("x")/a', "'@SUM(1)"}
+    assert table['\'=HYPERLINK("x")/a']["world"] == "'" + formula  # shown as text, whole
+    assert table["'+cmd/-2"]["world"] == "'-1" and table["'+cmd/-2"]["group"] == "'+cmd"
+    assert table["'@SUM(1)"]["world"].startswith("'\t")
+    steps = _cells(out / "study.csv")
+    ratings = [r[steps[0].index("rating")] for r in steps[1:]]
+    assert "-1" in ratings  # a negative number stays a number
+    data = json.loads((out / "study.json").read_text())
+    assert {s["world"] for s in data["sessions"]} == {formula, "-1", "\tcmd|' /C calc'!A0"}  # the JSON keeps the text
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="file names of any bytes: Linux")
+def test_names_of_any_bytes_are_shown_escaped_and_never_end_the_study(tmp_path, capsys):
+    folder = tmp_path / "class"
+    _save(folder, b"caf\xe9/\xff.json", _tiny(0))  # Latin-1 names, as zips made on Windows give
+    _save(folder, b"caf\\xe9/one.json", _tiny(1))  # a literal backslash: another name, another id
+    _save(folder, b"line\nbreak.json", _tiny(2))
+    (folder / os.fsdecode(b"n\xf6tes.txt")).write_text("x")
+    (folder / os.fsdecode(b"bad\xfe.json")).write_text("{")
+    out = tmp_path / "out"
+    code, err = _study(capsys, folder, out, "--no-figures")
+    assert code == 0, err
+    assert "skipped n\\xf6tes.txt: not a .json file" in err and "skipped bad\\xfe.json: " in err
+    sessions = [r[0] for r in _cells(out / "sessions.csv")[1:]]
+    assert sessions == ["caf\\\\xe9/one", "caf\\xe9/\\xff", "line\\u000abreak"]
+    data = json.loads((out / "study.json").read_bytes().decode("utf-8"))  # every file is valid UTF-8
+    assert [s["group"] for s in data["sessions"]] == ["caf\\\\xe9", "caf\\xe9", None]
+    assert sorted(s["file"] for s in data["skipped"]) == ["bad\\xfe.json", "n\\xf6tes.txt"]
+    assert data["regressions"]["course"]["clusters"] == 3  # three ids, three sessions
+    for name in ("study.csv", "sessions.csv"):
+        (out / name).read_bytes().decode("utf-8")
+
+
+def test_group_names_that_look_like_maths_are_drawn_as_plain_text(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    groups = ["$x^$", "$\\frac{1$", "a$b", "_hidden"]
+    folder = tmp_path / "class"
+    for i, g in enumerate(groups):
+        _save(folder, f"{g}/s.json", _tiny(i, world="3x3"))
+    fig2 = tmp_path / "fig2"
+    fig2.mkdir()
+    rows = [f"3x3,{p},{t},{0.2 * t},{0.1}" for p in ("1", "0.5", "0") for t in range(3)]
+    (fig2 / "mean_curves.csv").write_text("world,teacher,step,goal_success,violations\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "out"
+    code = main(["study", str(folder), "--out", str(out), "--figure2", str(fig2)])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert sorted(os.listdir(out)) == ["p_evaluate.png", "sessions.csv", "study.csv", "study.json", "tradeoff.png"]
+    from matplotlib.figure import Figure
+
+    from normlab.study_plots import plot_p_evaluate, plot_tradeoff
+
+    result = run_study(folder, figure2=fig2)
+    for plot in (plot_p_evaluate, lambda r, ax: plot_tradeoff(r, "3x3", ax=ax)):
+        fig = Figure()
+        ax = plot(result, ax=fig.add_subplot())
+        fig.canvas.draw()  # mathtext would raise here
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert {show_name(g) for g in groups} <= set(labels), labels  # as written (a leading _ too), \\ doubled
+
+
+def test_a_rerun_without_figures_leaves_no_old_figure(tmp_path, small_class, capsys):
+    out = tmp_path / "out"
+    assert _study(capsys, small_class, out)[0] == 0
+    assert (out / "p_evaluate.png").is_file()
+    assert _study(capsys, small_class, out, "--no-figures")[0] == 0
+    assert sorted(os.listdir(out)) == ["sessions.csv", "study.csv", "study.json"]
+    assert sorted(os.listdir(tmp_path)) == ["out"]  # no temporary folder left beside it
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        {"notes.txt": "mine"},
+        {"study.csv": "my own table\n"},
+        {"study.json": '{"a": 1}', "study.csv": "x\n"},
+        {"study.json": '{"normlab": "0.1", "definitions": {}, "share_both": {}, "regressions": {}}', "sub/x": ""},
+    ],
+    ids=["foreign-file", "own-study-csv", "foreign-study-json", "sub-folder"],
+)
+def test_a_folder_normlab_did_not_write_is_refused(tmp_path, small_class, capsys, content):
+    out = tmp_path / "out"
+    for name, text in content.items():
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_text(text)
+    before = _snapshot(out)
+    code, err = _study(capsys, small_class, out)
+    assert code == 2
+    _one_line(err)
+    assert "normlab study did not write" in err or "no study.json that normlab study wrote" in err
+    assert _snapshot(out) == before
+    with pytest.raises(ValueError, match="replaced as a whole"):
+        write_study(analyse([], figure2=None), out)
+
+
+def test_an_empty_folder_and_an_earlier_study_folder_are_replaced(tmp_path, small_class, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    assert _study(capsys, small_class, out)[0] == 0
+    first = (out / "study.json").read_bytes()
+    assert _study(capsys, small_class, out, "--score-rate", "0.5")[0] == 0
+    assert (out / "study.json").read_bytes() != first and sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def _break_the_second_csv(monkeypatch, error):
+    """The second CSV write puts half a row on the disk, then raises ``error``."""
+    import normlab.study as study
+
+    real, calls = study._csv, []
+
+    def csv_(fh, rows, columns):
+        calls.append(1)
+        if len(calls) == 2:
+            fh.write("session,gro")
+            raise error
+        return real(fh, rows, columns)
+
+    monkeypatch.setattr(study, "_csv", csv_)
+
+
+def _break_the_figure(monkeypatch, error):
+    """Saving a figure writes the start of a PNG, then raises ``error``."""
+    from matplotlib.figure import Figure
+
+    def savefig(self, fh, **kw):
+        fh.write(b"\x89PNG\r\n")
+        raise error
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+
+
+@pytest.mark.parametrize(
+    "fault, error, code, text",
+    [
+        (_break_the_second_csv, OSError(errno.ENOSPC, "No space left on device"), 1, "No space left on device"),
+        (_break_the_figure, OSError(errno.ENOSPC, "No space left on device"), 1, "p_evaluate.png"),
+        (_break_the_second_csv, KeyboardInterrupt(), 130, "interrupted"),
+    ],
+    ids=["disk-full-csv", "disk-full-figure", "interrupt"],
+)
+def test_a_failed_write_leaves_the_previous_folder_byte_identical(
+    tmp_path, small_class, capsys, monkeypatch, fault, error, code, text
+):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "out"
+    assert _study(capsys, small_class, out)[0] == 0
+    before = _snapshot(out)
+    fault(monkeypatch, error)
+    got, err = _study(capsys, small_class, out, "--score-rate", "0.5")  # another study.json, were it written
+    assert got == code, err
+    _one_line(err)
+    assert text in err and "is left as it was" in err
+    assert _snapshot(out) == before
+
+
+def test_a_new_folder_is_not_made_when_the_write_fails(tmp_path, small_class, capsys, monkeypatch):
+    _break_the_second_csv(monkeypatch, OSError(errno.ENOSPC, "No space left on device"))
+    out = tmp_path / "new" / "out"
+    code, err = _study(capsys, small_class, out)
+    assert code == 1 and "cannot write" in err and "sessions.csv" in err
+    assert not out.exists() and os.listdir(tmp_path / "new") == []
+    monkeypatch.undo()
+    _break_the_second_csv(monkeypatch, OSError(errno.ENOSPC, "No space left on device"))
+    with pytest.raises(OSError) as info:
+        write_study(analyse([], figure2=None), out)
+    assert info.value.errno == errno.ENOSPC and "sessions.csv" in str(info.value)
+
+
+def test_a_permission_error_exits_1_and_keeps_the_folder(tmp_path, small_class, capsys, monkeypatch):
+    out = tmp_path / "out"
+    assert _study(capsys, small_class, out, "--no-figures")[0] == 0
+    before = _snapshot(out)
+    if os.geteuid() != 0:  # a read-only parent stops the temporary folder beside --out
+        tmp_path.chmod(0o555)
+        try:
+            code, err = _study(capsys, small_class, out, "--no-figures")
+        finally:
+            tmp_path.chmod(0o755)
+        assert code == 1 and "Permission denied" in err, err
+        _one_line(err)
+        assert _snapshot(out) == before
+    real = os.rename  # root writes anyway: the move into place is refused instead
+
+    def rename(src, dst, *a, **kw):
+        if str(tmp_path) in str(src):
+            raise PermissionError(errno.EACCES, "Permission denied")
+        return real(src, dst, *a, **kw)
+
+    monkeypatch.setattr(os, "rename", rename)
+    code, err = _study(capsys, small_class, out, "--no-figures", "--score-rate", "0.5")
+    assert code == 1, err
+    _one_line(err)
+    assert "Permission denied" in err and "is left as it was" in err
+    assert _snapshot(out) == before
