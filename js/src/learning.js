@@ -6,8 +6,9 @@
 // grad log pi(a|s) * f (the paper) or * clip(f / pi(a|s), -1, 1) (the scripts).
 // Every update is prepared (validated, batch drawn) before anything changes.
 
-import { DEFAULT_CONFIG, evaluationUpdate, instructionUpdate, plan } from "./planning.js";
+import { DEFAULT_CONFIG, evaluationUpdate, instructionSteps, plan } from "./planning.js";
 import { defaultRng } from "./random.js";
+import { drain } from "./stepwise.js";
 
 export function instruction(state, action) {
   return Object.freeze({ kind: "instruction", state, action, value: NaN });
@@ -82,15 +83,35 @@ export class Learner {
 
   /** The new weights of a prepared update (pure: the learner is not changed). */
   update(pending) {
+    return drain(this.updating(pending));
+  }
+
+  /** update, stepwise (stepwise.js): yields the cell sweeps of each gradient step; pure as update is. */
+  *updating(pending) {
     const w = Float64Array.from(this.w);
     const fb = pending.feedback;
-    if (fb.kind === "instruction") instructionUpdate(w, pending.states, pending.actions, this.world, this.config);
-    else evaluationUpdate(w, fb.state, fb.action, fb.value, this.world, this.config);
+    if (fb.kind === "instruction") return yield* instructionSteps(w, pending.states, pending.actions, this.world, this.config);
+    evaluationUpdate(w, fb.state, fb.action, fb.value, this.world, this.config);
+    yield 2 * this.config.iterations * this.world.nStates * this.world.nActions;
     return w;
   }
 
-  /** Make a prepared update take effect with the new weights ``w`` (F,). */
-  commit(pending, w) {
+  /** The state that commit changes (weights, buffer, history, batch generator, plan), for restore(). */
+  mark() {
+    return { w: this.w, buffer: this.buffer, historyLength: this.history.length, rngState: this.rng.getState(), plan: this._plan };
+  }
+
+  /** Put the learner back to a mark() taken earlier (commits since then are undone). */
+  restore(m) {
+    this.w = m.w;
+    this.buffer = m.buffer;
+    this.history.length = m.historyLength;
+    this.rng.setState(m.rngState);
+    this._plan = m.plan;
+  }
+
+  /** Make a prepared update take effect with the new weights ``w`` (F,) and, if given, their plan. */
+  commit(pending, w, plan = null) {
     if (pending.historyLength !== this.history.length) throw new Error("this update was prepared for an older state of the learner");
     if (!w.every(Number.isFinite)) {
       this.rng.setState(pending.rngState);
@@ -99,7 +120,7 @@ export class Learner {
     const before = this.w;
     this.w = Float64Array.from(w);
     this.buffer = pending.buffer;
-    this._plan = null;
+    this._plan = plan;
     const step = { index: this.history.length + 1, feedback: pending.feedback, weights: Array.from(w), weightsBefore: Array.from(before) };
     this.history.push(step);
     return step;

@@ -1,10 +1,15 @@
 // The teaching panel of the static book page: the reader teaches the robot without a kernel.
 // A thin view over session.js's TeachingSession (the mirror of normlab's): every button calls
-// one controller method, then the view is redrawn from the session. A failing call shows its
-// message in the status line and leaves the session as it was.
+// one controller method, then the view is redrawn from the session. Every handler is guarded:
+// a failing call or drawing shows its message in the status line, and the session (on screen
+// and in memory) is put back as it was before the call (TeachingSession.mark/rollback).
+// Long work (the automated teacher, an upload's replay, undo's replay) runs as the panel's one
+// job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
 
-import { sessionFromDict, TeachingSession } from "./session.js";
+import { sessionFromDict, sessionLoader, TeachingSession } from "./session.js";
 import { esc, gridSvg, linePlotSvg, metricsSvg, weightsSvg } from "./render.js";
+import { parseSession } from "./session_format.js";
+import { runSliced } from "./stepwise.js";
 import { STYLE } from "./style.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "./worlds.js";
 import { RATINGS } from "./learning.js";
@@ -12,9 +17,27 @@ import { RATINGS } from "./learning.js";
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
 /** Most steps one "let the teacher continue" may ask for. */
 export const MAX_TEACHER_STEPS = 5000;
+/** Largest file the upload reads (its text is parsed at once; a 10,000-step 6x6 session is about 7 MB). */
+export const MAX_UPLOAD_BYTES = 20e6;
 const RATING_CLASS = { "-2": "nl-r-2", "-1": "nl-r-1", 0: "nl-r0", 1: "nl-r1", 2: "nl-r2" };
 const now = () => (typeof performance !== "undefined" ? performance.now() : Date.now());
 const splitsIntoRooms = (name) => PAPER_MAPS[name].length % 2 === 0 && PAPER_MAPS[name][0].length % 2 === 0;
+const messageOf = (e) => (e && typeof e.message === "string" ? e.message : String(e));
+const steps = (n) => `${n} step${n === 1 ? "" : "s"}`;
+const percent = (work, total) => `${Math.min(99, Math.floor((100 * work) / Math.max(total, 1)))}%`;
+
+/**
+ * Raise unless the panel can draw the world of a session file (grids only: the view is a grid of
+ * cells), before any work: a "world" spec (features and a next-state table) is not a grid; the
+ * loader checks the rest of the spec.
+ */
+export function checkDrawable(d, what = "the session") {
+  const spec = d && typeof d === "object" ? d.world : null;
+  if (spec && typeof spec === "object" && spec.type === "world") {
+    const n = Array.isArray(spec.features) ? `${spec.features.length} states` : "no states";
+    throw new Error(`${what} is a session of a world that is not a grid (${JSON.stringify(String(spec.name)).slice(0, 60)}, ${n}): this panel draws grid worlds only; load the file in Python with TeachingSession.load`);
+  }
+}
 
 function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
@@ -40,8 +63,9 @@ export class StaticPanel {
     this.root = root;
     this.figure2 = options.figure2 ?? null;
     this.lastUpdateMs = NaN;
-    this.running = null; // the automated teacher's run, while it lasts
+    this.job = null; // the long computation running in slices (runSliced), while it lasts
     try {
+      if (options.session) checkDrawable(parseSession(options.session));
       this.session = options.session
         ? sessionFromDict(options.session)
         : new TeachingSession({ world: options.world ?? "6x6", context: options.context ?? null, teachOn: options.teachOn ?? null, seed: options.seed ?? 0, maxSteps: options.maxSteps ?? 100 });
@@ -49,7 +73,6 @@ export class StaticPanel {
       this.session = new TeachingSession({ world: "6x6" });
       this.startError = e.message;
     }
-    this.previous = null;
     this.build();
     this.syncSetup();
     this.refresh();
@@ -62,7 +85,7 @@ export class StaticPanel {
     const r = this.root;
     r.classList.add("nl-panel");
     r.innerHTML = "";
-    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: () => this.syncRooms(true) }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
+    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: this.guard(() => this.syncRooms(true)) }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
     this.contextBoxes = FEATURE_NAMES.map((name, f) => {
       const box = h("input", { type: "checkbox", class: `nl-context nl-context-${f}`, "data-feature": f, disabled: f === 4 });
       return h("label", { class: "nl-check", title: f === 4 ? "green is the goal: it cannot be prohibited" : `prohibit ${name} cells (feature ${f})` },
@@ -78,22 +101,26 @@ export class StaticPanel {
 
     this.gridView = h("div", { class: "nl-grid-view" });
     this.groundView = h("div", { class: "nl-ground-view" });
-    this.policyBox = h("input", { type: "checkbox", class: "nl-show-policy", checked: true, onchange: () => this.act(() => null) });
+    this.policyBox = h("input", { type: "checkbox", class: "nl-show-policy", checked: true, onchange: this.guard(() => this.refresh()) });
     this.weightsView = h("div", { class: "nl-weights" });
     this.metricsView = h("div", { class: "nl-metrics" });
     this.proposalLine = h("div", { class: "nl-proposal-line", "aria-live": "polite" });
-    this.instructButtons = ACTIONS.map((name, a) => h("button", { type: "button", class: `nl-instruct nl-instruct-${name}`, title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`, onclick: () => this.act(() => { this.session.instruct(a); return `instructed ${name}`; }) }, `${STYLE.actionArrows[a]} ${name}`));
-    this.evaluateButtons = RATINGS.map((rating) => h("button", { type: "button", class: `nl-evaluate ${RATING_CLASS[rating]}`, "data-rating": rating, title: `rate the proposed move ${rating > 0 ? "+" : ""}${rating}`, onclick: () => this.act(() => { this.session.propose(); this.session.evaluate(rating); return `rated the proposal ${rating > 0 ? "+" : ""}${rating}`; }) }, rating > 0 ? `+${rating}` : `${rating}`));
-    this.skipButton = h("button", { type: "button", class: "nl-skip", title: "no feedback: the robot just acts", onclick: () => this.act(() => { this.session.skip(); return "skipped: the robot acted alone"; }) }, "skip");
-    this.undoButton = h("button", { type: "button", class: "nl-undo", title: "take back the last step (an exact replay)", onclick: () => this.act(() => `undid step ${this.session.undo().step}`) }, "undo");
+    this.instructButtons = ACTIONS.map((name, a) => h("button", { type: "button", class: `nl-instruct nl-instruct-${name}`, title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`, onclick: () => this.act(() => this.startStep(`instructing ${name}`, "instruction", this.session.instructing(a), `instructed ${name}`), false) }, `${STYLE.actionArrows[a]} ${name}`));
+    this.evaluateButtons = RATINGS.map((rating) => h("button", { type: "button", class: `nl-evaluate ${RATING_CLASS[rating]}`, "data-rating": rating, title: `rate the proposed move ${rating > 0 ? "+" : ""}${rating}`, onclick: () => this.act(() => {
+      const said = `${rating > 0 ? "+" : ""}${rating}`;
+      this.session.propose();
+      return this.startStep(`rating the proposal ${said}`, "evaluation", this.session.evaluating(rating), `rated the proposal ${said}`);
+    }, false) }, rating > 0 ? `+${rating}` : `${rating}`));
+    this.skipButton = h("button", { type: "button", class: "nl-skip", title: "no feedback: the robot just acts", onclick: () => this.act(() => this.startStep("skipping", "none", this.session.skipping(), "skipped: the robot acted alone"), false) }, "skip");
+    this.undoButton = h("button", { type: "button", class: "nl-undo", title: "take back the last step (an exact replay)", onclick: () => this.act(() => this.startUndo(), false) }, "undo");
     this.resetButton = h("button", { type: "button", class: "nl-reset", title: "start this session over at w = 0", onclick: () => this.act(() => this.reset()) }, "reset");
     this.stepsInput = h("input", { type: "number", class: "nl-teacher-steps", value: 20, min: 1, max: MAX_TEACHER_STEPS, step: 1, "aria-label": "steps for the teacher" });
-    this.pSlider = h("input", { type: "range", class: "nl-teacher-p", min: 0, max: 1, step: 0.1, value: 0.5, "aria-label": "P(instruct)", oninput: () => { this.pReadout.textContent = Number(this.pSlider.value).toFixed(1); } });
+    this.pSlider = h("input", { type: "range", class: "nl-teacher-p", min: 0, max: 1, step: 0.1, value: 0.5, "aria-label": "P(instruct)", oninput: this.guard(() => { this.pReadout.textContent = Number(this.pSlider.value).toFixed(1); }) });
     this.pReadout = h("span", { class: "nl-p-readout", text: "0.5" });
     this.teacherButton = h("button", { type: "button", class: "nl-teacher", onclick: () => this.act(() => this.startTeacher(), false) }, "Let the teacher continue »");
-    this.stopButton = h("button", { type: "button", class: "nl-stop", disabled: true, onclick: () => this.stopTeacher() }, "stop");
+    this.stopButton = h("button", { type: "button", class: "nl-stop", disabled: true, title: "stop the teacher, or cancel a replay (the session stays as it was)", onclick: this.guard(() => this.stopJob()) }, "stop");
     this.downloadButton = h("button", { type: "button", class: "nl-download", onclick: () => this.act(() => this.download(), false) }, "⬇ Download session");
-    this.uploadInput = h("input", { type: "file", class: "nl-upload", accept: ".json,application/json", "aria-label": "upload a session file", onchange: () => this.upload() });
+    this.uploadInput = h("input", { type: "file", class: "nl-upload", accept: ".json,application/json", "aria-label": "upload a session file", onchange: this.guard(() => this.upload()) });
     this.counters = h("div", { class: "nl-counters" });
     this.status = h("div", { class: "nl-status", role: "status", "aria-live": "polite" });
     const teach = h("div", { class: "nl-teach" },
@@ -104,7 +131,7 @@ export class StaticPanel {
       h("div", { class: "nl-row" }, this.downloadButton, h("label", { class: "nl-upload-label" }, "⬆ Upload session ", this.uploadInput)),
       this.counters, this.status);
 
-    this.compare = h("details", { class: "nl-compare", open: true, ontoggle: () => this.schedulePlots() },
+    this.compare = h("details", { class: "nl-compare", open: true, ontoggle: this.guard(() => this.schedulePlots()) },
       h("summary", {}, "Compare yourself with the automated teachers of Figure 2"),
       h("div", { class: "nl-compare-body" }));
     const top = h("div", { class: "nl-view" },
@@ -113,7 +140,7 @@ export class StaticPanel {
     const below = h("div", { class: "nl-view nl-plots" }, this.groundView, this.weightsView, this.metricsView);
     r.append(setup, top, below, this.compare);
     r.tabIndex = 0;
-    r.addEventListener("keydown", (e) => this.key(e));
+    r.addEventListener("keydown", this.guard((e) => this.key(e)));
   }
 
   key(e) {
@@ -138,21 +165,52 @@ export class StaticPanel {
     this.status.textContent = ok ? message : `not done: ${message}`;
   }
 
-  /** Run a controller call; on failure say why (the session is unchanged). Never throws. */
+  /** An event handler that never throws: an error is said in the status line. */
+  guard(fn) {
+    return (...args) => {
+      try {
+        return fn(...args);
+      } catch (e) {
+        this.say(messageOf(e), false);
+        return undefined;
+      }
+    };
+  }
+
+  /** What the panel shows, for restore(): the session and a mark of its state. */
+  keep() {
+    return { session: this.session, mark: this.session.mark() };
+  }
+
+  /** Put back a keep(): the session as it was, in memory and on screen. */
+  restore(kept) {
+    this.session = kept.session;
+    this.session.rollback(kept.mark);
+    try {
+      this.syncSetup();
+      this.refresh();
+    } catch (e) {
+      // the session as it was cannot be drawn either; the caller says the first error
+    }
+  }
+
+  /** Run a controller call (and redraw); on failure say why and put the session back as it was. Never throws. */
   act(fn, redraw = true) {
-    if (this.running && fn !== null) {
-      this.say("the automated teacher is still teaching: press stop first", false);
+    if (this.job) {
+      this.say(`${this.job.what} is still running: press stop first`, false);
       return false;
     }
     const t0 = now();
+    const kept = this.keep();
     let message;
     try {
       message = fn();
+      if (redraw) this.refresh();
     } catch (e) {
-      this.say(e.message, false);
+      this.restore(kept);
+      this.say(messageOf(e), false);
       return false;
     }
-    if (redraw) this.refresh();
     this.lastUpdateMs = now() - t0;
     this.root.dataset.lastUpdateMs = this.lastUpdateMs.toFixed(2);
     if (typeof message === "string") this.say(message, true);
@@ -177,73 +235,46 @@ export class StaticPanel {
     if (!ok) this.roomsBox.checked = false;
   }
 
-  newSession() {
-    const world = this.worldSelect.value;
-    const context = this.contextBoxes.flatMap((label, f) => (label.querySelector("input").checked ? [f] : []));
-    if (this.roomsBox.checked && !splitsIntoRooms(world)) throw new Error(`the ${world} world does not split into 2x2 rooms`);
-    const s = this.session;
-    const next = new TeachingSession({ world, context, teachOn: this.roomsBox.checked ? "rooms" : null, seed: s.seed, config: s.config, ratingScale: s.ratingScale, maxSteps: s.maxSteps });
-    this.previous = this.session;
-    this.session = next;
-    return `new session: ${this.describe()}`;
-  }
-
-  reset() {
-    const n = this.session.nSteps;
-    this.previous = this.session;
-    this.session = this.session.fresh();
-    return `reset: ${n} steps cleared (w = 0 again)`;
-  }
-
-  // -- the automated teacher, in chunks so that the page never freezes --------------------------
-  startTeacher() {
-    const n = Number(this.stepsInput.value);
-    if (!Number.isInteger(n) || n < 1 || n > MAX_TEACHER_STEPS) {
-      throw new Error(`steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`);
-    }
-    const p = Number(this.pSlider.value);
-    const teacher = this.session.defaultTeacher(p);
-    const run = { left: n, done: 0, teacher, p };
-    this.running = run;
+  // -- long work: one job at a time, in slices between frames, with a stop ------------------------
+  /**
+   * Run the stepwise computation ``gen`` as the panel's job: the controls wait (stop excepted),
+   * progress(work) goes to the status line after each slice, and at the end done(value) (or
+   * stopped(), or failed(error)) returns the message. If that or the redraw fails, the session is
+   * put back as it was when the job started. ``now``: its first slice within this call (a short
+   * step is then over before the click's handler returns), else in a task of its own.
+   */
+  startJob({ what, gen, progress, done, stopped, failed, now = true }) {
+    const kept = this.keep();
+    const t0 = now();
     this.setBusy(true);
-    this.say(`the automated teacher teaches ${n} steps (P(instruct) = ${p.toFixed(1)})…`, true);
-    const tick = () => {
-      if (this.running !== run) return;
-      const t0 = now();
+    const job = { what };
+    this.job = job;
+    const end = (fn) => {
+      if (this.job !== job) return;
+      this.job = null;
+      this.setBusy(false);
       try {
-        while (run.left > 0 && now() - t0 < 40) { // about one frame of work, then let the page breathe
-          this.session.teacherStep(teacher);
-          run.left -= 1;
-          run.done += 1;
-        }
-      } catch (e) {
-        this.running = null;
-        this.setBusy(false);
+        const [message, ok] = fn();
         this.refresh();
-        this.say(`the teacher stopped after ${run.done} steps: ${e.message}`, false);
-        return;
-      }
-      this.refresh();
-      if (run.left > 0) {
-        this.say(`the automated teacher teaches… ${run.done} of ${n} steps`, true);
-        setTimeout(tick, 0);
-      } else {
-        this.running = null;
-        this.setBusy(false);
-        this.say(`the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`, true);
+        this.lastUpdateMs = now() - t0;
+        this.root.dataset.lastUpdateMs = this.lastUpdateMs.toFixed(2);
+        this.say(message, ok);
+      } catch (e) {
+        this.restore(kept);
+        this.say(messageOf(e), false);
       }
     };
-    setTimeout(tick, 0);
+    const run = runSliced(gen, { onSlice: (work) => this.say(progress(work), true), now });
+    job.stop = run.stop;
+    run.result.then(
+      (r) => end(() => (r.done ? [done(r.value), true] : [stopped(), true])),
+      (e) => end(() => [failed(e), false]),
+    );
     return null;
   }
 
-  stopTeacher() {
-    if (!this.running) return;
-    const done = this.running.done;
-    this.running = null;
-    this.setBusy(false);
-    this.refresh();
-    this.say(`stopped: the teacher gave ${done} steps`, true);
+  stopJob() {
+    if (this.job) this.job.stop();
   }
 
   setBusy(busy) {
@@ -251,6 +282,83 @@ export class StaticPanel {
     this.uploadInput.disabled = busy;
     this.stopButton.disabled = !busy;
     this.root.classList.toggle("nl-busy", busy);
+    // while busy, the polite live region holds its progress messages back until the job's result
+    if (busy) this.status.setAttribute("aria-busy", "true");
+    else this.status.removeAttribute("aria-busy");
+  }
+
+  /** One step of the reader's feedback as a job: over at once, or (settings from a file can make it long) in slices. */
+  startStep(what, kind, gen, message) {
+    const total = this.session.replayWork([{ kind }]);
+    return this.startJob({
+      what,
+      gen,
+      progress: (work) => `${what}… ${percent(work, total)} (stop cancels the step)`,
+      done: () => message,
+      stopped: () => `stopped: ${what} was cancelled; the session is as it was`,
+      failed: (e) => messageOf(e),
+    });
+  }
+
+  startUndo() {
+    const s = this.session;
+    if (!s.nSteps) throw new Error("nothing to undo: the session has no steps");
+    const n = s.nSteps, total = s.replayWork(s.history.slice(0, -1));
+    this.say(`undoing step ${n}: replaying the ${steps(n - 1)} before it…`, true);
+    return this.startJob({
+      what: "undo",
+      gen: s.undoing(),
+      progress: (work) => `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} (stop cancels the undo)`,
+      done: (last) => `undid step ${last.step}`,
+      stopped: () => `stopped: the undo was cancelled; the session still has its ${steps(n)}`,
+      failed: (e) => `undo failed, the session still has its ${steps(n)}: ${messageOf(e)}`,
+    });
+  }
+
+  newSession() {
+    const world = this.worldSelect.value;
+    const context = this.contextBoxes.flatMap((label, f) => (label.querySelector("input").checked ? [f] : []));
+    if (this.roomsBox.checked && !splitsIntoRooms(world)) throw new Error(`the ${world} world does not split into 2x2 rooms`);
+    const s = this.session;
+    const next = new TeachingSession({ world, context, teachOn: this.roomsBox.checked ? "rooms" : null, seed: s.seed, config: s.config, ratingScale: s.ratingScale, maxSteps: s.maxSteps });
+    this.session = next;
+    return `new session: ${this.describe()}`;
+  }
+
+  reset() {
+    const n = this.session.nSteps;
+    this.session = this.session.fresh();
+    return `reset: ${n} steps cleared (w = 0 again)`;
+  }
+
+  // -- the automated teacher, as a job --------------------------------------------------------------
+  startTeacher() {
+    const n = Number(this.stepsInput.value);
+    if (!Number.isInteger(n) || n < 1 || n > MAX_TEACHER_STEPS) {
+      throw new Error(`steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`);
+    }
+    const p = Number(this.pSlider.value);
+    const session = this.session;
+    const teacher = session.defaultTeacher(p);
+    let given = 0;
+    function* teach() {
+      for (let i = 0; i < n; i++) {
+        yield* session.teacherStepping(teacher); // each step is whole: a stop within one drops it
+        given = i + 1;
+      }
+    }
+    this.say(`the automated teacher teaches ${n} steps (P(instruct) = ${p.toFixed(1)})…`, true);
+    return this.startJob({
+      what: "the automated teacher",
+      gen: teach(),
+      progress: () => {
+        this.refresh();
+        return `the automated teacher teaches… ${given} of ${n} steps`;
+      },
+      done: () => `the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`,
+      stopped: () => `stopped: the teacher gave ${given} steps`,
+      failed: (e) => `the teacher stopped after ${given} steps: ${messageOf(e)}`,
+    });
   }
 
   // -- files --------------------------------------------------------------------------------------
@@ -268,27 +376,40 @@ export class StaticPanel {
   }
 
   upload() {
-    const file = this.uploadInput.files && this.uploadInput.files[0];
+    const input = this.uploadInput;
+    const file = input.files && input.files[0];
     if (!file) return;
-    if (this.running) {
-      this.say("the automated teacher is still teaching: press stop first", false);
-      this.uploadInput.value = "";
-      return;
+    input.value = ""; // the same file can be uploaded again
+    if (this.job) throw new Error(`${this.job.what} is still running: press stop first`);
+    if (file.size > MAX_UPLOAD_BYTES) {
+      throw new Error(`${file.name} is ${(file.size / 1e6).toFixed(0)} MB: not a session file of this book (at most ${MAX_UPLOAD_BYTES / 1e6} MB)`);
     }
     const reader = new FileReader();
-    reader.onload = () => {
-      this.act(() => {
-        if (file.size > 20e6) throw new Error(`${file.name} is ${(file.size / 1e6).toFixed(0)} MB: not a session file of this book (at most 20 MB)`);
-        const loaded = sessionFromDict(String(reader.result));
-        this.previous = this.session;
+    reader.onload = this.guard(() => this.act(() => this.startLoad(file.name, String(reader.result)), false));
+    reader.onerror = this.guard(() => this.say(`could not read ${file.name}`, false));
+    reader.readAsText(file);
+  }
+
+  /** Check a session file now, replay it as a job, and show it only once all of it has replayed. */
+  startLoad(name, text) {
+    const d = parseSession(text);
+    checkDrawable(d, name);
+    const loader = sessionLoader(d); // settings and limits: raises with the reason, before any replay
+    const n = loader.nSteps;
+    this.say(`loading ${name}: replaying its ${steps(n)}…`, true);
+    return this.startJob({
+      what: `the upload of ${name}`,
+      gen: loader.replay(),
+      progress: (work) => `loading ${name}: replaying its ${steps(n)}… ${percent(work, loader.work)} (stop cancels; your session stays)`,
+      done: (loaded) => {
         this.session = loaded;
         this.syncSetup();
-        return `loaded ${loaded.nSteps} steps from ${file.name}: ${this.describe()}`;
-      });
-      this.uploadInput.value = ""; // the same file can be uploaded again
-    };
-    reader.onerror = () => this.say(`could not read ${file.name}`, false);
-    reader.readAsText(file);
+        return `loaded ${steps(loaded.nSteps)} from ${name}: ${this.describe()}`;
+      },
+      stopped: () => `stopped: ${name} was not loaded; your session is as it was`,
+      failed: (e) => `${name} was not loaded (your session is as it was): ${messageOf(e)}`,
+      now: false, // checking the file was work enough for this task
+    });
   }
 
   // -- the view -----------------------------------------------------------------------------------
@@ -325,7 +446,7 @@ export class StaticPanel {
   schedulePlots() {
     if (this._plotsPending) return;
     this._plotsPending = true;
-    const draw = () => {
+    const draw = this.guard(() => {
       this._plotsPending = false;
       const s = this.session;
       const run = s.asRun();
@@ -333,7 +454,7 @@ export class StaticPanel {
       this.metricsView.innerHTML = metricsSvg(run, { ground: s.abstraction !== null, groundName: s.ground.name });
       if (this.compare.open) this.refreshCompare(run);
       this.root.dataset.plottedSteps = String(s.nSteps);
-    };
+    });
     if (typeof requestAnimationFrame === "function" && !document.hidden) requestAnimationFrame(draw);
     else setTimeout(draw, 0);
   }

@@ -9,6 +9,8 @@
 //   dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s))),  dQ(s, a)/dV(z) = [next(s, a) = z].
 // Shape letters: S states, A actions, F features, K sweeps. Flat row-major arrays.
 
+import { drain } from "./stepwise.js";
+
 export const EVAL_PAPER = 0;
 export const EVAL_CLIPPED = 1;
 
@@ -183,6 +185,14 @@ export function plan(world, w, config = DEFAULT_CONFIG) {
  * (kernels.instruction_update_one).
  */
 export function instructionUpdate(w, states, actions, world, config = DEFAULT_CONFIG) {
+  return drain(instructionSteps(w, states, actions, world, config));
+}
+
+/**
+ * instructionUpdate, stepwise (stepwise.js): yields the cell sweeps of each gradient step
+ * (2 K S A, forward and backward) after taking it, and returns w.
+ */
+export function* instructionSteps(w, states, actions, world, config = DEFAULT_CONFIG) {
   const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
   const { beta, gamma, learning_rate: lr, instruction_steps: nSteps } = config;
   const K = config.iterations;
@@ -202,6 +212,7 @@ export function instructionUpdate(w, states, actions, world, config = DEFAULT_CO
     }
     backward(next, beta, gamma, K, S, A, phi, F, ws);
     for (let f = 0; f < F; f++) w[f] -= lr * ws.gW[f];
+    yield 2 * K * S * A;
   }
   return w;
 }

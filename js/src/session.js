@@ -4,6 +4,10 @@
 // evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
 // proposed action. runTeacher lets the automated MixedTeacher continue; undo replays all but
 // the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
+// Every step is all or nothing (computed first, committed at its end, as normlab's _step). The
+// long work (a step, undo's replay, a file's replay) is also stepwise (stepwise.js): generators
+// (_stepping, undoing, sessionLoader's replay) that the synchronous methods drain and that a page
+// runs in slices.
 
 import { blockAbstraction } from "./abstraction.js";
 import { advance, begin, EPISODE_START, episodeRules, isProposal, KeyedStreams, propose } from "./episode.js";
@@ -11,9 +15,10 @@ import { fromRating, instruction, Learner, RATINGS } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
 import { learnerConfig, plan } from "./planning.js";
 import {
-  FORMAT, PRODUCER, VERSION, checkLimit, compareStep, paperNameOf, parseSession, replayWork, stepFromDict, stepToDict,
-  worldFromSpec, worldSpec,
+  FORMAT, LIMITS, PRODUCER, VERSION, checkLimit, checkWorldSpec, compareStep, paperNameOf, parseSession, replayWork, sliceWork,
+  stepFromDict, stepToDict, worldFromSpec, worldSpec,
 } from "./session_format.js";
+import { drain } from "./stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
 import { REPLAY_TOLERANCE } from "./tolerance.js";
 import { ACTIONS, GridWorld, paperWorld } from "./worlds.js";
@@ -108,11 +113,43 @@ export class TeachingSession {
   }
 
   _measure() {
-    const pi = this.learner.policy;
-    const gs = goalSuccess(pi, this.world), pv = violationRate(pi, this.world);
+    return drain(this._measuring(this.learner.w, this.learner.policy));
+  }
+
+  /** The metrics of weights w (F,) whose policy on the taught world is ``policy`` (S, A), stepwise; changes nothing. */
+  *_measuring(w, policy) {
+    const world = this.world, ground = this.ground;
+    const gs = goalSuccess(policy, world), pv = violationRate(policy, world);
+    yield world.nStates * world.nStates * world.nActions;
     if (!this.abstraction) return [gs, pv, NaN, NaN];
-    const g = this.groundPolicy();
-    return [gs, pv, goalSuccess(g, this.ground), violationRate(g, this.ground)];
+    const g = plan(ground, this.abstraction.liftWeights(w), this.config).policy;
+    yield this.config.iterations * ground.nStates * ground.nActions;
+    const out = [gs, pv, goalSuccess(g, ground), violationRate(g, ground)];
+    yield ground.nStates * ground.nStates * ground.nActions;
+    return out;
+  }
+
+  /** The cell sweeps of replaying ``steps`` (records of this session's kind) into a fresh session (replayWork). */
+  replayWork(steps) {
+    const ground = this.abstraction ? [this.ground.nStates, this.ground.nActions] : null;
+    return replayWork(steps.map((r) => r.kind), this.config, [this.world.nStates, this.world.nActions], ground);
+  }
+
+  /** What a step or an undo changes, for rollback() (cheap: references and lengths, nothing is copied). */
+  mark() {
+    return { learner: this.learner, learnerMark: this.learner.mark(), steps: this._steps, nSteps: this._steps.length, es: this._es, proposal: this._proposal, streams: this._streams, initial: this._initial };
+  }
+
+  /** Put the session back to a mark() taken earlier: every step, undo or reset since then is taken back. */
+  rollback(m) {
+    this.learner = m.learner;
+    this.learner.restore(m.learnerMark);
+    this._steps = m.steps;
+    this._steps.length = m.nSteps;
+    this._es = m.es;
+    this._proposal = m.proposal;
+    this._streams = m.streams;
+    this._initial = m.initial;
   }
 
   /** The robot's current state and planned action; shown for evaluation. */
@@ -130,60 +167,98 @@ export class TeachingSession {
     return this._proposal;
   }
 
-  _step(feedback, rating, source) {
+  /**
+   * Apply feedback on the current proposal, then let the robot act: all or nothing, stepwise.
+   * Everything is computed first without changing the session (the update on a copy of w, its
+   * plan, the metrics, the move, the next episode state), then committed after the last yield;
+   * an error, or closing the generator early, puts back the one thing touched (the batch draw).
+   */
+  *_stepping(feedback, rating, source) {
     const prop = this.propose();
-    if (feedback !== null) this.learner.give(feedback); // validates first; throws before any change
-    const moved = advance(this._rules, this._es, prop.action);
-    const [gs, pv, ggs, gpv] = this._measure();
-    const kind = feedback === null ? "none" : feedback.kind;
-    const rec = Object.freeze({
-      step: this._steps.length + 1,
-      episode: this._es.episode,
-      state: prop.state,
-      proposal: prop,
-      kind,
-      action: kind === "instruction" ? feedback.action : -1,
-      rating,
-      value: kind === "evaluation" ? feedback.value : NaN,
-      source,
-      weights: Float64Array.from(this.learner.w),
-      goalSuccess: gs,
-      violations: pv,
-      groundGoalSuccess: ggs,
-      groundViolations: gpv,
-      nextState: moved.nextState,
-      episodeDone: moved.episodeDone,
-    });
-    this._steps.push(rec);
-    this._proposal = null;
-    this._es = begin(this._rules, moved.after, this._streams);
-    return rec;
+    const learner = this.learner;
+    const pending = feedback === null ? null : learner.prepare(feedback); // validates first; throws before any change
+    let committed = false;
+    try {
+      let w = learner.w, planned = null, policy = learner.policy;
+      if (pending !== null) {
+        w = yield* learner.updating(pending);
+        if (!w.every(Number.isFinite)) throw new Error(`update produced non-finite weights ${Array.from(w)}; nothing was changed`);
+        planned = plan(this.world, w, this.config);
+        policy = planned.policy;
+        yield this.config.iterations * this.world.nStates * this.world.nActions;
+      }
+      const moved = advance(this._rules, this._es, prop.action);
+      const [gs, pv, ggs, gpv] = yield* this._measuring(w, policy);
+      const kind = feedback === null ? "none" : feedback.kind;
+      const rec = Object.freeze({
+        step: this._steps.length + 1,
+        episode: this._es.episode,
+        state: prop.state,
+        proposal: prop,
+        kind,
+        action: kind === "instruction" ? feedback.action : -1,
+        rating,
+        value: kind === "evaluation" ? feedback.value : NaN,
+        source,
+        weights: Float64Array.from(w),
+        goalSuccess: gs,
+        violations: pv,
+        groundGoalSuccess: ggs,
+        groundViolations: gpv,
+        nextState: moved.nextState,
+        episodeDone: moved.episodeDone,
+      });
+      const after = begin(this._rules, moved.after, this._streams);
+      if (pending !== null) learner.commit(pending, w, planned);
+      this._steps.push(rec);
+      this._proposal = null;
+      this._es = after;
+      committed = true;
+      return rec;
+    } finally {
+      if (pending !== null && !committed) learner.rng.setState(pending.rngState);
+    }
   }
 
   /** Show the robot the right action here (0..4 or a name: "up", "right", "down", "left", "stay"); it then acts. */
   instruct(action) {
+    return drain(this.instructing(action));
+  }
+
+  /** instruct, stepwise: the action is checked now (a bad one raises here), the step is the generator returned. */
+  instructing(action) {
     let a = action;
     if (typeof action === "string") {
       a = ACTIONS.indexOf(action.toLowerCase());
       if (a < 0) throw new Error(`unknown action '${action}': expected one of ${JSON.stringify([...ACTIONS].sort())}`);
     }
     this.world.checkAction(a);
-    return this._step(instruction(this.state, a), null, "person");
+    return this._stepping(instruction(this.state, a), null, "person");
   }
 
   /** Rate the proposed action on the 5-point scale -2..+2; call propose() first. */
   evaluate(rating) {
+    return drain(this.evaluating(rating));
+  }
+
+  /** evaluate, stepwise: the rating is checked now, the step is the generator returned. */
+  evaluating(rating) {
     if (!RATINGS.includes(rating)) {
       throw new Error(`rating must be one of [-2, -1, 0, 1, 2] (the study's 5-point scale), got ${JSON.stringify(rating)}`);
     }
     if (this._proposal === null) throw new Error("nothing to evaluate: call propose() to see the robot's planned action first");
     const p = this._proposal;
-    return this._step(fromRating(p.state, p.action, rating, this.ratingScale), rating, "person");
+    return this._stepping(fromRating(p.state, p.action, rating, this.ratingScale), rating, "person");
   }
 
   /** No feedback: the robot just takes its proposed action. */
   skip() {
-    return this._step(null, null, "person");
+    return drain(this.skipping());
+  }
+
+  /** skip, stepwise. */
+  skipping() {
+    return this._stepping(null, null, "person");
   }
 
   /** The automated teacher of run_teacher: a MixedTeacher on the taught world (Sec. IV-B). */
@@ -200,41 +275,49 @@ export class TeachingSession {
     return out;
   }
 
-  /** One step of an automated teacher (runTeacher is n of these; a page can interleave them with drawing). */
+  /** One step of an automated teacher (runTeacher is n of these). */
   teacherStep(teacher) {
+    return drain(this.teacherStepping(teacher));
+  }
+
+  /** teacherStep, stepwise (a page interleaves it with drawing; closed early, the step is not taken). */
+  *teacherStepping(teacher) {
     const prop = this.propose();
     const m = this.metrics;
     const view = { world: this.world, state: prop.state, action: prop.action, policy: this.learner.policy, goalSuccess: m.goalSuccess, violations: m.violations };
     const fb = teacher.feedback(view, this._streams.teacher(prop.step));
-    return this._step(fb, null, "teacher");
+    return yield* this._stepping(fb, null, "teacher");
   }
 
   /** Take back the last step: replay all earlier steps into a fresh session (exact). */
   undo() {
+    return drain(this.undoing());
+  }
+
+  /** undo, stepwise: the replay goes into a fresh session, which replaces this one only at the end. */
+  *undoing() {
     if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
     const last = this._steps[this._steps.length - 1];
     const again = this.fresh();
-    again._replaySteps(this._steps.slice(0, -1));
+    for (const rec of this._steps.slice(0, -1)) yield* again._replayStep(rec);
     Object.assign(this, again);
     return last;
   }
 
-  /** Give the recorded feedback again; a recorded proposal within `tolerance` of the argmax (a near tie) is taken. */
-  _replaySteps(steps, tolerance = 0) {
-    for (const rec of steps) {
-      let prop = this.propose();
-      if (rec.state === prop.state && rec.proposal.action !== prop.action
-        && isProposal(this._rules, this.learner.policy, this._es, rec.proposal.action, tolerance)) {
-        prop = this._proposal = Object.freeze({ ...prop, action: rec.proposal.action });
-      }
-      if (rec.state !== prop.state || rec.proposal.action !== prop.action) {
-        throw new Error(`step ${rec.step} does not replay: recorded state/action ${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`);
-      }
-      let fb = null;
-      if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
-      else if (rec.kind === "evaluation") fb = { kind: "evaluation", state: rec.state, action: rec.proposal.action, value: rec.value };
-      this._step(fb, rec.rating, rec.source);
+  /** Give one recorded step's feedback again, stepwise; a recorded proposal within `tolerance` of the argmax (a near tie) is taken. */
+  *_replayStep(rec, tolerance = 0) {
+    let prop = this.propose();
+    if (rec.state === prop.state && rec.proposal.action !== prop.action
+      && isProposal(this._rules, this.learner.policy, this._es, rec.proposal.action, tolerance)) {
+      prop = this._proposal = Object.freeze({ ...prop, action: rec.proposal.action });
     }
+    if (rec.state !== prop.state || rec.proposal.action !== prop.action) {
+      throw new Error(`step ${rec.step} does not replay: recorded state/action ${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`);
+    }
+    let fb = null;
+    if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
+    else if (rec.kind === "evaluation") fb = { kind: "evaluation", state: rec.state, action: rec.proposal.action, value: rec.value };
+    return yield* this._stepping(fb, rec.rating, rec.source);
   }
 
   /** The session as a JSON-ready object of the session format (version 1). */
@@ -276,10 +359,23 @@ export class TeachingSession {
 /**
  * A session rebuilt from a file (text or object) by replaying its recorded feedback; checks that
  * the replayed numbers equal the recorded ones within ``tolerance`` (default CROSS_TOLERANCE for every
- * file, whoever wrote it; 0: bit for bit).
+ * file, whoever wrote it; 0: bit for bit). ``limits``: the bounds of session_format.LIMITS, or others.
  */
-export function sessionFromDict(source, { tolerance = null, world = null } = {}) {
-  const d = parseSession(source);
+export function sessionFromDict(source, options = {}) {
+  return drain(sessionLoader(source, options).replay());
+}
+
+/**
+ * sessionFromDict in two parts: every check that needs no replay (format, settings, limits, the
+ * work of the replay) now, and the replay as a stepwise computation. Returns ``{session, nSteps,
+ * work, replay}``: ``session`` is the fresh session the replay fills (its world and settings can
+ * be looked at first), ``nSteps`` the file's steps, ``work`` the cell sweeps of their replay, and
+ * ``replay()`` a generator that returns the session once every step has replayed and compared
+ * equal (an error names the first step that does not).
+ */
+export function sessionLoader(source, { tolerance = null, world = null, limits = LIMITS } = {}) {
+  const d = parseSession(source, limits);
+  checkWorldSpec(d.world, limits); // sizes first: building a world of a million states is work too
   const ground = worldFromSpec(d.world);
   if (world !== null) {
     const strip = (spec) => JSON.stringify({ ...spec, name: undefined, violating_features: undefined });
@@ -287,13 +383,25 @@ export function sessionFromDict(source, { tolerance = null, world = null } = {})
       throw new Error(`the file is a session of world '${ground.name}', not of '${world.name}'`);
     }
   }
+  let config;
+  try {
+    config = learnerConfig(d.config);
+  } catch (e) {
+    throw new Error(`session file has bad settings: ${e.message}`);
+  }
+  checkLimit("maxIterations", config.iterations, "sweeps of Algorithm 1", limits);
+  checkLimit("maxInstructionSteps", config.instruction_steps, "gradient steps per instruction", limits);
+  checkLimit("maxInstructionBatch", config.instruction_batch, "instruction batch", limits);
+  // the ground world's sizes bound the taught world's (an abstraction is smaller): checked before
+  // the session is built, as building it plans and measures once
+  checkLimit("maxSliceWork", sliceWork(config, [ground.nStates, ground.nActions]), "cell sweeps between two chances for the page to draw", limits);
   let session;
   try {
     session = new TeachingSession({
       world: d.world.type === "paper" ? d.world.paper : ground,
       context: ground.violatingFeatures,
       teachOn: d.teach_on ?? null,
-      config: d.config,
+      config,
       seed: d.seed,
       ratingScale: d.rating_scale ?? 1.0,
       maxSteps: d.max_steps ?? 100,
@@ -301,21 +409,21 @@ export function sessionFromDict(source, { tolerance = null, world = null } = {})
   } catch (e) {
     throw new Error(`session file has bad settings: ${e.message}`);
   }
-  const w = session.world;
-  checkLimit("maxStates", session.ground.nStates, "world states");
-  checkLimit("maxFeatures", w.nFeatures, "features");
-  checkLimit("maxIterations", session.config.iterations, "sweeps of Algorithm 1");
-  checkLimit("maxInstructionSteps", session.config.instruction_steps, "gradient steps per instruction");
-  checkLimit("maxInstructionBatch", session.config.instruction_batch, "instruction batch");
-  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, w.nFeatures));
-  const groundSize = session.abstraction ? [session.ground.nStates, session.ground.nActions] : null;
-  checkLimit("maxWork", replayWork(steps.map((r) => r.kind), session.config, [w.nStates, w.nActions], groundSize), "cell sweeps of replay work");
+  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, session.world.nFeatures));
+  const work = session.replayWork(steps);
+  checkLimit("maxWork", work, "cell sweeps of replay work", limits);
   const tol = tolerance ?? CROSS_TOLERANCE;
-  try {
-    session._replaySteps(steps, tol);
-  } catch (e) {
-    throw new Error(`session file does not replay: ${e.message}`);
+  function* replay() {
+    for (const rec of steps) {
+      let mine;
+      try {
+        mine = yield* session._replayStep(rec, tol);
+      } catch (e) {
+        throw new Error(`session file does not replay: ${e.message}`);
+      }
+      compareStep(rec, mine, tol);
+    }
+    return session;
   }
-  steps.forEach((rec, i) => compareStep(rec, session._steps[i], tol));
-  return session;
+  return { session, nSteps: steps.length, work, replay };
 }

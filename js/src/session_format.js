@@ -94,12 +94,19 @@ export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config
   "rating_scale", "max_steps", "n_steps"]);
 
 /**
- * Bounds on what a file may ask the page to replay (normlab.session_limits.Limits, with a smaller
- * budget of work: a page should answer within seconds). Work counts cell sweeps as replay_work does.
+ * Bounds on what a file may ask the page to do (normlab.session_limits.Limits, with a smaller
+ * budget of work, and one more). Work counts cell sweeps as replay_work does; this code replays
+ * 3e7 to 8e7 of them a second (measured in Chromium 156 and node 20 on the 2 busy cores of the
+ * machine that built the book: about 6e7 for the test/vectors sessions, 8e7 for instructions,
+ * 3e7 for evaluations with 1000 sweeps). So maxWork = 2e8 replays in about 3 s, at most 7 s
+ * (Python's 2e10 would be minutes here), in slices with a stop (panel.js); and maxSliceWork = 6e6
+ * (sliceWork: the most work between two chances for the page to draw) is about 100 ms, at most
+ * 200 ms: it admits a 32x32 grid (S S A = 5.2e6) and 1000 sweeps on the paper worlds. A caller
+ * may pass other limits, as to normlab's loader.
  */
 export const LIMITS = Object.freeze({
   maxBytes: 64 * 2 ** 20, maxRecordedSteps: 50000, maxStates: 1024, maxActions: 8, maxFeatures: 256,
-  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 5e9,
+  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 2e8, maxSliceWork: 6e6,
 });
 
 /** Cell sweeps of replaying steps of ``kinds`` (normlab.session_limits.replay_work). */
@@ -111,10 +118,42 @@ export function replayWork(kinds, config, [s, a], ground = null) {
   return kinds.length * measure + nInstr * 2 * plan * config.instruction_steps + nEval * 2 * plan;
 }
 
+/**
+ * The most cell sweeps between two yields of a session's stepwise work (stepwise.js): a gradient
+ * step (2 K S A), a plan (K S A) or a measure (the goal-success walk, S S A), on the taught world
+ * or (plans and measures) on the ground world; a page draws between two of these at the earliest.
+ */
+export function sliceWork(config, [s, a], ground = null) {
+  const k = config.iterations;
+  let most = Math.max(2 * k * s * a, s * s * a);
+  if (ground) most = Math.max(most, k * ground[0] * ground[1], ground[0] * ground[0] * ground[1]);
+  return most;
+}
+
 /** Raise unless ``value`` (``what`` the file asks for) is within the limit ``name``. */
 export function checkLimit(name, value, what, limits = LIMITS) {
   if (value > limits[name]) {
     throw new Error(`session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`);
+  }
+}
+
+/**
+ * Raise unless the world a file's spec describes is within the limits (states, actions, features),
+ * before it is built. A malformed spec passes here: worldFromSpec names what is wrong with it.
+ */
+export function checkWorldSpec(spec, limits = LIMITS) {
+  if (!spec || typeof spec !== "object") return;
+  const len = (x) => (Array.isArray(x) ? x.length : 0);
+  if (spec.type === "grid") {
+    const fm = spec.feature_map;
+    // a map as text holds at most one cell per character that is not a space
+    const cells = typeof fm === "string" ? fm.replace(/\s/g, "").length : Array.isArray(fm) ? fm.reduce((n, row) => n + len(row), 0) : 0;
+    checkLimit("maxStates", cells, "world states", limits);
+    if (typeof spec.n_features === "number") checkLimit("maxFeatures", spec.n_features, "features", limits);
+  } else if (spec.type === "world") {
+    checkLimit("maxStates", len(spec.features), "world states", limits);
+    checkLimit("maxFeatures", len(len(spec.features) ? spec.features[0] : []), "features", limits);
+    checkLimit("maxActions", len(len(spec.next_states) ? spec.next_states[0] : []), "actions", limits);
   }
 }
 
@@ -171,10 +210,10 @@ export function stepFromDict(r, i, nFeatures) {
 }
 
 /** A parsed, checked session object from JSON text (or an object): errors name what is wrong. */
-export function parseSession(source) {
+export function parseSession(source, limits = LIMITS) {
   let d = source;
   if (typeof source === "string") {
-    checkLimit("maxBytes", source.length, "characters");
+    checkLimit("maxBytes", source.length, "characters", limits);
     try {
       d = JSON.parse(source);
     } catch (e) {
@@ -188,7 +227,10 @@ export function parseSession(source) {
   const unknown = Object.keys(d).filter((k) => !SESSION_KEYS.includes(k)).sort();
   if (unknown.length) throw new Error(`session file has unknown fields ${JSON.stringify(unknown)} (a file of a newer normlab?)`);
   if (!Array.isArray(d.steps)) throw new Error("session file: 'steps' must be a list");
-  checkLimit("maxRecordedSteps", d.steps.length, "recorded steps");
+  checkLimit("maxRecordedSteps", d.steps.length, "recorded steps", limits);
+  if (!d.config || typeof d.config !== "object" || Array.isArray(d.config)) {
+    throw new Error(`session file: 'config' must be an object of learner settings, got ${JSON.stringify(d.config)}`);
+  }
   if (d.n_steps !== undefined && d.n_steps !== null && d.n_steps !== d.steps.length) {
     throw new Error(`session file: 'n_steps' is ${JSON.stringify(d.n_steps)} but the file holds ${d.steps.length} steps`);
   }
