@@ -8,8 +8,8 @@
 
 import { sessionFromDict, sessionLoader, TeachingSession } from "./session.js";
 import { esc, gridSvg, linePlotSvg, metricsSvg, weightsSvg } from "./render.js";
-import { parseSession } from "./session_format.js";
-import { runSliced } from "./stepwise.js";
+import { LIMITS, parseSession } from "./session_format.js";
+import { runSliced, SLICE_MS } from "./stepwise.js";
 import { STYLE } from "./style.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "./worlds.js";
 import { RATINGS } from "./learning.js";
@@ -240,10 +240,12 @@ export class StaticPanel {
    * Run the stepwise computation ``gen`` as the panel's job: the controls wait (stop excepted),
    * progress(work) goes to the status line after each slice, and at the end done(value) (or
    * stopped(), or failed(error)) returns the message. If that or the redraw fails, the session is
-   * put back as it was when the job started. ``now``: its first slice within this call (a short
-   * step is then over before the click's handler returns), else in a task of its own.
+   * put back as it was when the job started. ``total``: the cell sweeps it takes, if known; work
+   * within LIMITS.maxSliceWork (about 100 ms) runs as one slice, so that a usual click or key is
+   * over at once and the next key is not lost. ``atOnce``: the first slice within this call (a
+   * short job is then over before the handler returns), else in a task of its own.
    */
-  startJob({ what, gen, progress, done, stopped, failed, now = true }) {
+  startJob({ what, gen, total = Infinity, progress, done, stopped, failed, atOnce = true }) {
     const kept = this.keep();
     const t0 = now();
     this.setBusy(true);
@@ -264,7 +266,8 @@ export class StaticPanel {
         this.say(messageOf(e), false);
       }
     };
-    const run = runSliced(gen, { onSlice: (work) => this.say(progress(work), true), now });
+    const sliceMs = total <= LIMITS.maxSliceWork ? Infinity : SLICE_MS;
+    const run = runSliced(gen, { onSlice: (work) => this.say(progress(work), true), now: atOnce, sliceMs });
     job.stop = run.stop;
     run.result.then(
       (r) => end(() => (r.done ? [done(r.value), true] : [stopped(), true])),
@@ -293,6 +296,7 @@ export class StaticPanel {
     return this.startJob({
       what,
       gen,
+      total,
       progress: (work) => `${what}… ${percent(work, total)} (stop cancels the step)`,
       done: () => message,
       stopped: () => `stopped: ${what} was cancelled; the session is as it was`,
@@ -308,6 +312,7 @@ export class StaticPanel {
     return this.startJob({
       what: "undo",
       gen: s.undoing(),
+      total,
       progress: (work) => `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} (stop cancels the undo)`,
       done: (last) => `undid step ${last.step}`,
       stopped: () => `stopped: the undo was cancelled; the session still has its ${steps(n)}`,
@@ -400,6 +405,7 @@ export class StaticPanel {
     return this.startJob({
       what: `the upload of ${name}`,
       gen: loader.replay(),
+      total: loader.work,
       progress: (work) => `loading ${name}: replaying its ${steps(n)}… ${percent(work, loader.work)} (stop cancels; your session stays)`,
       done: (loaded) => {
         this.session = loaded;
@@ -408,7 +414,7 @@ export class StaticPanel {
       },
       stopped: () => `stopped: ${name} was not loaded; your session is as it was`,
       failed: (e) => `${name} was not loaded (your session is as it was): ${messageOf(e)}`,
-      now: false, // checking the file was work enough for this task
+      atOnce: false, // checking the file was work enough for this task
     });
   }
 
