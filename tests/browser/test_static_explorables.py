@@ -203,8 +203,9 @@ def test_every_panel_control_responds(server, browser):
         p.click_and_wait_plots(f".nl-panel .nl-evaluate[data-rating='{r}']")
     p.click_and_wait_plots(".nl-panel .nl-skip")
     assert counters(p) | {"w": ""} == {"step": 11, "instructions": 5, "evaluations": 5, "w": ""}
-    pg.click(".nl-panel .nl-undo")
-    assert counters(p)["step"] == 10 and "undid step 11" in p.text(".nl-panel .nl-status")
+    pg.click(".nl-panel .nl-undo")  # a replay of the 10 steps before: it may take a few slices
+    pg.wait_for_function("() => document.querySelector('.nl-panel .nl-status').textContent.includes('undid step 11')")
+    assert counters(p)["step"] == 10
     # keyboard: arrow keys instruct, 1-5 rate
     pg.focus(".nl-panel")
     pg.keyboard.press("ArrowLeft")
