@@ -4,7 +4,8 @@ Needs ``make book`` first. A session of a world that is not a grid, and 1 KB fil
 minutes of work, are refused in one line of the status line, and the session on screen goes on
 teaching. A 1 KB file within the page's limits that takes seconds to replay loads in slices: the
 page paints frames all the while (a requestAnimationFrame counter ticks), the status line shows
-the progress, and stop cancels it with the session as it was. No assert on how long anything took.
+the progress, and stop cancels it with the session as it was. A step that fails midway, in the
+learner or in the drawing, leaves nothing of it. No assert on how long anything took.
 """
 
 from __future__ import annotations
@@ -140,5 +141,30 @@ def test_a_slow_upload_replays_in_slices_with_progress_and_the_page_paints(serve
     wait_status(p, "t.startsWith('undid step 2')")
     assert counters(p)["step"] == 1
     assert p.page.evaluate("() => window.__frames") - before >= 3
+    p.clean()
+    p.page.close()
+
+
+def test_a_failure_inside_a_click_keeps_nothing_of_it(server, browser):  # noqa: F811
+    p = Page(browser, f"{server}/{PANEL_PAGE}")
+    start = counters(p)
+    saved = "() => JSON.stringify(document.querySelector('.nl-panel').explorable.session)"
+    before = p.page.evaluate(saved)
+    # the learner's step fails after its update and new plan are computed (in the core) ...
+    p.page.evaluate("""() => { const s = document.querySelector('.nl-panel').explorable.session;
+        s._measuring = function* () { yield 1; throw new Error('the measure broke'); }; }""")
+    p.page.click(".nl-panel .nl-instruct-up")
+    wait_status(p, "t.startsWith('not done: the measure broke')")
+    assert p.page.evaluate(saved) == before and counters(p) == start
+    p.page.evaluate("() => { delete document.querySelector('.nl-panel').explorable.session._measuring; }")
+    # ... or the drawing fails after the step is committed (in the panel): rolled back, in memory and on screen
+    p.page.evaluate("""() => { const panel = document.querySelector('.nl-panel').explorable;
+        const draw = panel.refresh.bind(panel); let once = true;
+        panel.refresh = () => { if (once) { once = false; throw new Error('the drawing broke'); } draw(); }; }""")
+    p.page.click(".nl-panel .nl-evaluate[data-rating='2']")
+    wait_status(p, "t.startsWith('not done: the drawing broke')")
+    assert p.page.evaluate(saved) == before and counters(p) == start
+    p.click_and_wait_plots(".nl-panel .nl-instruct-up")  # the session goes on as if nothing had happened
+    assert counters(p)["step"] == start["step"] + 1 and "instructed up" in status(p)
     p.clean()
     p.page.close()
