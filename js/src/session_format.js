@@ -98,15 +98,17 @@ export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config
  * budget of work, and one more). Work counts cell sweeps as replay_work does; this code replays
  * 3e7 to 8e7 of them a second (measured in Chromium 156 and node 20 on the 2 busy cores of the
  * machine that built the book: about 6e7 for the test/vectors sessions, 8e7 for instructions,
- * 3e7 for evaluations with 1000 sweeps). So maxWork = 2e8 replays in about 3 s, at most 7 s
- * (Python's 2e10 would be minutes here), in slices with a stop (panel.js); and maxSliceWork = 6e6
+ * 3e7 for evaluations with 1000 sweeps). So maxWork = 2e9 replays in about 25 s, at most about a
+ * minute, in slices with progress and a stop (panel.js), never blocking the page: it admits what a
+ * reader teaches here (a 6x6 session of about 1000 instructions at the paper's settings; 135 steps
+ * with 118 instructions are 2.3e8) and refuses a 1 KB file asking for hours. maxSliceWork = 6e6
  * (sliceWork: the most work between two chances for the page to draw) is about 100 ms, at most
  * 200 ms: it admits a 32x32 grid (S S A = 5.2e6) and 1000 sweeps on the paper worlds. A caller
  * may pass other limits, as to normlab's loader.
  */
 export const LIMITS = Object.freeze({
   maxBytes: 64 * 2 ** 20, maxRecordedSteps: 50000, maxStates: 1024, maxActions: 8, maxFeatures: 256,
-  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 2e8, maxSliceWork: 6e6,
+  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 2e9, maxSliceWork: 6e6,
 });
 
 /** Cell sweeps of replaying steps of ``kinds`` (normlab.session_limits.replay_work). */

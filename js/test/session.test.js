@@ -54,8 +54,8 @@ for (const [name, { script, session: py }] of Object.entries(V)) {
   });
 
   test(`the Python session "${name}" uploads: replayed here within the cross-language tolerance`, () => {
-    // the 135 steps of "6x6 cells" (2.3e8 cell sweeps) are over the page's maxWork: raised here, as a caller may
-    const loaded = sessionFromDict(JSON.stringify(py), { limits: { ...LIMITS, maxWork: 1e9 } });
+    const loaded = sessionFromDict(JSON.stringify(py)); // "6x6 cells": 135 steps, 2.3e8 cell sweeps, within maxWork
+
     assert.equal(loaded.nSteps, py.n_steps);
     assert.equal(loaded.nInstructions, py.steps.filter((s) => s.kind === "instruction").length);
   });
@@ -133,8 +133,9 @@ test("strict loading compares every recorded field and bounds the work, as norml
   assert.throws(() => sessionFromDict(edit((d) => { d.n_steps = 3; })), /'n_steps' is 3/);
   assert.throws(() => sessionFromDict(edit((d) => { d.config.instruction_steps = 20000; })), /maxInstructionSteps/);
   const big = JSON.parse(JSON.stringify(V["6x6 cells"].session));
-  assert.throws(() => sessionFromDict(big), /replay work = 227251800, over the page's limit maxWork = 200000000/);
+  assert.throws(() => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 2e8 } }), /replay work = 227251800, over the page's limit maxWork = 200000000/);
   big.config.instruction_steps = 9000; // 118 instructions x 9000 gradient steps: refused before any replay
+  assert.throws(() => sessionFromDict(big), /replay work = .*over the page's limit maxWork = 2000000000/);
   assert.throws(() => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 1e9 } }), /replay work = .*over the page's limit maxWork = 1000000000/);
   assert.equal(sessionFromDict(py).nSteps, py.n_steps); // the untouched file still loads
 });

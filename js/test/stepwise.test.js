@@ -165,8 +165,8 @@ function fileWith(config, steps = 1) {
 test("a 1 KB file that asks for minutes of work is refused before any replay, naming the limit", () => {
   const sweeps = fileWith({ iterations: 1000, instruction_steps: 10000 }); // one instruction: 3.6e9 cell sweeps
   assert.ok(JSON.stringify(sweeps).length < 1100);
-  assert.throws(() => sessionLoader(sweeps), /replay work = 3600\d+, over the page's limit maxWork = 200000000/);
-  assert.throws(() => sessionLoader(fileWith({}, 120)), /over the page's limit maxWork/); // 120 instructions of the paper's settings
+  assert.throws(() => sessionLoader(sweeps), /replay work = 3600\d+, over the page's limit maxWork = 2000000000/);
+  assert.throws(() => sessionLoader(fileWith({}, 1200)), /over the page's limit maxWork/); // 1200 instructions at the paper's settings: 2.2e9
   assert.equal(sessionLoader(fileWith({}, 100)).nSteps, 100); // 100 of them (1.8e8) are within it
   const stepsLeft = fileWith({ iterations: 1000, instruction_steps: 10000 }, 0);
   assert.equal(sessionLoader(stepsLeft).work, 0);

@@ -48,7 +48,7 @@ def files(tmp_path_factory):
     r.instruct(0)
     r.skip()
     out = {"ring": r.save(d / "ring.json")}
-    # one instruction at 1000 sweeps and 250 gradient steps: 9e7 cell sweeps, within the page's 2e8
+    # one instruction at 1000 sweeps and 250 gradient steps: 9e7 cell sweeps, within the page's 2e9
     slow = TeachingSession("6x6", config=nl.LearnerConfig(iterations=1000, instruction_steps=250))
     slow.instruct(1)
     out["slow"] = slow.save(d / "slow.json")
