@@ -127,6 +127,8 @@ def _timing(tasks, store, wall_seconds: float) -> dict:
     per_task, per_world = {}, {}
     for t in tasks:
         m = store.meta(t)
+        if m is None:
+            raise ValueError(f"task {t.key} changed while the results were written; run the same command again")
         per_task[t.key] = {
             k: m.get(k)
             for k in ("point", "world", "teacher", "runs", "steps", "cpu_seconds", "wall_seconds", "worker", "platform")

@@ -3,7 +3,8 @@
 :func:`prepare_folder` accepts a new or empty folder, or one that holds this same sweep computed
 by the same code (:func:`code_fingerprint`), and refuses anything else saying what differs.
 :class:`TaskStore` writes a task's arrays to a temporary file, flushes it and moves it into place
-(``os.replace``), so a task file is whole or absent, whatever stops the process.
+(``os.replace``), so a task file is whole or absent, whatever stops the process; it trusts a
+stored file only once verified (:mod:`normlab.task_file`).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import hashlib
 import json
 import os
 import secrets
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,6 +23,7 @@ from .atomic import atomic_write_text
 from .checks import ArgumentTypeError
 from .experiments import ConditionResult
 from .sweep_config import FORMAT, SweepConfig
+from .task_file import RUN_FIELDS, DamagedTask, read_task, write_task
 from .training import TrainingRun
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -35,9 +38,6 @@ __all__ = [
     "condition_of",
     "RUN_FIELDS",
 ]
-
-#: The arrays of a TrainingRun that a task file holds (as ``"j.field"`` for run j of the task).
-RUN_FIELDS = ("goal_success", "violations", "weights", "kind", "value", "state", "action", "taught_action", "episode")
 
 
 _FINGERPRINT: str | None = None
@@ -73,7 +73,12 @@ def code_fingerprint() -> str:
 
 
 class TaskStore:
-    """The ``tasks/`` folder of a sweep: one ``.npz`` per finished task, written whole or not at all."""
+    """The ``tasks/`` folder of a sweep: one ``.npz`` per finished task, written whole or not at all.
+
+    A file is used only once verified (:func:`normlab.task_file.read_task`: its digest, its
+    metadata, the shapes and ranges of its arrays); a damaged or edited one counts as not stored
+    (:meth:`stored` reports why) and is recomputed.
+    """
 
     def __init__(self, folder: Path, digest: str) -> None:
         self.folder, self.digest = Path(folder), digest
@@ -82,14 +87,14 @@ class TaskStore:
         return self.folder / f"{task.key}.npz"
 
     def save(self, task: Task, result: dict) -> None:
-        """Write the result to a temporary file, flush it to disk and move it into place."""
+        """Write the result with its digest to a temporary file, flush it to disk and move it into place."""
         meta = {**result["meta"], "sweep": self.digest}
         if meta["task"] != task.key or meta["seeds"] != list(task.seeds):
             raise ValueError(f"result of {meta['task']} handed in for task {task.key}")
         tmp = self.folder / f".{task.key}.{secrets.token_hex(4)}.tmp"
         try:
             with open(tmp, "wb") as fh:
-                np.savez(fh, meta=np.array(json.dumps(meta)), **result["arrays"])
+                write_task(fh, meta, result["arrays"])
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, self.path(task))
@@ -97,20 +102,44 @@ class TaskStore:
             if tmp.exists():
                 tmp.unlink()
 
+    def stored(self, task: Task, on_damaged: Callable[[Task, str], None] | None = None) -> bool:
+        """Whether the task's file is there and verified; a file that is there but cannot be trusted
+        is reported with ``on_damaged(task, why)`` (and counts as not stored)."""
+        try:
+            read_task(self.path(task), task, self.digest)
+        except FileNotFoundError:
+            return False
+        except DamagedTask as e:
+            if on_damaged is not None:
+                on_damaged(task, str(e))
+            return False
+        return True
+
     def meta(self, task: Task) -> dict | None:
-        """The stored task's metadata, or None if it is not stored (or not this sweep's, or unreadable)."""
+        """The stored task's metadata, or None if it is not stored, not this task's, or unreadable.
+
+        Reads only the metadata (cheap: for counting and ``timing.json``); :meth:`stored` and
+        :meth:`load` verify the whole file.
+        """
         try:
             with np.load(self.path(task), allow_pickle=False) as z:
                 meta = json.loads(str(z["meta"]))
-        except (OSError, ValueError, KeyError, EOFError):
+        except Exception:  # noqa: BLE001 - absent, or whatever a damaged zip raises
+            return None
+        if not isinstance(meta, dict):
             return None
         ok = meta.get("sweep") == self.digest and meta.get("task") == task.key and meta.get("seeds") == list(task.seeds)
         return meta if ok else None
 
     def load(self, task: Task) -> ConditionResult:
-        """The stored runs of a task as a (partial) ConditionResult."""
-        with np.load(self.path(task), allow_pickle=False) as z:
-            return condition_of(task, {name: z[name] for name in z.files})
+        """The stored runs of a task as a (partial) ConditionResult, verified; a one-line ValueError if not."""
+        try:
+            _, arrays = read_task(self.path(task), task, self.digest)
+        except FileNotFoundError:
+            raise ValueError(f"task {task.key} is not stored in {str(self.folder)!r}") from None
+        except DamagedTask as e:
+            raise ValueError(f"task {task.key}: {e}") from None
+        return condition_of(task, arrays)
 
 
 def condition_of(task: Task, arrays: dict) -> ConditionResult:
