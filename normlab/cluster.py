@@ -5,9 +5,15 @@
 - ``None``: in this process, one task after another (the kernels use every core inside a task);
   needs no Dask.
 - ``"local"`` or ``"local:N"``: a Dask ``LocalCluster`` of N worker processes (default: the
-  machine's cores), one thread each, started here and closed at the end.
+  machine's cores), one thread each, started here and closed at the end. Its scheduler, workers
+  and dashboard listen on 127.0.0.1 only (:data:`LISTEN_HOST`): nothing of it is reachable from
+  the network. To listen elsewhere, start the cluster yourself and give its address or Client.
 - ``"tcp://HOST:PORT"`` (or ``tls://``): an existing Dask distributed scheduler (``dask scheduler``
   with ``dask worker`` processes on any machines that have normlab and the pinned packages).
+  Before connecting, normlab asks what answers there, within :data:`CONNECT_TIMEOUT` seconds in
+  all, and refuses in one line (an OSError) an address where nothing listens, where nothing
+  answers, or where something that is not a Dask scheduler answers (silence, other bytes, a Dask
+  worker).
 - a ``distributed.Client`` (from Python): used as it is and left open.
 
 Every task carries its own seeds, so where it runs changes no number. A worker that dies takes its
@@ -19,13 +25,27 @@ from __future__ import annotations
 
 import os
 import re
+import socket
+import threading
+import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator
 
-__all__ = ["check_scheduler", "open_executor", "InProcess", "DaskExecutor", "TaskFailed", "CONNECT_TIMEOUT"]
+__all__ = [
+    "check_scheduler",
+    "open_executor",
+    "InProcess",
+    "DaskExecutor",
+    "TaskFailed",
+    "CONNECT_TIMEOUT",
+    "LISTEN_HOST",
+]
 
-#: Seconds to wait for a remote scheduler before giving up.
+#: Seconds to wait for a remote scheduler before giving up: connecting, its first answer and its
+#: identity together.
 CONNECT_TIMEOUT = 20
+#: The interface a ``--scheduler local`` cluster listens on (scheduler, workers, dashboard).
+LISTEN_HOST = "127.0.0.1"
 _ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:[0-9]{1,5}$")
 
 
@@ -136,12 +156,96 @@ def open_executor(scheduler=None, retries: int = 2):
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=":0",  # no fixed port to collide with
+            host=LISTEN_HOST,
+            dashboard_address=f"{LISTEN_HOST}:0",  # loopback only, and no fixed port to collide with
+            worker_dashboard_address=None,
             silence_logs=logging.ERROR,
         )
         return DaskExecutor(distributed.Client(cluster), cluster, retries, own_client=True)
+    deadline = time.monotonic() + CONNECT_TIMEOUT
+    if scheduler.startswith("tcp://"):
+        _first_answer(scheduler, deadline)
+    _identify(scheduler, deadline)
     try:
-        client = distributed.Client(scheduler, timeout=CONNECT_TIMEOUT)
+        client = distributed.Client(scheduler, timeout=max(deadline - time.monotonic(), 1.0))
     except (OSError, TimeoutError) as e:
         raise OSError(f"no Dask scheduler answered at {scheduler} within {CONNECT_TIMEOUT} s ({e})") from None
     return DaskExecutor(client, retries=retries, own_client=True)
+
+
+def _host_port(address: str) -> tuple[str, int]:
+    host, port = address.split("://", 1)[1].rsplit(":", 1)
+    return host.strip("[]"), int(port)
+
+
+def _first_answer(address: str, deadline: float) -> None:
+    """What answers at a tcp:// address: a Dask server speaks first (its handshake, a framed
+    message); nothing listening, silence, or other bytes are an OSError saying which."""
+    host, port = _host_port(address)
+    within = f"within {CONNECT_TIMEOUT} s"
+    try:
+        sock = socket.create_connection((host, port), timeout=max(deadline - time.monotonic(), 0.01))
+    except ConnectionRefusedError:
+        raise OSError(f"nothing listens at {address} (connection refused): no Dask scheduler there") from None
+    except TimeoutError:
+        raise OSError(f"nothing answered at {address} {within}: no Dask scheduler there") from None
+    except OSError as e:
+        raise OSError(f"cannot reach {address}: {e.strerror or e}") from None
+    try:
+        sock.settimeout(max(deadline - time.monotonic(), 0.01))
+        try:
+            first = sock.recv(64)
+        except TimeoutError:
+            raise OSError(
+                f"something at {address} accepted the connection but said nothing {within}: not a Dask scheduler"
+            ) from None
+        except OSError as e:
+            raise OSError(
+                f"something at {address} dropped the connection ({e.strerror or e}): not a Dask scheduler"
+            ) from None
+    finally:
+        sock.close()
+    if not first:
+        raise OSError(f"something at {address} closed the connection at once: not a Dask scheduler")
+    # Dask's TCP framing: an 8-byte little-endian length, then a count of frames (a handshake is small)
+    if len(first) < 16 or not 0 < int.from_bytes(first[:8], "little") < 2**20:
+        raise OSError(f"something at {address} answered, but not as a Dask scheduler (it sent {first[:40]!r})")
+
+
+def _identify(address: str, deadline: float) -> None:
+    """Ask the Dask server at ``address`` what it is (its ``identity``), bounded by ``deadline``."""
+    import asyncio
+
+    from distributed.comm import connect
+    from distributed.security import Security
+
+    answer: dict = {}
+
+    async def ask():
+        args = Security().get_connection_args("client")
+        comm = await connect(address, timeout=max(deadline - time.monotonic(), 0.1), **args)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    def run():
+        try:
+            answer["reply"] = asyncio.run(asyncio.wait_for(ask(), max(deadline - time.monotonic(), 0.1)))
+        except BaseException as e:  # noqa: BLE001 - reported below, whatever the server made the comm raise
+            answer["error"] = e
+
+    thread = threading.Thread(target=run, name="normlab-identify", daemon=True)  # own loop: works in Jupyter too
+    thread.start()
+    thread.join(max(deadline - time.monotonic(), 0.0) + 2.0)
+    error, reply = answer.get("error"), answer.get("reply")
+    if thread.is_alive() or isinstance(error, (asyncio.TimeoutError, TimeoutError)):
+        raise OSError(f"something at {address} did not answer as a Dask scheduler within {CONNECT_TIMEOUT} s")
+    if error is not None:
+        reason = " ".join(str(error).split())[:120] or type(error).__name__
+        raise OSError(f"something at {address} answered, but not as a Dask scheduler ({reason})")
+    kind = reply.get("type") if isinstance(reply, dict) else None
+    if kind != "Scheduler":
+        what = f"a Dask {kind}" if isinstance(kind, str) else "something"
+        raise OSError(f"{what} answered at {address}, not a Dask scheduler")
