@@ -15,7 +15,8 @@ holds, so a shipped run can be re-drawn without rerunning it
 from __future__ import annotations
 
 import csv
-import json
+import os
+import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -112,45 +113,101 @@ def mean_curves(result: ExperimentResult) -> MeanCurves:
 
 
 def load_mean_curves(path) -> MeanCurves:
-    """Read ``mean_curves.csv`` (a file, or the folder holding it and its ``config.json``).
+    """Read ``mean_curves.csv`` (a file, or the folder holding it and its ``config.json``), checked.
 
-    Preset, seeds and ground world come from ``config.json`` beside the CSV when it is there.
+    Preset, seeds and ground world come from ``config.json`` beside the CSV when it is there (read
+    by :func:`~normlab.experiments.load_config`, as ``normlab reproduce --config`` reads it). A
+    file that is not a whole mean_curves.csv (a missing column or cell, a cell that is not a
+    number, steps that are not 0, 1, ... in every condition, a (world, teacher) without rows) is
+    a one-line ValueError naming the file and the line; a missing file a FileNotFoundError.
     """
     path = Path(path)
     csv_path = path / "mean_curves.csv" if path.is_dir() else path
-    if not csv_path.exists():
+    if not csv_path.is_file():
         raise FileNotFoundError(f"no mean_curves.csv at {csv_path}")
     rows: dict[tuple[str, str], list[dict]] = {}
-    with open(csv_path, newline="") as fh:
-        reader = csv.DictReader(fh)
-        wcols = [c for c in reader.fieldnames or [] if c.startswith("w_")]
-        missing = {"world", "teacher", "step", "goal_success", "violations"} - set(reader.fieldnames or [])
-        if missing or not wcols:
-            raise ValueError(f"{csv_path} is not a mean_curves.csv (missing {sorted(missing) or 'w_* columns'})")
-        for row in reader:
-            rows.setdefault((row["world"], row["teacher"]), []).append(row)
-
-    def column(rs, name):
-        return np.array([float(r[name]) if r[name] != "" else np.nan for r in rs])
-
-    curves = {}
-    for key, rs in rows.items():
-        rs.sort(key=lambda r: int(r["step"]))
-        entry = {name: column(rs, name) for name in ("goal_success", "violations")}
-        entry["weights"] = np.stack([column(rs, c) for c in wcols], axis=1)
-        for name in ("ground_goal_success", "ground_violations"):
-            if name in rs[0] and rs[0][name] != "":
-                entry[name] = column(rs, name)
-        curves[key] = entry
+    try:
+        with open(csv_path, newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            names = reader.fieldnames or []
+            wcols = [c for c in names if c.startswith("w_")]
+            missing = {"world", "teacher", "step", "goal_success", "violations"} - set(names)
+            if missing or not wcols:
+                raise ValueError(f"{csv_path} is not a mean_curves.csv (missing {sorted(missing) or 'w_* columns'})")
+            for row in reader:
+                if None in row or None in row.values():
+                    raise ValueError(
+                        f"{csv_path}, line {reader.line_num}: {len(names)} cells expected (a truncated file?)"
+                    )
+                rows.setdefault((row["world"], row["teacher"]), []).append(
+                    _checked_row(row, wcols, csv_path, reader.line_num)
+                )
+    except UnicodeDecodeError:
+        raise ValueError(f"{csv_path} is not UTF-8 text") from None
+    except csv.Error as e:
+        raise ValueError(f"{csv_path} is not a CSV file that normlab wrote ({e})") from None
+    if not rows:
+        raise ValueError(f"{csv_path} has no rows (a truncated file?)")
     worlds = tuple(dict.fromkeys(w for w, _ in rows))
     teachers = tuple(dict.fromkeys(t for _, t in rows))
+    curves = {}
+    for world in worlds:
+        for teacher in teachers:
+            rs = rows.get((world, teacher))
+            if rs is None:
+                raise ValueError(f"{csv_path} has no rows of ({world}, {teacher}) (a truncated file?)")
+            if [r["step"] for r in rs] != list(range(len(rs))):
+                raise ValueError(
+                    f"{csv_path}: the steps of ({world}, {teacher}) are not 0, 1, 2, ... (a damaged file?)"
+                )
+            entry = {name: np.array([r[name] for r in rs]) for name in ("goal_success", "violations")}
+            entry["weights"] = np.array([r["weights"] for r in rs])
+            for name in ("ground_goal_success", "ground_violations"):
+                if not np.isnan(rs[0][name]):
+                    entry[name] = np.array([r[name] for r in rs])
+            curves[(world, teacher)] = entry
     preset = seeds = None
     ground = "6x6"
     config = csv_path.parent / "config.json"
     if config.exists():
-        data = json.loads(config.read_text())
-        preset, seeds, ground = data.get("preset"), data.get("seeds"), data.get("ground", ground)
+        from .experiments import load_config
+
+        cfg = load_config(config)
+        preset, seeds, ground = cfg.preset, cfg.seeds, cfg.ground
     return MeanCurves(worlds, teachers, curves, preset, seeds, ground)
+
+
+def _checked_row(row: dict, wcols: list[str], csv_path: Path, line: int) -> dict:
+    """One row of mean_curves.csv as numbers (empty cells of the ground columns: NaN); ValueError naming the cell."""
+
+    def number(name: str, empty_ok: bool = False) -> float:
+        text = row.get(name) or ""
+        if text == "" and empty_ok:
+            return np.nan
+        try:
+            return float(text)
+        except ValueError:
+            raise ValueError(f"{csv_path}, line {line}: {name} must be a number, got {text[:40]!r}") from None
+
+    teacher = row["teacher"]
+    if teacher != SENSITIVE:
+        try:
+            float(teacher)
+        except ValueError:
+            raise ValueError(
+                f"{csv_path}, line {line}: teacher must be {SENSITIVE!r} or a P(instruct), got {teacher[:40]!r}"
+            ) from None
+    step = row["step"]
+    if not step.isdigit():
+        raise ValueError(f"{csv_path}, line {line}: step must be a whole number, got {step[:40]!r}")
+    return {
+        "step": int(step),
+        "goal_success": number("goal_success"),
+        "violations": number("violations"),
+        "weights": [number(c) for c in wcols],
+        "ground_goal_success": number("ground_goal_success", True),
+        "ground_violations": number("ground_violations", True),
+    }
 
 
 def _as_curves(data) -> MeanCurves:
@@ -347,11 +404,24 @@ def redraw(folder, out=None, dpi: float = 2 * style.DPI) -> dict[str, Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
     fig = plot_figure2(mc)
-    paths["figure2_png"] = save_figure(fig, out / "figure2.png", dpi=dpi)
-    paths["figure2_pdf"] = save_figure(fig, out / "figure2.pdf")
+    paths["figure2_png"] = _save_whole(fig, out / "figure2.png", dpi=dpi)
+    paths["figure2_pdf"] = _save_whole(fig, out / "figure2.pdf")
     plt.close(fig)
     if any(mc.has_ground(w) for w in mc.worlds):
         fig = plot_abstraction(mc)
-        paths["abstraction_png"] = save_figure(fig, out / "abstraction.png", dpi=dpi)
+        paths["abstraction_png"] = _save_whole(fig, out / "abstraction.png", dpi=dpi)
         plt.close(fig)
     return paths
+
+
+def _save_whole(fig, path: Path, dpi: float | None = None) -> Path:
+    """:func:`~normlab.plotting.save_figure` through a temporary file beside ``path`` and ``os.replace``:
+    an interrupt leaves the old picture, never half of a new one."""
+    tmp = path.with_name(f".{path.stem}.{secrets.token_hex(4)}{path.suffix}")
+    try:
+        save_figure(fig, tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
