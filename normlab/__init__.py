@@ -8,6 +8,7 @@ state abstraction and the Figure 2 experiments.
 """
 
 from .abstraction import StateAbstraction, block_abstraction
+from .config_files import ConfigLimits
 from .feedback import RATINGS, Evaluation, Feedback, Instruction, feedback_from_dict
 from .learning import (
     Learner,
@@ -58,6 +59,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ACTION_DELTAS",
     "Action",
+    "ConfigLimits",
     "DemonstrationTeacher",
     "Evaluation",
     "EvaluativeTeacher",

@@ -127,11 +127,20 @@ def check_world(world, name: str = "world"):
     return world
 
 
-def read_text_file(path, where: str) -> str:
-    """The UTF-8 text of ``path``; a ValueError or OSError naming ``where`` (e.g. "config file 'x.json'")."""
+def read_text_file(path, where: str, max_bytes: int | None = None, limit: str = "max_bytes") -> str:
+    """The UTF-8 text of ``path``; a ValueError or OSError naming ``where`` (e.g. "config file 'x.json'").
+
+    ``max_bytes``: read no more than this (a pipe or ``/dev/zero`` stops there too) and refuse a
+    longer file, naming the ``limit``.
+    """
     try:
-        return Path(path).read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ValueError(f"{where} is not UTF-8 text") from None
+        with open(Path(path), "rb") as fh:
+            data = fh.read() if max_bytes is None else fh.read(max_bytes + 1)
     except OSError as e:
         raise type(e)(e.errno, f"cannot read the {where}: {e.strerror}") from None
+    if max_bytes is not None and len(data) > max_bytes:
+        raise ValueError(f"{where} is larger than the limit {limit} = {max_bytes:,} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{where} is not UTF-8 text") from None

@@ -50,9 +50,10 @@ from .checks import (
     check_probability,
     is_int,
     is_number,
-    read_text_file,
 )
+from .config_files import DEFAULT_CONFIG_LIMITS, ConfigLimits, parse_json, read_config_text
 from .learning import LearnerConfig, fast_plan
+from .session_limits import short
 from .teachers import (
     DemonstrationTeacher,
     EvaluativeTeacher,
@@ -573,26 +574,29 @@ def write_files(result: ExperimentResult, out: Path) -> dict[str, Path]:
     return paths
 
 
-def load_config(path: str | Path) -> ExperimentConfig:
-    """The :class:`ExperimentConfig` stored in a ``config.json``; ValueError/OSError naming what is wrong."""
+def load_config(path: str | Path, limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) -> ExperimentConfig:
+    """The :class:`ExperimentConfig` stored in a ``config.json``; ValueError/OSError naming what is wrong.
+
+    The file is bounded by ``limits`` (:class:`~normlab.config_files.ConfigLimits`: its size, then
+    every count of the experiment), and a key given twice is refused.
+    """
     path = Path(path)
-    text = read_text_file(path, f"config file {str(path)!r}")
-    try:
-        data = json.loads(text)
-    except (json.JSONDecodeError, RecursionError, ValueError) as e:
-        raise ValueError(f"config file {str(path)!r} is not JSON ({getattr(e, 'msg', e)})") from None
+    where = f"config file {str(path)!r}"
+    data = parse_json(read_config_text(path, where, limits), where)
     if not isinstance(data, dict):
-        raise ValueError(f"config file {str(path)!r} must hold a JSON object, got {type(data).__name__}")
+        raise ValueError(f"{where} must hold a JSON object, got {type(data).__name__}")
     known = {f.name for f in fields(ExperimentConfig)}
     unknown = sorted(set(data) - known, key=str)
     if unknown:
-        raise ValueError(f"config file {str(path)!r} has unknown settings {unknown}")
+        raise ValueError(f"{where} has unknown settings {unknown}")
     for key in ("worlds", "mixtures", "violating_features"):
         if key in data:
             if not isinstance(data[key], list):
-                raise ValueError(f"config file {str(path)!r}: {key!r} must be a list, got {data[key]!r}")
+                raise ValueError(f"{where}: {key!r} must be a list, got {short(data[key])}")
             data[key] = tuple(data[key])
     try:
-        return ExperimentConfig(**data)
+        cfg = ExperimentConfig(**data)
     except (TypeError, ValueError) as e:
-        raise ValueError(f"config file {str(path)!r}: {e}") from None
+        raise ValueError(f"{where}: {e}") from None
+    limits.check_experiment(cfg, where)
+    return cfg

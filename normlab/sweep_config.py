@@ -17,7 +17,9 @@ A setting is any field of :class:`~normlab.experiments.ExperimentConfig` (``worl
 ``beta``, ``sensitive_w_score``, ...) or one of two shortcuts: ``world: NAME`` for
 ``worlds: [NAME]`` and ``teacher: P`` (a probability of instructing) or ``teacher: sensitive`` for a
 single teacher. Every point is checked as an ExperimentConfig before anything is computed, and a
-problem is one ValueError line that names the setting (and the point).
+problem is one ValueError line that names the setting (and the point). The file is bounded first
+(:class:`~normlab.config_files.ConfigLimits`: its bytes, its YAML aliases, a key given twice is
+refused), then every count, by arithmetic on the settings.
 """
 
 from __future__ import annotations
@@ -26,12 +28,12 @@ import difflib
 import hashlib
 import itertools
 import json
-import re
 import typing
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from .checks import check_int, read_text_file
+from .checks import check_int
+from .config_files import DEFAULT_CONFIG_LIMITS, ConfigLimits, experiment_runs, parse_json, parse_yaml, read_config_text
 from .experiments import SENSITIVE, ExperimentConfig
 
 __all__ = ["SweepConfig", "load_sweep", "sweep_from_dict", "SETTINGS", "SHORTCUTS", "FORMAT"]
@@ -45,8 +47,6 @@ SHORTCUTS: tuple[str, ...] = ("world", "teacher")
 _KEYS = ("base", "grid", "points", "runs_per_task")
 _HINTS = typing.get_type_hints(ExperimentConfig)
 _FLOATS = {name for name, hint in _HINTS.items() if hint is float}
-#: The most points and tasks one sweep may plan (a typo like seeds: 1e9 fails here, not in memory).
-MAX_TASKS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -76,54 +76,32 @@ class SweepConfig:
 
     @property
     def n_runs(self) -> int:
-        return sum(len(p.worlds) * len(p.teacher_labels()) * p.seeds for p in self.points)
+        return sum(experiment_runs(p) for p in self.points)
+
+    @property
+    def n_tasks(self) -> int:
+        """Tasks of the sweep, counted (not planned): ceil(seeds / runs_per_task) per condition."""
+        return sum(_conditions(p) * -(-p.seeds // self.runs_per_task) for p in self.points)
 
 
-class _Loader:  # built lazily: PyYAML is only needed for YAML files
-    cls = None
-
-    @classmethod
-    def get(cls):
-        if cls.cls is None:
-            import yaml
-
-            class Loader(yaml.SafeLoader):
-                pass
-
-            # YAML 1.1 reads 1e-3 as a string; a sweep of learning rates means the number
-            Loader.add_implicit_resolver(
-                "tag:yaml.org,2002:float",
-                re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-                list("-+0123456789"),
-            )
-            cls.cls = Loader
-        return cls.cls
+def _conditions(cfg: ExperimentConfig) -> int:
+    return len(cfg.worlds) * (len(cfg.mixtures) + bool(cfg.sensitive))
 
 
-def load_sweep(path) -> SweepConfig:
-    """The :class:`SweepConfig` in a YAML (``.yaml``/``.yml``) or JSON file; one-line ValueError/OSError."""
+def load_sweep(path, limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) -> SweepConfig:
+    """The :class:`SweepConfig` in a YAML (``.yaml``/``.yml``) or JSON file; one-line ValueError/OSError.
+
+    The file is bounded before anything is built (:class:`~normlab.config_files.ConfigLimits`: its
+    size, its YAML aliases, then every count), and a key given twice is refused.
+    """
     path = Path(path)
     where = f"sweep config {str(path)!r}"
-    text = read_text_file(path, where)
+    text = read_config_text(path, where, limits)
     if path.suffix.lower() in (".yaml", ".yml"):
-        try:
-            import yaml
-        except ImportError:  # pragma: no cover - PyYAML is pinned in requirements.txt
-            raise ValueError(
-                f"{where}: reading YAML needs PyYAML (pip install 'normlab[cluster]'), or give JSON"
-            ) from None
-        try:
-            data = yaml.load(text, Loader=_Loader.get())  # noqa: S506 - a SafeLoader subclass
-        except yaml.YAMLError as e:
-            mark = getattr(e, "problem_mark", None)
-            at = f" at line {mark.line + 1}" if mark is not None else ""
-            raise ValueError(f"{where} is not YAML{at} ({getattr(e, 'problem', None) or e})") from None
+        data = parse_yaml(text, where, limits)
     else:
-        try:
-            data = json.loads(text)
-        except (json.JSONDecodeError, RecursionError, ValueError) as e:
-            raise ValueError(f"{where} is not JSON ({getattr(e, 'msg', e)}); name a YAML file .yaml") from None
-    return sweep_from_dict(data, where)
+        data = parse_json(text, where, "; name a YAML file .yaml")
+    return sweep_from_dict(data, where, limits)
 
 
 def _setting_names(mapping: dict, where: str) -> None:
@@ -168,11 +146,17 @@ def _plain_number(v) -> bool:
 
 
 def _describe(settings: dict) -> str:
-    return ", ".join(f"{k}={json.dumps(v)}" for k, v in settings.items()) or "no settings"
+    text = ", ".join(f"{k}={json.dumps(v)}" for k, v in settings.items()) or "no settings"
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
-def sweep_from_dict(data, where: str = "sweep config") -> SweepConfig:
-    """A :class:`SweepConfig` from the parsed file (see the module docstring); ValueError naming the setting."""
+def sweep_from_dict(data, where: str = "sweep config", limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) -> SweepConfig:
+    """A :class:`SweepConfig` from the parsed file (see the module docstring); ValueError naming the setting.
+
+    Every count is checked against ``limits`` by arithmetic on the settings (the number of points
+    before any is built, then each point's counts, then the sweep's runs and tasks), so a count no
+    machine could run is one line naming the setting and the limit, never a MemoryError.
+    """
     if not isinstance(data, dict):
         raise ValueError(f"{where} must hold a mapping of {', '.join(_KEYS)}, got {type(data).__name__}")
     unknown = [k for k in data if k not in _KEYS]
@@ -193,6 +177,7 @@ def sweep_from_dict(data, where: str = "sweep config") -> SweepConfig:
         runs_per_task = check_int(data.get("runs_per_task", 10), "runs_per_task", 1)
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
+    limits.check("max_runs_per_task", runs_per_task, "runs_per_task", where)
     _setting_names(base, f"{where}, base")
     _setting_names(grid, f"{where}, grid")
     for key, values in grid.items():
@@ -206,8 +191,7 @@ def sweep_from_dict(data, where: str = "sweep config") -> SweepConfig:
     n_grid = 1
     for values in grid.values():
         n_grid *= len(values)
-    if n_grid * len(points) > MAX_TASKS:
-        raise ValueError(f"{where}: {n_grid * len(points)} points; a sweep may have at most {MAX_TASKS}")
+    limits.check("max_points", n_grid * len(points), "the number of points (grid combinations x points)", where)
 
     configs, seen = [], {}
     for p in points:
@@ -219,14 +203,15 @@ def sweep_from_dict(data, where: str = "sweep config") -> SweepConfig:
                 cfg = ExperimentConfig(**settings)
             except (TypeError, ValueError) as e:
                 raise ValueError(f"{label}: {e}") from None
+            limits.check_experiment(cfg, label)
             key = json.dumps(cfg.to_dict(), sort_keys=True)
             if key in seen:
                 raise ValueError(f"{label} is the same experiment as point {seen[key]}")
             seen[key] = len(configs)
             configs.append(cfg)
-    n_tasks = sum(len(c.worlds) * len(c.teacher_labels()) * -(-c.seeds // runs_per_task) for c in configs)
-    if n_tasks > MAX_TASKS:
-        raise ValueError(f"{where}: {n_tasks} tasks; a sweep may have at most {MAX_TASKS} (raise runs_per_task)")
     dicts = [c.to_dict() for c in configs]
     varying = tuple(name for name in SETTINGS if len({json.dumps(d.get(name)) for d in dicts}) > 1)
-    return SweepConfig(tuple(configs), varying, runs_per_task)
+    sweep = SweepConfig(tuple(configs), varying, runs_per_task)
+    limits.check("max_runs", sweep.n_runs, "the number of runs (worlds x teachers x seeds, all points)", where)
+    limits.check("max_tasks", sweep.n_tasks, "the number of tasks", where, "a larger runs_per_task makes fewer")
+    return sweep

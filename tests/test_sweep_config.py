@@ -64,7 +64,7 @@ BAD = [
     ("grid: {beta: [5]}\npoints: [{beta: 6}]", "'beta' is in both grid and points[0]"),
     ("points: [{world: 3x3, worlds: [3x3]}]", "either 'world' or 'worlds'"),
     ("runs_per_task: 0", "runs_per_task"),
-    ("grid: {seeds: [100000000000]}", "tasks"),
+    ("grid: {seeds: [100000000000]}", "seeds is 100,000,000,000, over the limit max_seeds"),
     ("base: {worlds: 3x3}", "worlds must be a list"),
     ("{", "not YAML"),
     ("- 1\n- 2", "must hold a mapping"),
