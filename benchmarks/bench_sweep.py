@@ -34,7 +34,7 @@ from _timing import machine  # noqa: E402
 from normlab.cluster import open_executor  # noqa: E402
 from normlab.cost import calibrate, estimate, project  # noqa: E402
 from normlab.experiments import ExperimentConfig  # noqa: E402
-from normlab.sweep import plan_tasks, run_sweep  # noqa: E402
+from normlab.sweep import run_sweep  # noqa: E402
 from normlab.sweep_config import sweep_from_dict  # noqa: E402
 
 
@@ -135,7 +135,7 @@ def main() -> None:
     out["parallel_efficiency"] = round(efficiency, 2)
 
     sweep = sweep_from_dict(spec)  # what --dry-run would have said, against what the tasks measured
-    guess = estimate(plan_tasks(sweep), calibrate(sweep.points, steps=20))
+    guess = estimate(sweep, calibrate(sweep.points, steps=20))
     out["dry_run_estimate"] = {
         "cpu_seconds_estimate": guess["cpu_seconds_estimate"],
         "run_steps_at_most": guess["run_steps_at_most"],

@@ -8,7 +8,9 @@ traceback. The results are written into a temporary folder beside ``--out`` and 
 when complete (:func:`normlab.experiments.write_results`), so ``--out`` holds a whole run or is
 left as it was, and a rerun into an earlier output folder leaves none of its files behind. An
 interrupt (Ctrl-C) ends with one line and exit status 130; a failure while computing (say, an
-update that overflows) with one line and exit status 1.
+update that overflows) with one line and exit status 1. Every count is bounded before anything
+is planned (:class:`normlab.config_files.ConfigLimits`: ``--seeds``, ``--episodes`` x
+``--max-steps``, the runs in all, ...), and the error names the flag and the limit.
 
 ``--scheduler local[:N]`` or ``--scheduler tcp://HOST:PORT`` runs the same runs as tasks on a Dask
 cluster (:mod:`normlab.cluster`); the files are the same bytes (``summary.json``'s seconds aside).
@@ -16,14 +18,26 @@ cluster (:mod:`normlab.cluster`); the files are the same bytes (``summary.json``
 ``normlab sweep CONFIG --out DIR`` (:mod:`normlab.sweep`) follows the same discipline: the config,
 the folder (new, or holding this same sweep) and the scheduler are checked before any computing.
 Every finished task is stored in ``DIR/tasks`` at once, so an interrupt (exit 130) or a failure
-(exit 1) keeps them, and the same command computes only what is missing. ``--dry-run`` prints the
-plan and a calibrated estimate of the CPU time and writes nothing.
+(exit 1) keeps them, and the same command computes only what is missing; a stored task that is
+damaged or edited is reported in one line (``task t000123: <why>; recomputing``) and computed
+again. ``--dry-run`` prints the plan and a calibrated estimate of the CPU time and writes
+nothing; it counts the plan by arithmetic, never building it.
+
+``normlab figure DIR`` checks ``DIR/mean_curves.csv`` and ``DIR/config.json`` first (one line,
+exit 2) and writes each picture through a temporary file.
+
+Every command (``reproduce``, ``sweep``, ``study``, ``figure``) takes SIGTERM (``kill``, a job
+scheduler's stop) as it takes Ctrl-C: it cleans up the same way (no temporary folder left beside
+``--out``, which stays as it was) and ends with one line and exit status 143 (128 + 15, as shells
+report SIGTERM); Ctrl-C gives 130 (128 + 2).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
 import sys
 from dataclasses import fields
 from pathlib import Path
@@ -38,7 +52,7 @@ from .experiments import (
     write_files,
 )
 
-__all__ = ["main", "build_parser", "EXIT_USAGE", "EXIT_FAILED", "EXIT_INTERRUPTED"]
+__all__ = ["main", "build_parser", "EXIT_USAGE", "EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_TERMINATED"]
 
 #: Exit status for bad flags, a bad config file or a bad output folder (nothing was computed).
 EXIT_USAGE = 2
@@ -46,6 +60,30 @@ EXIT_USAGE = 2
 EXIT_FAILED = 1
 #: Exit status after Ctrl-C (nothing was written to --out), as shells report SIGINT.
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM, handled as Ctrl-C is (nothing was written to --out): 128 + 15.
+EXIT_TERMINATED = 143
+
+
+class _Stop:
+    """Whether the KeyboardInterrupt being handled came from SIGTERM (see :func:`_on_sigterm`)."""
+
+    terminated = False
+
+
+def _on_sigterm(signum, frame) -> None:
+    """SIGTERM goes the way of Ctrl-C: to SIGINT's handler (a block that holds Ctrl-C back holds it too)."""
+    _Stop.terminated = True
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one is enough: cleaning up is not interrupted again
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signal.SIGINT, frame)
+    else:  # SIGINT ignored (a background job): stop all the same
+        raise KeyboardInterrupt
+
+
+def _stopped() -> tuple[str, int]:
+    """The word and the exit status for the KeyboardInterrupt being handled."""
+    return ("terminated", EXIT_TERMINATED) if _Stop.terminated else ("interrupted", EXIT_INTERRUPTED)
 
 
 class _UsageError(Exception):
@@ -157,10 +195,14 @@ def _config_from_args(args) -> ExperimentConfig:
         from .experiments import load_config
 
         return load_config(args.config)
+    from .config_files import DEFAULT_CONFIG_LIMITS
+
     names = {f.name for f in fields(ExperimentConfig)}
     values = {k: v for k, v in vars(args).items() if k in names}
     values["sensitive"] = not args.no_sensitive
-    return ExperimentConfig(**values)
+    cfg = ExperimentConfig(**values)
+    DEFAULT_CONFIG_LIMITS.check_experiment(cfg, flags=True)
+    return cfg
 
 
 def _say(message, command: str = "reproduce") -> None:
@@ -186,8 +228,9 @@ def reproduce(args) -> int:
             if executor is not None:
                 executor.close()
     except KeyboardInterrupt:
-        _say(f"interrupted; {str(out)!r} is left as it was")
-        return EXIT_INTERRUPTED
+        word, code = _stopped()
+        _say(f"{word}; {str(out)!r} is left as it was")
+        return code
 
 
 def _executor(scheduler, retries: int = 2):
@@ -258,7 +301,14 @@ def sweep(args) -> int:
     def say(message) -> None:
         _say(message, "sweep")
 
-    out = args.out
+    reported: set[str] = set()
+
+    def damaged(task, why: str) -> None:
+        if task.key not in reported:  # checked again by run_sweep: one line per task
+            reported.add(task.key)
+            say(f"task {task.key}: {why}; {'it would be recomputed' if args.dry_run else 'recomputing'}")
+
+    out, tasks, store = args.out, [], None
     try:
         try:
             from .checks import check_int
@@ -274,16 +324,11 @@ def sweep(args) -> int:
         except (ValueError, TypeError, OSError) as e:
             say(e)
             return EXIT_USAGE
-        tasks = plan_tasks(config)
         store = TaskStore(Path(args.out) / "tasks", config.digest)
-        stored = [t for t in tasks if store.meta(t) is not None]
         if args.dry_run:
-            from .cost import calibrate, estimate
-
-            costs = calibrate(config.points, args.calibration_steps)
-            plan = estimate(tasks, costs, {t.key for t in stored})
-            print(json.dumps({"points": len(config.points), **plan, "out": str(args.out)}, indent=1))
-            return 0
+            return _dry_run(config, store, args, damaged)
+        tasks = plan_tasks(config)  # bounded: load_sweep checked the counts against ConfigLimits
+        stored = [t for t in tasks if store.stored(t, damaged)]
         try:
             needed = args.scheduler is not None and len(stored) < len(tasks)  # nothing to compute, no cluster
             executor = _executor(args.scheduler, args.retries) if needed else None
@@ -298,7 +343,15 @@ def sweep(args) -> int:
 
                 bar = TaskBar(tasks, len(stored))
                 bar.skip(stored)
-            report = run_sweep(config, args.out, executor, on_task=bar, retries=args.retries, figure=not args.no_figure)
+            report = run_sweep(
+                config,
+                args.out,
+                executor,
+                on_task=bar,
+                retries=args.retries,
+                figure=not args.no_figure,
+                on_damaged=damaged,
+            )
         except KeyboardInterrupt:
             raise
         except BaseException as e:
@@ -313,10 +366,13 @@ def sweep(args) -> int:
             if executor is not None:
                 executor.close()
     except KeyboardInterrupt:
-        n = sum(store.meta(t) is not None for t in tasks) if "tasks" in locals() else 0
-        total = len(tasks) if "tasks" in locals() else 0
-        say(f"interrupted; {n} of {total} tasks are stored in {str(out)!r}: run the same command to compute the rest")
-        return EXIT_INTERRUPTED
+        word, code = _stopped()
+        if args.dry_run or not tasks:
+            say(f"{word}; nothing was computed or written")
+            return code
+        n = sum(store.meta(t) is not None for t in tasks)
+        say(f"{word}; {n} of {len(tasks)} tasks are stored in {str(out)!r}: run the same command to compute the rest")
+        return code
     if len(report["platforms"]) > 1:
         say(
             f"note: the tasks ran on {len(report['platforms'])} kinds of CPU ({'; '.join(report['platforms'])}); "
@@ -324,6 +380,26 @@ def sweep(args) -> int:
         )
     summary = {k: report[k] for k in ("tasks", "computed", "skipped")}
     print(json.dumps({**summary, "out": str(args.out), "grid": str(report["paths"]["grid"])}))
+    return 0
+
+
+def _dry_run(config, store, args, damaged) -> int:
+    """The plan's counts and a calibrated CPU-time estimate, by arithmetic: the plan is never built."""
+    import re
+
+    from .cost import calibrate, estimate
+    from .sweep import task_at
+
+    stored = []
+    names = sorted(os.listdir(store.folder)) if store.folder.is_dir() else []
+    for name in names:  # only the files that are there: as many as were stored, not as many as planned
+        m = re.fullmatch(r"t([0-9]{6,})\.npz", name)
+        task = task_at(config, int(m.group(1))) if m else None
+        if task is not None and task.key == name[:-4] and store.stored(task, damaged):
+            stored.append(task)
+    costs = calibrate(config.points, args.calibration_steps)
+    plan = estimate(config, costs, stored)
+    print(json.dumps({"points": len(config.points), **plan, "out": str(args.out)}, indent=1))
     return 0
 
 
@@ -359,6 +435,9 @@ def study(args) -> int:
         write_study(result, out, figures=not args.no_figures)
     except (ValueError, OSError) as e:
         return fail(str(e).splitlines()[0] if str(e) else type(e).__name__)
+    except KeyboardInterrupt:
+        word, code = _stopped()
+        return fail(word, code)
     if not result.sessions:
         return fail(f"no session file could be read under {str(folder)!r} (reasons in {out / 'study.json'})", 1)
     share = result.share["share"]
@@ -376,24 +455,44 @@ def _redraw(folder, out=None) -> dict:
 
 
 def figure(args) -> int:
+    """``normlab figure DIR``: its mean_curves.csv and config.json checked first (one line, exit 2)."""
     try:
         paths = _redraw(args.folder, args.out)
     except (ValueError, OSError) as e:
-        print(f"normlab figure: {e}", file=sys.stderr)
-        return 2
+        _say(e, "figure")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        word, code = _stopped()
+        _say(f"{word}; every picture is the old one or a whole new one", "figure")
+        return code
     print(json.dumps({k: str(v) for k, v in paths.items()}))
     return 0
 
 
 def main(argv=None) -> int:
+    """Run one command; SIGTERM is handled as Ctrl-C while it runs (exit 143; see the module docstring)."""
+    _Stop.terminated = False
+    try:
+        previous, installed = signal.signal(signal.SIGTERM, _on_sigterm), True
+    except (ValueError, OSError):  # not the main thread: the caller handles signals
+        previous, installed = None, False
+    try:
+        return _command(argv)
+    except KeyboardInterrupt:  # between a command's own handling and here (Ctrl-C while parsing, say)
+        word, code = _stopped()
+        _say(word)
+        return code
+    finally:
+        if installed:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _command(argv) -> int:
     try:
         args = build_parser().parse_args(argv)
     except _UsageError as e:
         _say(e)
         return EXIT_USAGE
-    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C while parsing
-        _say("interrupted")
-        return EXIT_INTERRUPTED
     if args.command == "reproduce":
         return reproduce(args)
     if args.command == "study":

@@ -123,19 +123,36 @@ def proxy_cost(task) -> float:
 _SIZES: dict[str, int] = {}
 
 
-def estimate(tasks, costs: dict[tuple, StepCost], stored: set[str] = frozenset()) -> dict:
-    """Counts and the CPU-time estimate (an upper bound in steps) of the tasks not yet stored, with the calibration."""
-    todo = [t for t in tasks if t.key not in stored]
-    seconds = sum(task_seconds(t, costs) for t in todo)
-    steps = sum(len(t.seeds) * t.config.episodes * t.config.max_steps for t in todo)
+def estimate(sweep, costs: dict[tuple, StepCost], stored=()) -> dict:
+    """Counts and the CPU-time estimate (an upper bound in steps) of the tasks not yet stored, with the calibration.
+
+    Counted from the settings of ``sweep`` (a :class:`~normlab.sweep_config.SweepConfig`) by
+    arithmetic, so its plan is never built; ``stored``: the tasks already stored (subtracted).
+    """
+    tasks = runs = steps = 0
+    seconds = 0.0
+    for cfg in sweep.points:
+        per_run = cfg.episodes * cfg.max_steps
+        for world in cfg.worlds:
+            cost = costs[cost_class(cfg, world)]
+            for teacher in cfg.teacher_labels():
+                tasks += -(-cfg.seeds // sweep.runs_per_task)
+                runs += cfg.seeds
+                steps += cfg.seeds * per_run
+                seconds += cfg.seeds * per_run * cost.per_step(instruct_share(cfg, teacher))
+    stored = list(stored)
+    for t in stored:
+        runs -= len(t.seeds)
+        steps -= len(t.seeds) * t.config.episodes * t.config.max_steps
+        seconds -= task_seconds(t, costs)
     return {
-        "tasks": len(tasks),
-        "stored": len(tasks) - len(todo),
-        "to_compute": len(todo),
-        "runs": sum(len(t.seeds) for t in todo),
+        "tasks": tasks,
+        "stored": len(stored),
+        "to_compute": tasks - len(stored),
+        "runs": runs,
         "run_steps_at_most": steps,
-        "cpu_seconds_estimate": round(seconds, 1),
-        "cpu_hours_estimate": round(seconds / 3600, 3),
+        "cpu_seconds_estimate": round(max(seconds, 0.0), 1),
+        "cpu_hours_estimate": round(max(seconds, 0.0) / 3600, 3),
         "calibration": [
             {
                 **{k: v for k, v in asdict(c).items() if not k.endswith("_seconds")},

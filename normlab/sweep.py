@@ -7,7 +7,8 @@ its seed indices, so :func:`run_task` gives the same arrays wherever and in what
 runs (run i of a condition uses ``default_rng([seed, i])``, and a run's numbers do not depend on
 its batch). :func:`run_sweep` sends the tasks to an executor (:mod:`normlab.cluster`: in-process
 or Dask), stores each result in ``OUT/tasks/`` the moment it arrives (one file per task, written
-atomically: :mod:`normlab.sweep_store`), skips tasks already stored, and when every task is there
+atomically: :mod:`normlab.sweep_store`), skips tasks already stored (once verified:
+:mod:`normlab.task_file`; a damaged one is computed again), and when every task is there
 writes the results (:mod:`normlab.sweep_results`). The output folder::
 
     sweep.json             the normalised sweep (its identity: another sweep is refused here)
@@ -23,7 +24,7 @@ from __future__ import annotations
 import os
 import socket
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from .experiments import ExperimentConfig, ExperimentResult, run_runs
@@ -41,6 +42,8 @@ from .sweep_store import (
 __all__ = [
     "Task",
     "plan_tasks",
+    "iter_tasks",
+    "task_at",
     "run_task",
     "TaskStore",
     "prepare_folder",
@@ -69,16 +72,40 @@ class Task:
         return f"t{self.index:06d}"
 
 
-def plan_tasks(sweep: SweepConfig) -> list[Task]:
-    """Every task of the sweep, in the order of the result files: point, world, teacher, seeds."""
-    tasks = []
+def iter_tasks(sweep: SweepConfig) -> Iterator[Task]:
+    """Every task of the sweep, one at a time, in the order of the result files: point, world, teacher, seeds."""
+    index = 0
     for p, cfg in enumerate(sweep.points):
         for world in cfg.worlds:
             for teacher in cfg.teacher_labels():
                 for start in range(0, cfg.seeds, sweep.runs_per_task):
                     seeds = tuple(range(start, min(start + sweep.runs_per_task, cfg.seeds)))
-                    tasks.append(Task(len(tasks), p, world, teacher, seeds, cfg))
-    return tasks
+                    yield Task(index, p, world, teacher, seeds, cfg)
+                    index += 1
+
+
+def plan_tasks(sweep: SweepConfig) -> list[Task]:
+    """Every task of the sweep as a list (:func:`iter_tasks`)."""
+    return list(iter_tasks(sweep))
+
+
+def task_at(sweep: SweepConfig, index: int) -> Task | None:
+    """Task number ``index`` of the plan, found by arithmetic (nothing else is planned); None past the end."""
+    if index < 0:
+        return None
+    rpt = sweep.runs_per_task
+    first = 0
+    for p, cfg in enumerate(sweep.points):
+        per_condition = -(-cfg.seeds // rpt)
+        teachers = cfg.teacher_labels()
+        n = len(cfg.worlds) * len(teachers) * per_condition
+        if index < first + n:
+            condition, chunk = divmod(index - first, per_condition)
+            world, teacher = cfg.worlds[condition // len(teachers)], teachers[condition % len(teachers)]
+            seeds = tuple(range(chunk * rpt, min((chunk + 1) * rpt, cfg.seeds)))
+            return Task(index, p, world, teacher, seeds, cfg)
+        first += n
+    return None
 
 
 def _on_dask_worker() -> bool:
@@ -171,6 +198,12 @@ def _is_executor(obj) -> bool:
     return isinstance(obj, (InProcess, DaskExecutor))
 
 
+def _warn_damaged(task: Task, why: str) -> None:
+    import warnings
+
+    warnings.warn(f"task {task.key}: {why}; recomputing", stacklevel=3)
+
+
 def run_sweep(
     sweep: SweepConfig,
     out,
@@ -178,6 +211,7 @@ def run_sweep(
     on_task: Callable[[Task, dict, int, int], None] | None = None,
     retries: int = 2,
     figure: bool = True,
+    on_damaged: Callable[[Task, str], None] | None = None,
 ) -> dict:
     """Compute the tasks not yet in ``out/tasks``, store each as it finishes, then write the results.
 
@@ -189,6 +223,8 @@ def run_sweep(
         on_task: called after each task is stored with (task, its metadata, tasks done, tasks in all).
         retries: attempts after a task raises (Dask; a lost worker is handled by the scheduler).
         figure: also draw ``grid.png``.
+        on_damaged: called with (task, why) for a stored task file that cannot be trusted (damaged or
+            edited: :mod:`normlab.task_file`), which is then recomputed; by default a warning.
 
     Returns the paths of the result files, the counts of tasks computed and skipped, and the kinds
     of CPU the tasks ran on (numbers agree bit for bit within one kind; see the README). An
@@ -200,7 +236,9 @@ def run_sweep(
     out = prepare_folder(out, sweep)
     store = TaskStore(out / "tasks", sweep.digest)
     tasks = plan_tasks(sweep)
-    todo = [t for t in tasks if store.meta(t) is None]
+    if on_damaged is None:
+        on_damaged = _warn_damaged
+    todo = [t for t in tasks if not store.stored(t, on_damaged)]
     t0 = time.perf_counter()
     executor = scheduler if _is_executor(scheduler) else open_executor(scheduler, retries)
     done = len(tasks) - len(todo)

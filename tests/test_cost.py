@@ -23,7 +23,7 @@ def test_the_bound_is_runs_times_steps_times_the_mixed_step_cost():
     assert task_seconds(tasks[0], costs) == pytest.approx(5 * 2 * 10 * (0.25 * 0.004 + 0.75 * 0.001))
     p = 1 / (1 + math.exp(-2.0))  # the learner-sensitive teacher starts instructing at sigmoid(bias)
     assert instruct_share(sweep.points[1], "sensitive") == pytest.approx(p)
-    plan = estimate(tasks, costs, stored={tasks[0].key})
+    plan = estimate(sweep, costs, stored=[tasks[0]])
     assert (plan["tasks"], plan["stored"], plan["to_compute"], plan["runs"]) == (2, 1, 1, 5)
     assert plan["cpu_seconds_estimate"] == pytest.approx(round(100 * (p * 0.004 + (1 - p) * 0.001), 1))
 

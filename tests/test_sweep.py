@@ -43,7 +43,14 @@ def files(folder) -> dict:
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40)
+    cluster = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
+        silence_logs=40,
+    )
     c = Client(cluster, timeout=TIMEOUT)
     c.wait_for_workers(2, timeout=TIMEOUT)
     yield c
