@@ -421,21 +421,30 @@ def test_nothing_listening_is_said_so(monkeypatch):
         open_executor(f"tcp://127.0.0.1:{port}")
 
 
-def test_a_local_cluster_listens_on_loopback_only():
+def _listening() -> set:
     import psutil
 
+    me = psutil.Process()
+    found = set()
+    for proc in [me, *me.children(recursive=True)]:
+        try:
+            found |= {(proc.pid, c.laddr) for c in proc.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+        except psutil.Error:  # a child that just ended
+            pass
+    return found
+
+
+def test_a_local_cluster_listens_on_loopback_only():
     from normlab.cluster import open_executor
 
+    before = _listening()  # other tests' servers, if any, are not the cluster's
     executor = open_executor("local:1")
     try:
         assert executor.client.scheduler.address.startswith("tcp://127.0.0.1:")
         assert "127.0.0.1" in executor.client.dashboard_link
-        me = psutil.Process()
-        listening = []
-        for proc in [me, *me.children(recursive=True)]:
-            listening += [c.laddr for c in proc.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
-        assert len(listening) >= 3  # the scheduler, its dashboard, a worker (and its nanny)
-        assert {a.ip for a in listening} <= {"127.0.0.1", "::1"}, listening
+        opened = _listening() - before
+        assert len(opened) >= 3, opened  # the scheduler, its dashboard, the worker (and its nanny)
+        assert {addr.ip for _, addr in opened} <= {"127.0.0.1", "::1"}, opened
     finally:
         executor.close()
 
