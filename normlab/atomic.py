@@ -28,26 +28,32 @@ __all__ = ["deferred_interrupts", "atomic_write_text", "StagedDirectory", "stage
 
 
 class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_interrupts():``
-    """Hold back SIGINT inside the block; deliver it (to the previous handler) at its end.
+    """Hold back SIGINT (and SIGTERM, where Python handles it) inside the block; deliver it at its end.
 
-    Only the main thread receives signals, so elsewhere (and where signals cannot be handled)
-    this is a plain block. Blocks nest: an inner block hands a held-back interrupt to the outer one.
+    SIGTERM is held only when a Python handler is installed for it (``normlab``'s command line
+    turns it into the same clean stop as Ctrl-C); with the default action it still ends the
+    process at once. Only the main thread receives signals, so elsewhere (and where signals
+    cannot be handled) this is a plain block. Blocks nest: an inner block hands a held-back
+    signal to the outer one. The first signal received is the one delivered.
     """
 
-    __slots__ = ("_previous", "_received", "_active")
+    __slots__ = ("_previous", "_received")
 
     def __enter__(self) -> deferred_interrupts:
         self._received = None
-        self._active = False
+        self._previous = {}
         if threading.current_thread() is not threading.main_thread():
             return self
-        try:
-            previous = signal.signal(signal.SIGINT, self._hold)
-        except (ValueError, OSError, RuntimeError):  # no signal support here
-            return self
-        # None: installed outside Python; Python's own handler is the nearest equivalent
-        self._previous = signal.default_int_handler if previous is None else previous
-        self._active = True
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            try:
+                current = signal.getsignal(signum)
+                if signum == signal.SIGTERM and not callable(current):
+                    continue
+                previous = signal.signal(signum, self._hold)
+            except (ValueError, OSError, RuntimeError, AttributeError):  # no signal support here
+                continue
+            # None: installed outside Python; Python's own handler is the nearest equivalent
+            self._previous[signum] = signal.default_int_handler if previous is None else previous
         return self
 
     def _hold(self, signum, frame) -> None:
@@ -55,15 +61,15 @@ class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_i
             self._received = (signum, frame)
 
     def __exit__(self, *exc) -> None:
-        if not self._active:
-            return
-        previous = self._previous
-        signal.signal(signal.SIGINT, previous)
+        for signum, previous in self._previous.items():
+            signal.signal(signum, previous)
         if self._received is not None:
+            signum = self._received[0]
+            previous = self._previous[signum]
             if callable(previous):
                 previous(*self._received)  # default_int_handler raises KeyboardInterrupt here
             elif previous == signal.SIG_DFL:
-                signal.raise_signal(signal.SIGINT)
+                signal.raise_signal(signum)
 
 
 def resolve_target(path: Path) -> Path:
@@ -193,7 +199,8 @@ class StagedDirectory:
             self.discard()
             raise
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            with deferred_interrupts():  # an interrupt here would leave the hidden old folder behind
+                shutil.rmtree(old, ignore_errors=True)
         return self.out
 
     def discard(self) -> None:

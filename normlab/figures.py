@@ -253,12 +253,13 @@ FLOORS: tuple[tuple[str, str, str], ...] = (
 
 def violation_floors_of(world: str, preset: str | None = None) -> dict[str, float]:
     """The floors drawn in a world's violation panel: :func:`normlab.diagnostics.violation_floors`
-    of the paper world ``world`` (the scripts' violation definition under the reference preset)."""
+    of the world named ``world`` (a paper world or a sweep's ``rooms-RxC``; the scripts' violation
+    definition under the reference preset)."""
     from .diagnostics import violation_floors
-    from .worlds import paper_world
+    from .worlds import named_world
 
     definition = "scripts" if preset == "reference" else "paper"
-    return violation_floors(paper_world(world), definition=definition)
+    return violation_floors(named_world(world), definition=definition)
 
 
 def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):

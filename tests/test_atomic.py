@@ -108,3 +108,22 @@ def test_staged_directory_may_refuse_to_replace(tmp_path):
     with pytest.raises(ValueError, match="not replacing"):
         staged_directory(tmp_path / "out", may_replace=refuse)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_sigterm_with_a_python_handler_is_held_back_like_ctrl_c():
+    """The CLI turns SIGTERM into a clean stop; inside a commit it waits for the block's end."""
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt
+
+    before = signal.signal(signal.SIGTERM, stop)
+    try:
+        done = []
+        with pytest.raises(KeyboardInterrupt):
+            with deferred_interrupts():
+                os.kill(os.getpid(), signal.SIGTERM)
+                done.append("the block ran to its end")
+        assert done == ["the block ran to its end"]
+        assert signal.getsignal(signal.SIGTERM) is stop
+    finally:
+        signal.signal(signal.SIGTERM, before)

@@ -132,3 +132,12 @@ def test_figure2_draws_the_violation_floors():
     bare = figures.plot_figure2(SHIPPED, floors=False)
     assert not any(ln.get_gid() for ax in bare.axes for ln in ax.lines)
     plt.close(bare)
+
+
+def test_floors_of_a_sweeps_generated_world():
+    """normlab figure draws every sweep point, rooms-RxC worlds included (their floors by name)."""
+    rooms6 = figures.violation_floors_of("rooms-6x6")
+    assert rooms6 == pytest.approx(figures.violation_floors_of("6x6"))  # rooms-6x6 is the 6x6's map
+    assert set(figures.violation_floors_of("rooms-9x9")) == set(rooms6)
+    with pytest.raises(ValueError, match="unknown world 'moon'"):
+        figures.violation_floors_of("moon")
