@@ -211,6 +211,24 @@ class TeachingSession:
         self._lock = threading.RLock()  # one step at a time, whichever thread calls (see _serialised)
         self.reset()
 
+    def __deepcopy__(self, memo) -> TeachingSession:
+        """An independent copy (with its own lock: a lock is not copied, nor shared)."""
+        new = object.__new__(type(self))
+        memo[id(self)] = new
+        with self._lock:
+            state = {k: v for k, v in self.__dict__.items() if k != "_lock"}
+            new.__dict__.update(copy.deepcopy(state, memo))
+        new._lock = threading.RLock()
+        return new
+
+    def __getstate__(self) -> dict:
+        """Pickling keeps everything but the lock (a new one is made on unpickling)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_lock"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
+
     # -- state -------------------------------------------------------------------------------------
     @_serialised
     def reset(self) -> None:

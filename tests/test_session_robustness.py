@@ -548,3 +548,16 @@ def test_the_lock_is_the_sessions_own():
     s.undo()  # adopts a replayed session, keeps its own lock
     s.restore(other.to_json())
     assert s._lock is lock
+
+
+def test_a_copied_or_pickled_session_has_its_own_lock_and_goes_on_alike():
+    import copy
+    import pickle
+
+    s = small()
+    for twin in (copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
+        assert twin._lock is not s._lock and twin.to_json() == s.to_json()
+        twin.instruct(nl.Action.RIGHT)
+        assert twin.n_steps == s.n_steps + 1
+    s.instruct(nl.Action.RIGHT)
+    assert s.to_json() == twin.to_json()
