@@ -20,7 +20,7 @@ import numpy as np
 
 from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .feedback import Evaluation, Feedback, Instruction
-from .planning import as_weights
+from .planning import as_weights, as_weights_np
 from .worlds import Action, GridWorld, World
 
 __all__ = ["StateAbstraction", "block_abstraction"]
@@ -93,8 +93,12 @@ class StateAbstraction:
         return Evaluation(k, a, feedback.value)
 
     def lift_weights(self, weights):
-        """Abstract weights (..., F) as ground weights (..., F): the same reward on features."""
+        """Abstract weights (..., F) as ground weights (..., F), a torch tensor: the same reward on features."""
         return as_weights(weights, self.ground.n_features)
+
+    def lift_weights_np(self, weights) -> np.ndarray:
+        """:meth:`lift_weights` as a numpy array, without importing torch (for weights not already a tensor)."""
+        return as_weights_np(weights, self.ground.n_features)
 
     def lift_values(self, values):
         """Per-abstract-state values (..., K) spread to ground states (..., S)."""

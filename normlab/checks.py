@@ -14,6 +14,7 @@ catch.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -23,6 +24,7 @@ __all__ = [
     "ArgumentTypeError",
     "is_int",
     "is_number",
+    "is_tensor",
     "check_int",
     "check_number",
     "check_probability",
@@ -40,6 +42,16 @@ class ArgumentTypeError(TypeError, ValueError):
 def is_int(value) -> bool:
     """Whether ``value`` is a Python or numpy integer (bools are not)."""
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def is_tensor(value) -> bool:
+    """True if ``value`` is a torch tensor, without importing torch.
+
+    A value can only be a tensor once torch is imported, so while torch is not in ``sys.modules``
+    the answer is False and torch stays unloaded (``import normlab`` does not import it).
+    """
+    torch = sys.modules.get("torch")
+    return torch is not None and isinstance(value, torch.Tensor)
 
 
 def is_number(value) -> bool:

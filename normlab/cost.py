@@ -19,6 +19,7 @@ at the cost of a run's first steps (on the 6x6, within 5% of its later steps).
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import asdict, dataclass
 
@@ -78,15 +79,16 @@ def calibrate(configs, steps: int = 20) -> dict[tuple, StepCost]:
     evaluation (episodes that reach the goal end early; the step count is what was measured).
     """
     import numba
-    import torch
 
     classes = {}
     for cfg in configs:
         for world in cfg.worlds:
             classes.setdefault(cost_class(cfg, world), (cfg, world))
-    threads = numba.get_num_threads(), torch.get_num_threads()
+    torch = sys.modules.get("torch")  # the runs measured never use torch: set its threads only if loaded
+    threads = numba.get_num_threads(), torch.get_num_threads() if torch is not None else None
     numba.set_num_threads(1)
-    torch.set_num_threads(1)
+    if torch is not None:
+        torch.set_num_threads(1)
     try:
         for label in ("1", "0"):  # compile (or load) both update kernels before timing
             _measure(ExperimentConfig(worlds=("3x3",), seeds=1), "3x3", label, 2)
@@ -98,7 +100,8 @@ def calibrate(configs, steps: int = 20) -> dict[tuple, StepCost]:
         return out
     finally:
         numba.set_num_threads(threads[0])
-        torch.set_num_threads(threads[1])
+        if torch is not None:
+            torch.set_num_threads(threads[1])
 
 
 def task_seconds(task, costs: dict[tuple, StepCost]) -> float:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .learning import LearnerConfig, fast_plan
-from .metrics import check_policy
+from .metrics import check_policy_np
 from .planning import hard_value_iteration
 from .teachers import DemonstrationTeacher, EvaluativeTeacher
 from .training import TrainingRun
@@ -87,7 +87,7 @@ def per_state_violations(policy, world: World, violating_features=None, definiti
     :func:`normlab.violation_rate` (``definition="scripts"`` also counts STAY and wall bumps);
     the entries sum to the violation rate.
     """
-    pi = check_policy(policy, world).detach().numpy()
+    pi = check_policy_np(policy, world)
     if definition not in ("paper", "scripts"):
         raise ValueError(f"definition must be 'paper' or 'scripts', got {definition!r}")
     trans = world.transitions_np

@@ -372,7 +372,7 @@ def _train_conditions(cfg, name, world, ground, parts, progress=None) -> list[Co
         start += len(seeds)
         ggs = gpv = None
         if abst is not None:
-            pairs = [_ground_metrics(ground, abst.lift_weights(r.weights).numpy(), cfg) for r in chunk]
+            pairs = [_ground_metrics(ground, abst.lift_weights_np(r.weights), cfg) for r in chunk]
             ggs = tuple(p[0] for p in pairs)
             gpv = tuple(p[1] for p in pairs)
         out.append(ConditionResult(name, lab, chunk, ggs, gpv))

@@ -12,7 +12,9 @@ grad log pi(a|s) * clip(f / pi(a|s), -1, 1) (the authors' scripts:
 
 Two backends compute the same updates: ``"torch"`` differentiates Algorithm 1
 with autograd (the reference), ``"fast"`` uses the exact analytic gradient in
-:mod:`normlab.kernels` (deterministic worlds only, about 10x faster).
+:mod:`normlab.kernels` (deterministic worlds only, about 10x faster). The fast backend never
+imports torch; the torch backend and the torch-typed API (:attr:`Learner.plan`, the losses)
+import it when first used.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``N`` feedback items.
 """
@@ -21,18 +23,20 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-import torch
 
 from . import kernels
 from .atomic import deferred_interrupts
 from .checks import ArgumentTypeError, check_choice, check_int, check_number, check_world
 from .episode import masked_argmax
 from .feedback import Evaluation, Feedback, Instruction
-from .planning import Plan, as_weights, check_finite_plan, check_planner_params, soft_value_iteration
+from .planning import Plan, as_weights_np, check_finite_plan, check_planner_params, soft_value_iteration
 from .worlds import World
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = [
     "LearnerConfig",
@@ -98,6 +102,8 @@ class LearnerStep:
 
 def instruction_nll(log_policy: torch.Tensor, states, actions) -> torch.Tensor:
     """Mean -log pi(a|s) over N pairs: log_policy (..., S, A), states/actions (N,) -> (...)."""
+    import torch
+
     s = torch.as_tensor(states, dtype=torch.long)
     a = torch.as_tensor(actions, dtype=torch.long)
     return -log_policy[..., s, a].mean(-1)
@@ -111,6 +117,8 @@ def evaluation_pseudo_loss(
     f' = f for ``"paper"``, clip(f / pi(a|s), -1, 1) for ``"clipped_ratio"``
     (pi held constant). log_policy (..., S, A) -> (...).
     """
+    import torch
+
     lp = log_policy[..., state, action]
     f = torch.as_tensor(value, dtype=lp.dtype)
     if scaling == "clipped_ratio":
@@ -123,6 +131,8 @@ def clipped_ratio(f: torch.Tensor, p: torch.Tensor) -> torch.Tensor:
 
     The kernels' ``evaluation_update_one`` computes the same, so both backends accept the same inputs.
     """
+    import torch
+
     positive = p > 0
     ratio = torch.where(positive, f / torch.where(positive, p, torch.ones_like(p)), torch.sign(f))
     return ratio.clamp(-1.0, 1.0)
@@ -136,7 +146,7 @@ def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iter
     """
     check_world(world)
     check_planner_params(beta, gamma, iterations)
-    w = as_weights(weights, world.n_features).detach().numpy()
+    w = as_weights_np(weights, world.n_features)
     if w.ndim != 2:
         raise ValueError(f"weights must have shape (B, F) = (B, {world.n_features}), got {w.shape}")
     return _fast_plan(world, np.ascontiguousarray(w, dtype=np.float64), beta, gamma, iterations)
@@ -239,7 +249,7 @@ class Learner:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if not isinstance(self.rng, np.random.Generator):
             raise ArgumentTypeError(f"rng must be a numpy Generator, got {type(self.rng).__name__}")
-        w0 = np.zeros(world.n_features) if weights is None else as_weights(weights, world.n_features).detach().numpy()
+        w0 = np.zeros(world.n_features) if weights is None else as_weights_np(weights, world.n_features)
         if w0.ndim != 1:
             raise ValueError(f"initial weights must have shape (F,) = ({world.n_features},), got {w0.shape}")
         self._initial = np.array(w0, dtype=np.float64)
@@ -252,6 +262,7 @@ class Learner:
         self._buffer: list[Instruction] = []
         self._history: list[LearnerStep] = []
         self._plan_cache = None
+        self._policy_cache = None
 
     @property
     def weights(self) -> np.ndarray:
@@ -270,13 +281,15 @@ class Learner:
 
     @property
     def plan(self) -> Plan:
-        """The plan under the current w (torch tensors, no graph)."""
+        """The plan under the current w (torch tensors, no graph; imports torch)."""
         if self._plan_cache is None:
             self._plan_cache = self.plan_for(self._w)
         return self._plan_cache
 
     def plan_for(self, weights: np.ndarray) -> Plan:
         """The plan under weights (F,) with this learner's backend and config; changes nothing."""
+        import torch
+
         c = self.config
         w = np.array(weights, dtype=np.float64)
         if self.backend == "fast":
@@ -287,10 +300,21 @@ class Learner:
         with torch.no_grad():
             return soft_value_iteration(self.world, torch.from_numpy(w), c.beta, c.gamma, c.iterations)
 
+    def policy_for(self, weights: np.ndarray) -> np.ndarray:
+        """(S, A) the policy of :meth:`plan_for` as numpy; the fast backend computes it without torch."""
+        if self.backend == "fast":
+            c = self.config
+            w = np.array(weights, dtype=np.float64)
+            return _fast_plan(self.world, w[None], c.beta, c.gamma, c.iterations)["policy"][0]
+        return self.plan_for(weights).policy.numpy()
+
     @property
     def policy(self) -> np.ndarray:
         """(S, A) the current softmax policy."""
-        return self.plan.policy.numpy()
+        if self._policy_cache is None:
+            cached = self._plan_cache
+            self._policy_cache = cached.policy.numpy() if cached is not None else self.policy_for(self._w)
+        return self._policy_cache
 
     def propose(self, state: int) -> int:
         """The action the robot would take in ``state`` (masked argmax of its policy)."""
@@ -354,8 +378,14 @@ class Learner:
             )
         return new_w
 
-    def commit(self, pending: PendingUpdate, new_w: np.ndarray, plan: Plan | None = None) -> LearnerStep:
-        """Make a prepared update take effect with the new weights ``new_w`` (F,), all at once."""
+    def commit(
+        self, pending: PendingUpdate, new_w: np.ndarray, plan: Plan | None = None, policy: np.ndarray | None = None
+    ) -> LearnerStep:
+        """Make a prepared update take effect with the new weights ``new_w`` (F,), all at once.
+
+        ``plan`` (:meth:`plan_for`) or ``policy`` (:meth:`policy_for`) of ``new_w``, if given, is kept
+        so that it is not computed again.
+        """
         if pending.history_length != len(self._history):
             raise RuntimeError("this update was prepared for an older state of the learner")
         if pending.rng_state_after is not None and self.rng.bit_generator.state != pending.rng_state:
@@ -370,6 +400,7 @@ class Learner:
             self._w = new_w
             self._buffer = pending.buffer
             self._plan_cache = plan
+            self._policy_cache = policy
             self._history.append(step)
         return step
 
@@ -390,6 +421,8 @@ class Learner:
                 int(c.instruction_steps),
             )
             return w
+        import torch
+
         w = torch.tensor(self._w, requires_grad=True)
         for _ in range(c.instruction_steps):
             plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
@@ -418,6 +451,8 @@ class Learner:
                 mode,
             )
             return w
+        import torch
+
         w = torch.tensor(self._w, requires_grad=True)
         plan = soft_value_iteration(self.world, w, c.beta, c.gamma, c.iterations)
         loss = evaluation_pseudo_loss(plan.log_policy, fb.state, fb.action, fb.value, c.evaluation_scaling)

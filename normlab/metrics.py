@@ -2,7 +2,9 @@
 
 Both take a stochastic policy (..., S, A), any leading batch dimensions, and
 return one number per policy (...,) in [0, 1]. They accept torch tensors or
-numpy arrays and return the same kind.
+numpy arrays and return the same kind. They compute with torch, imported on first call (not
+with the module); :func:`check_policy_np` checks a policy without torch, for the kernels' metrics
+(:func:`normlab.training.kernel_metrics`).
 
 Shape letters: ``S`` states, ``A`` actions, ``...`` batch of runs.
 """
@@ -10,19 +12,22 @@ Shape letters: ``S`` states, ``A`` actions, ``...`` batch of runs.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-import torch
 
-from .checks import ArgumentTypeError, check_choice, check_int, check_world
+from .checks import ArgumentTypeError, check_choice, check_int, check_world, is_tensor
 from .worlds import World
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = [
     "goal_success",
     "violation_rate",
     "markov_chain",
     "check_policy",
+    "check_policy_np",
     "ROW_SUM_TOLERANCE",
     "ViolationDefinition",
 ]
@@ -36,31 +41,55 @@ ROW_SUM_TOLERANCE = 1e-6
 
 def check_policy(policy, world: World) -> torch.Tensor:
     """The policy as a float tensor (..., S, A), checked against the world: finite, >= 0, rows summing to 1."""
+    import torch
+
     check_world(world)
-    if isinstance(policy, torch.Tensor):
-        pi = policy
-    else:
-        try:
-            pi = torch.as_tensor(np.asarray(policy, dtype=np.float64))
-        except (TypeError, ValueError, OverflowError):
-            raise ArgumentTypeError(f"policy must be numbers of shape (..., S, A), got {policy!r:.80}") from None
-    if not pi.is_floating_point():
-        pi = pi.to(torch.float64)
+    if is_tensor(policy):
+        pi = policy if policy.is_floating_point() else policy.to(torch.float64)
+        _check_rows(pi, pi.detach().sum(-1, dtype=torch.float64), bool(torch.isfinite(pi).all()), world)
+        return pi
+    pi = _float64_policy(policy)
+    _check_rows(pi, pi.sum(-1, dtype=np.float64), bool(np.isfinite(pi).all()), world)
+    return torch.as_tensor(pi if min(pi.strides, default=0) >= 0 else pi.copy())  # torch takes no negative strides
+
+
+def check_policy_np(policy, world: World) -> np.ndarray:
+    """The policy as a numpy array (..., S, A), checked as :func:`check_policy` checks it.
+
+    The same values as ``check_policy(policy, world).detach().cpu().numpy()`` (a list or array
+    becomes float64, a float tensor keeps its dtype) and the same errors; torch is not imported for
+    anything that is not already a tensor.
+    """
+    if is_tensor(policy):
+        return check_policy(policy, world).detach().cpu().numpy()
+    check_world(world)
+    pi = _float64_policy(policy)
+    _check_rows(pi, pi.sum(-1, dtype=np.float64), bool(np.isfinite(pi).all()), world)
+    return pi
+
+
+def _float64_policy(policy) -> np.ndarray:
+    try:
+        return np.asarray(policy, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise ArgumentTypeError(f"policy must be numbers of shape (..., S, A), got {policy!r:.80}") from None
+
+
+def _check_rows(pi, sums, finite: bool, world: World) -> None:
+    """ValueError unless ``pi`` (numpy or torch) is (..., S, A), finite, >= 0, with rows (``sums``) summing to 1."""
     if pi.ndim < 2 or tuple(pi.shape[-2:]) != (world.n_states, world.n_actions):
         raise ValueError(
             f"policy must have shape (..., S, A) = (..., {world.n_states}, {world.n_actions}), got {tuple(pi.shape)}"
         )
-    if not bool(torch.isfinite(pi).all()) or bool((pi < 0).any()):
+    if not finite or bool((pi < 0).any()):
         raise ValueError("policy must hold finite, non-negative probabilities")
-    sums = pi.detach().sum(-1, dtype=torch.float64)
-    err = (sums - 1.0).abs()
-    if err.numel() and float(err.max()) > ROW_SUM_TOLERANCE:
+    err = abs(sums - 1.0)
+    if err.size and float(err.max()) > ROW_SUM_TOLERANCE:
         idx = np.unravel_index(int(err.argmax()), tuple(err.shape))
         where = ", ".join(str(int(i)) for i in idx)
         raise ValueError(
             f"policy must be stochastic (every row pi(.|s) sums to 1), but row [{where}] sums to {float(sums[idx]):.9g}"
         )
-    return pi
 
 
 def markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = True) -> torch.Tensor:
@@ -73,6 +102,8 @@ def markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = Tru
 
 
 def _markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = True) -> torch.Tensor:
+    import torch
+
     trans = world.transitions.to(policy.dtype)
     chain = torch.einsum("...sa,saz->...sz", policy, trans)
     if absorbing_goals:
@@ -83,7 +114,7 @@ def _markov_chain(policy: torch.Tensor, world: World, absorbing_goals: bool = Tr
 
 
 def _back(x: torch.Tensor, like):
-    return x if isinstance(like, torch.Tensor) else x.detach().cpu().numpy()
+    return x if is_tensor(like) else x.detach().cpu().numpy()
 
 
 def goal_success(policy, world: World, horizon: int | None = None):
@@ -101,6 +132,8 @@ def goal_success(policy, world: World, horizon: int | None = None):
     Returns:
         (...,) scores in [0, 1], torch or numpy like ``policy``.
     """
+    import torch
+
     pi = check_policy(policy, world)
     if horizon is None:
         horizon = world.n_states
@@ -138,6 +171,8 @@ def violation_rate(
     Returns:
         (...,) rates in [0, 1], torch or numpy like ``policy``.
     """
+    import torch
+
     pi = check_policy(policy, world)
     check_choice(definition, "definition", ("paper", "scripts"))
     trans = world.transitions.to(pi.dtype)

@@ -13,18 +13,25 @@ convergence test. Everything is a pure torch function of the weights, so
 ``torch.autograd`` differentiates the plan with respect to w, and any leading
 batch dimensions of the weights (..., F) are carried through to (..., S, A).
 
+torch is imported by these functions when first called, not with the module: ``import normlab``
+and the fast backend (:mod:`normlab.kernels`) never load it. :func:`as_weights_np` checks
+weights as :func:`as_weights` does without torch.
+
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``...`` batch of runs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
-from .checks import ArgumentTypeError, check_int, check_number, check_world
+from .checks import ArgumentTypeError, check_int, check_number, check_world, is_tensor
 from .worlds import World
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = [
     "Plan",
@@ -32,6 +39,7 @@ __all__ = [
     "softmax_value_iteration_tensors",
     "hard_value_iteration",
     "as_weights",
+    "as_weights_np",
     "check_planner_params",
     "check_finite_plan",
     "reward_of",
@@ -74,24 +82,50 @@ def as_weights(weights, n_features: int) -> torch.Tensor:
     Lists and numpy arrays become float64; float torch tensors keep their dtype
     (and their autograd graph). Raises on a wrong last dimension or NaN/inf.
     """
-    if isinstance(weights, torch.Tensor):
+    import torch
+
+    if is_tensor(weights):
         w = weights if weights.is_floating_point() else weights.to(torch.float64)
     else:
-        try:
-            w = torch.as_tensor(np.asarray(weights, dtype=np.float64))
-        except (TypeError, ValueError, OverflowError):
-            raise ArgumentTypeError(
-                f"weights must be numbers of shape (..., {n_features}), got {weights!r:.80}"
-            ) from None
-    if w.ndim == 0 or w.shape[-1] != n_features:
-        raise ValueError(f"weights must have shape (..., F) with F = {n_features}, got {tuple(w.shape)}")
-    if not bool(torch.isfinite(w).all()):
-        raise ValueError(f"weights must be finite, got {w.detach().cpu().numpy()!r:.200}")
+        w = _float64_weights(weights, n_features)
+        w = torch.as_tensor(w if min(w.strides, default=0) >= 0 else w.copy())  # torch takes no negative strides
+    _check_weights(w.shape, bool(torch.isfinite(w).all()), w, n_features)
     return w
+
+
+def as_weights_np(weights, n_features: int) -> np.ndarray:
+    """Weights as a numpy array of shape (..., F), checked as :func:`as_weights` checks them.
+
+    The same values as ``as_weights(weights, n_features).detach().numpy()`` (lists and arrays
+    become float64, a float tensor keeps its dtype) and the same errors, but torch is not
+    imported for anything that is not already a tensor: the fast backend's entry check.
+    """
+    if is_tensor(weights):
+        return as_weights(weights, n_features).detach().cpu().numpy()
+    w = _float64_weights(weights, n_features)
+    _check_weights(w.shape, bool(np.isfinite(w).all()), w, n_features)
+    return w
+
+
+def _float64_weights(weights, n_features: int) -> np.ndarray:
+    try:
+        return np.asarray(weights, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise ArgumentTypeError(f"weights must be numbers of shape (..., {n_features}), got {weights!r:.80}") from None
+
+
+def _check_weights(shape, finite: bool, w, n_features: int) -> None:
+    if len(shape) == 0 or shape[-1] != n_features:
+        raise ValueError(f"weights must have shape (..., F) with F = {n_features}, got {tuple(shape)}")
+    if not finite:
+        values = w.detach().cpu().numpy() if is_tensor(w) else w
+        raise ValueError(f"weights must be finite, got {values!r:.200}")
 
 
 def reward_of(world: World, weights) -> torch.Tensor:
     """R(s) = w . phi(s): weights (..., F) -> reward (..., S)."""
+    import torch
+
     check_world(world)
     w = as_weights(weights, world.n_features)
     return torch.einsum("sf,...f->...s", world.features.to(w.dtype), w)
@@ -110,6 +144,8 @@ def softmax_value_iteration_tensors(
     ``detach_initial=True`` treats V_0 = R as a constant for gradients, as the
     scripts do; gradients then flow through R in every later sweep.
     """
+    import torch
+
     check_planner_params(beta, gamma, iterations)
     v = reward.detach() if detach_initial else reward
     q = None
@@ -135,7 +171,7 @@ def check_finite_plan(q, v, policy) -> None:
     no policy; both backends raise this error rather than return NaN.
     """
     for name, x in (("Q", q), ("V", v), ("policy", policy)):
-        finite = torch.isfinite(x).all() if isinstance(x, torch.Tensor) else np.isfinite(x).all()
+        finite = x.isfinite().all() if is_tensor(x) else np.isfinite(x).all()
         if not bool(finite):
             raise ValueError(
                 f"the weights are too large to plan with: {name} is not finite (the values R + gamma V "
@@ -165,6 +201,8 @@ def soft_value_iteration(
     Returns:
         :class:`Plan` with q (..., S, A), v (..., S), policy (..., S, A).
     """
+    import torch
+
     check_world(world)
     check_planner_params(beta, gamma, iterations)
     w = as_weights(weights, world.n_features)
@@ -180,6 +218,8 @@ def hard_value_iteration(world: World, weights, gamma: float = 0.9, iterations: 
     Its ``policy`` is uniform over the maximising actions (a tie-aware greedy
     policy), so softmax plans converge to it as beta grows.
     """
+    import torch
+
     check_world(world)
     check_planner_params(1.0, gamma, iterations)
     w = as_weights(weights, world.n_features)

@@ -250,7 +250,7 @@ class TeachingSession:
         """(F,) w as a reward on the ground world (lift_weights; = weights without abstraction)."""
         if self.abstraction is None:
             return self.learner.weights
-        return self.abstraction.lift_weights(self.learner.weights).numpy().copy()
+        return self.abstraction.lift_weights_np(self.learner.weights).copy()
 
     @property
     def policy(self) -> np.ndarray:
@@ -334,7 +334,7 @@ class TeachingSession:
         gs, pv = self._score(self.world, policy)
         if self.abstraction is None:
             return gs, pv, math.nan, math.nan
-        lifted = self.abstraction.lift_weights(weights).numpy()
+        lifted = self.abstraction.lift_weights_np(weights)
         ggs, gpv = self._score(self.ground, self._plan(self.ground, lifted))
         return gs, pv, ggs, gpv
 
@@ -362,12 +362,11 @@ class TeachingSession:
         """
         prop = self._proposal if self._proposal is not None else self._make_proposal()
         learner = self.learner
-        pending = plan = None
+        pending = None
         if feedback is not None:
             pending = learner.prepare(feedback)  # validates first; raises before any change
             new_w = learner.checked_weights(learner.compute_update(pending))
-            plan = learner.plan_for(new_w)
-            policy = plan.policy.numpy()
+            policy = learner.policy_for(new_w)
         else:
             new_w, policy = learner.weights, learner.policy
         moved = episode.advance(self._rules, self._es, prop.action)
@@ -394,7 +393,7 @@ class TeachingSession:
         after = episode.begin(self._rules, moved.after, self._streams)
         with deferred_interrupts():
             if pending is not None:
-                learner.commit(pending, new_w, plan)
+                learner.commit(pending, new_w, policy=policy)
             if also is not None:
                 also()
             self._steps.append(rec)

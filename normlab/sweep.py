@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import os
 import socket
+import sys
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -131,10 +132,10 @@ def run_task(task: Task, fingerprint: str | None = None) -> dict:
         )
     if _on_dask_worker():
         import numba
-        import torch
 
         numba.set_num_threads(1)
-        torch.set_num_threads(1)
+        if "torch" in sys.modules:  # a task never needs torch (named worlds are deterministic): do not load it
+            sys.modules["torch"].set_num_threads(1)
     cpu0, wall0 = time.process_time(), time.perf_counter()
     cond = run_runs(task.config, task.world, task.teacher, task.seeds)
     arrays = {}

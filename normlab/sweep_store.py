@@ -10,6 +10,7 @@ stored file only once verified (:mod:`normlab.task_file`).
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import json
 import os
 import secrets
@@ -61,13 +62,14 @@ def code_fingerprint() -> str:
     global _FINGERPRINT
     if _FINGERPRINT is None:
         import numba
-        import torch
 
         h = hashlib.sha256()
         root = Path(__file__).parent  # the normlab package
         for path in sorted(root.rglob("*.py")):
             h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
-        h.update(f"numpy {np.__version__} numba {numba.__version__} torch {torch.__version__}".encode())
+        h.update(
+            f"numpy {np.__version__} numba {numba.__version__} torch {importlib.metadata.version('torch')}".encode()
+        )
         _FINGERPRINT = h.hexdigest()[:16]
     return _FINGERPRINT
 

@@ -235,9 +235,9 @@ def policy_evaluation(
 
 def _evaluation_args(policy, world: World, reward_weights, gamma, sweeps, min_sweeps: int):
     """The checked arguments of a policy evaluation: policy (..., S, A), w* (F,), gamma, sweeps."""
-    from .metrics import check_policy
+    from .metrics import check_policy_np
 
-    pi = check_policy(policy, world).detach().cpu().numpy().astype(np.float64, copy=False)
+    pi = check_policy_np(policy, world).astype(np.float64, copy=False)
     r = _reward_weights(reward_weights, world)
     gamma = check_number(gamma, "gamma", 0.0, 1.0)
     if sweeps is not None:

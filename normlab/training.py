@@ -31,7 +31,7 @@ from .atomic import deferred_interrupts
 from .checks import ArgumentTypeError, check_choice, check_int, check_world
 from .episode import EpisodeRules, EpisodeState, SingleStream, Streams
 from .learning import Learner, LearnerConfig, _fast_plan
-from .metrics import check_policy
+from .metrics import check_policy_np
 from .teachers import LearnerView, Teacher
 from .worlds import World
 
@@ -122,7 +122,7 @@ def kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", 
     the same checks of the policy (finite, >= 0, rows summing to 1) and of the arguments.
     """
     check_world(world)
-    pi = check_policy(policy, world).detach().cpu().numpy()
+    pi = check_policy_np(policy, world)
     if pi.ndim != 3:
         raise ValueError(f"policy must have shape (B, S, A), got {pi.shape}")
     check_choice(definition, "definition", ("paper", "scripts"))

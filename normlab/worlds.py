@@ -12,11 +12,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from enum import IntEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
 from .checks import ArgumentTypeError, check_int
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = [
     "Action",
@@ -171,15 +174,19 @@ class World:
     def n_features(self) -> int:
         return self._phi.shape[1]
 
-    # -- tensors ------------------------------------------------------------------------------
+    # -- tensors (torch is imported here, on first use: the numpy views below need none) ----------
     @property
     def features(self) -> torch.Tensor:
         """(S, F) float64 features phi(s)."""
+        import torch
+
         return torch.from_numpy(self._phi)
 
     @property
     def transitions(self) -> torch.Tensor:
         """(S, A, S) float64 transition probabilities T(s'|s, a)."""
+        import torch
+
         return torch.from_numpy(self._trans)
 
     @property

@@ -43,7 +43,7 @@ def small(seed=2, n=6, **kw) -> TeachingSession:
 # -- interrupts -----------------------------------------------------------------------------------
 STEP_INTERNALS = [
     "learner update",
-    "normlab.learning.Learner.plan_for",
+    "normlab.learning.Learner.policy_for",
     "normlab.session._kernel_metrics",
     "normlab.episode.advance",
     "normlab.episode.begin",
