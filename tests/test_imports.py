@@ -1,0 +1,73 @@
+"""Start-up stays light: ``import normlab``, ``normlab --help`` and the fast path load neither torch
+nor matplotlib (issue 20, item 1); torch comes in when a torch-typed API is used.
+
+Each check runs in a fresh interpreter, since this test session has imported both long ago.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("torch", "matplotlib")
+
+
+def run_python(args: list[str]) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True, timeout=180, cwd=ROOT)
+
+
+def loaded_after(code: str) -> dict:
+    """Which heavy packages are in ``sys.modules`` after running ``code`` in a fresh interpreter."""
+    report = f"import json, sys; print(json.dumps({{m: m in sys.modules for m in {HEAVY!r}}}))"
+    p = run_python(["-c", code + "\n" + report])
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_import_normlab_loads_neither_torch_nor_matplotlib():
+    assert loaded_after("import normlab") == {"torch": False, "matplotlib": False}
+
+
+def test_help_loads_neither_torch_nor_matplotlib():
+    # -X importtime lists every module the real command imports, one line each, on stderr
+    p = run_python(["-X", "importtime", "-m", "normlab", "--help"])
+    assert p.returncode == 0 and "usage" in p.stdout, p.stderr[-2000:]
+    names = [line.rsplit("|", 1)[-1].strip() for line in p.stderr.splitlines() if line.startswith("import time:")]
+    assert "normlab.cli" in names  # the listing is the command's
+    assert [n for n in names if n.split(".")[0] in HEAVY] == []
+
+
+FAST_PATH = """
+import numpy as np
+import normlab as nl
+
+s = nl.TeachingSession("6x6", seed=1)
+s.propose()
+s.instruct(nl.Action.UP)
+s.propose()
+s.evaluate(1)
+s.run_teacher(3)
+s.to_json()
+r = nl.TeachingSession("6x6", teach_on="rooms", seed=2)
+r.instruct(nl.Action.RIGHT)
+r.ground_policy()
+w = nl.paper_world("3x3")
+teacher = nl.MixedTeacher(nl.DemonstrationTeacher(w), nl.EvaluativeTeacher(w), 0.5)
+nl.train(w, teacher, np.random.default_rng(0), nl.LearnerConfig(instruction_steps=5), nl.TrainingConfig(episodes=2, max_steps=5))
+"""
+
+
+def test_the_fast_path_never_loads_torch():
+    assert loaded_after(FAST_PATH) == {"torch": False, "matplotlib": False}
+
+
+def test_a_torch_typed_api_loads_torch_and_returns_tensors():
+    code = """
+import normlab as nl
+plan = nl.soft_value_iteration(nl.paper_world("3x3"), [0.0, -1.0, -1.0, -5.0, 10.0])
+assert type(plan.policy).__module__.startswith("torch"), type(plan.policy)
+"""
+    assert loaded_after(code) == {"torch": True, "matplotlib": False}
