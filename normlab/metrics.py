@@ -11,6 +11,7 @@ Shape letters: ``S`` states, ``A`` actions, ``...`` batch of runs.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
@@ -84,7 +85,7 @@ def _check_rows(pi, sums, finite: bool, world: World) -> None:
     if not finite or bool((pi < 0).any()):
         raise ValueError("policy must hold finite, non-negative probabilities")
     err = abs(sums - 1.0)
-    if err.size and float(err.max()) > ROW_SUM_TOLERANCE:
+    if math.prod(err.shape) and float(err.max()) > ROW_SUM_TOLERANCE:
         idx = np.unravel_index(int(err.argmax()), tuple(err.shape))
         where = ", ".join(str(int(i)) for i in idx)
         raise ValueError(
