@@ -76,6 +76,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_scaling.py
 	$(BIN)/python benchmarks/bench_figure2.py
 	$(BIN)/python benchmarks/bench_sweep.py --out results/bench/sweep.json
+	$(BIN)/python benchmarks/bench_startup.py --out results/bench/startup.json
 
 reproduce: setup
 	$(BIN)/normlab reproduce --out results/fig2
