@@ -75,6 +75,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_static_click.py --out results/bench/static_click.json
 	$(BIN)/python benchmarks/bench_scaling.py
 	$(BIN)/python benchmarks/bench_figure2.py
+	$(BIN)/python benchmarks/bench_figures.py $(if $(BASELINE),--baseline $(BASELINE)) --out results/bench/figures.json
 	$(BIN)/python benchmarks/bench_sweep.py --out results/bench/sweep.json
 
 reproduce: setup

@@ -18,6 +18,7 @@ import csv
 import os
 import secrets
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator, NullLoca
 
 from . import style
 from .experiments import SENSITIVE, ExperimentResult
-from .plotting import save_figure, subplots
+from .plotting import save_figures, subplots
 from .worlds import FEATURE_NAMES
 
 __all__ = [
@@ -254,11 +255,16 @@ FLOORS: tuple[tuple[str, str, str], ...] = (
 def violation_floors_of(world: str, preset: str | None = None) -> dict[str, float]:
     """The floors drawn in a world's violation panel: :func:`normlab.diagnostics.violation_floors`
     of the world named ``world`` (a paper world or a sweep's ``rooms-RxC``; the scripts' violation
-    definition under the reference preset)."""
+    definition under the reference preset). Computed once per (world, preset) in a process: they
+    depend on nothing else, and planning them costs as much as drawing a small figure."""
+    return dict(_floors(world, "scripts" if preset == "reference" else "paper"))
+
+
+@lru_cache(maxsize=64)
+def _floors(world: str, definition: str) -> dict[str, float]:
     from .diagnostics import violation_floors
     from .worlds import named_world
 
-    definition = "scripts" if preset == "reference" else "paper"
     return violation_floors(named_world(world), definition=definition)
 
 
@@ -405,24 +411,27 @@ def redraw(folder, out=None, dpi: float = 2 * style.DPI) -> dict[str, Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
     fig = plot_figure2(mc)
-    paths["figure2_png"] = _save_whole(fig, out / "figure2.png", dpi=dpi)
-    paths["figure2_pdf"] = _save_whole(fig, out / "figure2.pdf")
+    png, pdf = _save_whole(fig, {out / "figure2.png": dpi, out / "figure2.pdf": None})
+    paths["figure2_png"], paths["figure2_pdf"] = png, pdf
     plt.close(fig)
     if any(mc.has_ground(w) for w in mc.worlds):
         fig = plot_abstraction(mc)
-        paths["abstraction_png"] = _save_whole(fig, out / "abstraction.png", dpi=dpi)
+        (paths["abstraction_png"],) = _save_whole(fig, {out / "abstraction.png": dpi})
         plt.close(fig)
     return paths
 
 
-def _save_whole(fig, path: Path, dpi: float | None = None) -> Path:
-    """:func:`~normlab.plotting.save_figure` through a temporary file beside ``path`` and ``os.replace``:
-    an interrupt leaves the old picture, never half of a new one."""
-    tmp = path.with_name(f".{path.stem}.{secrets.token_hex(4)}{path.suffix}")
+def _save_whole(fig, targets: dict[Path, float | None]) -> list[Path]:
+    """:func:`~normlab.plotting.save_figures` (one layout pass for all of ``targets``, path -> dpi)
+    through temporary files beside the paths, each then moved into place by ``os.replace``: an
+    interrupt leaves each old picture or a whole new one, never half of one."""
+    tmps = {path: path.with_name(f".{path.stem}.{secrets.token_hex(4)}{path.suffix}") for path in targets}
     try:
-        save_figure(fig, tmp, dpi=dpi)
-        os.replace(tmp, path)
+        save_figures(fig, {tmps[path]: dpi for path, dpi in targets.items()})
+        for path, tmp in tmps.items():
+            os.replace(tmp, path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+        for tmp in tmps.values():
+            if tmp.exists():
+                tmp.unlink()
+    return list(targets)

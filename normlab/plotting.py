@@ -56,6 +56,7 @@ __all__ = [
     "smallest_font_size",
     "figure_png",
     "save_figure",
+    "save_figures",
     "PNG_TEXT_KEY",
 ]
 
@@ -129,12 +130,72 @@ def smallest_font_size(fig: Figure) -> float:
     Tick labels exist only once the figure is drawn, so this draws it (without rendering).
     """
     fig.draw_without_rendering()
+    return _drawn_font_size(fig)
+
+
+def _drawn_font_size(fig: Figure) -> float:
+    """:func:`smallest_font_size` of a figure that has just been drawn (no new draw)."""
     sizes = [
         t.get_fontsize()
         for t in fig.findobj(Text)
         if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())
     ]
     return float(min(sizes)) if sizes else float("inf")
+
+
+def _lay_out(fig: Figure, dpi: float):
+    """Lay ``fig`` out for saving at ``dpi``; return (smallest font size, padded tight bbox in inches).
+
+    The layout engine (constrained layout) runs at the figure's dpi, then at ``dpi`` from there,
+    and the tight bounding box is measured: what a draw on screen followed by ``savefig(...,
+    dpi=dpi, bbox_inches="tight")`` does, so the pictures are those (pixel for pixel), without
+    the draws. Constrained layout's result depends on where the axes start from, so the first
+    run is kept. Measuring the box makes the tick labels, so their sizes are counted.
+    """
+    old = fig.dpi
+    try:
+        engine = fig.get_layout_engine()
+        if engine is not None:
+            engine.execute(fig)
+        fig.dpi = dpi
+        if engine is not None:
+            engine.execute(fig)
+        bbox = fig.get_tightbbox().padded(style.PAD)
+        return _drawn_font_size(fig), bbox
+    finally:
+        fig.dpi = old
+
+
+@contextmanager
+def _layout_frozen(fig: Figure):
+    """Keep the axes where the last layout pass put them: the layout engine is set aside meanwhile.
+
+    ``savefig`` without a layout engine and with a given bounding box draws once, with no layout
+    pass and no measuring draw before it.
+    """
+    engine = fig.get_layout_engine()
+    no_auto = {"figure.autolayout": False, "figure.constrained_layout.use": False}
+    with matplotlib.rc_context(no_auto):
+        fig.set_layout_engine(None)
+    try:
+        yield
+    finally:
+        with matplotlib.rc_context(no_auto):
+            fig.set_layout_engine(engine)
+
+
+def _png_bytes(fig: Figure, dpi: float, bbox, font_size: float) -> bytes:
+    px = style.min_text_px(font_size, dpi)
+    buf = io.BytesIO()
+    fig.savefig(
+        buf,
+        format="png",
+        dpi=dpi,
+        bbox_inches=bbox,
+        facecolor="white",
+        metadata={PNG_TEXT_KEY: f"{px:.2f}", "normlab:dpi": f"{dpi:g}"},
+    )
+    return buf.getvalue()
 
 
 def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
@@ -144,38 +205,43 @@ def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
     picture's natural size, of the smallest text in it (points x dpi / 72). A page
     that shows the picture at a fraction of its natural width shrinks that text by
     the same fraction; the book's browser test reads the chunk to check the result.
+    The figure is laid out once and drawn once.
     """
     dpi = float(dpi if dpi is not None else fig.dpi)
-    px = style.min_text_px(smallest_font_size(fig), dpi)
-    buf = io.BytesIO()
-    fig.savefig(
-        buf,
-        format="png",
-        dpi=dpi,
-        bbox_inches="tight",
-        pad_inches=style.PAD,
-        facecolor="white",
-        metadata={PNG_TEXT_KEY: f"{px:.2f}", "normlab:dpi": f"{dpi:g}"},
-    )
-    return buf.getvalue()
+    font_size, bbox = _lay_out(fig, dpi)
+    with _layout_frozen(fig):
+        return _png_bytes(fig, dpi, bbox, font_size)
+
+
+def save_figures(fig: Figure, paths: Mapping) -> list[Path]:
+    """Save ``fig`` to several files, ``{path: dpi or None}``, after one layout pass.
+
+    A PNG is written as :func:`figure_png` writes it (its smallest text recorded), other formats
+    by ``savefig``; a PDF without a creation date, so that re-drawing the same data gives the
+    same file. Every file has the same tight bounding box (measured once, at the first PNG's dpi,
+    else the figure's) and the same layout; each is drawn once. ``None`` is the figure's dpi.
+    Returns the paths, in order.
+    """
+    targets = {Path(p): float(d if d is not None else fig.dpi) for p, d in paths.items()}
+    pngs = [d for p, d in targets.items() if p.suffix.lower() == ".png"]
+    layout_dpi = pngs[0] if pngs else float(fig.dpi)
+    font_size, bbox = _lay_out(fig, layout_dpi)
+    with _layout_frozen(fig):
+        for path, dpi in targets.items():
+            suffix = path.suffix.lower()
+            if suffix == ".png":
+                path.write_bytes(_png_bytes(fig, dpi, bbox, font_size))
+            else:
+                meta = {"CreationDate": None} if suffix == ".pdf" else None
+                fig.savefig(path, dpi=dpi, bbox_inches=bbox, facecolor="white", metadata=meta)
+    return list(targets)
 
 
 def save_figure(fig: Figure, path, dpi: float | None = None) -> Path:
-    """Save ``fig`` to ``path``: PNG through :func:`figure_png`, other formats by ``savefig``."""
+    """Save ``fig`` to ``path``: PNG as :func:`figure_png` writes it, other formats by ``savefig``
+    (see :func:`save_figures`)."""
     path = Path(path)
-    if path.suffix.lower() == ".png":
-        path.write_bytes(figure_png(fig, dpi))
-    else:
-        # no creation date, so that re-drawing the same data gives the same file
-        meta = {"CreationDate": None} if path.suffix.lower() == ".pdf" else None
-        fig.savefig(
-            path,
-            dpi=dpi if dpi is not None else fig.dpi,
-            bbox_inches="tight",
-            pad_inches=style.PAD,
-            facecolor="white",
-            metadata=meta,
-        )
+    save_figures(fig, {path: dpi})
     return path
 
 

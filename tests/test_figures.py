@@ -141,3 +141,75 @@ def test_floors_of_a_sweeps_generated_world():
     assert set(figures.violation_floors_of("rooms-9x9")) == set(rooms6)
     with pytest.raises(ValueError, match="unknown world 'moon'"):
         figures.violation_floors_of("moon")
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.float64) / 255.0
+
+
+def _matplotlib_png(fig, dpi: float) -> bytes:
+    """The picture as matplotlib draws it unaided: a draw (as on screen), then savefig with a tight box."""
+    fig.draw_without_rendering()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", pad_inches=style.PAD, facecolor="white")
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("plot", [figures.plot_figure2, figures.plot_abstraction])
+def test_fast_save_draws_matplotlibs_picture(plot):
+    """figure_png (one layout, one draw) gives the picture of matplotlib's own draw + savefig(tight).
+
+    Both are drawn here from the shipped curves by the same matplotlib, so today they agree pixel
+    for pixel; the tolerance (mean difference below 1/255, at most 0.1% of pixels off by more than
+    32/255: some 1,700 of the 1.7 million, less than one tick label) leaves room for antialiasing
+    noise only. A curve or label missing or moved fails it, and so does the layout shifted by a
+    fraction of a pixel (one layout pass instead of two moved 1.1% of the pixels of Figure 2).
+    """
+    fast = _pixels(plotting.figure_png(plot(SHIPPED), dpi=2 * style.DPI))
+    plain = _pixels(_matplotlib_png(plot(SHIPPED), dpi=2 * style.DPI))
+    assert fast.shape == plain.shape
+    diff = np.abs(fast - plain)
+    assert diff.mean() < 1 / 255
+    assert (diff.max(axis=2) > 32 / 255).mean() <= 0.001
+
+
+def test_redraw_lays_out_and_draws_each_picture_once(small_run, tmp_path, monkeypatch):
+    """figure2.png and .pdf share one layout and are drawn once each, abstraction.png once: no measuring draws."""
+    from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    _, out = small_run
+    counts = {"draw": 0, "layout": 0}
+
+    def counted(name, method):
+        def wrapper(self, *args, **kwargs):
+            counts[name] += 1
+            return method(self, *args, **kwargs)
+
+        return wrapper
+
+    monkeypatch.setattr(Figure, "draw", counted("draw", Figure.draw))
+    monkeypatch.setattr(ConstrainedLayoutEngine, "execute", counted("layout", ConstrainedLayoutEngine.execute))
+    figures.redraw(out, tmp_path)
+    assert counts == {"draw": 3, "layout": 2 + 2}  # two layout runs a figure (see plotting._lay_out)
+
+
+def test_saved_pictures_keep_their_text_size_and_no_time_stamp(small_run, tmp_path):
+    """Every PNG records its smallest text (the book's browser test reads it), true for the figure drawn."""
+    _, out = small_run
+    paths = figures.redraw(out, tmp_path, dpi=150)
+    for key, plot in (("figure2_png", figures.plot_figure2), ("abstraction_png", figures.plot_abstraction)):
+        text = Image.open(paths[key]).text
+        expected = style.min_text_px(plotting.smallest_font_size(plot(out)), 150)
+        assert text[plotting.PNG_TEXT_KEY] == f"{expected:.2f}" and text["normlab:dpi"] == "150"
+    pdf = paths["figure2_pdf"].read_bytes()
+    assert pdf.startswith(b"%PDF") and b"/CreationDate" not in pdf
+
+
+def test_saving_leaves_the_figure_as_it_was(tmp_path):
+    fig = figures.plot_abstraction(SHIPPED)
+    engine, dpi = fig.get_layout_engine(), fig.dpi
+    plotting.save_figures(fig, {tmp_path / "a.png": 150, tmp_path / "a.pdf": None})
+    assert fig.get_layout_engine() is engine and fig.dpi == dpi
+    assert Image.open(tmp_path / "a.png").text["normlab:dpi"] == "150"
+    assert (tmp_path / "a.pdf").read_bytes().startswith(b"%PDF")

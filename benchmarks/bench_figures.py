@@ -1,0 +1,145 @@
+"""What the figures of a small run cost: drawing them in-process, and the whole command.
+
+Prints JSON (and writes it to --out), for the run of
+
+    normlab reproduce --preset reference --worlds 3x3 --mixtures 1 --seeds 1 --out DIR
+
+- ``draw_and_write_in_process``: the run trained once in a fresh process, then the seconds of
+  drawing and writing its pictures (``normlab.figures.redraw`` of its folder: figure2.png,
+  figure2.pdf, abstraction.png), the first call and the median of --repeats more;
+- ``whole_process``: the wall seconds of that command as a whole process, --repeats fresh
+  subprocesses (median), and of the same with ``--no-figure`` (alternating): their difference
+  is what the pictures cost a user.
+
+With ``--baseline DIR`` the normlab of another checkout (e.g. the code before a change) is
+measured in the same way, alternating with this one run by run, so that both see the same
+load on a shared machine. Numbers only, no asserts.
+
+    python benchmarks/bench_figures.py [--repeats 5] [--baseline /other/checkout] [--out results/bench/figures.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMAND = ["reproduce", "--preset", "reference", "--worlds", "3x3", "--mixtures", "1", "--seeds", "1"]
+
+
+def draw_in_process(repeats: int, tmp: Path) -> dict:
+    """Seconds of ``redraw`` of a small run's folder (the run trained once, its files written once)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import normlab
+    from normlab.experiments import ExperimentConfig, run_figure2, write_results
+    from normlab.figures import redraw
+
+    cfg = ExperimentConfig(preset="reference", worlds=("3x3",), mixtures=(1.0,), seeds=1)
+    folder = tmp / "run"
+    write_results(run_figure2(cfg), folder)
+    times = []
+    for i in range(repeats + 1):
+        t0 = time.perf_counter()
+        redraw(folder, tmp / f"redraw{i}")
+        times.append(time.perf_counter() - t0)
+        plt.close("all")
+    return {
+        "normlab": str(Path(normlab.__file__).parent),
+        "first_seconds": round(times[0], 3),
+        "median_seconds": round(statistics.median(times[1:]), 3),
+        "seconds": [round(t, 3) for t in times[1:]],
+        "pictures": sorted(p.name for p in (tmp / "redraw0").iterdir()),
+    }
+
+
+def _env(checkout: Path) -> dict:
+    return dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(checkout))
+
+
+def _draw_subprocess(checkout: Path, repeats: int) -> dict:
+    cmd = [sys.executable, __file__, "--draw-only", "--repeats", str(repeats)]
+    done = subprocess.run(cmd, env=_env(checkout), capture_output=True, text=True, timeout=1200)
+    if done.returncode != 0:
+        raise SystemExit(f"{checkout}: the in-process part failed: {done.stderr.strip()[-400:]}")
+    return json.loads(done.stdout)
+
+
+def _command_once(checkout: Path, out: Path, extra: list[str]) -> tuple[float, float]:
+    cmd = [sys.executable, "-m", "normlab", *COMMAND, *extra, "--out", str(out)]
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, env=_env(checkout), capture_output=True, text=True, timeout=1200)
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
+    return wall, json.loads(done.stdout)["seconds"]
+
+
+def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
+    """Both parts for every checkout, alternating checkouts (and with / without figures) run by run."""
+    res = {name: {"draw_and_write_in_process": _draw_subprocess(path, repeats)} for name, path in checkouts.items()}
+    walls = {name: {"with_figures": [], "no_figure": [], "training_seconds": []} for name in checkouts}
+    for i in range(repeats):
+        for name, path in checkouts.items():
+            for kind, extra in (("with_figures", []), ("no_figure", ["--no-figure"])):
+                wall, trained = _command_once(path, tmp / f"{name}-{kind}-{i}", extra)
+                walls[name][kind].append(round(wall, 3))
+                if kind == "with_figures":
+                    walls[name]["training_seconds"].append(trained)
+    for name, w in walls.items():
+        with_fig, no_fig = statistics.median(w["with_figures"]), statistics.median(w["no_figure"])
+        res[name]["whole_process"] = {
+            "command": "normlab " + " ".join(COMMAND) + " --out DIR",
+            "median_seconds": round(with_fig, 3),
+            "median_seconds_no_figure": round(no_fig, 3),
+            "figures_share_seconds": round(with_fig - no_fig, 3),
+            **w,
+        }
+    return res
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--baseline", type=Path, help="another checkout to measure alternately (e.g. before a change)")
+    ap.add_argument("--out", default=None, help="also write the JSON here")
+    ap.add_argument("--draw-only", action="store_true", help=argparse.SUPPRESS)  # the in-process part, in a child
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.draw_only:
+            print(json.dumps(draw_in_process(args.repeats, Path(tmp))))
+            return
+        checkouts = {"this": ROOT}
+        if args.baseline is not None:
+            checkouts["baseline"] = args.baseline.resolve()
+        out = {
+            "cpus": os.cpu_count(),
+            "repeats": args.repeats,
+            "load_average_1min_before": round(os.getloadavg()[0], 2),
+        }
+        out.update(measure(checkouts, args.repeats, Path(tmp)))
+    out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
+    if args.baseline is not None:
+        out["speedup"] = {
+            part: round(out["baseline"][part][key] / out["this"][part][key], 2)
+            for part, key in (("draw_and_write_in_process", "median_seconds"), ("whole_process", "median_seconds"))
+        }
+    text = json.dumps(out, indent=2)
+    print(text)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
