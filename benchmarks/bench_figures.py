@@ -7,9 +7,9 @@ Prints JSON (and writes it to --out), for the run of
 - ``draw_and_write_in_process``: the run trained once in a fresh process, then the seconds of
   drawing and writing its pictures (``normlab.figures.redraw`` of its folder: figure2.png,
   figure2.pdf, abstraction.png), the first call and the median of --repeats more;
-- ``whole_process``: the wall seconds of that command as a whole process, --repeats fresh
-  subprocesses (median), and of the same with ``--no-figure`` (alternating): their difference
-  is what the pictures cost a user.
+- ``whole_process``: the wall (and CPU) seconds of that command as a whole process, --repeats
+  fresh subprocesses (median), and of the same with ``--no-figure`` (alternating): their
+  difference is what the pictures cost a user. On a loaded machine the CPU seconds vary less.
 
 With ``--baseline DIR`` the normlab of another checkout (e.g. the code before a change) is
 measured in the same way, alternating with this one run by run, so that both see the same
@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -48,17 +49,19 @@ def draw_in_process(repeats: int, tmp: Path) -> dict:
     cfg = ExperimentConfig(preset="reference", worlds=("3x3",), mixtures=(1.0,), seeds=1)
     folder = tmp / "run"
     write_results(run_figure2(cfg), folder)
-    times = []
+    times, cpu = [], []
     for i in range(repeats + 1):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         redraw(folder, tmp / f"redraw{i}")
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         plt.close("all")
     return {
         "normlab": str(Path(normlab.__file__).parent),
         "first_seconds": round(times[0], 3),
         "median_seconds": round(statistics.median(times[1:]), 3),
         "seconds": [round(t, 3) for t in times[1:]],
+        "median_cpu_seconds": round(statistics.median(cpu[1:]), 3),
         "pictures": sorted(p.name for p in (tmp / "redraw0").iterdir()),
     }
 
@@ -75,25 +78,33 @@ def _draw_subprocess(checkout: Path, repeats: int) -> dict:
     return json.loads(done.stdout)
 
 
-def _command_once(checkout: Path, out: Path, extra: list[str]) -> tuple[float, float]:
+def _children_cpu() -> float:
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
+def _command_once(checkout: Path, out: Path, extra: list[str]) -> tuple[float, float, float]:
+    """(wall seconds, CPU seconds, training seconds it printed) of one run of the command."""
     cmd = [sys.executable, "-m", "normlab", *COMMAND, *extra, "--out", str(out)]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _children_cpu()
     done = subprocess.run(cmd, env=_env(checkout), capture_output=True, text=True, timeout=1200)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
-    return wall, json.loads(done.stdout)["seconds"]
+    return wall, cpu, json.loads(done.stdout)["seconds"]
 
 
 def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
     """Both parts for every checkout, alternating checkouts (and with / without figures) run by run."""
     res = {name: {"draw_and_write_in_process": _draw_subprocess(path, repeats)} for name, path in checkouts.items()}
-    walls = {name: {"with_figures": [], "no_figure": [], "training_seconds": []} for name in checkouts}
+    keys = ("with_figures", "no_figure", "with_figures_cpu", "no_figure_cpu", "training_seconds")
+    walls = {name: {k: [] for k in keys} for name in checkouts}
     for i in range(repeats):
         for name, path in checkouts.items():
             for kind, extra in (("with_figures", []), ("no_figure", ["--no-figure"])):
-                wall, trained = _command_once(path, tmp / f"{name}-{kind}-{i}", extra)
+                wall, cpu, trained = _command_once(path, tmp / f"{name}-{kind}-{i}", extra)
                 walls[name][kind].append(round(wall, 3))
+                walls[name][f"{kind}_cpu"].append(round(cpu, 3))
                 if kind == "with_figures":
                     walls[name]["training_seconds"].append(trained)
     for name, w in walls.items():
@@ -103,6 +114,8 @@ def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
             "median_seconds": round(with_fig, 3),
             "median_seconds_no_figure": round(no_fig, 3),
             "figures_share_seconds": round(with_fig - no_fig, 3),
+            "median_cpu_seconds": round(statistics.median(w["with_figures_cpu"]), 3),
+            "median_cpu_seconds_no_figure": round(statistics.median(w["no_figure_cpu"]), 3),
             **w,
         }
     return res
@@ -131,8 +144,13 @@ def main() -> None:
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     if args.baseline is not None:
         out["speedup"] = {
-            part: round(out["baseline"][part][key] / out["this"][part][key], 2)
-            for part, key in (("draw_and_write_in_process", "median_seconds"), ("whole_process", "median_seconds"))
+            f"{part}.{key}": round(out["baseline"][part][key] / out["this"][part][key], 2)
+            for part, key in (
+                ("draw_and_write_in_process", "median_seconds"),
+                ("draw_and_write_in_process", "median_cpu_seconds"),
+                ("whole_process", "median_seconds"),
+                ("whole_process", "median_cpu_seconds"),
+            )
         }
     text = json.dumps(out, indent=2)
     print(text)

@@ -134,7 +134,7 @@ def smallest_font_size(fig: Figure) -> float:
 
 
 def _drawn_font_size(fig: Figure) -> float:
-    """:func:`smallest_font_size` of a figure that has just been drawn (no new draw)."""
+    """:func:`smallest_font_size` of a figure that has been drawn or measured (no new draw)."""
     sizes = [
         t.get_fontsize()
         for t in fig.findobj(Text)
@@ -149,8 +149,9 @@ def _lay_out(fig: Figure, dpi: float):
     The layout engine (constrained layout) runs at the figure's dpi, then at ``dpi`` from there,
     and the tight bounding box is measured: what a draw on screen followed by ``savefig(...,
     dpi=dpi, bbox_inches="tight")`` does, so the pictures are those (pixel for pixel), without
-    the draws. Constrained layout's result depends on where the axes start from, so the first
-    run is kept. Measuring the box makes the tick labels, so their sizes are counted.
+    the draws. Constrained layout's result depends on where the axes start from: the second run
+    alone would move them by a fraction of a pixel and make Figure 2 two pixels narrower, so both
+    runs are kept. Measuring the box makes the tick labels, so their sizes are counted.
     """
     old = fig.dpi
     try:
@@ -205,7 +206,7 @@ def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
     picture's natural size, of the smallest text in it (points x dpi / 72). A page
     that shows the picture at a fraction of its natural width shrinks that text by
     the same fraction; the book's browser test reads the chunk to check the result.
-    The figure is laid out once and drawn once.
+    The figure is laid out without a draw (:func:`_lay_out`) and drawn once.
     """
     dpi = float(dpi if dpi is not None else fig.dpi)
     font_size, bbox = _lay_out(fig, dpi)
@@ -214,12 +215,15 @@ def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
 
 
 def save_figures(fig: Figure, paths: Mapping) -> list[Path]:
-    """Save ``fig`` to several files, ``{path: dpi or None}``, after one layout pass.
+    """Save ``fig`` to several files, ``{path: dpi or None}``, laid out once for all of them.
 
     A PNG is written as :func:`figure_png` writes it (its smallest text recorded), other formats
     by ``savefig``; a PDF without a creation date, so that re-drawing the same data gives the
-    same file. Every file has the same tight bounding box (measured once, at the first PNG's dpi,
-    else the figure's) and the same layout; each is drawn once. ``None`` is the figure's dpi.
+    same file. Every file has the same layout and tight bounding box (made and measured once, at
+    the first PNG's dpi, else the figure's), and each is drawn once: the PNG is the picture
+    ``savefig(..., bbox_inches="tight")`` draws, pixel for pixel; a PDF's page is that box
+    (matplotlib alone would measure it again with the PDF's text metrics). ``None`` is the
+    figure's dpi. The figure's dpi and layout engine are left as they were.
     Returns the paths, in order.
     """
     targets = {Path(p): float(d if d is not None else fig.dpi) for p, d in paths.items()}
