@@ -4,11 +4,17 @@ Opens chapter 9 of the built book (``make book`` first) over http, starts a fres
 the cells (paper hyperparameters) and clicks instruct and evaluate buttons. A click's latency is
 the time from the button's click handler to the redrawn view (the controller call, the 100-step
 instruction update or the evaluation step, metrics, and every SVG), measured in the page with
-performance.now() (``data-last-update-ms``); the wall time of the whole click as Playwright sees it
-(until the next animation frame) is reported beside it. Also reports the page weight of chapter 9
-(bytes of every response). Prints JSON; no asserts.
+performance.now() (``data-last-update-ms``). Beside it, two times from the click: to the next
+animation frame's callbacks (the panel's plots are drawn in one of them) and to the painted frame
+(a message posted from that frame's last callback arrives once the frame's style, layout and paint
+are done): what a reader sees. Each is reported as median and 90th percentile. Also reports the
+page weight of chapter 9 (bytes of every response). Prints JSON; no asserts.
+
+``--bundle FILE`` serves FILE as the page's normlab.js (the panel's bundle) instead of the built
+one, so that two bundles can be measured in one session, alternating (``--rounds``):
 
     .venv/bin/python benchmarks/bench_static_click.py [--clicks 40] [--out results/bench/static_click.json]
+    .venv/bin/python benchmarks/bench_static_click.py --bundle before.js --bundle after.js --rounds 3
 """
 
 from __future__ import annotations
@@ -43,64 +49,109 @@ def summary(ms: list[float]) -> dict:
     return {"n": len(a), "median_ms": round(float(np.median(a)), 2), "p90_ms": round(float(np.percentile(a, 90)), 2)}
 
 
-def clicks(page, selector: str, n: int) -> tuple[list[float], list[float]]:
-    handler, wall = [], []
+CLICK = """sel => new Promise(done => {
+    const panel = document.querySelector('.nl-panel');
+    const t0 = performance.now();
+    document.querySelector(sel).click();
+    requestAnimationFrame(() => {
+        const frame = performance.now() - t0;
+        const channel = new MessageChannel();
+        channel.port1.onmessage = () => done([Number(panel.dataset.lastUpdateMs), frame, performance.now() - t0]);
+        channel.port2.postMessage(0);
+    });
+})"""
+
+
+def clicks(page, selector: str, n: int) -> tuple[list[float], list[float], list[float]]:
+    """n clicks: (handler, to the next frame's callbacks, to the painted frame) in ms, one per click."""
+    handler, frame, painted = [], [], []
     for _ in range(n):
-        t = page.evaluate(
-            """sel => new Promise(done => {
-                const panel = document.querySelector('.nl-panel');
-                const t0 = performance.now();
-                document.querySelector(sel).click();
-                requestAnimationFrame(() => done([Number(panel.dataset.lastUpdateMs), performance.now() - t0]));
-            })""",
-            selector,
-        )
+        t = page.evaluate(CLICK, selector)
         status = page.inner_text(".nl-panel .nl-status")
         if status.startswith("not done"):
             raise RuntimeError(status)
         handler.append(t[0])
-        wall.append(t[1])
-    return handler, wall
+        frame.append(t[1])
+        painted.append(t[2])
+    return handler, frame, painted
+
+
+def measure(browser, url: str, n: int, bundle: Path | None) -> tuple[dict[str, list[float]], int]:
+    """A fresh page and 6x6 session: n instruct clicks, then n evaluate clicks; the times and the page's bytes."""
+    sizes: list[int] = []
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    if bundle is not None:
+        body = bundle.read_bytes()
+        page.route("**/_static/explorables/normlab.js", lambda r: r.fulfill(body=body, content_type="text/javascript"))
+    page.on("response", lambda r: sizes.append(len(r.body())) if r.ok else None)
+    page.goto(url, wait_until="networkidle")
+    page.wait_for_selector(".nl-panel .nl-counters")
+    weight = sum(sizes)
+    page.select_option(".nl-panel .nl-world", "6x6")
+    page.uncheck(".nl-panel .nl-rooms")
+    page.click(".nl-panel .nl-new")
+    page.wait_for_selector(".nl-panel .nl-status.nl-ok")
+    clicks(page, ".nl-panel .nl-evaluate[data-rating='1']", 3)  # warm-up (the JIT)
+    out = {}
+    for name, selector in (
+        ("instruct", ".nl-panel .nl-instruct-up"),
+        ("evaluate", ".nl-panel .nl-evaluate[data-rating='2']"),
+    ):
+        handler, frame, painted = clicks(page, selector, n)
+        out[f"{name}_click"] = handler
+        out[f"{name}_click_to_next_frame"] = frame
+        out[f"{name}_click_to_painted_frame"] = painted
+    page.close()
+    return out, weight
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--clicks", type=int, default=40)
+    parser.add_argument(
+        "--bundle",
+        type=Path,
+        action="append",
+        default=None,
+        help="serve this normlab.js instead of the built one (repeat to compare bundles)",
+    )
+    parser.add_argument("--rounds", type=int, default=1, help="measure every bundle this many times, alternating")
     parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
     args = parser.parse_args()
     if not (HTML / PAGE).is_file():
         raise SystemExit(f"{HTML / PAGE} is missing: run `make book` first")
+    bundles = args.bundle or [None]
+    for b in bundles:
+        if b is not None and not b.is_file():
+            raise SystemExit(f"--bundle {b}: no such file")
     httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
     threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    sizes: list[int] = []
+    url = f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}"
+    times: list[dict[str, list[float]]] = [{} for _ in bundles]
+    weights = [0] * len(bundles)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        page = browser.new_page(viewport={"width": 1280, "height": 1000})
-        page.on("response", lambda r: sizes.append(len(r.body())) if r.ok else None)
-        page.goto(f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}", wait_until="networkidle")
-        page.wait_for_selector(".nl-panel .nl-counters")
-        weight = sum(sizes)
-        page.select_option(".nl-panel .nl-world", "6x6")
-        page.uncheck(".nl-panel .nl-rooms")
-        page.click(".nl-panel .nl-new")
-        page.wait_for_selector(".nl-panel .nl-status.nl-ok")
-        clicks(page, ".nl-panel .nl-evaluate[data-rating='1']", 3)  # warm-up (the JIT)
-        instruct = clicks(page, ".nl-panel .nl-instruct-up", args.clicks)
-        evaluate = clicks(page, ".nl-panel .nl-evaluate[data-rating='2']", args.clicks)
+        for _ in range(args.rounds):
+            for i, b in enumerate(bundles):
+                got, weights[i] = measure(browser, url, args.clicks, b)
+                for k, v in got.items():
+                    times[i].setdefault(k, []).extend(v)
         version = browser.version
         browser.close()
     httpd.shutdown()
-    out = {
-        "page": PAGE,
-        "world": "6x6 cells, paper hyperparameters (100 gradient steps per instruction, 50 sweeps)",
-        "chromium": version,
-        "instruct_click": summary(instruct[0]),
-        "instruct_click_to_next_frame": summary(instruct[1]),
-        "evaluate_click": summary(evaluate[0]),
-        "evaluate_click_to_next_frame": summary(evaluate[1]),
-        "page_weight_kb": round(weight / 1024),
-    }
-    text = json.dumps(out, indent=2)
+    results = []
+    for b, t, weight in zip(bundles, times, weights):
+        out = {
+            "page": PAGE,
+            "bundle": "the built book's" if b is None else str(b),
+            "world": "6x6 cells, paper hyperparameters (100 gradient steps per instruction, 50 sweeps)",
+            "chromium": version,
+            "rounds": args.rounds,
+            **{k: summary(v) for k, v in t.items()},
+            "page_weight_kb": round(weight / 1024),
+        }
+        results.append(out)
+    text = json.dumps(results[0] if len(results) == 1 else results, indent=2)
     print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -55,11 +55,16 @@ export function reward(w, phi, S, F, out = new Float64Array(S)) {
   return out;
 }
 
-/** Scratch arrays of one planning run: qs, pis (K, S, A), reward, v, ev, vNew (S,), gQ (S, A), gW (F,), gR, gV (S,). */
+/**
+ * Scratch arrays of one planning run, allocated once and reused by every gradient step: qs, pis
+ * (K, S, A), qbars (K, S: sum_a pi Q of each sweep), reward, v, ev, vNew (S,), gQ (S, A), gW (F,),
+ * gR, gV, gV2 (S,).
+ */
 export function workspace(K, S, A, F) {
   return {
     qs: new Float64Array(K * S * A),
     pis: new Float64Array(K * S * A),
+    qbars: new Float64Array(K * S),
     reward: new Float64Array(S),
     v: new Float64Array(S),
     vNew: new Float64Array(S),
@@ -68,16 +73,17 @@ export function workspace(K, S, A, F) {
     gW: new Float64Array(F),
     gR: new Float64Array(S),
     gV: new Float64Array(S),
+    gV2: new Float64Array(S),
   };
 }
 
 /**
- * K sweeps of Algorithm 1 from V = R; fills ws.qs, ws.pis (K, S, A) and ws.v (S,).
+ * K sweeps of Algorithm 1 from V = R; fills ws.qs, ws.pis (K, S, A), ws.qbars (K, S) and ws.v (S,).
  * exp(beta (V(z) - max V)) is computed once per state z and shared by every (s, a) that
  * leads to z; a row whose largest term underflows is recomputed with its own maximum.
  */
 export function forward(rew, next, beta, gamma, K, S, A, ws) {
-  const { qs, pis, ev } = ws;
+  const { qs, pis, qbars, ev } = ws;
   let v = ws.v, vNew = ws.vNew;
   v.set(rew);
   for (let k = 0; k < K; k++) {
@@ -113,6 +119,7 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
         pis[row + a] = p;
         acc += p * qs[row + a];
       }
+      qbars[k * S + s] = acc;
       vNew[s] = rew[s] + gamma * acc;
     }
     const t = v; v = vNew; vNew = t;
@@ -131,24 +138,35 @@ function logSoftmaxRow(q, off, A, beta, out, outOff) {
   for (let a = 0; a < A; a++) out[outOff + a] = beta * (q[off + a] - m) - lz;
 }
 
-/** dL/dw (F,) into ws.gW from dL/dQ_K (S, A) in ws.gQ (overwritten). */
+/**
+ * dL/dw (F,) into ws.gW from dL/dQ_K (S, A) in ws.gQ. Each sweep's dQ is scattered into the next
+ * dV as it is computed (the same additions in the same order as computing all of dQ first), and
+ * sum_a pi Q comes from the forward pass (ws.qbars, the same number); the first sweep's dQ is not
+ * computed, as V_0 = R takes no gradient through Q_0.
+ */
 export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
-  const { gQ, qs, pis, gR, gV, gW } = ws;
+  const { gQ, qs, pis, qbars, gR, gW } = ws;
+  let gV = ws.gV, gV2 = ws.gV2;
+  const SA = S * A;
   gR.fill(0.0);
+  gV.fill(0.0);
+  for (let i = 0; i < SA; i++) gV[next[i]] += gQ[i];
   for (let k = K - 1; k > 0; k--) {
-    gV.fill(0.0);
-    for (let s = 0; s < S; s++) for (let a = 0; a < A; a++) gV[next[s * A + a]] += gQ[s * A + a];
-    const base = (k - 1) * S * A;
+    if (k === 1) {
+      for (let s = 0; s < S; s++) gR[s] += gV[s];
+      break;
+    }
+    gV2.fill(0.0);
+    const base = (k - 1) * SA, qb = (k - 1) * S;
     for (let s = 0; s < S; s++) {
-      gR[s] += gV[s];
-      const row = base + s * A;
-      let qbar = 0.0;
-      for (let a = 0; a < A; a++) qbar += pis[row + a] * qs[row + a];
+      const g = gV[s];
+      gR[s] += g;
+      const row = base + s * A, gg = g * gamma, qbar = qbars[qb + s];
       for (let a = 0; a < A; a++) {
-        const p = pis[row + a];
-        gQ[s * A + a] = gV[s] * gamma * p * (1.0 + beta * (qs[row + a] - qbar));
+        gV2[next[s * A + a]] += gg * pis[row + a] * (1.0 + beta * (qs[row + a] - qbar));
       }
     }
+    const t = gV; gV = gV2; gV2 = t;
   }
   for (let f = 0; f < F; f++) {
     let acc = 0.0;
