@@ -7,7 +7,7 @@
 // job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
 
 import { sessionFromDict, sessionLoader, TeachingSession } from "./session.js";
-import { esc, gridSvg, linePlotSvg, metricsSvg, weightsSvg } from "./render.js";
+import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from "./render.js";
 import { LIMITS, parseSession } from "./session_format.js";
 import { runSliced, SLICE_MS } from "./stepwise.js";
 import { STYLE } from "./style.js";
@@ -248,13 +248,16 @@ export class StaticPanel {
   startJob({ what, gen, total = Infinity, progress, done, stopped, failed, atOnce = true }) {
     const kept = this.keep();
     const t0 = now();
-    this.setBusy(true);
+    // a job over within its first slice (a usual click) never shows busy: no controls toggled and
+    // back, so the frame after the click restyles nothing it need not; a longer one is busy from
+    // the end of that slice (or at once, if its first slice waits for a task of its own)
+    if (!atOnce) this.setBusy(true);
     const job = { what };
     this.job = job;
     const end = (fn) => {
       if (this.job !== job) return;
       this.job = null;
-      this.setBusy(false);
+      if (this.root.classList.contains("nl-busy")) this.setBusy(false);
       try {
         const [message, ok] = fn();
         this.refresh();
@@ -267,7 +270,11 @@ export class StaticPanel {
       }
     };
     const sliceMs = total <= LIMITS.maxSliceWork ? Infinity : SLICE_MS;
-    const run = runSliced(gen, { onSlice: (work) => this.say(progress(work), true), now: atOnce, sliceMs });
+    const onSlice = (work) => {
+      if (!this.root.classList.contains("nl-busy")) this.setBusy(true);
+      this.say(progress(work), true);
+    };
+    const run = runSliced(gen, { onSlice, now: atOnce, sliceMs });
     job.stop = run.stop;
     run.result.then(
       (r) => end(() => (r.done ? [done(r.value), true] : [stopped(), true])),
@@ -424,9 +431,9 @@ export class StaticPanel {
     const prop = s.propose();
     const title = s.abstraction ? `taught on the ${s.world.rows}x${s.world.cols} rooms` : `the ${s.world.name} world`;
     const cell = s.world.cols > 6 ? 34 : s.abstraction ? 54 : 46;
-    this.gridView.innerHTML = gridSvg(s.world, { state: prop.state, action: prop.action, policy: this.policyBox.checked ? s.policy : null, cell, title });
+    setGridSvg(this.gridView, s.world, { state: prop.state, action: prop.action, policy: this.policyBox.checked ? s.policy : null, cell, title });
     if (s.abstraction) {
-      this.groundView.innerHTML = gridSvg(s.ground, { policy: s.groundPolicy(), cell: 30, title: `result on the ${s.ground.name} cells (lifted w)` });
+      setGridSvg(this.groundView, s.ground, { policy: s.groundPolicy(), cell: 30, title: `result on the ${s.ground.name} cells (lifted w)` });
       this.groundView.hidden = false;
     } else {
       this.groundView.innerHTML = "";
@@ -448,7 +455,10 @@ export class StaticPanel {
     this.schedulePlots();
   }
 
-  /** The plots follow in the next animation frame (coalesced), so that a click answers at once. */
+  /**
+   * The plots follow in the next animation frame (coalesced), so that a click answers at once; each
+   * plot redraws only what moved since the last step (its lines and changed axis labels).
+   */
   schedulePlots() {
     if (this._plotsPending) return;
     this._plotsPending = true;
@@ -456,8 +466,8 @@ export class StaticPanel {
       this._plotsPending = false;
       const s = this.session;
       const run = s.asRun();
-      this.weightsView.innerHTML = weightsSvg(run.weights);
-      this.metricsView.innerHTML = metricsSvg(run, { ground: s.abstraction !== null, groundName: s.ground.name });
+      setWeightsSvg(this.weightsView, run.weights);
+      setMetricsSvg(this.metricsView, run, { ground: s.abstraction !== null, groundName: s.ground.name });
       if (this.compare.open) this.refreshCompare(run);
       this.root.dataset.plottedSteps = String(s.nSteps);
     });
@@ -521,8 +531,15 @@ export class StaticPanel {
       ...mixtures.map((p, k) => ({ label: `A:E ${p}:${+(1 - p).toFixed(1)}`, values: this._dense.curves[p][name], colour: colours[k], width: 1.4 })),
       { label: "you", values: mine, colour: STYLE.proposalColour, width: 3.2 },
     ];
-    const gsPlot = linePlotSvg(series("goal_success", run.goalSuccess), { yRange: [0, 1], title: `goal success: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
-    const pvPlot = linePlotSvg(series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
+    if (!this._compareParts || this._compareParts.body !== body || body.firstElementChild !== this._compareParts.plots) {
+      // the parts drawn anew (the plots redraw only what changed; the table is small)
+      body.innerHTML = `<div class="nl-compare-plots"><div class="nl-compare-gs"></div><div class="nl-compare-pv"></div></div>`
+        + `<div class="nl-table-wrap"><table class="nl-compare-table"><thead></thead><tbody></tbody></table></div><p class="nl-note"></p>`;
+      this._compareParts = { body, plots: body.firstElementChild, gs: body.querySelector(".nl-compare-gs"), pv: body.querySelector(".nl-compare-pv"), head: body.querySelector("thead"), rows: body.querySelector("tbody"), note: body.querySelector(".nl-note") };
+    }
+    const parts = this._compareParts;
+    setLinePlotSvg(parts.gs, series("goal_success", run.goalSuccess), { yRange: [0, 1], title: `goal success: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
+    setLinePlotSvg(parts.pv, series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
     const rows = mixtures.map((p) => {
       const c = cond.teachers[p];
       return `<tr><td>A:E = ${p}:${+(1 - p).toFixed(1)}</td><td>${at(c, "goal_success", t).toFixed(3)}</td><td>${at(c, "violations", t).toFixed(3)}</td><td>${(p * t).toFixed(0)}</td><td>${((1 - p) * t).toFixed(0)}</td><td>${c.final_goal_success.toFixed(3)}</td><td>${c.final_violations.toFixed(3)}</td><td>${c.instructions_mean.toFixed(1)} / ${c.evaluations_mean.toFixed(1)}</td></tr>`;
@@ -531,9 +548,9 @@ export class StaticPanel {
     const byTeacher = s.history.filter((st) => st.source === "teacher").length;
     const who = byTeacher ? `you + teacher (${byTeacher} of the ${t} steps by "let the teacher continue")` : "you";
     rows.push(`<tr class="nl-you"><td><b>${esc(who)}</b></td><td><b>${m.goalSuccess.toFixed(3)}</b></td><td><b>${m.violations.toFixed(3)}</b></td><td><b>${s.nInstructions}</b></td><td><b>${s.nEvaluations}</b></td><td colspan="3">after ${t} steps</td></tr>`);
-    body.innerHTML = `<div class="nl-compare-plots">${gsPlot}${pvPlot}</div>`
-      + `<div class="nl-table-wrap"><table class="nl-compare-table"><thead><tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>`
-      + `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal success</th><th>violations</th><th>instr. / eval.</th></tr></thead><tbody>${rows.join("")}</tbody></table></div>`
-      + `<p class="nl-note">Mean of ${this.figure2.seeds} seeds per teacher (${esc(this.figure2.source)}); a teacher's instruction count after ${t} steps is its expected P(instruct) × ${t}.</p>`;
+    parts.head.innerHTML = `<tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>`
+      + `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal success</th><th>violations</th><th>instr. / eval.</th></tr>`;
+    parts.rows.innerHTML = rows.join("");
+    parts.note.textContent = `Mean of ${this.figure2.seeds} seeds per teacher (${this.figure2.source}); a teacher's instruction count after ${t} steps is its expected P(instruct) × ${t}.`;
   }
 }

@@ -1,7 +1,8 @@
 // SVG pictures for the static pages: the grid, the robot, its plan, values, and small line plots.
 // The same views as normlab/render.py draws for the live panel (the paper's colours, Fig. 1:
 // feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green; V drawn with a red dashed border).
-// Plain strings, so a click re-renders in well under a millisecond.
+// Plain strings; a view that redraws every step (the panel's) uses the set...Svg functions,
+// which replace only the parts that changed since the last drawing.
 
 import { policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
@@ -30,7 +31,17 @@ function arrow(x, y, dx, dy, width, col, opacity = 1.0, cls = "") {
  */
 const G = STYLE.arrows;
 
-export function gridSvg(world, { state = null, action = null, policy = null, values = null, cell = 46, title = "", highlight = null, clickable = false } = {}) {
+export function gridSvg(world, opts = {}) {
+  const { base, overlay } = gridParts(world, opts);
+  return base + overlay + "</svg>";
+}
+
+/**
+ * The grid in two parts: ``base`` (the opening tag, title and cells: what depends on the world,
+ * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal), so that a
+ * view redraws only the overlay when the base is unchanged (setGridSvg).
+ */
+export function gridParts(world, { state = null, action = null, policy = null, values = null, cell = 46, title = "", highlight = null, clickable = false } = {}) {
   const { rows, cols } = world;
   const top = title ? 20 : 0;
   const width = Math.ceil(Math.max(cols * cell + 2, 0.6 * STYLE.fontPx * title.length + 4)), height = rows * cell + 2 + top;
@@ -55,6 +66,8 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
     out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`);
     if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
   }
+  const base = out.join("");
+  out.length = 0;
   if (policy) {
     for (let s = 0; s < world.nStates; s++) {
       if (goal[s]) continue;
@@ -87,8 +100,33 @@ export function gridSvg(world, { state = null, action = null, policy = null, val
       }
     }
   }
-  out.push("</svg>");
-  return out.join("");
+  return { base, overlay: out.join("") };
+}
+
+/**
+ * Draw SVG ``parts`` into ``el``: ``frame`` (an SVG's opening tag and what does not change between
+ * steps) and ``pieces`` (strings, each drawn in its own <g>). When the frame is the one drawn last,
+ * only the pieces that changed are replaced (a step redraws a few elements, not the whole picture);
+ * otherwise everything is drawn anew.
+ */
+export function drawParts(el, frame, pieces) {
+  const last = el._nlParts;
+  if (last && last.frame === frame && last.pieces.length === pieces.length && el.firstElementChild === last.svg) {
+    pieces.forEach((p, i) => {
+      if (p !== last.pieces[i]) last.groups[i].innerHTML = p;
+    });
+    last.pieces = pieces;
+    return;
+  }
+  el.innerHTML = frame + pieces.map((p) => `<g class="nl-part">${p}</g>`).join("") + "</svg>";
+  const svg = el.firstElementChild;
+  el._nlParts = { frame, pieces, svg, groups: Array.from(svg.children).filter((c) => c.getAttribute("class") === "nl-part") };
+}
+
+/** gridSvg into ``el``, redrawing only the arrows and the robot when the cells are unchanged. */
+export function setGridSvg(el, world, opts = {}) {
+  const { base, overlay } = gridParts(world, opts);
+  drawParts(el, base, [overlay]);
 }
 
 /** Thin a series to at most ``n`` points (keeping the first and last) so long sessions draw fast. */
@@ -105,7 +143,17 @@ function thin(values, n = 600) {
  * A line plot: series of {label, values (T,), colour, width?, dash?} with x = 0..T-1 and a legend.
  * NaN values leave gaps; yRange defaults to the data's (padded).
  */
-export function linePlotSvg(series, { width = 340, height = 190, yRange = null, title = "", xLabel = "step", xMax = null, refs = [] } = {}) {
+export function linePlotSvg(series, opts = {}) {
+  const { frame, pieces } = linePlotParts(series, opts);
+  return frame + pieces.join("") + "</svg>";
+}
+
+/**
+ * linePlotSvg in parts: ``frame`` (the opening tag, title, plot area, the fixed axis labels and the
+ * legend) and ``pieces``: the y axis (its labels, the zero line and the reference lines), the x
+ * axis' end, then one piece per series (its lines), so that a new step redraws only what moved.
+ */
+export function linePlotParts(series, { width = 340, height = 190, yRange = null, title = "", xLabel = "step", xMax = null, refs = [] } = {}) {
   const fs = STYLE.fontPx;
   const labelWidth = Math.max(...series.map((s) => s.label.length), 1) * 0.6 * fs + 22;
   const legendCols = Math.max(1, Math.min(series.length, Math.floor((width - 54) / labelWidth)));
@@ -128,16 +176,24 @@ export function linePlotSvg(series, { width = 340, height = 190, yRange = null, 
   const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`];
   if (title) out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
   out.push(`<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`);
+  const yAxis = top + ph + fs + 2;
+  out.push(`<text x="${left}" y="${yAxis}" font-size="${fs}" fill="#444">0</text>`);
+  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
+  series.forEach((s, k) => {
+    const lx = left + (k % legendCols) * (pw / legendCols), ly = yAxis + 6 + Math.floor(k / legendCols) * (fs + 3) + fs - 2;
+    out.push(`<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`);
+    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs}" fill="#222">${esc(s.label)}</text>`);
+  });
+  const frame = out.join("");
+  out.length = 0;
   for (const v of [lo, (lo + hi) / 2, hi]) out.push(`<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs}" text-anchor="end" fill="#444">${fmt(v)}</text>`);
   if (lo < 0 && hi > 0) out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" stroke="#bbb" stroke-dasharray="3,3"/>`);
   for (const r of refs) {
     out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(r.value).toFixed(1)}" y2="${Y(r.value).toFixed(1)}" stroke="${r.colour}" stroke-dasharray="6,3" stroke-width="1.2"><title>${esc(r.label)}: ${r.value.toFixed(3)}</title></line>`);
   }
-  const yAxis = top + ph + fs + 2;
-  out.push(`<text x="${left}" y="${yAxis}" font-size="${fs}" fill="#444">0</text>`);
-  out.push(`<text x="${left + pw}" y="${yAxis}" font-size="${fs}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`);
-  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
-  series.forEach((s, k) => {
+  const pieces = [out.join(""), `<text x="${left + pw}" y="${yAxis}" font-size="${fs}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`];
+  series.forEach((s) => {
+    out.length = 0;
     const pts = thin(s.values);
     let seg = [];
     const flush = () => {
@@ -151,27 +207,49 @@ export function linePlotSvg(series, { width = 340, height = 190, yRange = null, 
       else flush();
     }
     flush();
-    const lx = left + (k % legendCols) * (pw / legendCols), ly = yAxis + 6 + Math.floor(k / legendCols) * (fs + 3) + fs - 2;
-    out.push(`<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`);
-    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs}" fill="#222">${esc(s.label)}</text>`);
+    pieces.push(out.join(""));
   });
-  out.push("</svg>");
-  return out.join("");
+  return { frame, pieces };
 }
 
-/** The weights per step: weights (T+1) rows of F, one line per feature in its paper colour. */
-export function weightsSvg(weights, opts = {}) {
+/** linePlotSvg into ``el``, redrawing only the pieces that changed (drawParts). */
+export function setLinePlotSvg(el, series, opts = {}) {
+  const { frame, pieces } = linePlotParts(series, opts);
+  drawParts(el, frame, pieces);
+}
+
+function weightsSeries(weights) {
   const F = weights[0].length;
-  const series = Array.from({ length: F }, (_, f) => ({
+  return Array.from({ length: F }, (_, f) => ({
     label: `w${f} ${FEATURE_NAMES[f] ?? ""}`.trim(),
     values: weights.map((w) => w[f]),
     colour: colour(f, STYLE.lineColours),
   }));
-  return linePlotSvg(series, { title: "reward weights w", ...opts });
+}
+
+/** The weights per step: weights (T+1) rows of F, one line per feature in its paper colour. */
+export function weightsSvg(weights, opts = {}) {
+  return linePlotSvg(weightsSeries(weights), { title: "reward weights w", ...opts });
+}
+
+/** weightsSvg into ``el``, redrawing only what changed. */
+export function setWeightsSvg(el, weights, opts = {}) {
+  setLinePlotSvg(el, weightsSeries(weights), { title: "reward weights w", ...opts });
 }
 
 /** Goal success and violations per step (and the ground world's, lighter, if given). */
-export function metricsSvg(run, { ground = false, groundName = "6x6", ...opts } = {}) {
+export function metricsSvg(run, opts = {}) {
+  const { frame, pieces } = metricsParts(run, opts);
+  return frame + pieces.join("") + "</svg>";
+}
+
+/** metricsSvg into ``el``, redrawing only what changed. */
+export function setMetricsSvg(el, run, opts = {}) {
+  const { frame, pieces } = metricsParts(run, opts);
+  drawParts(el, frame, pieces);
+}
+
+function metricsParts(run, { ground = false, groundName = "6x6", ...opts } = {}) {
   const series = [
     { label: "goal success", values: run.goalSuccess, colour: STYLE.goalColour },
     { label: "violations", values: run.violations, colour: STYLE.violationColour },
@@ -180,5 +258,5 @@ export function metricsSvg(run, { ground = false, groundName = "6x6", ...opts } 
     series.push({ label: `goal ${groundName}`, values: run.groundGoalSuccess, colour: STYLE.goalColourLight, dash: "5,3" });
     series.push({ label: `viol. ${groundName}`, values: run.groundViolations, colour: STYLE.violationColourLight, dash: "5,3" });
   }
-  return linePlotSvg(series, { yRange: [0, 1], title: "goal success / violations", ...opts });
+  return linePlotParts(series, { yRange: [0, 1], title: "goal success / violations", ...opts });
 }
