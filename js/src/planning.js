@@ -56,18 +56,19 @@ export function reward(w, phi, S, F, out = new Float64Array(S)) {
 }
 
 /**
- * Scratch arrays of one planning run, allocated once and reused by every gradient step: qs, pis
- * (K, S, A), qbars (K, S: sum_a pi Q of each sweep), reward, v, ev, vNew (S,), gQ (S, A), gW (F,),
- * gR, gV, gV2 (S,).
+ * Scratch arrays of one planning run, allocated once and reused by every gradient step: vs
+ * (K + 1, S: V_0 = R, ..., V_K; Q_k(s, a) = V_k(next(s, a)) is read from it, never stored), pis
+ * (K, S, A), qbars (K, S: sum_a pi Q of each sweep), reward, ev (S,), gQ (S, A), gW (F,), gR, gV,
+ * gV2 (S,); ws.v is V_K (a view into vs).
  */
 export function workspace(K, S, A, F) {
+  const vs = new Float64Array((K + 1) * S);
   return {
-    qs: new Float64Array(K * S * A),
+    vs,
+    v: vs.subarray(K * S),
     pis: new Float64Array(K * S * A),
     qbars: new Float64Array(K * S),
     reward: new Float64Array(S),
-    v: new Float64Array(S),
-    vNew: new Float64Array(S),
     ev: new Float64Array(S),
     gQ: new Float64Array(S * A),
     gW: new Float64Array(F),
@@ -78,37 +79,35 @@ export function workspace(K, S, A, F) {
 }
 
 /**
- * K sweeps of Algorithm 1 from V = R; fills ws.qs, ws.pis (K, S, A), ws.qbars (K, S) and ws.v (S,).
+ * K sweeps of Algorithm 1 from V = R; fills ws.vs (K + 1, S), ws.pis (K, S, A) and ws.qbars (K, S).
  * exp(beta (V(z) - max V)) is computed once per state z and shared by every (s, a) that
  * leads to z; a row whose largest term underflows is recomputed with its own maximum.
  */
 export function forward(rew, next, beta, gamma, K, S, A, ws) {
-  const { qs, pis, qbars, ev } = ws;
-  let v = ws.v, vNew = ws.vNew;
-  v.set(rew);
+  const { vs, pis, qbars, ev } = ws;
+  vs.set(rew);
   for (let k = 0; k < K; k++) {
-    let m = v[0];
-    for (let z = 1; z < S; z++) if (v[z] > m) m = v[z];
-    for (let z = 0; z < S; z++) ev[z] = Math.exp(beta * (v[z] - m));
+    const vo = k * S, no = vo + S;
+    let m = vs[vo];
+    for (let z = 1; z < S; z++) if (vs[vo + z] > m) m = vs[vo + z];
+    for (let z = 0; z < S; z++) ev[z] = Math.exp(beta * (vs[vo + z] - m));
     const base = k * S * A;
     for (let s = 0; s < S; s++) {
-      const row = base + s * A;
+      const row = base + s * A, sa = s * A;
       let zSum = 0.0;
       let eMax = 0.0;
       for (let a = 0; a < A; a++) {
-        const z = next[s * A + a];
-        qs[row + a] = v[z];
-        const e = ev[z];
+        const e = ev[next[sa + a]];
         pis[row + a] = e;
         zSum += e;
         if (e > eMax) eMax = e;
       }
       if (eMax < 1e-300) {
-        let mRow = qs[row];
-        for (let a = 1; a < A; a++) if (qs[row + a] > mRow) mRow = qs[row + a];
+        let mRow = vs[vo + next[sa]];
+        for (let a = 1; a < A; a++) if (vs[vo + next[sa + a]] > mRow) mRow = vs[vo + next[sa + a]];
         zSum = 0.0;
         for (let a = 0; a < A; a++) {
-          const e = Math.exp(beta * (qs[row + a] - mRow));
+          const e = Math.exp(beta * (vs[vo + next[sa + a]] - mRow));
           pis[row + a] = e;
           zSum += e;
         }
@@ -117,16 +116,12 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
       for (let a = 0; a < A; a++) {
         const p = pis[row + a] / zSum;
         pis[row + a] = p;
-        acc += p * qs[row + a];
+        acc += p * vs[vo + next[sa + a]];
       }
-      qbars[k * S + s] = acc;
-      vNew[s] = rew[s] + gamma * acc;
+      qbars[vo + s] = acc;
+      vs[no + s] = rew[s] + gamma * acc;
     }
-    const t = v; v = vNew; vNew = t;
   }
-  // after K swaps the last V is in `v`; keep ws.v pointing at it
-  ws.v = v;
-  ws.vNew = vNew;
 }
 
 function logSoftmaxRow(q, off, A, beta, out, outOff) {
@@ -145,7 +140,7 @@ function logSoftmaxRow(q, off, A, beta, out, outOff) {
  * computed, as V_0 = R takes no gradient through Q_0.
  */
 export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
-  const { gQ, qs, pis, qbars, gR, gW } = ws;
+  const { gQ, vs, pis, qbars, gR, gW } = ws;
   let gV = ws.gV, gV2 = ws.gV2;
   const SA = S * A;
   gR.fill(0.0);
@@ -163,7 +158,8 @@ export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
       gR[s] += g;
       const row = base + s * A, gg = g * gamma, qbar = qbars[qb + s];
       for (let a = 0; a < A; a++) {
-        gV2[next[s * A + a]] += gg * pis[row + a] * (1.0 + beta * (qs[row + a] - qbar));
+        const z = next[s * A + a];
+        gV2[z] += gg * pis[row + a] * (1.0 + beta * (vs[qb + z] - qbar));
       }
     }
     const t = gV; gV = gV2; gV2 = t;
@@ -186,8 +182,8 @@ export function plan(world, w, config = DEFAULT_CONFIG) {
   const ws = workspace(K, S, A, F);
   reward(w, world.phi, S, F, ws.reward);
   forward(ws.reward, world.next, config.beta, config.gamma, K, S, A, ws);
-  const last = (K - 1) * S * A;
-  const q = ws.qs.slice(last, last + S * A);
+  const q = new Float64Array(S * A), vo = (K - 1) * S;
+  for (let i = 0; i < S * A; i++) q[i] = ws.vs[vo + world.next[i]];
   const logPolicy = new Float64Array(S * A);
   const policy = new Float64Array(S * A);
   for (let s = 0; s < S; s++) {
