@@ -95,14 +95,13 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
     for (let s = 0; s < S; s++) {
       const row = base + s * A, sa = s * A;
       let zSum = 0.0;
-      let eMax = 0.0;
       for (let a = 0; a < A; a++) {
         const e = ev[next[sa + a]];
         pis[row + a] = e;
         zSum += e;
-        if (e > eMax) eMax = e;
       }
-      if (eMax < 1e-300) {
+      // every term below 1e-300 makes zSum < (A + 1) e-300: only then is the largest term looked at
+      if (zSum < (A + 1) * 1e-300 && rowMax(pis, row, A) < 1e-300) {
         let mRow = vs[vo + next[sa]];
         for (let a = 1; a < A; a++) if (vs[vo + next[sa + a]] > mRow) mRow = vs[vo + next[sa + a]];
         zSum = 0.0;
@@ -122,6 +121,12 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
       vs[no + s] = rew[s] + gamma * acc;
     }
   }
+}
+
+function rowMax(x, off, n) {
+  let m = x[off];
+  for (let i = 1; i < n; i++) if (x[off + i] > m) m = x[off + i];
+  return m;
 }
 
 function logSoftmaxRow(q, off, A, beta, out, outOff) {
