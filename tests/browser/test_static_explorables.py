@@ -272,6 +272,10 @@ def test_no_page_holds_a_dead_control(server, browser):
     pages = ["index.html"] + sorted(str(x.relative_to(HTML)) for x in (HTML / "book").glob("*.html"))
     for path in pages:
         p = Page(browser, f"{server}/{path}")
+        # index.html is a redirect to book/intro.html: wait for the page that has the article (the
+        # check ran on the redirecting page now and then, and found no article)
+        p.page.wait_for_selector("article", state="attached", timeout=30_000)
+        p.page.wait_for_load_state("load")
         dead = p.page.evaluate(
             """() => [...document.querySelectorAll('article input, article button, article select, article textarea')]
                  .filter(e => !e.closest('.normlab-explorable[data-mounted="yes"]'))
