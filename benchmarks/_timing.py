@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -39,3 +41,12 @@ def machine() -> dict:
         "numba_threads": numba.get_num_threads(),
         "torch_threads": torch.get_num_threads(),
     }
+
+
+def report(out: dict, path=None) -> None:
+    """Print ``out`` as JSON and, if ``path`` is given, write it there too (its folder created)."""
+    text = json.dumps(out, indent=2)
+    print(text)
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(text + "\n")

@@ -31,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _timing import report
+
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ["reproduce", "--preset", "reference", "--worlds", "3x3", "--mixtures", "1", "--seeds", "1"]
 
@@ -152,11 +154,7 @@ def main() -> None:
                 ("whole_process", "median_cpu_seconds"),
             )
         }
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(text + "\n")
+    report(out, args.out)
 
 
 if __name__ == "__main__":

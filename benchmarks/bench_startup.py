@@ -18,7 +18,6 @@ before a change), in the same turns, and the ratios before / after are reported.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -28,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import machine  # noqa: E402
+from _timing import machine, report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = {
@@ -90,11 +89,7 @@ def main() -> None:
     }
     if args.baseline is not None:
         out["speedup_over_baseline"] = {name: round(med[f"baseline_{name}"] / med[name], 2) for name in NORMLAB}
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(text + "\n")
+    report(out, args.out)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import machine  # noqa: E402
+from _timing import machine, report  # noqa: E402
 
 from normlab.cluster import open_executor  # noqa: E402
 from normlab.cost import calibrate, estimate, project  # noqa: E402
@@ -160,11 +160,7 @@ def main() -> None:
             project(runs_, steps, c, n, k, efficiency) for n, k in ((1, 2), (1, 32), (10, 32), (100, 32), (400, 32))
         ],
     }
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(text + "\n")
+    report(out, args.out)
 
 
 if __name__ == "__main__":
