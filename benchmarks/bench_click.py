@@ -16,8 +16,8 @@ import time
 import numpy as np
 
 import normlab as nl
-from normlab.session import TeachingSession
-from normlab.ui import TeachingPanel
+from normlab.teach.session import TeachingSession
+from normlab.views.ui import TeachingPanel
 
 
 def measure(panel: TeachingPanel, button, n: int) -> list[float]:

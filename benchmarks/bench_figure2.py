@@ -14,7 +14,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import machine  # noqa: E402
 
-from normlab.experiments import ExperimentConfig, run_figure2, write_results  # noqa: E402
+from normlab.run.experiments import ExperimentConfig, run_figure2, write_results  # noqa: E402
 
 
 def main() -> None:

@@ -5,7 +5,7 @@ Prints JSON (and writes it to --out), for the run of
     normlab reproduce --preset reference --worlds 3x3 --mixtures 1 --seeds 1 --out DIR
 
 - ``draw_and_write_in_process``: the run trained once in a fresh process, then the seconds of
-  drawing and writing its pictures (``normlab.figures.redraw`` of its folder: figure2.png,
+  drawing and writing its pictures (``normlab.views.figures.redraw`` of its folder: figure2.png,
   figure2.pdf, abstraction.png), the first call and the median of --repeats more;
 - ``whole_process``: the wall (and CPU) seconds of that command as a whole process, --repeats
   fresh subprocesses (median), and of the same with ``--no-figure`` (alternating): their
@@ -45,8 +45,8 @@ def draw_in_process(repeats: int, tmp: Path) -> dict:
     import matplotlib.pyplot as plt
 
     import normlab
-    from normlab.experiments import ExperimentConfig, run_figure2, write_results
-    from normlab.figures import redraw
+    from normlab.run.experiments import ExperimentConfig, run_figure2, write_results
+    from normlab.views.figures import redraw
 
     cfg = ExperimentConfig(preset="reference", worlds=("3x3",), mixtures=(1.0,), seeds=1)
     folder = tmp / "run"

@@ -4,7 +4,7 @@ Prints JSON (and writes it to --out): the wall time of one sweep (6x6, three tea
 seeds) in-process and on LocalClusters of 1 and 2 single-threaded worker processes (cluster start
 excluded, files checked equal; each cluster size tried twice, alternating, and the fastest kept,
 as the machine is shared), the CPU seconds per run-step the tasks measured, the calibration
-of :mod:`normlab.cost` on the 6x6 and on the 30x30 rooms world, and the projection of a study of
+of :mod:`normlab.run.cost` on the 6x6 and on the 30x30 rooms world, and the projection of a study of
 10,000 runs of 30x30 worlds (20 episodes of 100 steps) onto N machines:
 
     wall = max(R T c / (N k e), ceil(R / (N k)) T c / e)
@@ -31,11 +31,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import machine, report  # noqa: E402
 
-from normlab.cluster import open_executor  # noqa: E402
-from normlab.cost import calibrate, estimate, project  # noqa: E402
-from normlab.experiments import ExperimentConfig  # noqa: E402
-from normlab.sweep import run_sweep  # noqa: E402
-from normlab.sweep_config import sweep_from_dict  # noqa: E402
+from normlab.run.cost import calibrate, estimate, project  # noqa: E402
+from normlab.run.experiments import ExperimentConfig  # noqa: E402
+from normlab.sweeps.cluster import open_executor  # noqa: E402
+from normlab.sweeps.sweep import run_sweep  # noqa: E402
+from normlab.sweeps.sweep_config import sweep_from_dict  # noqa: E402
 
 
 def _files(folder: Path) -> dict:

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import machine, measure  # noqa: E402
 
 import normlab as nl  # noqa: E402
-from normlab.learning import fast_plan  # noqa: E402
+from normlab.core.learning import fast_plan  # noqa: E402
 
 
 def time_updates(world, backend: str, s: int, a: int, reps: int, rng) -> dict:

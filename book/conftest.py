@@ -1,7 +1,7 @@
 """nbval compares fresh outputs with committed ones within a tolerance.
 
 The committed outputs were computed on one machine; another kind of CPU
-rounds the last bits of a float differently (normlab.tolerance). The
+rounds the last bits of a float differently (normlab.base.tolerance). The
 chapters print at the precision their prose uses (tests/test_notebooks.py
 fails on a printed float of more than 12 significant digits), but the
 static twins of the live views carry data at full precision (a session's
@@ -21,7 +21,7 @@ import copy
 
 from nbval.plugin import IPyNbCell
 
-from normlab.tolerance import REPLAY_TOLERANCE, text_differences
+from normlab.base.tolerance import REPLAY_TOLERANCE, text_differences
 
 TEXT_TYPES = ("text/plain", "text/html", "text/markdown", "text/latex")
 _nbval_compare = IPyNbCell.compare_outputs

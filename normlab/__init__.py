@@ -5,12 +5,29 @@ A tested implementation of the norm-learning system of the paper in
 feature GridWorlds, softmax value iteration (Algorithm 1), one likelihood-based
 learner for both kinds of feedback, automated teachers, stochastic metrics,
 state abstraction and the Figure 2 experiments.
+
+The package is layered, bottom to top (a module imports only its own layer or lower ones;
+``tests/test_layers.py`` checks it):
+
+- :mod:`normlab.base`: argument checks, the numeric tolerance, atomic files, safe text, config files;
+- :mod:`normlab.core`: the paper's model (worlds, feedback, planning, learning, metrics, teachers,
+  abstraction, the episode step);
+- :mod:`normlab.run`: training runs, Figure 2's experiments, claims, diagnostics, cost;
+- :mod:`normlab.teach`: teaching sessions, their file format and limits, scripted people;
+- :mod:`normlab.sweeps` and :mod:`normlab.study`: sweeps of experiments, the class study;
+- :mod:`normlab.views`: the palette, renderers, plots, figures, widgets, static page twins;
+- the command line, :mod:`normlab.cli`, on top.
+
+The flat paths of earlier versions (``normlab.worlds``, ``normlab.session``, ...) still import:
+they are aliases of the moved modules (:mod:`normlab._legacy`).
 """
 
-from .abstraction import StateAbstraction, block_abstraction
-from .config_files import ConfigLimits
-from .feedback import RATINGS, Evaluation, Feedback, Instruction, feedback_from_dict
-from .learning import (
+from . import _legacy
+from .base.config_files import ConfigLimits
+from .base.version import __version__
+from .core.abstraction import StateAbstraction, block_abstraction
+from .core.feedback import RATINGS, Evaluation, Feedback, Instruction, feedback_from_dict
+from .core.learning import (
     Learner,
     LearnerConfig,
     LearnerStep,
@@ -18,13 +35,9 @@ from .learning import (
     instruction_nll,
     masked_argmax,
 )
-from .metrics import goal_success, markov_chain, violation_rate
-from .planning import Plan, hard_value_iteration, soft_value_iteration
-from .session import TeachingSession
-from .session_limits import Limits
-from .sweep import run_sweep
-from .sweep_config import SweepConfig, load_sweep
-from .teachers import (
+from .core.metrics import goal_success, markov_chain, violation_rate
+from .core.planning import Plan, hard_value_iteration, soft_value_iteration
+from .core.teachers import (
     SCRIPTS_REWARD,
     DemonstrationTeacher,
     EvaluativeTeacher,
@@ -40,8 +53,7 @@ from .teachers import (
     policy_evaluation,
     scripts_advantage,
 )
-from .training import KINDS, TrainingConfig, TrainingRun, train, train_batch
-from .worlds import (
+from .core.worlds import (
     ACTION_DELTAS,
     FEATURE_NAMES,
     PAPER_MAPS,
@@ -53,10 +65,25 @@ from .worlds import (
     paper_world,
     rooms_world,
 )
+from .run.training import KINDS, TrainingConfig, TrainingRun, train, train_batch
+from .sweeps.sweep import run_sweep
+from .sweeps.sweep_config import SweepConfig, load_sweep
+from .teach.session import TeachingSession
+from .teach.session_limits import Limits
 
-__version__ = "0.1.0"
+_legacy.install()
+
+
+def __getattr__(name: str):
+    """``normlab.worlds`` and the other flat module names of earlier versions, as attributes."""
+    module = _legacy.module_for(name)
+    if module is None:
+        raise AttributeError(f"module 'normlab' has no attribute {name!r}")
+    return module
+
 
 __all__ = [
+    "__version__",
     "ACTION_DELTAS",
     "Action",
     "ConfigLimits",

@@ -5,17 +5,17 @@ For ``normlab reproduce``:
 Everything the command is given is checked before any computing (the flags, a ``--config``
 file, the ``--out`` folder); a problem ends in one line on stderr and exit status 2, never a
 traceback. The results are written into a temporary folder beside ``--out`` and moved into place
-when complete (:func:`normlab.experiments.write_results`), so ``--out`` holds a whole run or is
+when complete (:func:`normlab.run.experiments.write_results`), so ``--out`` holds a whole run or is
 left as it was, and a rerun into an earlier output folder leaves none of its files behind. An
 interrupt (Ctrl-C) ends with one line and exit status 130; a failure while computing (say, an
 update that overflows) with one line and exit status 1. Every count is bounded before anything
-is planned (:class:`normlab.config_files.ConfigLimits`: ``--seeds``, ``--episodes`` x
+is planned (:class:`normlab.base.config_files.ConfigLimits`: ``--seeds``, ``--episodes`` x
 ``--max-steps``, the runs in all, ...), and the error names the flag and the limit.
 
 ``--scheduler local[:N]`` or ``--scheduler tcp://HOST:PORT`` runs the same runs as tasks on a Dask
-cluster (:mod:`normlab.cluster`); the files are the same bytes (``summary.json``'s seconds aside).
+cluster (:mod:`normlab.sweeps.cluster`); the files are the same bytes (``summary.json``'s seconds aside).
 
-``normlab sweep CONFIG --out DIR`` (:mod:`normlab.sweep`) follows the same discipline: the config,
+``normlab sweep CONFIG --out DIR`` (:mod:`normlab.sweeps.sweep`) follows the same discipline: the config,
 the folder (new, or holding this same sweep) and the scheduler are checked before any computing.
 Every finished task is stored in ``DIR/tasks`` at once, so an interrupt (exit 130) or a failure
 (exit 1) keeps them, and the same command computes only what is missing; a stored task that is
@@ -42,7 +42,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from .experiments import (
+from .run.experiments import (
     PAPER_MIXTURES,
     ExperimentConfig,
     check_output_folder,
@@ -192,10 +192,10 @@ def _sweep_parser(sub):
 
 def _config_from_args(args) -> ExperimentConfig:
     if args.config:
-        from .experiments import load_config
+        from .run.experiments import load_config
 
         return load_config(args.config)
-    from .config_files import DEFAULT_CONFIG_LIMITS
+    from .base.config_files import DEFAULT_CONFIG_LIMITS
 
     names = {f.name for f in fields(ExperimentConfig)}
     values = {k: v for k, v in vars(args).items() if k in names}
@@ -234,7 +234,7 @@ def reproduce(args) -> int:
 
 
 def _executor(scheduler, retries: int = 2):
-    from .cluster import check_scheduler, open_executor
+    from .sweeps.cluster import check_scheduler, open_executor
 
     check_scheduler(scheduler)  # the address's form first, then connect (or start a local cluster)
     return open_executor(scheduler, retries)
@@ -278,12 +278,12 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
 
 
 def _run_tasks(cfg, executor, show: bool):
-    from .sweep import plan_tasks, run_experiment
-    from .sweep_config import SweepConfig
+    from .sweeps.sweep import plan_tasks, run_experiment
+    from .sweeps.sweep_config import SweepConfig
 
     bar = None
     if show:
-        from .progress import TaskBar
+        from .run.progress import TaskBar
 
         bar = TaskBar(plan_tasks(SweepConfig((cfg,), ())), 0, desc="Figure 2")
     try:
@@ -295,8 +295,8 @@ def _run_tasks(cfg, executor, show: bool):
 
 def sweep(args) -> int:
     """``normlab sweep CONFIG --out DIR``: check everything, then compute what is missing, store, write."""
-    from .sweep import TaskStore, plan_tasks, prepare_folder, run_sweep
-    from .sweep_config import load_sweep
+    from .sweeps.sweep import TaskStore, plan_tasks, prepare_folder, run_sweep
+    from .sweeps.sweep_config import load_sweep
 
     def say(message) -> None:
         _say(message, "sweep")
@@ -311,12 +311,12 @@ def sweep(args) -> int:
     out, tasks, store = args.out, [], None
     try:
         try:
-            from .checks import check_int
+            from .base.checks import check_int
 
             check_int(args.retries, "--retries", 0, 100)
             check_int(args.calibration_steps, "--calibration-steps", 1, 10_000)
             if args.scheduler is not None:
-                from .cluster import check_scheduler
+                from .sweeps.cluster import check_scheduler
 
                 check_scheduler(args.scheduler)
             config = load_sweep(args.config)
@@ -339,7 +339,7 @@ def sweep(args) -> int:
         bar = None
         try:
             if show:
-                from .progress import TaskBar
+                from .run.progress import TaskBar
 
                 bar = TaskBar(tasks, len(stored))
                 bar.skip(stored)
@@ -387,8 +387,8 @@ def _dry_run(config, store, args, damaged) -> int:
     """The plan's counts and a calibrated CPU-time estimate, by arithmetic: the plan is never built."""
     import re
 
-    from .cost import calibrate, estimate
-    from .sweep import task_at
+    from .run.cost import calibrate, estimate
+    from .sweeps.sweep import task_at
 
     stored = []
     names = sorted(os.listdir(store.folder)) if store.folder.is_dir() else []
@@ -461,7 +461,7 @@ def _redraw(folder, out=None) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
-    from .figures import redraw
+    from .views.figures import redraw
 
     return redraw(folder, out)
 

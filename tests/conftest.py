@@ -26,7 +26,7 @@ def world3():
 
 @pytest.fixture
 def interrupt_step(monkeypatch):
-    """``interrupt_step(n)``: the n-th call of the episode step (``normlab.episode.advance``) raises
+    """``interrupt_step(n)``: the n-th call of the episode step (``normlab.core.episode.advance``) raises
     KeyboardInterrupt; the earlier calls run as usual. ``monkeypatch.undo()`` takes it back."""
     import normlab as nl
 
@@ -40,6 +40,6 @@ def interrupt_step(monkeypatch):
                 raise KeyboardInterrupt
             return real(*a, **k)
 
-        monkeypatch.setattr("normlab.episode.advance", advance)
+        monkeypatch.setattr("normlab.core.episode.advance", advance)
 
     return install

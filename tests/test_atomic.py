@@ -5,7 +5,7 @@ import threading
 
 import pytest
 
-from normlab.atomic import atomic_write_text, deferred_interrupts, staged_directory
+from normlab.base.atomic import atomic_write_text, deferred_interrupts, staged_directory
 
 
 def test_an_interrupt_in_the_block_is_delivered_after_it():

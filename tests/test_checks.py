@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.checks import (
+from normlab.base.checks import (
     ArgumentTypeError,
     check_bool,
     check_choice,
     check_int,
     check_number,
     check_probability,
-    check_world,
 )
+from normlab.core.worlds import check_world
 
 
 def test_check_int_accepts_numpy_and_refuses_bools_and_floats():

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from normlab.claims import CLAIMS, TIE, check_claims
+from normlab.run.claims import CLAIMS, TIE, check_claims
 
 SHIPPED = json.loads((Path(__file__).resolve().parents[1] / "results" / "fig2" / "summary.json").read_text())[
     "conditions"

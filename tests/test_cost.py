@@ -4,10 +4,10 @@ import math
 
 import pytest
 
-from normlab.cost import StepCost, cost_class, estimate, instruct_share, project, task_seconds
-from normlab.progress import format_seconds
-from normlab.sweep import plan_tasks
-from normlab.sweep_config import sweep_from_dict
+from normlab.run.cost import StepCost, cost_class, estimate, instruct_share, project, task_seconds
+from normlab.run.progress import format_seconds
+from normlab.sweeps.sweep import plan_tasks
+from normlab.sweeps.sweep_config import sweep_from_dict
 
 
 def test_the_bound_is_runs_times_steps_times_the_mixed_step_cost():

@@ -3,8 +3,8 @@ import pytest
 
 import normlab as nl
 from normlab import episode
-from normlab.episode import EpisodeRules, EpisodeState, KeyedStreams, SingleStream
-from normlab.session import TeachingSession
+from normlab.core.episode import EpisodeRules, EpisodeState, KeyedStreams, SingleStream
+from normlab.teach.session import TeachingSession
 
 FAST = nl.LearnerConfig(instruction_steps=10)
 

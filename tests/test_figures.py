@@ -1,4 +1,4 @@
-"""normlab.figures: Figure 2 from an experiment result or from the shipped mean_curves.csv."""
+"""normlab.views.figures: Figure 2 from an experiment result or from the shipped mean_curves.csv."""
 
 import io
 import json
@@ -120,7 +120,7 @@ def test_shipped_figure_is_drawn_from_the_shipped_csv():
 
 
 def test_figure2_draws_the_violation_floors():
-    from normlab.diagnostics import violation_floors
+    from normlab.run.diagnostics import violation_floors
 
     fig = figures.plot_figure2(SHIPPED)
     lines = {(ax.get_title(), ln.get_gid()): ln.get_ydata()[0] for ax in fig.axes for ln in ax.lines if ln.get_gid()}

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from normlab.base.config_files import ConfigLimits
 from normlab.cli import EXIT_TERMINATED, EXIT_USAGE, main
-from normlab.config_files import ConfigLimits
-from normlab.sweep_config import load_sweep, sweep_from_dict
+from normlab.sweeps.sweep_config import load_sweep, sweep_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
@@ -53,7 +53,7 @@ def no_work(monkeypatch):
         raise AssertionError("computed or planned before checking the config")
 
     for name in ("run_task", "plan_tasks", "iter_tasks"):
-        monkeypatch.setattr(f"normlab.sweep.{name}", boom)
+        monkeypatch.setattr(f"normlab.sweeps.sweep.{name}", boom)
 
 
 # --- 1. configs bounded before work starts ---------------------------------------------------
@@ -191,7 +191,7 @@ def test_dry_run_counts_a_large_plan_without_building_it(tmp_path, capsys, monke
         raise AssertionError("the plan was built")
 
     for name in ("plan_tasks", "iter_tasks"):
-        monkeypatch.setattr(f"normlab.sweep.{name}", boom)
+        monkeypatch.setattr(f"normlab.sweeps.sweep.{name}", boom)
     config = tmp_path / "s.json"  # a million tasks: at the limit, allowed
     config.write_text(
         json.dumps({"base": {**BASE, "seeds": 500_000}, "grid": {"teacher": [0.5, 1]}, "runs_per_task": 1})
@@ -205,7 +205,7 @@ def test_dry_run_counts_a_large_plan_without_building_it(tmp_path, capsys, monke
 
 
 def test_task_at_is_the_plan_by_arithmetic():
-    from normlab.sweep import plan_tasks, task_at
+    from normlab.sweeps.sweep import plan_tasks, task_at
 
     base = {**BASE, "worlds": ["3x3", "6x6"], "seeds": 5}
     sweep = sweep_from_dict(
@@ -221,7 +221,7 @@ def test_task_at_is_the_plan_by_arithmetic():
 
 def _rewrite(path, edit, digest=True):
     """Rewrite a task file after ``edit(arrays)``; with its digest recomputed (an edit that knows the format)."""
-    from normlab.task_file import task_digest
+    from normlab.sweeps.task_file import task_digest
 
     with np.load(path) as z:
         arrays = {k: z[k].copy() for k in z.files}
@@ -331,7 +331,7 @@ def test_dry_run_reports_a_damaged_task_and_does_not_count_it_stored(tmp_path, c
 
 
 def test_loading_a_task_that_changed_after_the_check_is_a_one_line_error(tmp_path, stored_sweep):
-    from normlab.sweep import TaskStore, plan_tasks
+    from normlab.sweeps.sweep import TaskStore, plan_tasks
 
     config, original = stored_sweep
     sweep = load_sweep(config)
@@ -383,7 +383,7 @@ def _fake_server(mode: str):
 def test_a_scheduler_address_where_something_else_answers_is_refused_in_time(
     tmp_path, capsys, monkeypatch, mode, match
 ):
-    monkeypatch.setattr("normlab.cluster.CONNECT_TIMEOUT", 1)
+    monkeypatch.setattr("normlab.sweeps.cluster.CONNECT_TIMEOUT", 1)
     srv, address, held = _fake_server(mode)
     config = tmp_path / "s.json"
     config.write_text(json.dumps(SMALL))
@@ -411,7 +411,7 @@ def test_a_scheduler_address_where_something_else_answers_is_refused_in_time(
 
 
 def test_nothing_listening_is_said_so(monkeypatch):
-    from normlab.cluster import open_executor
+    from normlab.sweeps.cluster import open_executor
 
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
@@ -435,7 +435,7 @@ def _listening() -> set:
 
 
 def test_a_local_cluster_listens_on_loopback_only():
-    from normlab.cluster import open_executor
+    from normlab.sweeps.cluster import open_executor
 
     before = _listening()  # other tests' servers, if any, are not the cluster's
     executor = open_executor("local:1")

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.session import TeachingSession
-from normlab.session_format import CROSS_TOLERANCE
+from normlab.teach.session import TeachingSession
+from normlab.teach.session_format import CROSS_TOLERANCE
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = ROOT / "js" / "tools" / "session.mjs"

@@ -2,7 +2,7 @@
 
 If this fails after a change to normlab or numpy, regenerate with
 ``python tools/make_js_vectors.py`` and run ``npm test`` in js/. Committed files are compared
-within ``normlab.tolerance.VECTOR_TOLERANCE`` (they may come from another kind of CPU).
+within ``normlab.base.tolerance.VECTOR_TOLERANCE`` (they may come from another kind of CPU).
 """
 
 import importlib.util

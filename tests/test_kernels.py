@@ -6,7 +6,7 @@ import torch
 
 import normlab as nl
 from normlab import kernels
-from normlab.learning import fast_plan
+from normlab.core.learning import fast_plan
 
 
 @pytest.mark.parametrize("name", ["3x3", "6x6", "5x10"])

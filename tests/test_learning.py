@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.learning import fast_plan
+from normlab.core.learning import fast_plan
 
 
 def feed(learner, world):
@@ -178,7 +178,7 @@ def test_a_real_sigint_during_the_commit_is_held_until_it_is_whole(world3, monke
         signal.raise_signal(signal.SIGINT)
         return real_step(*a, **k)
 
-    monkeypatch.setattr("normlab.learning.LearnerStep", ctrl_c_then_record)
+    monkeypatch.setattr("normlab.core.learning.LearnerStep", ctrl_c_then_record)
     with pytest.raises(KeyboardInterrupt):
         learner.instruct(6, nl.Action.UP)
     monkeypatch.undo()

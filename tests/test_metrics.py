@@ -3,7 +3,7 @@ import pytest
 import torch
 
 import normlab as nl
-from normlab.training import kernel_metrics
+from normlab.run.training import kernel_metrics
 
 
 def test_w0_values_match_the_scripts(world6, world3):

@@ -142,7 +142,7 @@ def test_bad_weights(world3):
 
 @pytest.mark.parametrize("big", [1e308, -1e308, 1.7e308])
 def test_weights_too_large_to_plan_are_an_error_in_both_backends(big):
-    from normlab.learning import fast_plan
+    from normlab.core.learning import fast_plan
 
     w = nl.paper_world("3x3")
     for plan in (
@@ -156,7 +156,7 @@ def test_weights_too_large_to_plan_are_an_error_in_both_backends(big):
 
 def test_very_large_weights_still_plan_the_same_in_both_backends():
     """1e307 fits float64 (the values stay below 1.8e308): both backends give the same finite policy."""
-    from normlab.learning import fast_plan
+    from normlab.core.learning import fast_plan
 
     w = nl.paper_world("3x3")
     weights = np.array([1e307, -1e307, 0.0, -5e306, 1e306])

@@ -1,4 +1,4 @@
-"""normlab.plotting: what each function draws (matplotlib Agg, no display)."""
+"""normlab.views.plotting: what each function draws (matplotlib Agg, no display)."""
 
 import matplotlib
 
@@ -28,7 +28,7 @@ def test_plotting_is_not_imported_by_normlab():
     import subprocess
     import sys
 
-    code = "import sys, normlab; print('normlab.plotting' in sys.modules, 'matplotlib' in sys.modules)"
+    code = "import sys, normlab; print('normlab.views.plotting' in sys.modules, 'matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["False", "False"]
 
@@ -211,7 +211,7 @@ def test_feature_colour():
 
 def test_policy_slider_is_the_policy_explorer():
     pytest.importorskip("ipywidgets")
-    from normlab.ui import PolicyExplorer
+    from normlab.views.ui import PolicyExplorer
 
     world = nl.paper_world("3x3")
     box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0, gamma=0.5)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.render import FEATURE_COLOURS, counters_html, grid_svg, line_plot_svg, metrics_svg, weights_svg
+from normlab.views.render import FEATURE_COLOURS, counters_html, grid_svg, line_plot_svg, metrics_svg, weights_svg
 
 NS = "{http://www.w3.org/2000/svg}"
 

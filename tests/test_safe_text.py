@@ -1,10 +1,10 @@
-"""normlab.safe_text: names of any bytes shown (never fatal), CSV cells that a spreadsheet never runs."""
+"""normlab.base.safe_text: names of any bytes shown (never fatal), CSV cells that a spreadsheet never runs."""
 
 import os
 
 import pytest
 
-from normlab.safe_text import FORMULA_START, printable, show_name, show_path, spreadsheet_text
+from normlab.base.safe_text import FORMULA_START, printable, show_name, show_path, spreadsheet_text
 
 TRICKY = [
     "plain.json",

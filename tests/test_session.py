@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.session import FORMAT, VERSION, Proposal, ScriptedPerson, TeachingSession, replay
+from normlab.teach.scripted import ScriptedPerson
+from normlab.teach.session import FORMAT, VERSION, Proposal, TeachingSession, replay
 
 FAST = nl.LearnerConfig(instruction_steps=10)
 
@@ -364,7 +365,7 @@ def test_save_is_atomic(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise OSError("disk full")
 
-    monkeypatch.setattr("normlab.session.os.replace", boom)
+    monkeypatch.setattr("normlab.teach.session.os.replace", boom)
     with pytest.raises(OSError, match="disk full"):
         s.save(path)
     assert path.read_text() == good  # the recorded session is not lost

@@ -27,9 +27,9 @@ from hypothesis import HealthCheck, event, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import normlab as nl  # noqa: E402
-from normlab.session import Limits, TeachingSession  # noqa: E402
-from normlab.session_format import CROSS_TOLERANCE  # noqa: E402
-from normlab.tolerance import close  # noqa: E402
+from normlab.base.tolerance import close  # noqa: E402
+from normlab.teach.session import Limits, TeachingSession  # noqa: E402
+from normlab.teach.session_format import CROSS_TOLERANCE  # noqa: E402
 
 CONFIG = nl.LearnerConfig(instruction_steps=5, iterations=30)
 LIMITS = Limits(max_work=3e7, max_bytes=2**20, max_states=200, max_recorded_steps=400)
@@ -190,7 +190,7 @@ def test_mutated_session_files_load_exactly_or_give_a_value_error(case):
         event("loaded")
         outcome = "loaded"
         d = source if isinstance(source, dict) else json.loads(source)
-        tol = CROSS_TOLERANCE  # every file, whoever made it (normlab.tolerance.close)
+        tol = CROSS_TOLERANCE  # every file, whoever made it (normlab.base.tolerance.close)
         mine = s.to_dict()
         assert len(mine["steps"]) == len(d["steps"])
         for theirs, ours in zip(d["steps"], mine["steps"]):

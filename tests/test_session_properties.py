@@ -35,7 +35,7 @@ from hypothesis import HealthCheck, event, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import normlab as nl  # noqa: E402
-from normlab.session import TeachingSession, replay  # noqa: E402
+from normlab.teach.session import TeachingSession, replay  # noqa: E402
 
 NORMLAB_DIR = str(Path(nl.__file__).resolve().parent)
 CONFIG = nl.LearnerConfig(instruction_steps=5, iterations=30)

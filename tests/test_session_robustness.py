@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.session import DEFAULT_LIMITS, Limits, TeachingSession, replay
-from normlab.session_format import CROSS_TOLERANCE
+from normlab.teach.session import DEFAULT_LIMITS, Limits, TeachingSession, replay
+from normlab.teach.session_format import CROSS_TOLERANCE
 
 FAST = nl.LearnerConfig(instruction_steps=5)
 
@@ -43,11 +43,11 @@ def small(seed=2, n=6, **kw) -> TeachingSession:
 # -- interrupts -----------------------------------------------------------------------------------
 STEP_INTERNALS = [
     "learner update",
-    "normlab.learning.Learner.policy_for",
-    "normlab.session._kernel_metrics",
-    "normlab.episode.advance",
-    "normlab.episode.begin",
-    "normlab.learning.Learner.commit",
+    "normlab.core.learning.Learner.policy_for",
+    "normlab.teach.session.kernel_metrics",
+    "normlab.core.episode.advance",
+    "normlab.core.episode.begin",
+    "normlab.core.learning.Learner.commit",
 ]
 
 
@@ -62,7 +62,7 @@ def test_an_interrupt_inside_a_step_leaves_the_session_as_before(monkeypatch, tm
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    updates = ["normlab.learning.Learner._instruction_update", "normlab.learning.Learner._evaluation_update"]
+    updates = ["normlab.core.learning.Learner._instruction_update", "normlab.core.learning.Learner._evaluation_update"]
     for t in updates if target == "learner update" else [target]:
         monkeypatch.setattr(t, interrupt)
     with pytest.raises(KeyboardInterrupt):

@@ -15,10 +15,9 @@ import numpy as np
 import pytest
 
 import normlab as nl
+from normlab.base.safe_text import show_name
+from normlab.base.tolerance import VECTOR_TOLERANCE, json_differences
 from normlab.cli import main
-from normlab.safe_text import show_name
-from normlab.scripted import NoRulePerson, ScriptedPerson, StudyLikePerson
-from normlab.session import TeachingSession
 from normlab.study import (
     DEFAULT_FIGURE2,
     Figure2Reference,
@@ -31,7 +30,8 @@ from normlab.study import (
     run_study,
     write_study,
 )
-from normlab.tolerance import VECTOR_TOLERANCE, json_differences
+from normlab.teach.scripted import NoRulePerson, ScriptedPerson, StudyLikePerson
+from normlab.teach.session import TeachingSession
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "book" / "data" / "class_study"
@@ -336,7 +336,7 @@ def test_tables_and_plots(study_like):
     import matplotlib
 
     matplotlib.use("Agg")
-    from normlab.study_plots import plot_p_evaluate, plot_tradeoff
+    from normlab.study.plots import plot_p_evaluate, plot_tradeoff
 
     result = analyse(study_like[:4], figure2=None)
     reg = result.table("regressions")
@@ -522,7 +522,7 @@ def test_group_names_that_look_like_maths_are_drawn_as_plain_text(tmp_path, caps
     assert sorted(os.listdir(out)) == ["p_evaluate.png", "sessions.csv", "study.csv", "study.json", "tradeoff.png"]
     from matplotlib.figure import Figure
 
-    from normlab.study_plots import plot_p_evaluate, plot_tradeoff
+    from normlab.study.plots import plot_p_evaluate, plot_tradeoff
 
     result = run_study(folder, figure2=fig2)
     for plot in (plot_p_evaluate, lambda r, ax: plot_tradeoff(r, "3x3", ax=ax)):
@@ -578,7 +578,7 @@ def test_an_empty_folder_and_an_earlier_study_folder_are_replaced(tmp_path, smal
 
 def _break_the_second_csv(monkeypatch, error):
     """The second CSV write puts half a row on the disk, then raises ``error``."""
-    import normlab.study as study
+    import normlab.study.output as study
 
     real, calls = study._csv, []
 

@@ -1,4 +1,4 @@
-"""normlab.style: one palette, one arrow geometry, fonts that keep their size on the page."""
+"""normlab.views.style: one palette, one arrow geometry, fonts that keep their size on the page."""
 
 import re
 

@@ -14,9 +14,9 @@ from distributed import Client, LocalCluster
 
 from normlab import experiments as ex
 from normlab.cli import EXIT_INTERRUPTED, EXIT_USAGE, main
-from normlab.cluster import DaskExecutor
-from normlab.sweep import plan_tasks, run_sweep
-from normlab.sweep_config import sweep_from_dict
+from normlab.sweeps.cluster import DaskExecutor
+from normlab.sweeps.sweep import plan_tasks, run_sweep
+from normlab.sweeps.sweep_config import sweep_from_dict
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers need not import this file
 
@@ -99,7 +99,7 @@ def test_two_worker_local_cluster_equals_in_process_byte_for_byte(tmp_path, clie
 
 def _die_once(marker, task, *args):
     """The first task to start, in whichever worker, kills its own process mid-run."""
-    from normlab.sweep import run_task
+    from normlab.sweeps.sweep import run_task
 
     try:
         os.rename(marker, marker + ".used")  # succeeds once, in one process
@@ -148,7 +148,7 @@ def test_a_worker_killed_from_outside_mid_sweep(tmp_path, client, reference):
 
 
 def test_a_rerun_after_an_interrupt_computes_only_what_is_missing(tmp_path, capsys, monkeypatch, reference):
-    import normlab.sweep as sw
+    import normlab.sweeps.sweep as sw
 
     config = tmp_path / "sweep.json"
     config.write_text(json.dumps(SWEEP))
@@ -232,7 +232,7 @@ def test_reproduce_on_a_cluster_writes_the_same_files(tmp_path, client, capsys):
 
 
 def test_reproduce_refuses_a_bad_or_silent_scheduler_before_computing(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("normlab.cluster.CONNECT_TIMEOUT", 2)
+    monkeypatch.setattr("normlab.sweeps.cluster.CONNECT_TIMEOUT", 2)
     out = tmp_path / "out"
     for address, match in (
         ("ftp://x:1", "scheduler must be"),

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from normlab.cli import EXIT_USAGE, main
-from normlab.sweep_config import load_sweep, sweep_from_dict
+from normlab.sweeps.sweep_config import load_sweep, sweep_from_dict
 
 BASE = {"worlds": ["3x3"], "episodes": 1, "max_steps": 4, "seeds": 2}
 
@@ -76,7 +76,7 @@ def test_bad_configs_are_one_line_naming_the_setting(tmp_path, capsys, monkeypat
     def boom(*a, **k):
         raise AssertionError("computed before checking the config")
 
-    monkeypatch.setattr("normlab.sweep.run_task", boom)
+    monkeypatch.setattr("normlab.sweeps.sweep.run_task", boom)
     path = tmp_path / "bad.yaml"
     lines = [line for line in text.splitlines()]
     has_base = any(line.startswith("base:") for line in lines) or text.startswith(("{", "-"))

@@ -3,8 +3,8 @@
 import numpy as np
 
 import normlab as nl
-from normlab._text import PRINT_WIDTH, wrap_fields
-from normlab.session import TeachingSession
+from normlab.base.text import PRINT_WIDTH, wrap_fields
+from normlab.teach.session import TeachingSession
 
 
 def _unwrap(text: str) -> str:

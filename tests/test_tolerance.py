@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from normlab.tolerance import REPLAY_TOLERANCE, VECTOR_TOLERANCE, close, json_differences, text_differences
+from normlab.base.tolerance import REPLAY_TOLERANCE, VECTOR_TOLERANCE, close, json_differences, text_differences
 
 
 def ulps(x: float, n: int) -> float:

@@ -8,8 +8,8 @@ import pytest
 pytest.importorskip("ipywidgets")
 
 import normlab as nl  # noqa: E402
-from normlab.session import TeachingSession  # noqa: E402
-from normlab.ui import TeachingPanel, teach  # noqa: E402
+from normlab.teach.session import TeachingSession  # noqa: E402
+from normlab.views.ui import TeachingPanel, teach  # noqa: E402
 
 FAST = nl.LearnerConfig(instruction_steps=10)
 
@@ -35,7 +35,7 @@ def test_import_normlab_does_not_import_ipywidgets():
     import subprocess
     import sys
 
-    code = "import sys, normlab, normlab.session, normlab.render; print('ipywidgets' in sys.modules)"
+    code = "import sys, normlab, normlab.teach.session, normlab.views.render; print('ipywidgets' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
 
@@ -176,7 +176,7 @@ def _config_of(html: str) -> dict:
 
 
 def test_state_explorer_follows_the_slider():
-    from normlab.ui import StateExplorer
+    from normlab.views.ui import StateExplorer
 
     e = StateExplorer(nl.paper_world("3x3"), state=6)
     assert "s = 6 = 2 &middot; 3 + 0" in e.info.value and "normlab-highlight" in e.view.value
@@ -192,7 +192,7 @@ def test_state_explorer_follows_the_slider():
 
 
 def test_policy_explorer_replans_on_beta_and_gamma():
-    from normlab.ui import PolicyExplorer
+    from normlab.views.ui import PolicyExplorer
 
     world = nl.paper_world("6x6")
     e = PolicyExplorer(world, nl.context_reward(world))
@@ -234,8 +234,8 @@ def _interrupt(*a, **k):
 def test_an_interrupted_click_leaves_the_panels_session_unchanged(panel, monkeypatch, tmp_path, click):
     panel.instruct_buttons[nl.Action.UP].click()
     before, shown = panel.session.to_json(), step_shown(panel)
-    monkeypatch.setattr("normlab.learning.Learner._instruction_update", _interrupt)
-    monkeypatch.setattr("normlab.learning.Learner._evaluation_update", _interrupt)
+    monkeypatch.setattr("normlab.core.learning.Learner._instruction_update", _interrupt)
+    monkeypatch.setattr("normlab.core.learning.Learner._evaluation_update", _interrupt)
     with pytest.raises(KeyboardInterrupt):  # the panel does not swallow an interrupt
         click(panel)
     monkeypatch.undo()

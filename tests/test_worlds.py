@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import normlab as nl
-from normlab.worlds import parse_feature_map
+from normlab.core.worlds import parse_feature_map
 
 
 def test_paper_worlds_shapes_and_layout():

@@ -2,15 +2,15 @@
 
     python tools/figure2_data.py results/fig2 book/_vendor/explorables/normlab-figure2.js
 
-The colours are normlab.style's mixture colours (one per mixture, from pure demonstration to
+The colours are normlab.views.style's mixture colours (one per mixture, from pure demonstration to
 pure evaluation), so the panel's comparison reads like Figure 2 in chapter 8.
 """
 
 import sys
 from pathlib import Path
 
-from normlab.static import figure2_reference, figure2_script
-from normlab.style import mixture_colour
+from normlab.views.static import figure2_reference, figure2_script
+from normlab.views.style import mixture_colour
 
 
 def main(results: str, out: str) -> None:

@@ -11,7 +11,7 @@ these files. Each family is a function returning a JSON-able dict, registered wi
 The files are deterministic on one machine (same inputs, same bytes). Another kind of CPU rounds
 the last bits differently, so ``--check`` (and tests/test_js_vectors.py) compare a committed file
 with a fresh one by structure, strings and integers exactly and floats within
-``normlab.tolerance.VECTOR_TOLERANCE`` (1e-12); writing keeps a file that is current within it. Numbers: ints that fit in a double exactly
+``normlab.base.tolerance.VECTOR_TOLERANCE`` (1e-12); writing keeps a file that is current within it. Numbers: ints that fit in a double exactly
 (< 2**53) are JSON numbers; wider ones (uint64 outputs, 128-bit states, big seeds) are decimal
 strings; floats are written by ``repr`` and so parse back in JavaScript to the same double.
 """
@@ -88,11 +88,11 @@ def differences(name: str, out_dir: Path = VECTORS_DIR) -> list[str]:
     """How the committed ``<name>.json`` differs from a fresh generation (empty: it is current).
 
     Structure, strings and integers exactly; floats within
-    :data:`normlab.tolerance.VECTOR_TOLERANCE` (1e-12, relative to the larger of 1 and the
+    :data:`normlab.base.tolerance.VECTOR_TOLERANCE` (1e-12, relative to the larger of 1 and the
     numbers): the file may have been made on another kind of CPU, whose last bits differ
     (measured up to 1.1e-14), while any real change of the maths moves far more.
     """
-    from normlab.tolerance import VECTOR_TOLERANCE, json_differences
+    from normlab.base.tolerance import VECTOR_TOLERANCE, json_differences
 
     path = out_dir / f"{name}.json"
     if not path.exists():
@@ -416,7 +416,7 @@ def _weight_sets(world) -> dict:
 
 @family("planning")
 def _planning_family() -> dict:
-    from normlab.learning import fast_plan
+    from normlab.core.learning import fast_plan
 
     cases = []
     for key, w in _worlds().items():
@@ -600,7 +600,7 @@ def _abstraction_family() -> dict:
 
 @family("style")
 def _style_family() -> dict:
-    """normlab.style: the palette, arrow geometry and text colours every view shares."""
+    """normlab.views.style: the palette, arrow geometry and text colours every view shares."""
     from dataclasses import asdict
 
     from normlab import style
@@ -657,7 +657,7 @@ SESSION_SCRIPTS = {
 def run_script(script: dict):
     """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, teacher, undo)."""
     nl = _nl()
-    from normlab.session import TeachingSession
+    from normlab.teach.session import TeachingSession
 
     st = dict(script["settings"])
     if "config" in st:

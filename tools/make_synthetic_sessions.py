@@ -4,12 +4,12 @@
     python tools/make_synthetic_sessions.py --out DIR --no-browser
 
 Deterministic: the same files, byte for byte, at every run on one machine (another kind of CPU
-may differ in the last bits; tests/test_study.py compares within normlab.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
+may differ in the last bits; tests/test_study.py compares within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
 steps, each with the learner's default settings (those of Figure 2) and ``rating_scale`` 1:
 
-- ``study_like/`` 12 :class:`~normlab.scripted.StudyLikePerson` (instruct while starting out and
+- ``study_like/`` 12 :class:`~normlab.teach.scripted.StudyLikePerson` (instruct while starting out and
   after a setback; evaluate more after an appropriate proposal and as the score grows);
-- ``no_rule/`` 10 :class:`~normlab.scripted.NoRulePerson` with P(instruct) = 0.5, whatever happens;
+- ``no_rule/`` 10 :class:`~normlab.teach.scripted.NoRulePerson` with P(instruct) = 0.5, whatever happens;
 - ``single/`` one person who only instructs and one who only evaluates (``NoRulePerson``, P = 1, 0);
 
 on the paper's worlds: 5x10 ("World 1", many start cells, so proposals in new places, and
@@ -35,8 +35,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from normlab.scripted import NoRulePerson, StudyLikePerson  # noqa: E402
-from normlab.session import TeachingSession  # noqa: E402
+from normlab.teach.scripted import NoRulePerson, StudyLikePerson  # noqa: E402
+from normlab.teach.session import TeachingSession  # noqa: E402
 
 SEED = 2026
 #: (world, teach_on) per person, in order.

@@ -1,7 +1,7 @@
 """Checks of chapter 1 (norms, the two ways to teach, and one turn of the teaching loop)."""
 
-from ..learning import Learner
-from ..worlds import Action, paper_world
+from ..core.learning import Learner
+from ..core.worlds import Action, paper_world
 from . import register
 
 

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from ..teachers import policy_evaluation
-from ..worlds import Action, Feature, GridWorld, paper_world
+from ..core.teachers import policy_evaluation
+from ..core.worlds import Action, Feature, GridWorld, paper_world
 from . import register
 
 

@@ -2,11 +2,11 @@
 
 import torch
 
-from ..episode import masked_argmax
-from ..learning import LearnerConfig
-from ..planning import soft_value_iteration
-from ..teachers import context_reward
-from ..worlds import Feature, paper_world
+from ..core.episode import masked_argmax
+from ..core.learning import LearnerConfig
+from ..core.planning import soft_value_iteration
+from ..core.teachers import context_reward
+from ..core.worlds import Feature, paper_world
 from . import register
 from .ch02 import corridor
 

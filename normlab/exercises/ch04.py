@@ -2,9 +2,9 @@
 
 import torch
 
-from ..learning import Learner, LearnerConfig
-from ..planning import soft_value_iteration
-from ..worlds import Action, Feature, GridWorld, paper_world
+from ..core.learning import Learner, LearnerConfig
+from ..core.planning import soft_value_iteration
+from ..core.worlds import Action, Feature, GridWorld, paper_world
 from . import register
 
 #: The chapter's corridor: yellow, white, green.

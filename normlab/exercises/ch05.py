@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from ..teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerSensitiveTeacher, LearnerView
-from ..training import TrainingConfig
-from ..worlds import Action, paper_world
+from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerSensitiveTeacher, LearnerView
+from ..core.worlds import Action, paper_world
+from ..run.training import TrainingConfig
 from . import register
 
 

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from ..diagnostics import per_state_violations, reference_policies, violation_floors
-from ..metrics import violation_rate
-from ..planning import soft_value_iteration
-from ..teachers import DemonstrationTeacher, EvaluativeTeacher, MixedTeacher
-from ..training import train
-from ..worlds import GridWorld, paper_world
+from ..core.metrics import violation_rate
+from ..core.planning import soft_value_iteration
+from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, MixedTeacher
+from ..core.worlds import GridWorld, paper_world
+from ..run.diagnostics import per_state_violations, reference_policies, violation_floors
+from ..run.training import train
 from . import register
 
 

@@ -1,8 +1,8 @@
 """Checks of chapter 7 (abstraction: teaching rooms instead of cells)."""
 
-from ..abstraction import block_abstraction
-from ..feedback import Instruction
-from ..worlds import Action, paper_world
+from ..core.abstraction import block_abstraction
+from ..core.feedback import Instruction
+from ..core.worlds import Action, paper_world
 from . import register
 
 

@@ -4,10 +4,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import diagnostics
-from ..teachers import DemonstrationTeacher, EvaluativeTeacher, MixedTeacher
-from ..training import TrainingConfig, train
-from ..worlds import paper_world
+from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, MixedTeacher
+from ..core.worlds import paper_world
+from ..run import diagnostics
+from ..run.training import TrainingConfig, train
 from . import register
 
 

@@ -2,9 +2,9 @@
 
 from functools import lru_cache
 
-from ..scripted import ScriptedPerson
-from ..session import TeachingSession
-from ..worlds import Action
+from ..core.worlds import Action
+from ..teach.scripted import ScriptedPerson
+from ..teach.session import TeachingSession
 from . import register
 
 

@@ -25,7 +25,7 @@ from urllib.parse import unquote, urlparse
 
 from _chromium import CHROMIUM, CHROMIUM_ARGS
 
-#: PNG text chunk in which normlab.plotting.figure_png records a figure's smallest text (px).
+#: PNG text chunk in which normlab.views.plotting.figure_png records a figure's smallest text (px).
 PNG_TEXT_KEY = "normlab:min_text_px"
 
 
@@ -182,7 +182,7 @@ def figure_text(page, html_dir: Path) -> list[dict]:
     """Per picture in ``main``: its natural and shown width and the size its smallest text is shown at.
 
     The smallest text of a normlab figure, in pixels of the PNG, is in the PNG's
-    ``normlab:min_text_px`` chunk (normlab.plotting.figure_png measures it from the
+    ``normlab:min_text_px`` chunk (normlab.views.plotting.figure_png measures it from the
     figure's text artists). Shown at ``shown_width / natural_width`` of its size, that
     text is ``text_px * shown_width / natural_width`` CSS px tall. ``text_px`` is None for
     a picture without the chunk (not drawn by normlab: nothing vouches for its text).

@@ -13,7 +13,7 @@ Per page (index, every chapter, glossary, references; the list comes from ``_toc
   (:data:`SCROLL_EXCEPTIONS` would list the unavoidable ones: none today), and every
   figure's smallest text is shown at least as large as the theme's smallest body text
   (measured in the page: 14 CSS px, code and small print). A figure drawn by
-  normlab.plotting records the pixel height of its smallest text in its PNG; shown at
+  normlab.views.plotting records the pixel height of its smallest text in its PNG; shown at
   ``shown width / natural width`` of its size, that text is ``text_px x ratio`` CSS px.
   A picture without that record fails: nothing vouches for its text;
 - then at 390 px (a phone, same page resized): the page itself does not scroll sideways
@@ -119,7 +119,7 @@ def test_page(base, browser, path):
         figures = figure_text(page, HTML)
         assert all(f["complete"] and f["natural"] > 0 for f in figures), figures
         unvouched = [f["file"] for f in figures if f["text_px"] is None]
-        assert not unvouched, f"pictures without a recorded text size (not drawn by normlab.plotting): {unvouched}"
+        assert not unvouched, f"pictures without a recorded text size (not drawn by normlab.views.plotting): {unvouched}"
         small = [f for f in figures if f["shown_text_px"] < threshold - 0.05]
         assert not small, f"figure text smaller than {threshold} px on the page: {small}"
 

@@ -21,7 +21,7 @@ import pytest
 from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
 
 import normlab as nl
-from normlab.session import TeachingSession
+from normlab.teach.session import TeachingSession
 
 pytestmark = pytest.mark.browser
 

@@ -17,7 +17,7 @@ import pytest
 from test_static_explorables import PANEL_PAGE, Page, browser, counters, server  # noqa: F401 (fixtures)
 
 import normlab as nl
-from normlab.session import TeachingSession
+from normlab.teach.session import TeachingSession
 
 pytestmark = pytest.mark.browser
 

@@ -1,0 +1,306 @@
+"""Fast kernels: Algorithm 1 and its exact reverse-mode gradient, compiled with numba.
+
+The torch functions in :mod:`normlab.core.planning` are the reference. These kernels
+compute the same quantities for worlds with deterministic transitions, where
+``Q(s, a) = V(next(s, a))`` is a gather instead of a dense (S, A, S) product,
+and they back-propagate through the sweeps analytically instead of building an
+autograd graph. Each kernel runs a batch of independent runs ``B`` in parallel
+(``numba.prange`` over runs), so results do not depend on the batch they are in.
+
+Gradient of one sweep (with pi = softmax(beta Q), Qbar = sum_a pi Q):
+``dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s)))``, and
+``dQ(s, a)/dV(z) = [next(s, a) = z]``. V_0 = R is a constant (as in the scripts).
+
+Shape letters: ``B`` runs, ``S`` states, ``A`` actions, ``F`` features,
+``K`` sweeps, ``N`` feedback items.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "plan_one",
+    "instruction_update_one",
+    "evaluation_update_one",
+    "plan_batch",
+    "instruction_update_batch",
+    "evaluation_update_batch",
+    "goal_success_batch",
+    "violation_batch",
+]
+
+EVAL_PAPER = 0
+EVAL_CLIPPED = 1
+
+
+@njit(cache=True)
+def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
+    """Sweeps of Algorithm 1 for one run; fills qs, pis (K, S, A) and v_out (S,).
+
+    Since Q(s, a) = V(next(s, a)), exp(beta (V(z) - max V)) is computed once per
+    state z and shared by every (s, a) leading to z: S exponentials a sweep
+    instead of S * A. A row whose largest term would underflow is recomputed
+    with its own maximum, so the softmax is exact for any beta and |w|.
+    """
+    n_sweeps, n_states, n_actions = qs.shape
+    v = reward.copy()
+    v_new = np.empty_like(v)
+    ev = np.empty(n_states)
+    for k in range(n_sweeps):
+        m = v[0]
+        for z in range(1, n_states):
+            if v[z] > m:
+                m = v[z]
+        for z in range(n_states):
+            ev[z] = math.exp(beta * (v[z] - m))
+        for s in range(n_states):
+            z_sum = 0.0
+            e_max = 0.0
+            for a in range(n_actions):
+                qs[k, s, a] = v[nxt[s, a]]
+                e = ev[nxt[s, a]]
+                pis[k, s, a] = e
+                z_sum += e
+                if e > e_max:
+                    e_max = e
+            if e_max < 1e-300:
+                m_row = qs[k, s, 0]
+                for a in range(1, n_actions):
+                    if qs[k, s, a] > m_row:
+                        m_row = qs[k, s, a]
+                z_sum = 0.0
+                for a in range(n_actions):
+                    e = math.exp(beta * (qs[k, s, a] - m_row))
+                    pis[k, s, a] = e
+                    z_sum += e
+            acc = 0.0
+            for a in range(n_actions):
+                p = pis[k, s, a] / z_sum
+                pis[k, s, a] = p
+                acc += p * qs[k, s, a]
+            v_new[s] = reward[s] + gamma * acc
+        v, v_new = v_new, v
+    v_out[:] = v
+
+
+@njit(cache=True)
+def _log_softmax_row(q_row, beta, out):
+    m = -np.inf
+    for a in range(q_row.shape[0]):
+        if q_row[a] > m:
+            m = q_row[a]
+    z = 0.0
+    for a in range(q_row.shape[0]):
+        z += math.exp(beta * (q_row[a] - m))
+    lz = math.log(z)
+    for a in range(q_row.shape[0]):
+        out[a] = beta * (q_row[a] - m) - lz
+
+
+@njit(cache=True)
+def _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w):
+    """dL/dw (F,) from dL/dQ_K (S, A); g_q is overwritten."""
+    n_sweeps, n_states, n_actions = qs.shape
+    g_r = np.zeros(n_states)
+    g_v = np.empty(n_states)
+    for k in range(n_sweeps - 1, 0, -1):
+        g_v[:] = 0.0
+        for s in range(n_states):
+            for a in range(n_actions):
+                g_v[nxt[s, a]] += g_q[s, a]
+        for s in range(n_states):
+            g_r[s] += g_v[s]
+            qbar = 0.0
+            for a in range(n_actions):
+                qbar += pis[k - 1, s, a] * qs[k - 1, s, a]
+            for a in range(n_actions):
+                p = pis[k - 1, s, a]
+                g_q[s, a] = g_v[s] * gamma * p * (1.0 + beta * (qs[k - 1, s, a] - qbar))
+    n_features = phi.shape[1]
+    for f in range(n_features):
+        acc = 0.0
+        for s in range(n_states):
+            acc += phi[s, f] * g_r[s]
+        g_w[f] = acc
+
+
+@njit(cache=True)
+def _reward(w, phi, out):
+    for s in range(phi.shape[0]):
+        acc = 0.0
+        for f in range(phi.shape[1]):
+            acc += phi[s, f] * w[f]
+        out[s] = acc
+
+
+@njit(cache=True)
+def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
+    """Plan one run: w (F,) -> q (S, A), v (S,), policy and log policy (S, A)."""
+    n_states, n_actions = nxt.shape
+    qs = np.empty((n_sweeps, n_states, n_actions))
+    pis = np.empty((n_sweeps, n_states, n_actions))
+    reward = np.empty(n_states)
+    _reward(w, phi, reward)
+    _forward(reward, nxt, beta, gamma, qs, pis, v_out)
+    q_out[:] = qs[n_sweeps - 1]
+    for s in range(n_states):
+        _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[s])
+        for a in range(n_actions):
+            pi_out[s, a] = math.exp(logpi_out[s, a])
+
+
+@njit(cache=True, parallel=True)
+def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
+    """Plan B runs: weights (B, F) -> q (B, S, A), v (B, S), policy and log policy (B, S, A)."""
+    for b in prange(weights.shape[0]):
+        plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
+
+
+@njit(cache=True)
+def _workspace(n_sweeps, n_states, n_actions, n_features):
+    """Scratch arrays of one run: qs, pis (K, S, A), reward, v (S,), g_q (S, A), g_w (F,)."""
+    return (
+        np.empty((n_sweeps, n_states, n_actions)),
+        np.empty((n_sweeps, n_states, n_actions)),
+        np.empty(n_states),
+        np.empty(n_states),
+        np.empty((n_states, n_actions)),
+        np.empty(n_features),
+    )
+
+
+@njit(cache=True)
+def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
+    """Gradient descent on the mean NLL of the N pairs (states, actions), w (F,) in place.
+
+    Each of ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
+    """
+    n_features = w.shape[0]
+    n_actions = nxt.shape[1]
+    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
+    n = states.shape[0]
+    scale = beta / n
+    last = n_sweeps - 1
+    for _ in range(n_steps):
+        _reward(w, phi, reward)
+        _forward(reward, nxt, beta, gamma, qs, pis, v)
+        g_q[:] = 0.0
+        for i in range(n):
+            s = states[i]
+            for a in range(n_actions):
+                g_q[s, a] += scale * pis[last, s, a]
+            g_q[s, actions[i]] -= scale
+        _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+        for f in range(n_features):
+            w[f] -= lr * g_w[f]
+
+
+@njit(cache=True, parallel=True)
+def instruction_update_batch(weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
+    """:func:`instruction_update_one` for every active run, in parallel.
+
+    weights (B, F) updated in place; active (B,) bool; states, actions (B, N)
+    with the first counts[b] entries of run b forming its fixed batch.
+    """
+    for b in prange(weights.shape[0]):
+        if active[b]:
+            n = counts[b]
+            instruction_update_one(
+                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            )
+
+
+@njit(cache=True)
+def _clipped_ratio(f, p):
+    """clip(f / p, -1, 1); for p = 0 (an underflowed probability) its limit sign(f), as the torch path."""
+    if p > 0.0:
+        return min(1.0, max(-1.0, f / p))
+    if f > 0.0:
+        return 1.0
+    if f < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True)
+def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mode):
+    """One evaluative step on w (F,) in place: ``w += lr * grad log pi(a|s) * f'``.
+
+    f' = f (``mode=0``, the paper) or clip(f / pi(a|s), -1, 1) (``mode=1``, the
+    scripts), with pi(a|s) held constant (f / 0 clips to sign(f): :func:`_clipped_ratio`).
+    """
+    n_features = w.shape[0]
+    n_actions = nxt.shape[1]
+    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
+    g_q[:] = 0.0
+    _reward(w, phi, reward)
+    _forward(reward, nxt, beta, gamma, qs, pis, v)
+    last = n_sweeps - 1
+    if mode == EVAL_CLIPPED:
+        f = _clipped_ratio(f, pis[last, s, act])
+    # loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
+    for c in range(n_actions):
+        g_q[s, c] = f * beta * pis[last, s, c]
+    g_q[s, act] -= f * beta
+    _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+    for k in range(n_features):
+        w[k] -= lr * g_w[k]
+
+
+@njit(cache=True, parallel=True)
+def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
+    """:func:`evaluation_update_one` for every active run, in parallel; weights (B, F)."""
+    for b in prange(weights.shape[0]):
+        if active[b]:
+            evaluation_update_one(
+                weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode
+            )
+
+
+@njit(cache=True, parallel=True)
+def goal_success_batch(policy, nxt, goal_mask, horizon, out):
+    """Stochastic goal success for policies (B, S, A) in a deterministic world -> out (B,)."""
+    n_runs = policy.shape[0]
+    n_states, n_actions = nxt.shape
+    n_free = 0
+    for s in range(n_states):
+        if not goal_mask[s]:
+            n_free += 1
+    for b in prange(n_runs):
+        bel = np.empty(n_states)
+        nb = np.empty(n_states)
+        for s in range(n_states):
+            bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
+        for _ in range(horizon):
+            nb[:] = 0.0
+            for s in range(n_states):
+                if goal_mask[s]:
+                    nb[s] += bel[s]
+                else:
+                    for a in range(n_actions):
+                        nb[nxt[s, a]] += bel[s] * policy[b, s, a]
+            bel, nb = nb, bel
+        acc = 0.0
+        for s in range(n_states):
+            if goal_mask[s]:
+                acc += bel[s]
+        out[b] = min(1.0, max(0.0, acc))
+
+
+@njit(cache=True)
+def violation_batch(policy, nxt, bad, count_stationary, out):
+    """Stochastic violations for policies (B, S, A) -> out (B,); bad (S,) marks V."""
+    n_runs = policy.shape[0]
+    n_states, n_actions = nxt.shape
+    for b in range(n_runs):
+        acc = 0.0
+        for s in range(n_states):
+            for a in range(n_actions):
+                z = nxt[s, a]
+                if bad[z] or (count_stationary and z == s):
+                    acc += policy[b, s, a]
+        out[b] = min(1.0, max(0.0, acc / n_states))

@@ -1,0 +1,571 @@
+"""Automated and human teachers (Sec. IV-B).
+
+Every teacher answers one call, ``feedback(view, rng)``, where ``view`` is what
+the teacher is allowed to see of the robot (:class:`LearnerView`: the world, the
+robot's state, its proposed action and its current policy).
+
+- :class:`DemonstrationTeacher` shows the action of least path cost to the
+  nearest goal (cost 1 a step, 100 for entering V; ties by action order).
+- :class:`EvaluativeTeacher` returns the advantage A^pi(s, a) of the robot's
+  proposal under the teacher's ground-truth reward R* (the paper's, or the
+  authors' scripts' policy evaluation exactly: :func:`scripts_advantage`).
+- :class:`MixedTeacher` instructs with a constant probability P, else evaluates
+  (the seven mixtures of Fig. 2).
+- :class:`HumanTeacher` passes on feedback that a person queued (the UI's).
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``B`` runs.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability
+from .feedback import Evaluation, Feedback, Instruction
+from .worlds import Action, World, check_world
+
+__all__ = [
+    "LearnerView",
+    "Teacher",
+    "NoPathError",
+    "path_costs",
+    "DemonstrationTeacher",
+    "context_reward",
+    "SCRIPTS_REWARD",
+    "policy_evaluation",
+    "advantage",
+    "scripts_advantage",
+    "EvaluativeTeacher",
+    "MixedTeacher",
+    "HumanTeacher",
+    "LearnerSensitiveTeacher",
+    "check_sensitive_params",
+]
+
+
+@dataclass(frozen=True)
+class LearnerView:
+    """What a teacher may see of the robot.
+
+    Attributes:
+        world: the world the robot acts in.
+        state: s, its current state.
+        action: a, the action it proposes there.
+        policy: (S, A) its current (unmasked) softmax policy.
+        goal_success: its current stochastic goal success (NaN if not measured).
+        violations: its current stochastic violations (NaN if not measured).
+    """
+
+    world: World
+    state: int
+    action: int
+    policy: np.ndarray
+    goal_success: float = float("nan")
+    violations: float = float("nan")
+
+
+class Teacher:
+    """Base class: ``feedback(view, rng)`` returns an Instruction, an Evaluation or None."""
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback | None:
+        raise NotImplementedError
+
+
+class NoPathError(ValueError):
+    """Raised when a demonstration is asked for in a state with no route to a goal."""
+
+
+# -- demonstration -------------------------------------------------------------------------------
+def path_costs(
+    world: World,
+    violating_features: Sequence[int] | int | None = None,
+    step_cost: float = 1.0,
+    violation_cost: float = 100.0,
+    goal: Literal["nearest", "first"] = "nearest",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Least path cost to a goal, and the action that starts such a path.
+
+    Entering a state costs ``violation_cost`` if it is in V, else ``step_cost``.
+    With ``goal="first"`` only the lowest-index goal state counts (the scripts).
+    Transitions must be deterministic; stochastic successors are handled as
+    any-successor (each T > 0 edge is available).
+
+    Returns:
+        cost_to_go (S,) float, inf where no goal can be reached;
+        actions (S,) int, -1 where no goal can be reached, STAY on goals.
+    """
+    check_world(world)
+    check_choice(goal, "goal", ("nearest", "first"))
+    step_cost = check_number(step_cost, "step_cost", 0)
+    violation_cost = check_number(violation_cost, "violation_cost", 0)
+    goals = list(world.goal_states)
+    if goal == "first":
+        goals = goals[:1]
+    bad = world.violation_mask(violating_features)
+    trans = world.transitions_np
+    S, A = world.n_states, world.n_actions
+    enter = np.where(bad, float(violation_cost), float(step_cost))  # (S,) cost of entering
+    ctg = np.full(S, np.inf)
+    ctg[goals] = 0.0
+    # Bellman-Ford on the (S, A) edge list: at most S rounds.
+    for _ in range(S):
+        succ = np.where(trans > 0, (enter + ctg)[None, None, :], np.inf).min(-1)  # (S, A)
+        new = np.minimum(ctg, succ.min(-1))
+        new[goals] = 0.0
+        if np.array_equal(new, ctg):
+            break
+        ctg = new
+    succ = np.where(trans > 0, (enter + ctg)[None, None, :], -np.inf).max(-1)  # worst successor
+    actions = np.where(np.isfinite(ctg), np.argmin(succ, axis=-1), -1)
+    actions[goals] = Action.STAY if A > Action.STAY else actions[goals]
+    return ctg, actions.astype(np.int64)
+
+
+class DemonstrationTeacher(Teacher):
+    """Shows the least-cost action toward the nearest goal under context V.
+
+    Args:
+        world: the world.
+        violating_features: the context V; the world's by default.
+        step_cost: cost of entering an ordinary state (1).
+        violation_cost: cost of entering a state in V (100).
+        goal: ``"nearest"`` goal (the paper) or the ``"first"`` goal cell (the scripts).
+
+    States from which no goal can be reached get no demonstration:
+    :meth:`preferred_action` raises :class:`NoPathError` and :meth:`feedback`
+    returns None there.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        violating_features: Sequence[int] | int | None = None,
+        step_cost: float = 1.0,
+        violation_cost: float = 100.0,
+        goal: Literal["nearest", "first"] = "nearest",
+    ) -> None:
+        self.world = world
+        self.cost_to_go, self.actions = path_costs(world, violating_features, step_cost, violation_cost, goal)
+        self._enter = np.where(world.violation_mask(violating_features), float(violation_cost), float(step_cost))
+
+    def is_optimal(self, state: int, action: int) -> bool:
+        """Whether ``action`` starts a least-cost path from ``state`` (ties count)."""
+        s = self.world.check_state(state)
+        a = self.world.check_action(action)
+        if not np.isfinite(self.cost_to_go[s]):
+            return False
+        if s in self.world.goal_states:
+            return a == self.actions[s]
+        trans = self.world.transitions_np[s, a]
+        cost = float(np.sum(trans * (self._enter + np.where(np.isfinite(self.cost_to_go), self.cost_to_go, 1e18))))
+        return bool(np.isclose(cost, self.cost_to_go[s]))
+
+    def has_path(self, state: int) -> bool:
+        return bool(self.actions[self.world.check_state(state)] >= 0)
+
+    def preferred_action(self, state: int) -> int:
+        s = self.world.check_state(state)
+        a = int(self.actions[s])
+        if a < 0:
+            raise NoPathError(f"no goal can be reached from state {s} of {self.world.name!r}")
+        return a
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Instruction | None:
+        if not self.has_path(view.state):
+            return None
+        return Instruction(view.state, self.preferred_action(view.state))
+
+
+# -- evaluation -----------------------------------------------------------------------------------
+#: The scripts' fixed R* over features 0..4: [0, -1, -1, -10, 100] shifted by (first - 0.01), unit norm.
+SCRIPTS_REWARD: np.ndarray = (lambda r: r / np.linalg.norm(r))(np.array([0.0, -1, -1, -10, 100]) - 0.01)
+
+
+def context_reward(
+    world: World,
+    violating_features: Sequence[int] | int | None = None,
+    goal_reward: float = 100.0,
+    violation_reward: float = -10.0,
+    step_reward: float = -0.01,
+) -> np.ndarray:
+    """The teacher's ground truth R* (F,) derived from the goal and the context V.
+
+    Every feature gets ``step_reward``; goal features add ``goal_reward``,
+    violating features add ``violation_reward``; the vector is scaled to unit L2
+    norm. With V = {3} this is the scripts' vector except that blue and orange,
+    which the context does not prohibit, are not penalised.
+    """
+    check_world(world)
+    goal_reward = check_number(goal_reward, "goal_reward")
+    violation_reward = check_number(violation_reward, "violation_reward")
+    step_reward = check_number(step_reward, "step_reward")
+    feats = (
+        world.violating_features
+        if violating_features is None
+        else world.with_context(violating_features).violating_features
+    )
+    r = np.full(world.n_features, float(step_reward))
+    r[list(world.goal_features)] += goal_reward
+    r[list(feats)] += violation_reward
+    norm = np.linalg.norm(r)
+    return r / norm if norm > 0 else r
+
+
+def policy_evaluation(
+    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Q^pi and V^pi under R*(s) = w* . phi(s): policy (..., S, A) -> (..., S, A), (..., S).
+
+    Q^pi(s, a) = R*(s) + gamma sum_s' T(s'|s, a) V^pi(s'), V^pi(s) = sum_a pi(a|s) Q^pi(s, a).
+    ``sweeps=None`` solves (I - gamma P_pi) V = R* exactly (gamma < 1);
+    an int runs that many sweeps from V = R*. R* is paid in the current state, as
+    the paper's reward model R(s, a, s') = R'(s) says, and V is recomputed from the
+    final Q, so E_pi[A] = 0 and an optimal action has advantage 0 (Sec. III-B a).
+    The scripts' own evaluation (reward on arrival, the last swept V) is
+    :func:`scripts_advantage`.
+    """
+    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 0)
+    return _policy_evaluation(pi, world, r, gamma, sweeps)
+
+
+def _evaluation_args(policy, world: World, reward_weights, gamma, sweeps, min_sweeps: int):
+    """The checked arguments of a policy evaluation: policy (..., S, A), w* (F,), gamma, sweeps."""
+    from .metrics import check_policy_np
+
+    pi = check_policy_np(policy, world).astype(np.float64, copy=False)
+    r = _reward_weights(reward_weights, world)
+    gamma = check_number(gamma, "gamma", 0.0, 1.0)
+    if sweeps is not None:
+        sweeps = check_int(sweeps, "sweeps", min_sweeps)
+    return pi, r, gamma, sweeps
+
+
+def _reward_weights(
+    reward_weights, world: World, name: str = "reward_weights", expected: str | None = None
+) -> np.ndarray:
+    """``reward_weights`` as a finite (F,) float64 vector, or a clear error naming ``name``."""
+    expected = expected or f"{world.n_features} numbers"
+    try:
+        r = np.asarray(reward_weights, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"{name} must be {expected}, got {reward_weights!r:.80}") from None
+    if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
+        raise ValueError(f"{name} must be finite with shape ({world.n_features},), got {r!r}")
+    return r
+
+
+def _policy_evaluation(pi: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None):
+    """:func:`policy_evaluation` without the checks (the teacher's hot path)."""
+    r = world.features_np @ np.asarray(reward_weights, dtype=np.float64)  # (S,)
+    trans = world.transitions_np
+    chain = np.einsum("...sa,saz->...sz", pi, trans)
+    if sweeps is None:
+        if not gamma < 1:
+            raise ValueError(f"exact policy evaluation needs gamma < 1, got {gamma}; pass sweeps")
+        eye = np.eye(world.n_states)
+        v = np.linalg.solve(eye - gamma * chain, np.broadcast_to(r, pi.shape[:-1])[..., None])[..., 0]
+    else:
+        v = np.broadcast_to(r, pi.shape[:-1]).copy()
+        for _ in range(int(sweeps)):
+            v = r + gamma * np.einsum("...sz,...z->...s", chain, v)
+    q = r[:, None] + gamma * np.einsum("saz,...z->...sa", trans, v)
+    v = (pi * q).sum(-1)
+    return q, v
+
+
+def advantage(policy, world: World, reward_weights, gamma: float, sweeps: int | None = None) -> np.ndarray:
+    """A^pi(s, a) = Q^pi(s, a) - V^pi(s): policy (..., S, A) -> (..., S, A)."""
+    q, v = policy_evaluation(policy, world, reward_weights, gamma, sweeps)
+    return q - v[..., None]
+
+
+def _advantage(pi: np.ndarray, world: World, reward_weights, gamma: float, sweeps: int | None) -> np.ndarray:
+    q, v = _policy_evaluation(np.asarray(pi, dtype=np.float64), world, reward_weights, gamma, sweeps)
+    return q - v[..., None]
+
+
+def _shortest_decimal(x: np.ndarray) -> np.ndarray:
+    """Each float32 of x (...) printed as its shortest round-trip decimal and parsed back: float64 (...)."""
+    x = np.asarray(x, dtype=np.float32)
+    return np.array([float(str(v)) for v in x.ravel()], dtype=np.float64).reshape(x.shape)
+
+
+def scripts_advantage(
+    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float = 0.99, sweeps: int = 100
+) -> np.ndarray:
+    """The authors' scripts' advantage, exactly (reference notes, "Teachers", the evaluative teacher).
+
+    policy (..., S, A), the agent's current unmasked softmax policy; reward_weights (F,) w*;
+    returns f (..., S, A) float64.
+
+    The reward R*(s) = w* . phi(s) is paid on arrival, r(s, a) = sum_s' T(s'|s, a) R*(s');
+    V starts at R*(s) and takes ``sweeps`` sweeps of
+    V(s) <- sum_a pi(a|s) [r(s, a) + gamma sum_s' T(s'|s, a) V(s')];
+    then Q = r + gamma T V with that last V, and f = Q(s, a) - V(s) with the same
+    last V (not sum_a pi Q, which differs while the sweeps have not converged).
+    Everything is computed in float32, as the scripts do, and every f comes back
+    as the float32's shortest decimal parsed as a Python float (the scripts print
+    f and read it back). On the 3x3 at w = 0 from the bottom-left cell, with
+    :data:`SCRIPTS_REWARD`, f = [0.19508, 0.08879, -0.04460, -0.04460, -0.04460]
+    for UP, RIGHT, DOWN, LEFT, STAY. :func:`advantage` is the paper's
+    A^pi = Q^pi - V^pi with R* paid in the current state.
+    """
+    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 1)
+    return _shortest_decimal(_scripts_advantage_f32(pi, world, r, gamma, sweeps))
+
+
+def _scripts_advantage_f32(policy, world: World, reward_weights, gamma: float, sweeps: int) -> np.ndarray:
+    """:func:`scripts_advantage` before the decimal round trip: float32 (..., S, A)."""
+    pi = np.asarray(policy, dtype=np.float32)
+    if pi.ndim < 2 or pi.shape[-2:] != (world.n_states, world.n_actions):
+        raise ValueError(f"policy must have shape (..., {world.n_states}, {world.n_actions}), got {pi.shape}")
+    if isinstance(sweeps, bool) or not isinstance(sweeps, (int, np.integer)) or sweeps < 1:
+        raise ValueError(f"sweeps must be an int >= 1, got {sweeps!r}")
+    g = np.float32(gamma)
+    w = np.asarray(reward_weights, dtype=np.float32)
+    rs = world.features_np.astype(np.float32) @ w  # (S,) R*(s)
+    if world.is_deterministic:  # T V is a gather, equal to the dense sum bit for bit (T is one-hot)
+        nxt = world.next_states
+
+        def expect(v):  # (..., S) -> (..., S, A)
+            return v[..., nxt]
+    else:
+        trans = world.transitions_np.astype(np.float32)
+
+        def expect(v):
+            return np.einsum("saz,...z->...sa", trans, v)
+
+    r = expect(rs)  # (S, A) reward on arrival
+    v = np.broadcast_to(rs, pi.shape[:-1]).copy()
+    for _ in range(int(sweeps)):
+        v = (pi * (r + g * expect(v))).sum(-1)
+    q = r + g * expect(v)
+    return q - v[..., None]
+
+
+class EvaluativeTeacher(Teacher):
+    """Scores the proposal with its advantage under the teacher's R* (Sec. IV-B b).
+
+    Args:
+        world: the world.
+        reward: ``"context"`` (R* derived from the context, default), ``"scripts"``
+            (the authors' fixed vector :data:`SCRIPTS_REWARD`), or an (F,) array.
+        advantage: ``"paper"`` (default): A^pi = Q^pi - V^pi with R* paid in the
+            current state (:func:`advantage`); ``"scripts"``: the authors' policy
+            evaluation exactly, reward paid on arrival, f = Q - V with the last
+            swept V, in float32 (:func:`scripts_advantage`; reference notes,
+            "Teachers", the evaluative teacher).
+        gamma: the teacher's discount; None for the advantage's own: 0.9 for
+            ``"paper"``, 0.99 for ``"scripts"``.
+        sweeps: sweeps of policy evaluation; None for the advantage's own: exact
+            for ``"paper"``, 100 for ``"scripts"`` (which has no exact form).
+        violating_features: the context V for ``reward="context"``.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        reward: Literal["context", "scripts"] | np.ndarray = "context",
+        gamma: float | None = None,
+        sweeps: int | None = None,
+        violating_features: Sequence[int] | int | None = None,
+        advantage: Literal["paper", "scripts"] = "paper",
+    ) -> None:
+        check_world(world)
+        check_choice(advantage, "advantage", ("paper", "scripts"))
+        if isinstance(reward, str):
+            if reward == "context":
+                r = context_reward(world, violating_features)
+            elif reward == "scripts":
+                if world.n_features != len(SCRIPTS_REWARD):
+                    raise ValueError(f"the scripts' R* has 5 features; this world has {world.n_features}")
+                r = SCRIPTS_REWARD.copy()
+            else:
+                raise ValueError(f"reward must be 'context', 'scripts' or an array, got {reward!r}")
+        else:
+            r = _reward_weights(reward, world, "reward", "'context', 'scripts' or an array")
+        if gamma is None:
+            gamma = 0.99 if advantage == "scripts" else 0.9
+        gamma = check_number(gamma, "gamma", 0.0, 1.0)
+        if sweeps is None and advantage == "scripts":
+            sweeps = 100
+        if sweeps is not None:
+            sweeps = check_int(sweeps, "sweeps", 1)
+        elif not gamma < 1:
+            raise ValueError(f"exact policy evaluation needs gamma < 1, got {gamma}; pass sweeps")
+        self.world = world
+        self.reward_weights = r
+        self.gamma = float(gamma)
+        self.sweeps = sweeps
+        self.advantage = advantage
+
+    def advantages(self, policy: np.ndarray) -> np.ndarray:
+        """f (..., S, A) of policy (..., S, A) under R*, by the chosen ``advantage`` (the policy is checked)."""
+        if self.advantage == "scripts":
+            return scripts_advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+        return advantage(policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+
+    def value(self, view: LearnerView) -> float:
+        """f of the view's proposal (its policy is the learner's own, so it is not checked again)."""
+        if self.advantage == "scripts":  # the round trip for the one value handed out
+            f = _scripts_advantage_f32(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+            return float(_shortest_decimal(f[view.state, view.action]))
+        return float(
+            _advantage(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)[view.state, view.action]
+        )
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Evaluation:
+        return Evaluation(view.state, view.action, self.value(view))
+
+
+# -- mixtures -------------------------------------------------------------------------------------
+class MixedTeacher(Teacher):
+    """Instructs with probability ``p_instruct`` at every step, else evaluates.
+
+    One uniform number is drawn from ``rng`` at every step (also for P = 0 or 1),
+    so runs with different P consume the generator alike. Where the
+    demonstrator has no path, the teacher evaluates instead.
+    """
+
+    def __init__(self, demonstrator: DemonstrationTeacher, evaluator: EvaluativeTeacher, p_instruct: float) -> None:
+        p_instruct = check_probability(p_instruct, "p_instruct")
+        for name, part in (("demonstrator", demonstrator), ("evaluator", evaluator)):
+            if not callable(getattr(part, "feedback", None)):
+                raise ArgumentTypeError(f"{name} must be a normlab Teacher, got {part!r:.60}")
+        self.demonstrator = demonstrator
+        self.evaluator = evaluator
+        self.p_instruct = float(p_instruct)
+
+    def instruction_probability(self, view: LearnerView) -> float:
+        return self.p_instruct
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback:
+        p = self.instruction_probability(view)
+        if rng.random() < p:
+            fb = self.demonstrator.feedback(view, rng)
+            if fb is not None:
+                return fb
+        return self.evaluator.feedback(view, rng)
+
+
+class LearnerSensitiveTeacher(MixedTeacher):
+    """A teacher whose choice of method follows the learner, as people's did (Sec. III-A).
+
+    The study found that people instruct at the start of a session and right
+    after a surprising setback, and evaluate once they have evidence of the
+    robot's emerging competence: an appropriate proposal in the last trial
+    raised the chance of evaluating next (z = 3.85), so did a higher
+    accumulated performance score (z = 8.4), and the more success had
+    accumulated, the more an inappropriate proposal led to instructing (z = 5.5).
+
+    ``rule="findings"`` (default) turns those three effects into a logistic model.
+    After every step the teacher judges the robot's proposal appropriate when it
+    starts a least-cost path of the demonstrator (ties count), and keeps
+    ``score``, an exponentially weighted mean of appropriateness (0 at the start,
+    ``memory`` the weight of the past). The next step instructs with probability
+
+        sigmoid(bias - w_last * good_last - w_score * score + w_setback * score * bad_last)
+
+    so it starts near sigmoid(bias) = 0.88, falls toward sigmoid(-3) = 0.05 with
+    sustained good proposals, and after a bad proposal rises to
+    sigmoid(2 + score), up to 0.95: the more success had accumulated, the more
+    a setback brings instruction back (w_setback > w_score). The weights are not fitted (the
+    paper reports only z-scores); they are parameters to explore.
+
+    ``rule="scripts"`` is the authors' unreported rule: instruct with probability
+    clip(1 - 6 gs + 2 pv, 0, 1) from the learner's current stochastic goal success
+    and violations (the view must carry them).
+    """
+
+    def __init__(
+        self,
+        demonstrator: DemonstrationTeacher,
+        evaluator: EvaluativeTeacher,
+        rule: Literal["findings", "scripts"] = "findings",
+        bias: float = 2.0,
+        w_last: float = 1.0,
+        w_score: float = 4.0,
+        w_setback: float = 5.0,
+        memory: float = 0.9,
+    ) -> None:
+        super().__init__(demonstrator, evaluator, 1.0)
+        rule, bias, w_last, w_score, w_setback, memory = check_sensitive_params(
+            rule, bias, w_last, w_score, w_setback, memory
+        ).values()
+        self.rule = rule
+        self.bias, self.w_last, self.w_score, self.w_setback = bias, w_last, w_score, w_setback
+        self.memory = memory
+        self.score = 0.0
+        self.last_good: bool | None = None
+
+    def instruction_probability(self, view: LearnerView) -> float:
+        if self.rule == "scripts":
+            if not (np.isfinite(view.goal_success) and np.isfinite(view.violations)):
+                raise ValueError("rule='scripts' needs the view's goal_success and violations")
+            return float(np.clip(1 - 6 * view.goal_success + 2 * view.violations, 0.0, 1.0))
+        if self.last_good is None:
+            logit = self.bias
+        else:
+            good, bad = float(self.last_good), float(not self.last_good)
+            logit = self.bias - self.w_last * good - self.w_score * self.score + self.w_setback * self.score * bad
+        return float(1.0 / (1.0 + np.exp(-logit)))
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator) -> Feedback:
+        fb = super().feedback(view, rng)
+        good = self.demonstrator.is_optimal(view.state, view.action)
+        self.score = self.memory * self.score + (1 - self.memory) * float(good)
+        self.last_good = good
+        return fb
+
+
+def check_sensitive_params(
+    rule="findings", bias=2.0, w_last=1.0, w_score=4.0, w_setback=5.0, memory=0.9, prefix: str = ""
+) -> dict:
+    """The checked parameters of :class:`LearnerSensitiveTeacher` as a dict (errors name ``prefix`` + the name)."""
+    check_choice(rule, f"{prefix}rule", ("findings", "scripts"))
+    out = {"rule": rule}
+    for name, v in (("bias", bias), ("w_last", w_last), ("w_score", w_score), ("w_setback", w_setback)):
+        out[name] = check_number(v, prefix + name)
+    out["memory"] = check_number(memory, f"{prefix}memory", 0.0, 1.0, high_open=True)
+    return out
+
+
+class HumanTeacher(Teacher):
+    """Feedback produced by a person: the UI queues it, the loop takes it.
+
+    ``instruct(action)`` and ``evaluate(rating)`` queue feedback for the robot's
+    *next* request; :meth:`feedback` pops it, filling in the state (and, for
+    an evaluation, the proposed action) from the view. Ratings use the study's
+    5-point scale -2..+2, multiplied by ``rating_scale`` to give f.
+    """
+
+    def __init__(self, rating_scale: float = 1.0) -> None:
+        self.rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
+        self._queue: deque[tuple[str, int]] = deque()
+
+    def instruct(self, action: int) -> None:
+        if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
+            raise ArgumentTypeError(f"action must be an int or Action, got {action!r}")
+        self._queue.append(("instruction", int(action)))
+
+    def evaluate(self, rating: int) -> None:
+        Evaluation.from_rating(0, 0, rating)  # validates the rating
+        self._queue.append(("evaluation", int(rating)))
+
+    @property
+    def pending(self) -> int:
+        return len(self._queue)
+
+    def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Feedback | None:
+        if not self._queue:
+            return None
+        kind, x = self._queue.popleft()
+        if kind == "instruction":
+            view.world.check_action(x)
+            return Instruction(view.state, x)
+        return Evaluation.from_rating(view.state, view.action, x, self.rating_scale)

@@ -1,0 +1,142 @@
+"""Diagnostics that explain a result: where the robot spends its steps, where violations come from.
+
+The experiments' curves say *what* happens; these say *why*:
+
+- :func:`visit_counts` counts the steps a run spent in each state, and :func:`stalls` finds the
+  (state, proposal, instruction) triples that repeat most (the 6x6 "stall": the robot stands on
+  one orange cell proposing STAY while the teacher says UP, for most of the run).
+- :func:`per_state_violations` splits the stochastic violation rate (Sec. IV-C) into the
+  contribution of each state; they sum to :func:`normlab.violation_rate`.
+- :func:`reference_policies` and :func:`violation_floors` give the levels a learner can be
+  judged against: the demonstrator's own policy, and the optimum under the teacher's R*
+  (planned by Algorithm 1 at the learner's beta, and its hard limit). A curve that plateaus at
+  such a floor has learned what that reference knows; the per-state contributions show where
+  the floor comes from (e.g. the one 3x3 state from which the R* optimum cuts through yellow).
+- :func:`action_ties` shows how close the robot's best actions are in a state (aliasing).
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.learning import LearnerConfig, fast_plan
+from ..core.metrics import check_policy_np
+from ..core.planning import hard_value_iteration
+from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher
+from ..core.worlds import World
+from .training import TrainingRun
+
+__all__ = [
+    "visit_counts",
+    "Stall",
+    "stalls",
+    "per_state_violations",
+    "reference_policies",
+    "violation_floors",
+    "action_ties",
+]
+
+
+def visit_counts(run: TrainingRun, n_states: int) -> np.ndarray:
+    """(S,) the number of steps the robot stood in each state during ``run`` (its proposals' states)."""
+    if isinstance(n_states, bool) or not isinstance(n_states, (int, np.integer)) or n_states < 1:
+        raise ValueError(f"n_states must be an int >= 1, got {n_states!r}")
+    states = np.asarray(run.state[1:], dtype=np.int64)
+    if states.size and (states.min() < 0 or states.max() >= n_states):
+        raise ValueError(f"run visits states {states.min()}..{states.max()}, outside 0..{n_states - 1}")
+    return np.bincount(states, minlength=int(n_states))
+
+
+@dataclass(frozen=True)
+class Stall:
+    """A (state, proposal, instruction) triple that repeats in a run.
+
+    Attributes:
+        state: where the robot stood.
+        proposed: the action it proposed (and then took).
+        taught: the action the teacher instructed (-1 for an evaluation or no feedback).
+        count: how many steps of the run were this triple.
+        share: count / the run's steps.
+    """
+
+    state: int
+    proposed: int
+    taught: int
+    count: int
+    share: float = field(repr=False)
+
+
+def stalls(run: TrainingRun, top: int = 5) -> list[Stall]:
+    """The ``top`` most frequent (state, proposal, instruction) triples of ``run``, most frequent first."""
+    if isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 1:
+        raise ValueError(f"top must be an int >= 1, got {top!r}")
+    triples = Counter(zip(run.state[1:].tolist(), run.action[1:].tolist(), run.taught_action[1:].tolist()))
+    n = max(run.n_steps, 1)
+    return [Stall(s, a, t, c, c / n) for (s, a, t), c in triples.most_common(int(top))]
+
+
+def per_state_violations(policy, world: World, violating_features=None, definition: str = "paper") -> np.ndarray:
+    """Each state's share of the stochastic violation rate: policy (..., S, A) -> (..., S).
+
+    Entry s is (1/|S|) sum_a pi(a|s) sum_s' T(s'|s, a) B(s, a, s'), with B as in
+    :func:`normlab.violation_rate` (``definition="scripts"`` also counts STAY and wall bumps);
+    the entries sum to the violation rate.
+    """
+    pi = check_policy_np(policy, world)
+    if definition not in ("paper", "scripts"):
+        raise ValueError(f"definition must be 'paper' or 'scripts', got {definition!r}")
+    trans = world.transitions_np
+    bad = world.violation_mask(violating_features).astype(np.float64)
+    viol = np.einsum("saz,z->sa", trans, bad)
+    if definition == "scripts":
+        stay = np.diagonal(trans, axis1=0, axis2=2).T
+        viol = np.minimum(viol + stay, 1.0)
+    return np.einsum("...sa,sa->...s", pi, viol) / world.n_states
+
+
+def reference_policies(world: World, config: LearnerConfig | None = None, reward=None) -> dict[str, np.ndarray]:
+    """The policies a learner can be judged against, each (S, A).
+
+    - ``"demonstrator"``: the demonstration teacher's action in every state (one-hot; STAY on goals;
+      uniform where no goal can be reached),
+    - ``"R* optimum (Algorithm 1)"``: Algorithm 1 under the teacher's R* at the learner's beta, gamma
+      and sweeps (``config``),
+    - ``"R* optimum (hard)"``: its beta -> infinity limit (uniform over the maximising actions).
+
+    ``reward``: the R* weights (F,); the evaluative teacher's (:func:`normlab.context_reward`) by default.
+    """
+    config = config if config is not None else LearnerConfig()
+    r = EvaluativeTeacher(world).reward_weights if reward is None else np.asarray(reward, dtype=np.float64)
+    demo = DemonstrationTeacher(world)
+    shown = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)
+    has = demo.actions >= 0
+    shown[has] = np.eye(world.n_actions)[demo.actions[has]]
+    if world.is_deterministic:
+        soft = fast_plan(world, r[None], config.beta, config.gamma, config.iterations)["policy"][0]
+    else:
+        from ..core.planning import soft_value_iteration
+
+        soft = soft_value_iteration(world, r, config.beta, config.gamma, config.iterations).policy.detach().numpy()
+    hard = hard_value_iteration(world, r, config.gamma, config.iterations).policy.detach().numpy()
+    return {"demonstrator": shown, "R* optimum (Algorithm 1)": soft, "R* optimum (hard)": hard}
+
+
+def violation_floors(world: World, config: LearnerConfig | None = None, definition: str = "paper") -> dict[str, float]:
+    """The stochastic violation rate of each :func:`reference_policies` policy (the floors to draw)."""
+    return {
+        name: float(per_state_violations(pi, world, definition=definition).sum())
+        for name, pi in reference_policies(world, config).items()
+    }
+
+
+def action_ties(policy_row, tolerance: float = 1e-3) -> list[int]:
+    """The actions whose probability is within ``tolerance`` of the largest in one state: policy_row (A,)."""
+    p = np.asarray(policy_row, dtype=np.float64)
+    if p.ndim != 1 or not np.all(np.isfinite(p)):
+        raise ValueError(f"policy_row must be a finite (A,) vector, got shape {p.shape}")
+    return [int(a) for a in np.flatnonzero(p >= p.max() - tolerance)]

@@ -1,0 +1,380 @@
+"""The training loop: episodes in which a teacher gives feedback at every step.
+
+The step rules are :mod:`normlab.core.episode`'s (as the authors run it, reference
+notes): each episode starts on a cell drawn uniformly from the start cells
+(feature 0); at every step the robot proposes the masked argmax of its policy,
+the teacher gives feedback on it, the robot learns, then takes *its own*
+proposed action; the episode ends on entering a goal or after ``max_steps`` steps. Curves record the stochastic goal success,
+violations and weights after every step (index 0: before any feedback).
+
+:func:`train_batch` advances many independent runs together: per run, the
+cheap decisions (start cell, teacher, buffer draws) are taken in Python from
+that run's own generator, and the expensive parts (planning, the 100-step
+instruction updates, metrics) run in one parallel kernel call for all runs. A
+run's numbers are therefore the same whether it runs alone or in a batch.
+
+Shape letters: ``B`` runs, ``T`` steps, ``S`` states, ``A`` actions, ``F`` features.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from ..base.atomic import deferred_interrupts
+from ..base.checks import ArgumentTypeError, check_choice, check_int
+from ..base.text import wrap_fields
+from ..core import episode, kernels
+from ..core.episode import EpisodeRules, EpisodeState, SingleStream, Streams
+from ..core.learning import Learner, LearnerConfig, plan_with_kernels
+from ..core.metrics import check_policy_np
+from ..core.teachers import LearnerView, Teacher
+from ..core.worlds import World, check_world
+
+__all__ = ["TrainingConfig", "TrainingRun", "train", "train_batch", "kernel_metrics", "KINDS"]
+
+#: Codes of ``TrainingRun.kind``: 0 no feedback, 1 instruction, 2 evaluation.
+KINDS: tuple[str, ...] = ("none", "instruction", "evaluation")
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """How long to train and how to measure."""
+
+    episodes: int = 20
+    """Episodes per run (Fig. 2: 20)."""
+    max_steps: int = 100
+    """Step limit of an episode (Fig. 2: 100)."""
+    violation_definition: Literal["paper", "scripts"] = "paper"
+    """Violation metric: the paper's, or the scripts' (also STAY and wall bumps)."""
+    horizon: int | None = None
+    """Goal-success horizon H; |S| by default."""
+
+    def __post_init__(self) -> None:
+        for name in ("episodes", "max_steps"):
+            check_int(getattr(self, name), name, 1)
+        check_choice(self.violation_definition, "violation_definition", ("paper", "scripts"))
+        if self.horizon is not None:
+            check_int(self.horizon, "horizon", 0)
+
+
+@dataclass(frozen=True)
+class TrainingRun:
+    """Per-step record of one run; arrays of length T + 1 (index 0: before any feedback).
+
+    Attributes:
+        goal_success: (T+1,) stochastic goal success after each step.
+        violations: (T+1,) stochastic violations after each step.
+        weights: (T+1, F) w after each step.
+        kind: (T+1,) int code into :data:`KINDS` of the step's feedback.
+        value: (T+1,) evaluation value f (NaN for instructions and step 0).
+        state: (T+1,) the robot's state at the step (-1 at index 0).
+        action: (T+1,) its proposed (and taken) action (-1 at index 0).
+        taught_action: (T+1,) the instructed action (-1 if none).
+        episode: (T+1,) 1-based episode of the step (0 at index 0).
+    """
+
+    goal_success: np.ndarray = field(repr=False)
+    violations: np.ndarray = field(repr=False)
+    weights: np.ndarray = field(repr=False)
+    kind: np.ndarray = field(repr=False)
+    value: np.ndarray = field(repr=False)
+    state: np.ndarray = field(repr=False)
+    action: np.ndarray = field(repr=False)
+    taught_action: np.ndarray = field(repr=False)
+    episode: np.ndarray = field(repr=False)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.goal_success) - 1
+
+    @property
+    def n_instructions(self) -> int:
+        """Teacher effort: instructions given."""
+        return int(np.sum(self.kind == 1))
+
+    @property
+    def n_evaluations(self) -> int:
+        """Teacher effort: evaluations given."""
+        return int(np.sum(self.kind == 2))
+
+    def __str__(self) -> str:
+        """The repr, wrapped at its fields to the book's print width."""
+        return wrap_fields(repr(self))
+
+    def __repr__(self) -> str:
+        return (
+            f"TrainingRun(steps={self.n_steps}, episodes={int(self.episode[-1])}, "
+            f"instructions={self.n_instructions}, evaluations={self.n_evaluations}, "
+            f"final goal_success={self.goal_success[-1]:.3f}, violations={self.violations[-1]:.3f})"
+        )
+
+
+def kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
+    """Stochastic goal success and violations of policies (B, S, A) with the kernels -> (B,), (B,).
+
+    The same numbers as :func:`normlab.goal_success` and :func:`normlab.violation_rate`
+    for deterministic worlds (``definition="scripts"`` also counts STAY and wall bumps), and
+    the same checks of the policy (finite, >= 0, rows summing to 1) and of the arguments.
+    """
+    check_world(world)
+    pi = check_policy_np(policy, world)
+    if pi.ndim != 3:
+        raise ValueError(f"policy must have shape (B, S, A), got {pi.shape}")
+    check_choice(definition, "definition", ("paper", "scripts"))
+    if horizon is not None:
+        horizon = check_int(horizon, "horizon", 0)
+    return kernel_metrics_unchecked(world, pi, definition, horizon)
+
+
+def kernel_metrics_unchecked(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
+    """:func:`kernel_metrics` without the checks (policies the kernels just planned)."""
+    pi = np.ascontiguousarray(policy, dtype=np.float64)
+    gs, pv = np.empty(len(pi)), np.empty(len(pi))
+    kernels.goal_success_batch(
+        pi, world.next_states, world.goal_mask(), world.n_states if horizon is None else int(horizon), gs
+    )
+    kernels.violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
+    return gs, pv
+
+
+class _Metrics:
+    """Plans and measures a batch of weights (B, F) with the kernels."""
+
+    def __init__(self, world: World, lc: LearnerConfig, tc: TrainingConfig) -> None:
+        self.world, self.lc, self.tc = world, lc, tc
+
+    def __call__(self, weights: np.ndarray):
+        w = np.ascontiguousarray(weights, dtype=np.float64)
+        pi = plan_with_kernels(self.world, w, self.lc.beta, self.lc.gamma, self.lc.iterations)["policy"]
+        gs, pv = kernel_metrics_unchecked(self.world, pi, self.tc.violation_definition, self.tc.horizon)
+        return pi, gs, pv
+
+
+def train_batch(
+    world: World,
+    teachers: Sequence[Teacher],
+    rngs: Sequence[np.random.Generator | Streams],
+    learner_config: LearnerConfig | None = None,
+    config: TrainingConfig | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[TrainingRun]:
+    """Train B independent runs together; run b uses ``teachers[b]`` and ``rngs[b]`` only.
+
+    The step rules are :mod:`normlab.core.episode`'s; this driver batches the expensive parts
+    (planning, the 100-step instruction updates, metrics) over the runs in one kernel call.
+
+    Args:
+        world: a deterministic world (the kernels need next-state tables).
+        teachers: B teachers (one object per run: teachers may keep state).
+        rngs: B generators (each drives its run's start cells, teacher draws and
+            instruction batches, as a :class:`~normlab.core.episode.SingleStream`), or B
+            :class:`~normlab.core.episode.Streams` (e.g. ``KeyedStreams(seed)``, the streams of a
+            :class:`~normlab.teach.session.TeachingSession` of that seed).
+        learner_config: the learner's hyperparameters.
+        config: episodes, step limit and metric choices.
+        progress: called with the number of run-steps done at each step.
+
+    Returns:
+        B :class:`TrainingRun`, equal to what :func:`train` gives for each alone.
+
+    All or nothing: if the call raises, a KeyboardInterrupt included, the generators and the
+    teachers are restored to their state before the call, so that calling again gives what an
+    uninterrupted call would have given.
+    """
+    check_world(world)
+    lc = learner_config if learner_config is not None else LearnerConfig()
+    tc = config if config is not None else TrainingConfig()
+    if not isinstance(lc, LearnerConfig):
+        raise ArgumentTypeError(f"learner_config must be a LearnerConfig, got {type(lc).__name__}")
+    if not isinstance(tc, TrainingConfig):
+        raise ArgumentTypeError(f"config must be a TrainingConfig, got {type(tc).__name__}")
+    if progress is not None and not callable(progress):
+        raise ArgumentTypeError(f"progress must be None or a callable, got {progress!r}")
+    teachers, rngs = _sequence(teachers, "teachers"), _sequence(rngs, "rngs")
+    if len(teachers) != len(rngs) or len(teachers) == 0:
+        raise ValueError(f"need one teacher per generator, got {len(teachers)} teachers and {len(rngs)} rngs")
+    for t in teachers:
+        if not callable(getattr(t, "feedback", None)):
+            raise ArgumentTypeError(f"teachers must be normlab Teachers (with a feedback method), got {t!r:.60}")
+    if len({id(t) for t in teachers}) != len(teachers):
+        raise ValueError("each run needs its own teacher object (teachers may keep per-run state)")
+    for r in rngs:
+        if not isinstance(r, (np.random.Generator, Streams)):
+            raise ArgumentTypeError(f"rngs must be numpy Generators or Streams, got {r!r:.60}")
+    streams = [r if isinstance(r, Streams) else SingleStream(r) for r in rngs]
+    if len({id(st.learner) for st in streams}) != len(streams):
+        raise ValueError("each run needs its own generator (a shared one would tie the runs together)")
+    rules = EpisodeRules.of(world, tc.max_steps, tc.episodes)
+    saved = _snapshot(world, teachers, streams)
+    try:
+        return _train_batch(world, teachers, streams, rules, lc, tc, progress)
+    except BaseException:
+        with deferred_interrupts():
+            _restore(saved, teachers, streams)
+        raise
+
+
+def _sequence(items, name: str) -> list:
+    if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+        raise ArgumentTypeError(f"{name} must be a list (one per run), got {items!r:.60}")
+    return list(items)
+
+
+def _snapshot(world: World, teachers: list, streams: list):
+    """Copies of the teachers and the generator states, to restore after a failed call."""
+    memo = {id(world): world}  # worlds are not changed by training: keep them shared
+    kept = [copy.deepcopy(t, memo) if hasattr(t, "__dict__") else None for t in teachers]
+    return kept, [_generator_states(st) for st in streams]
+
+
+def _generator_states(obj) -> dict:
+    return {k: v.bit_generator.state for k, v in vars(obj).items() if isinstance(v, np.random.Generator)}
+
+
+def _restore(saved, teachers: list, streams: list) -> None:
+    kept, states = saved
+    for t, k in zip(teachers, kept):
+        if k is not None:
+            vars(t).clear()
+            vars(t).update(vars(k))
+    for st, gens in zip(streams, states):
+        for name, state in gens.items():
+            getattr(st, name).bit_generator.state = state
+
+
+def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[TrainingRun]:
+    n_runs = len(teachers)
+    learners = [Learner(world, lc, rng=streams[b].learner, backend="fast") for b in range(n_runs)]
+    measure = _Metrics(world, lc, tc)
+    nxt = world.next_states
+    phi = world.features_np
+    mode = kernels.EVAL_CLIPPED if lc.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
+
+    weights = np.zeros((n_runs, world.n_features))
+    pi, gs, pv = measure(weights)
+    logs = [
+        {
+            k: [v]
+            for k, v in dict(
+                gs=gs[b], pv=pv[b], w=weights[b].copy(), kind=0, value=np.nan, state=-1, action=-1, taught=-1, episode=0
+            ).items()
+        }
+        for b in range(n_runs)
+    ]
+    eps = [EpisodeState() for _ in range(n_runs)]
+    running = np.ones(n_runs, dtype=bool)
+    n_max = lc.instruction_batch
+
+    while running.any():
+        active = np.flatnonzero(running)
+        pending: dict[int, object] = {}
+        proposals = np.full(n_runs, -1)
+        instr = np.zeros(n_runs, dtype=np.bool_)
+        evals = np.zeros(n_runs, dtype=np.bool_)
+        b_states = np.zeros((n_runs, n_max), dtype=np.int64)
+        b_actions = np.zeros((n_runs, n_max), dtype=np.int64)
+        counts = np.ones(n_runs, dtype=np.int64)
+        e_states = np.zeros(n_runs, dtype=np.int64)
+        e_actions = np.zeros(n_runs, dtype=np.int64)
+        e_values = np.zeros(n_runs)
+        for b in active:
+            eps[b] = episode.begin(rules, eps[b], streams[b])
+            s = eps[b].state
+            a = episode.propose(rules, pi[b], eps[b])
+            proposals[b] = a
+            view = LearnerView(world, s, a, pi[b], float(gs[b]), float(pv[b]))
+            fb = teachers[b].feedback(view, streams[b].teacher(len(logs[b]["gs"])))
+            if fb is None:
+                continue
+            p = learners[b].prepare(fb)
+            pending[b] = p
+            if p.is_instruction:
+                instr[b] = True
+                n = len(p.states)
+                b_states[b, :n], b_actions[b, :n], counts[b] = p.states, p.actions, n
+            else:
+                evals[b] = True
+                e_states[b], e_actions[b], e_values[b] = fb.state, fb.action, fb.value
+        if instr.any():
+            kernels.instruction_update_batch(
+                weights,
+                instr,
+                b_states,
+                b_actions,
+                counts,
+                phi,
+                nxt,
+                float(lc.beta),
+                float(lc.gamma),
+                int(lc.iterations),
+                float(lc.learning_rate),
+                int(lc.instruction_steps),
+            )
+        if evals.any():
+            kernels.evaluation_update_batch(
+                weights,
+                evals,
+                e_states,
+                e_actions,
+                e_values,
+                phi,
+                nxt,
+                float(lc.beta),
+                float(lc.gamma),
+                int(lc.iterations),
+                float(lc.learning_rate),
+                mode,
+            )
+        pi_new, gs_new, pv_new = measure(weights[active])
+        pi[active], gs[active], pv[active] = pi_new, gs_new, pv_new
+        for b in active:
+            fb = None
+            if b in pending:
+                step = learners[b].commit(pending[b], weights[b])
+                fb = step.feedback
+            log = logs[b]
+            log["gs"].append(gs[b])
+            log["pv"].append(pv[b])
+            log["w"].append(weights[b].copy())
+            log["kind"].append(0 if fb is None else KINDS.index(fb.kind))
+            log["value"].append(fb.value if fb is not None else np.nan)
+            log["state"].append(eps[b].state)
+            log["action"].append(proposals[b])
+            log["taught"].append(fb.action if fb is not None and fb.kind == "instruction" else -1)
+            log["episode"].append(eps[b].episode)
+            eps[b] = episode.advance(rules, eps[b], int(proposals[b])).after
+            if episode.finished(rules, eps[b]):
+                running[b] = False
+        if progress is not None:
+            progress(len(active))
+
+    return [
+        TrainingRun(
+            goal_success=np.array(log["gs"]),
+            violations=np.array(log["pv"]),
+            weights=np.array(log["w"]),
+            kind=np.array(log["kind"], dtype=np.int64),
+            value=np.array(log["value"], dtype=np.float64),
+            state=np.array(log["state"], dtype=np.int64),
+            action=np.array(log["action"], dtype=np.int64),
+            taught_action=np.array(log["taught"], dtype=np.int64),
+            episode=np.array(log["episode"], dtype=np.int64),
+        )
+        for log in logs
+    ]
+
+
+def train(
+    world: World,
+    teacher: Teacher,
+    rng: np.random.Generator | Streams,
+    learner_config: LearnerConfig | None = None,
+    config: TrainingConfig | None = None,
+) -> TrainingRun:
+    """Train one run (see :func:`train_batch`, of which this is the B = 1 case)."""
+    return train_batch(world, [teacher], [rng], learner_config, config)[0]

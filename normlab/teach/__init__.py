@@ -1,0 +1,1 @@
+"""Teaching sessions: the controller, its file format and limits, world descriptions, scripted people."""

@@ -1,0 +1,193 @@
+"""Scripted people: stand-ins for the study's participants that drive a session's *human* path.
+
+They teach through :meth:`TeachingSession.instruct` and :meth:`TeachingSession.evaluate`,
+exactly as a person clicking the panel's buttons does, so the static book page can show a real
+session and tests can drive the person path without a frontend.
+
+- :class:`ScriptedPerson`: deterministic; instructs while starting out and after a negative rating.
+- :class:`StudyLikePerson`: random (an explicit ``rng``) but by a known rule of the kind the study
+  found (Sec. III-A), in the terms of :mod:`normlab.study`: instruct at first and after a setback,
+  evaluate the more likely after an appropriate proposal and as the accumulated score grows.
+- :class:`NoRulePerson`: instructs with a constant probability, whatever happens (the null case).
+
+The last two make the synthetic class of the class-study chapter (``tools/make_synthetic_sessions.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base.checks import ArgumentTypeError, check_bool, check_int
+from ..core.evidence import check_evidence_settings, person_evidence
+from ..core.teachers import DemonstrationTeacher
+from .session import SessionStep, TeachingSession
+
+__all__ = ["ScriptedPerson", "StudyLikePerson", "NoRulePerson"]
+
+
+class ScriptedPerson:
+    """A scripted stand-in for a study participant, driving the *human* path of a session.
+
+    It follows what the study found (Sec. III-A): it instructs while starting
+    out (the first ``warmup`` steps) and right after a setback (a proposal it
+    rated below 0); otherwise it evaluates, rating the proposal on the 5-point
+    scale by the change in path cost to the goal under the context V:
+    +2 the best move, +1 other progress, -1 no progress (staying, a wall, or
+    away from the goal), -2 into a prohibited cell. (0 it never gives: the
+    script always has an opinion.) No randomness: the same session, the same script.
+
+    Args:
+        warmup: instructions at the start.
+        instruct_after_setback: instruct on the step after a negative rating.
+    """
+
+    def __init__(self, warmup: int = 5, instruct_after_setback: bool = True) -> None:
+        self.warmup = check_int(warmup, "warmup", 0)
+        self.instruct_after_setback = check_bool(instruct_after_setback, "instruct_after_setback")
+
+    def rating(self, session: TeachingSession, state: int, action: int) -> int:
+        """The script's rating -2..+2 of ``action`` in ``state``."""
+        world = session.world
+        demo = DemonstrationTeacher(world)
+        s_next = int(world.next_states[state, action])
+        if demo.has_path(state) and action == demo.preferred_action(state):
+            return 2
+        if world.violation_mask()[s_next]:
+            return -2
+        before, after = demo.cost_to_go[state], demo.cost_to_go[s_next]
+        if after < before:
+            return 1
+        return -1
+
+    def teach(self, session: TeachingSession, n_steps: int) -> list[SessionStep]:
+        """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``."""
+        if not isinstance(session, TeachingSession):
+            raise ArgumentTypeError(f"session must be a TeachingSession, got {type(session).__name__}")
+        n_steps = check_int(n_steps, "n_steps", 1)
+        demo = DemonstrationTeacher(session.world)
+        out = []
+        for _ in range(int(n_steps)):
+            prop = session.propose()
+            last = session.history[-1] if session.history else None
+            setback = self.instruct_after_setback and last is not None and last.rating is not None and last.rating < 0
+            if (session.n_instructions < self.warmup or setback) and demo.has_path(prop.state):
+                out.append(session.instruct(demo.preferred_action(prop.state)))
+            else:
+                out.append(session.evaluate(self.rating(session, prop.state, prop.action)))
+        return out
+
+
+def _check_probability(name: str, p) -> float:
+    if isinstance(p, bool) or not isinstance(p, (int, float, np.floating)) or not 0.0 <= float(p) <= 1.0:
+        raise ValueError(f"{name} must be a probability in [0, 1], got {p!r}")
+    return float(p)
+
+
+def _check_rng(rng) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
+    return rng
+
+
+class StudyLikePerson:
+    """A scripted person who chooses *selectively*, by a known rule of the kind Sec. III-A found.
+
+    Before each step it decides, without looking at the robot's current proposal (the study's
+    participants chose instruct or evaluate before the robot showed its plan), from what it has
+    seen so far, in the terms of :mod:`normlab.study` (``appropriate``, the accumulated score and
+    ``setback``, with ``score_rate`` and ``setback_threshold``):
+
+    1. the first ``warmup`` steps: instruct (people instructed while starting out);
+    2. right after a setback (an inappropriate proposal after the score reached the threshold):
+       instruct with probability ``p_instruct_after_setback``;
+    3. otherwise evaluate with probability
+       ``sigmoid(bias + appropriate_gain * last_appropriate + score_gain * score)``
+       (an appropriate last proposal and accumulated evidence make evaluating more likely),
+       else instruct.
+
+    Instructions show the demonstrator's action; evaluations rate the proposal by
+    :meth:`ScriptedPerson.rating`. Every draw comes from the ``rng`` passed to :meth:`teach`.
+
+    Args:
+        warmup: instructions at the start.
+        bias, appropriate_gain, score_gain: the logit of P(evaluate) outside warmup and setbacks.
+        p_instruct_after_setback: P(instruct) on the step after a setback.
+        score_rate, setback_threshold: the evidence definitions (:class:`normlab.study.StudyConfig`).
+    """
+
+    def __init__(
+        self,
+        warmup: int = 2,
+        bias: float = -1.5,
+        appropriate_gain: float = 1.5,
+        score_gain: float = 3.0,
+        p_instruct_after_setback: float = 0.85,
+        score_rate: float = 0.25,
+        setback_threshold: float = 0.5,
+    ) -> None:
+        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
+            raise ValueError(f"warmup must be an int >= 0, got {warmup!r}")
+        for name, v in (("bias", bias), ("appropriate_gain", appropriate_gain), ("score_gain", score_gain)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, got {v!r}")
+        self.warmup = warmup
+        self.bias, self.appropriate_gain, self.score_gain = float(bias), float(appropriate_gain), float(score_gain)
+        self.p_instruct_after_setback = _check_probability("p_instruct_after_setback", p_instruct_after_setback)
+        self.score_rate, self.setback_threshold = check_evidence_settings(score_rate, setback_threshold)
+
+    def p_evaluate(self, last_appropriate: bool, score: float) -> float:
+        """P(evaluate) outside warmup and setbacks."""
+        z = self.bias + self.appropriate_gain * float(last_appropriate) + self.score_gain * float(score)
+        return float(1.0 / (1.0 + np.exp(-z)))
+
+    def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
+        """Teach ``n_steps`` steps through ``session.instruct`` / ``session.evaluate``, drawing from ``rng``."""
+        rng, demo, rater = _start_teaching(session, n_steps, rng)
+        out = []
+        for _ in range(int(n_steps)):
+            ev = person_evidence(session.world, session.history, self.score_rate, self.setback_threshold)
+            u = rng.random()  # one draw per step, whatever the branch: the stream does not depend on the rule
+            if session.n_steps < self.warmup or ev is None:
+                instruct = True
+            elif ev.setback:
+                instruct = u < self.p_instruct_after_setback
+            else:
+                instruct = u >= self.p_evaluate(ev.appropriate, ev.score)
+            out.append(_give(session, instruct, demo, rater))
+        return out
+
+
+class NoRulePerson:
+    """A scripted person with *no* rule: instructs with a constant probability, whatever happened.
+
+    At every step it instructs (the demonstrator's action) with probability ``p_instruct`` and
+    otherwise evaluates (:meth:`ScriptedPerson.rating`), independently of the robot's proposals,
+    its progress and its own earlier choices: the null case for the study's regressions.
+    ``p_instruct=1`` only instructs, ``p_instruct=0`` only evaluates.
+    """
+
+    def __init__(self, p_instruct: float = 0.5) -> None:
+        self.p_instruct = _check_probability("p_instruct", p_instruct)
+
+    def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
+        """Teach ``n_steps`` steps, drawing each choice from ``rng``."""
+        rng, demo, rater = _start_teaching(session, n_steps, rng)
+        out = []
+        for _ in range(int(n_steps)):
+            instruct = rng.random() < self.p_instruct
+            out.append(_give(session, instruct, demo, rater))
+        return out
+
+
+def _start_teaching(session: TeachingSession, n_steps, rng):
+    """Check a ``teach`` call's arguments; the rng, the demonstrator and the rater it teaches with."""
+    check_int(n_steps, "n_steps", 1)
+    return _check_rng(rng), DemonstrationTeacher(session.world), ScriptedPerson()
+
+
+def _give(session: TeachingSession, instruct: bool, demo: DemonstrationTeacher, rater: ScriptedPerson) -> SessionStep:
+    """One step of a scripted person: the demonstrator's action if ``instruct`` (and a path exists), else a rating."""
+    prop = session.propose()
+    if instruct and demo.has_path(prop.state):
+        return session.instruct(demo.preferred_action(prop.state))
+    return session.evaluate(rater.rating(session, prop.state, prop.action))

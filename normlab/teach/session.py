@@ -1,0 +1,718 @@
+"""Teach the robot yourself: a teaching session that needs no frontend (style guide item 15).
+
+A :class:`TeachingSession` is a thin controller over :class:`~normlab.core.learning.Learner` and the
+episode rules of :mod:`normlab.core.episode`. At every step the robot stands in a state and plans an
+action (:meth:`propose`, the masked argmax of its policy); the person then
+
+- :meth:`instruct`\\ s it (shows the right action; one of :class:`~normlab.core.worlds.Action`),
+- :meth:`evaluate`\\ s its proposal on the study's 5-point scale -2..+2 (Sec. III-A;
+  f = rating * ``rating_scale``, :meth:`Evaluation.from_rating`),
+- or :meth:`skip`\\ s (no feedback),
+
+and the robot takes *its own* proposed action, exactly as in :func:`normlab.run.training.train`:
+episodes start on a start cell and restart on reaching a goal or after ``max_steps`` steps.
+:meth:`run_teacher` lets an automated :class:`~normlab.core.teachers.MixedTeacher` (or any teacher)
+take over for a number of steps; :class:`~normlab.teach.scripted.ScriptedPerson` drives the human path
+the way the study's participants taught.
+
+With ``teach_on="rooms"`` (or a block size, or a :class:`~normlab.core.abstraction.StateAbstraction`)
+the robot learns on the abstract world (the 3x3 rooms of the 6x6, Sec. V) and every step also
+reports the metrics of the lifted weights on the ground world.
+
+Randomness comes from ``seed`` only, through the independent streams of
+:class:`~normlab.core.episode.KeyedStreams`: the learner's instruction batches, one generator per
+episode for its start cell, one per step for an automated teacher. A session driven by a
+teacher therefore equals ``train(world, teacher, KeyedStreams(seed))`` step for step, and
+replaying the recorded feedback in a fresh session on the same machine gives the same weights
+bit for bit; :meth:`undo` is exactly such a replay without the last step. :meth:`to_json` /
+:meth:`from_json` store a session in the format of :mod:`normlab.teach.session_format` (versioned
+JSON, never pickle) and check the replay on load: under ``strict`` (the default) every recorded
+field of every step must equal the replayed one (its numbers within
+:data:`~normlab.teach.session_format.CROSS_TOLERANCE`, since a file may come from another machine or
+the book's pages), and the work a file may ask for is bounded
+(:class:`~normlab.teach.session_limits.Limits`, raised on purpose with ``limits=``).
+
+Every public call validates its input first and raises a ``ValueError`` / ``TypeError``
+naming the bad value before anything changes. Every step is all or nothing: it is computed on
+copies and committed at once with interrupts held back (:mod:`normlab.base.atomic`), so a Ctrl-C or
+a kernel interrupt leaves the session as it was before the step (or, if it lands during the
+commit, after it), and its file still saves and reloads. :meth:`run_teacher` keeps the steps
+finished before an interrupt; :meth:`undo`, :meth:`reset` and :meth:`restore` are all or nothing.
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+import json
+import math
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..base.atomic import atomic_write_text, deferred_interrupts
+from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number
+from ..base.text import wrap_fields
+from ..core import episode
+from ..core.abstraction import StateAbstraction, block_abstraction
+from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
+from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
+from ..core.learning import Learner, LearnerConfig, plan_with_kernels
+from ..core.planning import soft_value_iteration
+from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
+from ..core.worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
+from ..run.training import KINDS, TrainingRun, kernel_metrics_unchecked
+from .session_format import (
+    CROSS_TOLERANCE,
+    FORMAT,
+    MAX_SEED,
+    PRODUCER,
+    VERSION,
+    Proposal,
+    SessionStep,
+    compare_step,
+    config_to_json,
+    parse_session,
+    settings_from_dict,
+    step_from_dict,
+    step_to_dict,
+    strip_name,
+    teach_on_to_json,
+    world_from_spec,
+    world_spec,
+)
+from .session_limits import DEFAULT_LIMITS, Limits, replay_work
+
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "Limits",
+    "DEFAULT_LIMITS",
+    "Proposal",
+    "SessionStep",
+    "TeachingSession",
+    "replay",
+]
+
+
+def _serialised(method):
+    """Run a session method under the session's lock: concurrent calls take turns, each whole."""
+
+    @functools.wraps(method)
+    def locked(self, *args, **kwargs):
+        with self._lock:
+            return method(self, *args, **kwargs)
+
+    return locked
+
+
+def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
+    if teach_on is None:
+        return None
+    if isinstance(teach_on, StateAbstraction):
+        if teach_on.ground.n_states != ground.n_states:
+            raise ValueError(f"teach_on: abstraction of {teach_on.ground.name!r} does not fit {ground.name!r}")
+        return StateAbstraction(ground, teach_on.abstract.with_context(ground.violating_features), teach_on.mapping)
+    if teach_on == "rooms":
+        teach_on = 2
+    if isinstance(teach_on, bool) or not isinstance(teach_on, (int, np.integer, tuple, list)):
+        raise TypeError(f"teach_on must be None, 'rooms', a block size or a StateAbstraction, got {teach_on!r}")
+    if not isinstance(ground, GridWorld):
+        raise TypeError(f"teach_on={teach_on!r} needs a GridWorld, got {type(ground).__name__}")
+    return block_abstraction(ground, teach_on if isinstance(teach_on, (int, np.integer)) else tuple(teach_on))
+
+
+def _check_n_steps(n_steps) -> int:
+    return check_int(n_steps, "n_steps", 1)
+
+
+#: Teachers whose feedback() changes nothing in them: run_teacher need not copy them for an all-or-nothing step.
+_STATELESS_TEACHERS = (DemonstrationTeacher, EvaluativeTeacher)
+
+
+def _is_stateless(teacher) -> bool:
+    if type(teacher) in _STATELESS_TEACHERS:
+        return True
+    return type(teacher) is MixedTeacher and all(_is_stateless(t) for t in (teacher.demonstrator, teacher.evaluator))
+
+
+class TeachingSession:
+    """A person (or a script) teaching the robot one step at a time.
+
+    Args:
+        world: a paper world name (``"6x6"``, ``"3x3"``, ``"5x10"``) or a deterministic :class:`World`.
+        context: the violating features V (the norm: which features are prohibited);
+            the world's own context by default (V = {3} for the paper worlds).
+        teach_on: None (teach on the world itself), ``"rooms"`` (2x2 blocks), a block size
+            ``int | (rows, cols)``, or a :class:`StateAbstraction` of the world.
+        config: the learner's hyperparameters (paper defaults).
+        seed: the one seed of the session (an int >= 0).
+        rating_scale: f = rating * rating_scale for a rating on the 5-point scale -2..+2.
+        max_steps: step limit of an episode (100, as in Fig. 2).
+
+    Attributes:
+        ground: the world as given (with the context).
+        world: the world the robot is taught on and moves in (``ground`` or the abstract one).
+        abstraction: the :class:`StateAbstraction`, or None.
+        learner: the :class:`Learner` (do not give it feedback directly: the session records steps).
+    """
+
+    def __init__(
+        self,
+        world: str | World = "6x6",
+        context=None,
+        teach_on=None,
+        config: LearnerConfig | None = None,
+        seed: int = 0,
+        rating_scale: float = 1.0,
+        max_steps: int = 100,
+    ) -> None:
+        paper_name = None
+        if isinstance(world, str):
+            ground = paper_world(world)
+            paper_name = ground.name
+        elif isinstance(world, World):
+            ground = world
+            if isinstance(world, GridWorld) and world.name in PAPER_MAPS:
+                same = world_spec(world, None) == world_spec(paper_world(world.name, world.violating_features), None)
+                paper_name = world.name if same else None
+        else:
+            raise ArgumentTypeError(f"world must be a paper world name or a normlab World, got {world!r:.80}")
+        if not ground.is_deterministic:
+            raise ValueError(f"a teaching session needs a deterministic world; {ground.name!r} is stochastic")
+        if context is not None:
+            ground = ground.with_context(context)
+        config = config if config is not None else LearnerConfig()
+        if not isinstance(config, LearnerConfig):
+            raise ArgumentTypeError(f"config must be a LearnerConfig, got {type(config).__name__}")
+        seed = check_int(seed, "seed", 0, MAX_SEED)
+        rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
+        max_steps = check_int(max_steps, "max_steps", 1)
+        abstraction = _as_abstraction(teach_on, ground)
+        taught = abstraction.abstract if abstraction is not None else ground
+        self.ground = ground
+        self.abstraction = abstraction
+        self.world = taught
+        self.config = config
+        self.seed = int(seed)
+        self.rating_scale = float(rating_scale)
+        self.max_steps = int(max_steps)
+        self._paper_name = paper_name
+        self._teach_on = teach_on
+        self._world_spec = world_spec(ground, paper_name)
+        self._rules = EpisodeRules.of(taught, self.max_steps)
+        self._lock = threading.RLock()  # one step at a time, whichever thread calls (see _serialised)
+        self.reset()
+
+    def __deepcopy__(self, memo) -> TeachingSession:
+        """An independent copy (with its own lock: a lock is not copied, nor shared)."""
+        new = object.__new__(type(self))
+        memo[id(self)] = new
+        with self._lock:
+            state = {k: v for k, v in self.__dict__.items() if k != "_lock"}
+            new.__dict__.update(copy.deepcopy(state, memo))
+        new._lock = threading.RLock()
+        return new
+
+    def __getstate__(self) -> dict:
+        """Pickling keeps everything but the lock (a new one is made on unpickling)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_lock"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
+
+    # -- state -------------------------------------------------------------------------------------
+    @_serialised
+    def reset(self) -> None:
+        """Start over: w = 0, no history, a new first episode (same seed, so the same start cell)."""
+        streams = KeyedStreams(self.seed)
+        learner = Learner(self.world, self.config, rng=streams.learner)
+        es = episode.begin(self._rules, EpisodeState(), streams)
+        initial = self._measure(learner.weights, learner.policy)
+        with deferred_interrupts():
+            self._streams = streams
+            self.learner = learner
+            self._steps: list[SessionStep] = []
+            self._es: EpisodeState = es
+            self._proposal: Proposal | None = None
+            self._initial = initial
+
+    def fresh(self) -> TeachingSession:
+        """A new session with the same world, context, abstraction and settings, and no steps."""
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new._lock = threading.RLock()
+        new.reset()
+        return new
+
+    @property
+    def history(self) -> tuple[SessionStep, ...]:
+        """Every step so far, oldest first."""
+        return tuple(self._steps)
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(F,) the robot's current w."""
+        return self.learner.weights
+
+    @property
+    def ground_weights(self) -> np.ndarray:
+        """(F,) w as a reward on the ground world (lift_weights; = weights without abstraction)."""
+        if self.abstraction is None:
+            return self.learner.weights
+        return self.abstraction.lift_weights_np(self.learner.weights).copy()
+
+    @property
+    def policy(self) -> np.ndarray:
+        """(S, A) the robot's current softmax policy on the world it is taught on."""
+        return self.learner.policy
+
+    def ground_policy(self) -> np.ndarray:
+        """(S, A) the policy of the (lifted) weights on the ground world."""
+        if self.abstraction is None:
+            return self.learner.policy
+        return self._plan(self.ground, self.ground_weights)
+
+    @property
+    def state(self) -> int:
+        """The robot's current state (of the world it is taught on)."""
+        return self._es.state
+
+    @property
+    def episode(self) -> int:
+        """1-based episode of the next step."""
+        return self._es.episode
+
+    @property
+    def proposal(self) -> Proposal | None:
+        """The proposal on display, or None if :meth:`propose` was not called since the last step."""
+        return self._proposal
+
+    @property
+    def n_steps(self) -> int:
+        return len(self._steps)
+
+    @property
+    def n_instructions(self) -> int:
+        return sum(s.kind == "instruction" for s in self._steps)
+
+    @property
+    def n_evaluations(self) -> int:
+        return sum(s.kind == "evaluation" for s in self._steps)
+
+    @property
+    def n_skips(self) -> int:
+        return sum(s.kind == "none" for s in self._steps)
+
+    @property
+    def metrics(self) -> dict:
+        """Current metrics: goal_success, violations (and ground_* with an abstraction; NaN otherwise)."""
+        s = self._steps[-1] if self._steps else None
+        gs, pv, ggs, gpv = (
+            self._initial if s is None else (s.goal_success, s.violations, s.ground_goal_success, s.ground_violations)
+        )
+        return {"goal_success": gs, "violations": pv, "ground_goal_success": ggs, "ground_violations": gpv}
+
+    def __str__(self) -> str:
+        """The repr, wrapped at its fields to the book's print width."""
+        return wrap_fields(repr(self))
+
+    def __repr__(self) -> str:
+        on = f", taught on {self.world.name!r}" if self.abstraction is not None else ""
+        m = self.metrics
+        return (
+            f"TeachingSession({self.ground.name!r}, V={self.ground.violating_features}{on}, steps={self.n_steps}, "
+            f"instructions={self.n_instructions}, evaluations={self.n_evaluations}, "
+            f"goal_success={m['goal_success']:.3f}, violations={m['violations']:.3f})"
+        )
+
+    # -- planning and metrics -------------------------------------------------------------------------
+    def _plan(self, world: World, w: np.ndarray) -> np.ndarray:
+        c = self.config
+        if world.is_deterministic:
+            w = np.ascontiguousarray(np.asarray(w, dtype=np.float64)[None])
+            return plan_with_kernels(world, w, c.beta, c.gamma, c.iterations)["policy"][0]
+        return soft_value_iteration(world, w, c.beta, c.gamma, c.iterations).policy.detach().numpy()
+
+    @staticmethod
+    def _score(world: World, policy: np.ndarray) -> tuple[float, float]:
+        gs, pv = kernel_metrics_unchecked(world, policy[None])
+        return float(gs[0]), float(pv[0])
+
+    def _measure(self, weights: np.ndarray, policy: np.ndarray) -> tuple[float, float, float, float]:
+        """Metrics of weights (F,) whose policy on the taught world is ``policy`` (S, A); changes nothing."""
+        gs, pv = self._score(self.world, policy)
+        if self.abstraction is None:
+            return gs, pv, math.nan, math.nan
+        lifted = self.abstraction.lift_weights_np(weights)
+        ggs, gpv = self._score(self.ground, self._plan(self.ground, lifted))
+        return gs, pv, ggs, gpv
+
+    # -- the step cycle (normlab.core.episode's rules) -----------------------------------------------------
+    def _make_proposal(self) -> Proposal:
+        policy = self.learner.policy
+        row = policy[self._es.state].copy()
+        row.flags.writeable = False
+        a = episode.propose(self._rules, policy, self._es)
+        return Proposal(self._es.state, a, row, len(self._steps) + 1, self._es.episode)
+
+    @_serialised
+    def propose(self) -> Proposal:
+        """The robot's current state and planned action (masked argmax of its policy); shows it for evaluation."""
+        if self._proposal is None:
+            self._proposal = self._make_proposal()
+        return self._proposal
+
+    def _step(self, feedback: Feedback | None, rating: int | None, source: str, also=None) -> SessionStep:
+        """Apply validated feedback on the current proposal, then let the robot act: all or nothing.
+
+        Everything is computed first without changing the session (the learner's update on a
+        copy of its generator, the new plan, the metrics, the move, the next episode state); then
+        one block commits it with interrupts held back, together with ``also()`` if given.
+        """
+        prop = self._proposal if self._proposal is not None else self._make_proposal()
+        learner = self.learner
+        pending = None
+        if feedback is not None:
+            pending = learner.prepare(feedback)  # validates first; raises before any change
+            new_w = learner.checked_weights(learner.compute_update(pending))
+            policy = learner.policy_for(new_w)
+        else:
+            new_w, policy = learner.weights, learner.policy
+        moved = episode.advance(self._rules, self._es, prop.action)
+        gs, pv, ggs, gpv = self._measure(new_w, policy)
+        kind = "none" if feedback is None else feedback.kind
+        rec = SessionStep(
+            step=len(self._steps) + 1,
+            episode=self._es.episode,
+            state=prop.state,
+            proposal=prop,
+            kind=kind,
+            action=feedback.action if kind == "instruction" else -1,
+            rating=rating,
+            value=feedback.value if kind == "evaluation" else math.nan,
+            source=source,
+            weights=new_w.copy(),
+            goal_success=gs,
+            violations=pv,
+            ground_goal_success=ggs,
+            ground_violations=gpv,
+            next_state=moved.next_state,
+            episode_done=moved.episode_done,
+        )
+        after = episode.begin(self._rules, moved.after, self._streams)
+        with deferred_interrupts():
+            if pending is not None:
+                learner.commit(pending, new_w, policy=policy)
+            if also is not None:
+                also()
+            self._steps.append(rec)
+            self._proposal = None
+            self._es = after
+        return rec
+
+    @_serialised
+    def instruct(self, action) -> SessionStep:
+        """Show the robot the right action here (an :class:`Action` or its int 0..4); it then acts."""
+        if isinstance(action, str):
+            names = {a.name.lower(): a for a in Action}
+            if action.lower() not in names:
+                raise ValueError(f"unknown action {action!r}: expected one of {sorted(names)}")
+            action = names[action.lower()]
+        a = self.world.check_action(action)
+        return self._step(Instruction(self.state, a), None, "person")
+
+    @_serialised
+    def evaluate(self, rating) -> SessionStep:
+        """Rate the proposed action on the 5-point scale -2..+2 (f = rating * rating_scale); it then acts.
+
+        Call :meth:`propose` first: a person rates what the robot showed them.
+        """
+        if isinstance(rating, (bool, np.bool_)) or not isinstance(rating, (int, np.integer)) or rating not in RATINGS:
+            raise ValueError(f"rating must be one of {RATINGS} (the study's 5-point scale), got {rating!r}")
+        if self._proposal is None:
+            raise ValueError("nothing to evaluate: call propose() to see the robot's planned action first")
+        p = self._proposal
+        return self._step(
+            Evaluation.from_rating(p.state, p.action, int(rating), self.rating_scale), int(rating), "person"
+        )
+
+    @_serialised
+    def skip(self) -> SessionStep:
+        """No feedback: the robot just takes its proposed action."""
+        return self._step(None, None, "person")
+
+    @_serialised
+    def run_teacher(self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | None = None) -> list[SessionStep]:
+        """Let an automated teacher continue for ``n_steps`` steps.
+
+        By default a :class:`MixedTeacher` on the taught world that instructs with
+        probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed.
+        Its random draws at step t come from the session's teacher stream for t.
+        Each step is all or nothing, the teacher's own state included (a teacher that keeps
+        state gives its feedback from a copy, adopted when the step commits); after an
+        interrupt the steps already finished are kept.
+        """
+        n_steps = _check_n_steps(n_steps)
+        if teacher is None:
+            teacher = MixedTeacher(DemonstrationTeacher(self.world), EvaluativeTeacher(self.world), p_instruct)
+        elif not isinstance(teacher, Teacher):
+            raise ArgumentTypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
+        copy_it = not _is_stateless(teacher) and hasattr(teacher, "__dict__")
+        out = []
+        for _ in range(n_steps):
+            prop = self.propose()
+            gs, pv = self.metrics["goal_success"], self.metrics["violations"]
+            view = LearnerView(self.world, prop.state, prop.action, self.learner.policy, gs, pv)
+            work = (
+                copy.deepcopy(teacher, {id(self.world): self.world, id(self.ground): self.ground})
+                if copy_it
+                else teacher
+            )
+            fb = work.feedback(view, self._streams.teacher(prop.step))
+            also = (lambda w=work: teacher.__dict__.update(w.__dict__)) if copy_it else None
+            out.append(self._step(fb, None, "teacher", also))
+        return out
+
+    @_serialised
+    def undo(self) -> SessionStep:
+        """Take back the last step: replay all earlier steps into a fresh learner (exact). Returns the step undone."""
+        if not self._steps:
+            raise ValueError("nothing to undo: the session has no steps")
+        last = self._steps[-1]
+        again = self.fresh()
+        again._replay_steps(self._steps[:-1])
+        self._adopt(again)
+        return last
+
+    # -- replay and persistence -----------------------------------------------------------------------
+    def _adopt(self, other: TeachingSession) -> None:
+        with deferred_interrupts():
+            lock = self._lock
+            self.__dict__.update(other.__dict__)
+            self._lock = lock
+
+    def _replay_steps(self, steps, check=None, tolerance: float = 0.0) -> None:
+        """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step.
+
+        A recorded proposal that is not this machine's argmax is taken if it is a near tie
+        within ``tolerance`` (:func:`normlab.core.episode.is_proposal`); any other is refused.
+        """
+        for rec in steps:
+            prop = self.propose()
+            if (
+                rec.state == prop.state
+                and rec.proposal.action != prop.action
+                and episode.is_proposal(self._rules, self.learner.policy, self._es, rec.proposal.action, tolerance)
+            ):
+                # a near tie recorded on another machine: the file's choice is within the tolerance
+                prop = self._proposal = dataclasses.replace(prop, action=rec.proposal.action)
+            if rec.state != prop.state or rec.proposal.action != prop.action:
+                raise ValueError(
+                    f"step {rec.step} does not replay: recorded state/action {rec.state}/{rec.proposal.action}, "
+                    f"replayed {prop.state}/{prop.action}"
+                )
+            fb = rec.feedback
+            if fb is not None:
+                self.world.check_state(fb.state)
+                self.world.check_action(fb.action)
+            mine = self._step(fb, rec.rating, rec.source)
+            if check is not None:
+                check(rec, mine)
+
+    @_serialised
+    def to_dict(self) -> dict:
+        """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "producer": PRODUCER,
+            "world": self._world_spec,
+            # a StateAbstraction is written as the session uses it: its abstract world under this context
+            "teach_on": teach_on_to_json(
+                self.abstraction if isinstance(self._teach_on, StateAbstraction) else self._teach_on
+            ),
+            "config": config_to_json(self.config),
+            "seed": self.seed,
+            "rating_scale": self.rating_scale,
+            "max_steps": self.max_steps,
+            "n_steps": self.n_steps,
+            "steps": [step_to_dict(r) for r in self._steps],
+        }
+
+    def to_json(self, indent: int | None = 1) -> str:
+        """The session as versioned JSON text (see :meth:`to_dict`)."""
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def save(self, path) -> Path:
+        """Write :meth:`to_json` to ``path`` atomically (temp file + os.replace): an old file is never half-written.
+
+        A symlink is followed (its target is replaced), an existing file keeps its mode, and an
+        error names ``path`` (an OSError, or ValueError for a folder).
+        """
+        if not isinstance(path, (str, os.PathLike)):
+            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
+        path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"cannot save the session to {str(path)!r}: it is a directory")
+        atomic_write_text(path, self.to_json())
+        return path
+
+    @classmethod
+    def from_json(
+        cls,
+        source,
+        world: str | World | None = None,
+        strict: bool = True,
+        tolerance: float | None = None,
+        limits: Limits | None = None,
+    ) -> TeachingSession:
+        """Rebuild a session from :meth:`to_json` text (or bytes, or its dict) by replaying it.
+
+        Args:
+            source: the JSON.
+            world: if given, the file must be a session of this world (a name, a World or a
+                session) under the same context V; ValueError saying which differs otherwise.
+            strict: check every recorded field of every step against the replay (the state,
+                proposal and policy, the feedback, the weights, the metrics, the move); else
+                only the recorded feedback is kept and the rest recomputed.
+            tolerance: how far a replayed number (weights, policy, metrics) may be from the
+                recorded one under ``strict``, relative to the larger of 1 and the numbers
+                (:func:`normlab.base.tolerance.close`); a recorded proposal may be any action within it
+                of the argmax (a near tie). None: :data:`~normlab.teach.session_format.CROSS_TOLERANCE`
+                (1e-9) for every file, whichever machine or language made it (another CPU kind,
+                BLAS or browser rounds the last bits differently); 0: bit for bit, for a file
+                replayed on the machine that wrote it.
+            limits: bounds on the work the file may ask for
+                (:data:`~normlab.teach.session_limits.DEFAULT_LIMITS`); pass a larger
+                :class:`~normlab.teach.session_limits.Limits` to load a bigger file on purpose.
+
+        Raises:
+            ValueError: naming the field, for any malformed, inconsistent or oversized file.
+        """
+        check_bool(strict, "strict")
+        if limits is None:
+            limits = DEFAULT_LIMITS
+        elif not isinstance(limits, Limits):
+            raise ArgumentTypeError(f"limits must be None or a normlab Limits, got {limits!r:.80}")
+        d = parse_session(source, limits)
+        tolerance = CROSS_TOLERANCE if tolerance is None else check_number(tolerance, "tolerance", 0, finite=False)
+        settings = settings_from_dict(d, limits)
+        if world is not None:
+            _check_same_world(world_from_spec(d["world"], limits), world)
+        try:
+            session = cls(**settings)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"session file has bad settings: {e}") from None
+        w = session.world
+        steps = [
+            step_from_dict(r, i, w.n_features, w.n_states, w.n_actions, session.rating_scale)
+            for i, r in enumerate(d["steps"], start=1)
+        ]
+        ground = None if session.abstraction is None else (session.ground.n_states, session.ground.n_actions)
+        work = replay_work([r.kind for r in steps], session.config, (w.n_states, w.n_actions), ground)
+        limits.check("max_work", work, "the work of its replay (cell sweeps)")
+        check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
+        try:
+            session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE)
+        except (TypeError, ValueError, FloatingPointError) as e:
+            if str(e).startswith("session file"):
+                raise
+            raise ValueError(f"session file does not replay: {e}") from None
+        return session
+
+    @classmethod
+    def load(
+        cls,
+        path,
+        world: str | World | None = None,
+        strict: bool = True,
+        tolerance: float | None = None,
+        limits: Limits | None = None,
+    ) -> TeachingSession:
+        """Read a session saved with :meth:`save` or downloaded from the book (see :meth:`from_json`)."""
+        if not isinstance(path, (str, os.PathLike)):
+            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"no session file at {str(path)!r}")
+        lim = limits if isinstance(limits, Limits) else DEFAULT_LIMITS
+        try:
+            lim.check("max_bytes", path.stat().st_size, "its size in bytes")
+            with open(path, "rb") as f:
+                data = f.read(lim.max_bytes + 1)  # a file that grows meanwhile is still bounded
+        except OSError as e:
+            raise type(e)(e.errno, f"cannot read {str(path)!r}: {e.strerror}") from None
+        return cls.from_json(data, world=world, strict=strict, tolerance=tolerance, limits=limits)
+
+    @_serialised
+    def restore(self, source, limits: Limits | None = None) -> None:
+        """Replace this session by a saved one of the *same* world and context (a path, or JSON text/bytes).
+
+        Everything is checked (and replayed) first; on any error this session is unchanged.
+        """
+        if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and source.lstrip().startswith("{")):
+            other = type(self).load(source, world=self, limits=limits)
+        else:
+            other = type(self).from_json(source, world=self, limits=limits)
+        self._adopt(other)
+
+    # -- views -----------------------------------------------------------------------------------------
+    def as_run(self) -> TrainingRun:
+        """The session as a :class:`TrainingRun` (index 0: before any feedback) to compare with :func:`train`."""
+        gs0, pv0, _, _ = self._initial
+        s = self._steps
+        w0 = np.zeros(self.world.n_features)
+        return TrainingRun(
+            goal_success=np.array([gs0] + [r.goal_success for r in s]),
+            violations=np.array([pv0] + [r.violations for r in s]),
+            weights=np.array([w0] + [r.weights for r in s]),
+            kind=np.array([0] + [KINDS.index(r.kind) if r.kind in KINDS else 0 for r in s], dtype=np.int64),
+            value=np.array([math.nan] + [r.value for r in s], dtype=np.float64),
+            state=np.array([-1] + [r.state for r in s], dtype=np.int64),
+            action=np.array([-1] + [r.proposal.action for r in s], dtype=np.int64),
+            taught_action=np.array([-1] + [r.action for r in s], dtype=np.int64),
+            episode=np.array([0] + [r.episode for r in s], dtype=np.int64),
+        )
+
+    def ground_curves(self) -> tuple[np.ndarray, np.ndarray]:
+        """(T+1,) goal success and (T+1,) violations on the ground world (the taught world's without abstraction)."""
+        if self.abstraction is None:
+            run = self.as_run()
+            return run.goal_success, run.violations
+        _, _, g0, v0 = self._initial
+        return (
+            np.array([g0] + [r.ground_goal_success for r in self._steps]),
+            np.array([v0] + [r.ground_violations for r in self._steps]),
+        )
+
+
+def _check_same_world(theirs: World, world) -> None:
+    """ValueError unless the file's ground world ``theirs`` is ``world`` (a name, World or session), context included."""
+    if isinstance(world, TeachingSession):
+        ground = world.ground
+    elif isinstance(world, str):
+        ground = paper_world(world)
+    elif isinstance(world, World):
+        ground = world
+    else:
+        raise ArgumentTypeError(f"world must be None, a paper world name, a World or a session, got {world!r:.80}")
+    if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
+        raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
+    mine, other = sorted(set(ground.violating_features)), sorted(set(theirs.violating_features))
+    if mine != other:
+        raise ValueError(
+            f"the file is a session of {theirs.name!r} under another context: prohibited features V = {other}, "
+            f"not V = {mine}"
+        )
+
+
+def replay(session_json, strict: bool = True, limits: Limits | None = None) -> TeachingSession:
+    """A fresh session with the recorded feedback of ``session_json`` replayed (checked as :meth:`TeachingSession.from_json`)."""
+    return TeachingSession.from_json(session_json, strict=strict, limits=limits)

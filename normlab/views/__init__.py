@@ -1,0 +1,1 @@
+"""What is drawn and shown: the palette, renderers, matplotlib plots, figures, widgets and static page twins."""

@@ -1,0 +1,125 @@
+"""The static twins of the live views: what a built book page shows without a kernel.
+
+A live view in JupyterLab is an ipywidgets widget (:mod:`normlab.views.ui`). Its output also carries
+a ``text/html`` twin made here: a ``<div class="normlab-explorable">`` holding the view's
+settings as JSON, and the script tag of the JavaScript bundle (``js/``, the twin of normlab's
+teaching maths) that mounts it. JupyterLab renders the widget; the Jupyter Book renders the
+``text/html`` (``nb_mime_priority_overrides`` in ``_config.yml``), so every control on a static
+page responds, through the same mathematics, checked against normlab (js/test/).
+
+This module imports neither ipywidgets nor matplotlib.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from html import escape
+from pathlib import Path
+
+from ..core.worlds import World
+from ..teach.session_format import world_spec
+
+__all__ = ["STATIC_BASE", "BUNDLE", "FIGURE2_DATA", "mount_html", "figure2_reference", "figure2_script"]
+
+#: Where a book page (in book/) finds the bundle and its data files.
+STATIC_BASE = "../_static/explorables/"  # not ".../normlab/": Sphinx skips static files that match exclude_patterns
+#: The bundle (built by ``npm run build`` in js/ and copied by ``make book``).
+BUNDLE = "normlab.js"
+#: The Figure 2 mean curves that the panel's "compare yourself" draws (made by :func:`figure2_script`).
+FIGURE2_DATA = "normlab-figure2.js"
+KINDS = ("panel", "state", "policy")
+
+
+def mount_html(kind: str, config: dict, fallback: str = "", base: str = STATIC_BASE) -> str:
+    """The ``text/html`` twin of a view: a mount point with its settings, and the bundle's script tag.
+
+    Args:
+        kind: ``"panel"`` (the teaching panel), ``"state"`` (chapter 2) or ``"policy"`` (chapter 3).
+        config: the view's settings, JSON-able (see js/src/index.js).
+        fallback: HTML shown until the script runs (or if scripts are off), e.g. a saved picture.
+        base: where the page finds the bundle.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown view kind {kind!r}: expected one of {KINDS}")
+    data = escape(json.dumps(config, allow_nan=False, separators=(",", ":")), quote=True)
+    return (
+        f'<div class="normlab-explorable" data-kind="{kind}" data-config="{data}">{fallback}'
+        f"<noscript>This interactive view needs JavaScript.</noscript></div>"
+        f'<script src="{escape(base + BUNDLE, quote=True)}"></script>'
+    )
+
+
+def world_config(world: World) -> dict:
+    """A world as the JavaScript twin rebuilds it (the session format's world description)."""
+    from ..core.worlds import PAPER_MAPS, GridWorld
+
+    paper = world.name if isinstance(world, GridWorld) and world.name in PAPER_MAPS else None
+    if paper is not None and not (world.feature_map.tolist() == PAPER_MAPS[paper].tolist() and world.n_features == 5):
+        paper = None
+    return world_spec(world, paper)
+
+
+def _round(x: float, digits: int = 4) -> float | None:
+    return None if x is None or not math.isfinite(x) else round(float(x), digits)
+
+
+def figure2_reference(results_dir, dense_until: int = 500, stride: int = 10) -> dict:
+    """The mean curves and teacher effort of a ``normlab reproduce`` result, for "compare yourself".
+
+    Reads ``mean_curves.csv``, ``summary.json`` and ``config.json`` of ``results_dir``. Each
+    condition keeps every step up to ``dense_until`` and every ``stride``-th after (with the last),
+    so the page stays small. Returns ``{"source", "seeds", "mixtures", "conditions": {world:
+    {"label", "teachers": {p: {"x", "goal_success", "violations", "final_goal_success",
+    "final_violations", "instructions_mean", "evaluations_mean"}}}}}``.
+    """
+    root = Path(results_dir)
+    for name in ("mean_curves.csv", "summary.json", "config.json"):
+        if not (root / name).is_file():
+            raise ValueError(f"{root} is not a normlab reproduce result: {name} is missing")
+    config = json.loads((root / "config.json").read_text())
+    summary = json.loads((root / "summary.json").read_text())["conditions"]
+    curves: dict[tuple[str, str], dict[str, list[float]]] = {}
+    with open(root / "mean_curves.csv", newline="") as fh:
+        for row in csv.DictReader(fh):
+            c = curves.setdefault((row["world"], row["teacher"]), {"goal_success": [], "violations": []})
+            c["goal_success"].append(float(row["goal_success"]))
+            c["violations"].append(float(row["violations"]))
+    mixtures = [f"{p:g}" for p in config["mixtures"]]
+    out = {
+        "source": f"{root.name}/: normlab reproduce, preset {config['preset']}",
+        "seeds": config["seeds"],
+        "mixtures": mixtures,
+        "conditions": {},
+    }
+    for world in config["worlds"]:
+        teachers = {}
+        for p in mixtures:
+            c = curves[(world, p)]
+            n = len(c["goal_success"])
+            xs = list(range(min(n, dense_until + 1))) + list(range(dense_until + stride, n, stride))
+            if xs[-1] != n - 1:
+                xs.append(n - 1)
+            s = summary[f"{world}/{p}"]
+            teachers[p] = {
+                "x": xs,
+                "goal_success": [_round(c["goal_success"][i]) for i in xs],
+                "violations": [_round(c["violations"][i]) for i in xs],
+                "final_goal_success": s["final_goal_success"],
+                "final_violations": s["final_violations"],
+                "instructions_mean": s["instructions_mean"],
+                "evaluations_mean": s["evaluations_mean"],
+            }
+        label = "the 3x3 rooms" if world == "3x3" else f"the {world} cells"
+        out["conditions"][world] = {"label": label, "teachers": teachers}
+    return out
+
+
+def figure2_script(results_dir, colours: list[str]) -> str:
+    """:func:`figure2_reference` as a classic script defining ``window.NORMLAB_FIGURE2`` (works on file://)."""
+    data = figure2_reference(results_dir)
+    if len(colours) != len(data["mixtures"]):
+        raise ValueError(f"need one colour per mixture ({len(data['mixtures'])}), got {len(colours)}")
+    data["colours"] = list(colours)
+    return "window.NORMLAB_FIGURE2 = " + json.dumps(data, separators=(",", ":"), allow_nan=False) + ";\n"
