@@ -125,12 +125,26 @@ def test_no_cycles():
     assert not cycles, "import cycles:\n" + "\n".join(cycles)
 
 
-@pytest.mark.parametrize("old", ["worlds", "session", "sweep", "study_plots", "tolerance"])
-def test_the_old_flat_paths_still_import_the_same_module(old):
-    import importlib
-
+def _moved():
     from normlab._legacy import MOVED
 
-    legacy = importlib.import_module(f"normlab.{old}")
-    moved = importlib.import_module(MOVED[f"normlab.{old}"])
-    assert legacy is moved and moved.__name__ == MOVED[f"normlab.{old}"]
+    return sorted(MOVED.items())
+
+
+@pytest.mark.parametrize(("old", "new"), _moved())
+def test_every_old_flat_path_still_imports_the_same_module(old, new):
+    import importlib
+
+    import normlab
+
+    legacy = importlib.import_module(old)
+    moved = importlib.import_module(new)
+    assert legacy is moved and moved.__name__ == new
+    assert getattr(normlab, old.split(".")[1]) is moved  # `nl.worlds.X` as before
+
+
+def test_an_unknown_attribute_of_normlab_is_still_an_attribute_error():
+    import normlab
+
+    with pytest.raises(AttributeError, match="no attribute 'wrolds'"):
+        normlab.wrolds  # noqa: B018
