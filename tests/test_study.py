@@ -404,6 +404,18 @@ def test_write_study_refuses_a_file(tmp_path, study_like):
         write_study(analyse(study_like[:1], figure2=None), tmp_path / "f")
 
 
+def test_an_output_folder_under_a_file_is_refused_before_the_study_runs(tmp_path, study_like, capsys):
+    """The same check as normlab reproduce (normlab.base.atomic.check_output_folder): exit 2, nothing read."""
+    from normlab.study import check_study_folder
+
+    (tmp_path / "f").write_text("")
+    with pytest.raises(ValueError, match=r"cannot create the output folder '.*/f/out': '.*/f' is not a folder"):
+        check_study_folder(tmp_path / "f" / "out")
+    (tmp_path / "sessions").mkdir()
+    code, err = _study(capsys, tmp_path / "sessions", tmp_path / "f" / "out")
+    assert code == 2 and "is not a folder" in err, err
+
+
 # -- hostile names and the output folder (issue 19) -------------------------------------------------------
 def _tiny(i, world=CORRIDOR):
     """A short, distinct session (6 steps of a study-like person, then a -1 rating)."""

@@ -8,6 +8,8 @@
   with ``os.replace``; an old file is never half-written. A symlink is followed (its target is
   replaced, the link stays), an existing file keeps its permission bits, and errors name the
   user's path, not the temporary file.
+- :func:`check_output_folder`: before any work, whether a folder of results may be written (or
+  replaced) at a path: the one check that ``normlab reproduce`` and ``normlab study`` share.
 - :func:`staged_directory`: a folder of results is written into a temporary folder beside it and
   moved into place as a whole; an old folder of the same name is replaced, so no stale file of an
   earlier run is left behind.
@@ -22,9 +24,17 @@ import shutil
 import signal
 import stat
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["deferred_interrupts", "atomic_write_text", "StagedDirectory", "staged_directory", "resolve_target"]
+__all__ = [
+    "deferred_interrupts",
+    "atomic_write_text",
+    "StagedDirectory",
+    "staged_directory",
+    "resolve_target",
+    "check_output_folder",
+]
 
 
 class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_interrupts():``
@@ -220,3 +230,33 @@ class StagedDirectory:
 def staged_directory(out, may_replace=None) -> StagedDirectory:
     """A :class:`StagedDirectory` of ``out``: ``with staged_directory(out) as folder: ...`` writes ``out`` whole."""
     return StagedDirectory(out, may_replace)
+
+
+def check_output_folder(out, refuse_foreign: Callable[[Path, Path], None]) -> Path:
+    """``out`` as a Path if a folder of results may be written there, else an error saying why.
+
+    ``out`` may be missing (it is created, with missing parents) or an existing folder that
+    ``refuse_foreign(folder, out)`` accepts (it raises ValueError for a folder holding what is not
+    ours: replacing it would delete that). A symlink is followed. A file is refused, and so is a
+    path whose nearest existing ancestor is not a writable folder (``PermissionError``), so that
+    the command fails before it computes, not after.
+    """
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":
+        from .checks import ArgumentTypeError
+
+        raise ArgumentTypeError(f"out must be a folder path, got {out!r}")
+    out = Path(out)
+    target = Path(os.path.realpath(out)) if out.is_symlink() else out
+    if target.exists() and not target.is_dir():
+        what = "is a file, not a folder" if target.is_file() else "exists and is not a folder"
+        raise ValueError(f"output folder {str(out)!r} {what}")
+    if target.is_dir():
+        refuse_foreign(target, out)
+    existing = target.parent if str(target.parent) else Path(".")
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(13, f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not writable")
+    return out

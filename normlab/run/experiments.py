@@ -40,6 +40,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..base.atomic import check_output_folder as atomic_check_output_folder
 from ..base.atomic import staged_directory
 from ..base.checks import (
     ArgumentTypeError,
@@ -417,23 +418,7 @@ def check_output_folder(out) -> Path:
     folder holding anything else, is refused: replacing it would delete what is not ours. The
     parent must be a folder (created if missing) where a new folder can be made.
     """
-    if not isinstance(out, (str, Path)) or str(out) == "":
-        raise ArgumentTypeError(f"out must be a folder path, got {out!r}")
-    out = Path(out)
-    target = Path(os.path.realpath(out)) if out.is_symlink() else out
-    if target.exists() and not target.is_dir():
-        raise ValueError(f"output folder {str(out)!r} exists and is not a folder")
-    if target.is_dir():
-        _refuse_foreign(target, out)
-    parent = target.parent if str(target.parent) else Path(".")
-    existing = parent
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir():
-        raise ValueError(f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not a folder")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise PermissionError(13, f"cannot create the output folder {str(out)!r}: {str(existing)!r} is not writable")
-    return out
+    return atomic_check_output_folder(out, _refuse_foreign)
 
 
 def _refuse_foreign(folder: Path, shown: Path) -> None:

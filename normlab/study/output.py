@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..base.atomic import staged_directory
+from ..base.atomic import check_output_folder, staged_directory
 from ..base.safe_text import show_name, spreadsheet_text
 from .analysis import StudyResult
 
@@ -98,17 +98,10 @@ def check_study_folder(out) -> Path:
     only :data:`STUDY_FILES` and its ``study.json`` is one that :func:`write_study` wrote (a JSON
     object with the keys ``normlab``, ``definitions``, ``share_both`` and ``regressions``). Such a
     folder is replaced as a whole. Anything else (a file, other files, a user's own ``study.csv``)
-    is refused: replacing it would delete what is not ours. A symlink is followed.
+    is refused: replacing it would delete what is not ours. A symlink is followed; the nearest
+    existing ancestor must be a writable folder (:func:`normlab.base.atomic.check_output_folder`).
     """
-    if not isinstance(out, (str, Path)) or str(out) == "":
-        raise TypeError(f"out must be a folder path, got {out!r}")
-    out = Path(out)
-    target = Path(os.path.realpath(out)) if out.is_symlink() else out
-    if target.exists() and not target.is_dir():
-        raise ValueError(f"output folder {str(out)!r} is a file, not a folder")
-    if target.is_dir():
-        _refuse_foreign(target, out)
-    return out
+    return check_output_folder(out, _refuse_foreign)
 
 
 @contextlib.contextmanager
