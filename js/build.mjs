@@ -7,7 +7,7 @@ import path from "node:path";
 const here = path.dirname(fileURLToPath(import.meta.url));
 const outdir = path.resolve(process.argv[2] ?? path.join(here, "dist"));
 await build({
-  entryPoints: [path.join(here, "src", "index.js")],
+  entryPoints: [path.join(here, "src", "page", "index.js")],
   bundle: true,
   format: "iife",
   globalName: "normlab",

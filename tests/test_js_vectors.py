@@ -29,7 +29,7 @@ tool = _load_tool()
 def test_every_family_has_a_committed_file():
     assert "random" in tool.FAMILIES
     for name in tool.FAMILIES:
-        assert (tool.VECTORS_DIR / f"{name}.json").exists(), f"run python tools/make_js_vectors.py {name}"
+        assert tool.path_of(name).exists(), f"run python tools/make_js_vectors.py {name}"
 
 
 @pytest.mark.parametrize("name", sorted(tool.FAMILIES))
@@ -41,7 +41,7 @@ def test_committed_vectors_equal_fresh_ones(name):
     differently), while any change of the maths moves them far more.
     """
     assert tool.differences(name) == [], (
-        f"js/test/vectors/{name}.json is stale: run python tools/make_js_vectors.py {name}"
+        f"{tool.path_of(name).relative_to(ROOT)} is stale: run python tools/make_js_vectors.py {name}"
     )
 
 

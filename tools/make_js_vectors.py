@@ -31,18 +31,41 @@ sys.path.insert(0, str(ROOT))
 VECTORS_DIR = ROOT / "js" / "test" / "vectors"
 
 FAMILIES: dict[str, Callable[[], dict]] = {}
+#: Families whose file is not a test vector but data the bundle imports, and where it lives.
+HOMES: dict[str, Path] = {}
 
 
-def family(name: str) -> Callable[[Callable[[], dict]], Callable[[], dict]]:
-    """Register ``fn`` as the generator of ``js/test/vectors/<name>.json``."""
+def family(name: str, home: Path | None = None) -> Callable[[Callable[[], dict]], Callable[[], dict]]:
+    """Register ``fn`` as the generator of ``js/test/vectors/<name>.json`` (or ``<home>/<name>.json``)."""
 
     def register(fn: Callable[[], dict]) -> Callable[[], dict]:
         if name in FAMILIES:
             raise ValueError(f"vector family {name!r} registered twice")
         FAMILIES[name] = fn
+        if home is not None:
+            HOMES[name] = home
         return fn
 
     return register
+
+
+def path_of(name: str, out_dir: Path | None = None) -> Path:
+    """Where ``<name>.json`` is written: ``out_dir`` if given, else its home (js/test/vectors by default)."""
+    return (out_dir if out_dir is not None else HOMES.get(name, VECTORS_DIR)) / f"{name}.json"
+
+
+def _module(path: str):
+    """The normlab module at its dotted path in the new layout (``normlab.core.learning``, ...).
+
+    Until the move of the package into sub-packages (issue #17) lands, the module is found at its
+    old flat path (``normlab.learning``); the names stay the same.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(path)
+    except ModuleNotFoundError:
+        return importlib.import_module("normlab." + path.rsplit(".", 1)[1])
 
 
 # --------------------------------------------------------------------------------------------
@@ -84,7 +107,7 @@ def _selected(names: Sequence[str] | None) -> list[str]:
     return list(names)
 
 
-def differences(name: str, out_dir: Path = VECTORS_DIR) -> list[str]:
+def differences(name: str, out_dir: Path | None = None) -> list[str]:
     """How the committed ``<name>.json`` differs from a fresh generation (empty: it is current).
 
     Structure, strings and integers exactly; floats within
@@ -94,27 +117,27 @@ def differences(name: str, out_dir: Path = VECTORS_DIR) -> list[str]:
     """
     from normlab.base.tolerance import VECTOR_TOLERANCE, json_differences
 
-    path = out_dir / f"{name}.json"
+    path = path_of(name, out_dir)
     if not path.exists():
         return [f"{path} is missing"]
     committed = json.loads(path.read_text(encoding="utf-8"))
     return json_differences(committed, json.loads(render(name)), VECTOR_TOLERANCE)
 
 
-def stale_families(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR) -> list[str]:
+def stale_families(names: Sequence[str] | None = None, out_dir: Path | None = None) -> list[str]:
     """The families whose committed file is missing or differs from a fresh one beyond the tolerance."""
     return [name for name in _selected(names) if differences(name, out_dir)]
 
 
-def write(names: Sequence[str] | None = None, out_dir: Path = VECTORS_DIR, force: bool = False) -> list[Path]:
+def write(names: Sequence[str] | None = None, out_dir: Path | None = None, force: bool = False) -> list[Path]:
     """Write the named families; a file within the tolerance of a fresh one is kept unless ``force``.
 
     So regenerating on another kind of CPU changes no committed file whose maths did not change.
     """
-    out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name in _selected(names):
-        path = out_dir / f"{name}.json"
+        path = path_of(name, out_dir)
+        path.parent.mkdir(parents=True, exist_ok=True)
         if force or differences(name, out_dir):
             path.write_text(render(name), encoding="utf-8")
             paths.append(path)
@@ -127,7 +150,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "families", nargs="*", help=f"families to write (default: all of {', '.join(sorted(FAMILIES))})"
     )
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a committed file is stale")
-    parser.add_argument("--out-dir", type=Path, default=VECTORS_DIR, help="default: js/test/vectors")
+    parser.add_argument(
+        "--out-dir", type=Path, default=None, help="default: js/test/vectors (js/src/core for the bundle's data)"
+    )
     parser.add_argument("--force", action="store_true", help="rewrite files that are current within the tolerance")
     args = parser.parse_args(argv)
     if args.check:
@@ -137,7 +162,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if diff:
                 stale += 1
                 print(
-                    f"stale: {args.out_dir / (name + '.json')} (run python tools/make_js_vectors.py {name}): "
+                    f"stale: {path_of(name, args.out_dir)} (run python tools/make_js_vectors.py {name}): "
                     + "; ".join(diff),
                     file=sys.stderr,
                 )
@@ -689,6 +714,24 @@ def _sessions_family() -> dict:
         session = run_script(script)
         out[name] = {"script": script, "session": session.to_dict()}
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Family "limits": not a test vector but the page's data. js/src/core/session_limits.js imports it
+# (and so the bundle holds it): the loader's DEFAULT_LIMITS, so that the page's bounds on a file are
+# normlab's. The page's own budgets (maxWork, maxSliceWork) are written in that module.
+
+
+@family("limits", home=ROOT / "js" / "src" / "core")
+def _limits_family() -> dict:
+    from dataclasses import asdict
+
+    limits = _module("normlab.teach.session_limits")
+    return {
+        "about": "normlab.teach.session_limits.DEFAULT_LIMITS for js/src/core/session_limits.js; "
+        "written by tools/make_js_vectors.py limits, do not edit",
+        "default_limits": asdict(limits.DEFAULT_LIMITS),
+    }
 
 
 if __name__ == "__main__":

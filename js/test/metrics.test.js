@@ -1,8 +1,8 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { goalSuccess, violationRate } from "../src/metrics.js";
-import { plan } from "../src/planning.js";
-import { GridWorld, paperWorld } from "../src/worlds.js";
+import { goalSuccess, violationRate } from "../src/core/metrics.js";
+import { plan } from "../src/core/planning.js";
+import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const world = (key) => (key === "mine" ? new GridWorld("0 1 4\n0 3 0\n0 0 2", { name: "mine" }) : paperWorld(key));

@@ -1,7 +1,9 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { evaluationUpdate, instructionUpdate, learnerConfig, plan } from "../src/planning.js";
-import { GridWorld, paperWorld } from "../src/worlds.js";
+import { evaluationUpdate, instructionUpdate } from "../src/core/kernels.js";
+import { learnerConfig } from "../src/core/learning.js";
+import { plan } from "../src/core/planning.js";
+import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const world = (key) => (key === "mine" ? new GridWorld("0 1 4\n0 3 0\n0 0 2", { name: "mine" }) : paperWorld(key));
@@ -48,7 +50,7 @@ test("policies are distributions and w = 0 plans uniformly", () => {
 
 test("bad learner settings are named", () => {
   assert.throws(() => learnerConfig({ beta: 0 }), /beta must be a finite number > 0, got 0/);
-  assert.throws(() => learnerConfig({ gamma: 1.5 }), /gamma must lie in \[0, 1\], got 1.5/);
+  assert.throws(() => learnerConfig({ gamma: 1.5 }), /gamma must be a finite number >= 0.0 and <= 1.0, got 1.5/);
   assert.throws(() => learnerConfig({ iterations: 2.5 }), /iterations must be an int >= 1, got 2.5/);
   assert.throws(() => learnerConfig({ evaluation_scaling: "x" }), /evaluation_scaling/);
   assert.throws(() => learnerConfig({ betta: 3 }), /unknown learner settings \["betta"\]/);

@@ -5,7 +5,7 @@ import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { test } from "node:test";
 
-import { coerceToUint32Array, defaultRng, Generator, PCG64, SeedSequence } from "../src/random.js";
+import { coerceToUint32Array, defaultRng, Generator, PCG64, SeedSequence } from "../src/core/random.js";
 
 const V = JSON.parse(readFileSync(new URL("./vectors/random.json", import.meta.url), "utf8"));
 

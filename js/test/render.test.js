@@ -1,6 +1,6 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { linePlotSvg, weightsSvg } from "../src/render.js";
+import { linePlotSvg, weightsSvg } from "../src/core/render.js";
 
 const ticks = (svg) => [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
 

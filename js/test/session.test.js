@@ -1,7 +1,8 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { sessionFromDict, TeachingSession } from "../src/session.js";
-import { LIMITS, parseSession, stepToDict } from "../src/session_format.js";
+import { sessionFromDict, TeachingSession } from "../src/core/session.js";
+import { parseSession, stepToDict } from "../src/core/session_format.js";
+import { LIMITS } from "../src/core/session_limits.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const V = vectors("sessions");
@@ -141,7 +142,7 @@ test("strict loading compares every recorded field and bounds the work, as norml
 });
 
 test("every file replays within the machine tolerance, near ties included; tolerance 0 is bit for bit", async () => {
-  const { close } = await import("../src/tolerance.js");
+  const { close } = await import("../src/core/tolerance.js");
   assert.ok(close(0.3, 0.30000000000000004, 1e-12) && close(2e-17, 3e-17, 1e-12) && close(NaN, NaN, 0));
   assert.ok(!close(0.1, 0.1 + 1e-6, 1e-9) && !close(1, Infinity, 1) && !close(0.3, 0.30000000000000004, 0));
   assert.ok(close(1e6, 1e6 + 1e-4, 1e-9) && !close(1e6, 1e6 + 1e-2, 1e-9)); // relative above 1

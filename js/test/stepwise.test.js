@@ -2,11 +2,11 @@
 // closed midway (all or nothing), and a loader that refuses costly files before any replay.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { checkDrawable } from "../src/panel.js";
-import { sessionFromDict, sessionLoader, TeachingSession } from "../src/session.js";
-import { LIMITS, sliceWork } from "../src/session_format.js";
-import { drain, runSliced } from "../src/stepwise.js";
-import { World } from "../src/worlds.js";
+import { checkDrawable } from "../src/page/panel.js";
+import { sessionFromDict, sessionLoader, TeachingSession } from "../src/core/session.js";
+import { LIMITS, sliceWork } from "../src/core/session_limits.js";
+import { drain, runSliced } from "../src/page/stepwise.js";
+import { World } from "../src/core/worlds.js";
 
 function* counting(n, log) {
   try {
@@ -185,7 +185,7 @@ test("a big world is refused from its description, before it is built", () => {
   assert.throws(() => sessionLoader(huge), /features = 1000000000, over the page's limit maxFeatures = 256/);
   const text = grid(2, 2);
   text.world.feature_map = "0".repeat(2000) + "4";
-  assert.throws(() => sessionLoader(text), /world states = 2001/);
+  assert.throws(() => sessionLoader(text), /world\.'feature_map' must be a list, got "0000/); // as normlab: not read as text
   const general = { ...fileWith({}, 0), world: { type: "world", features: Array.from({ length: 2000 }, () => [1, 0]), next_states: [], goal_features: [1], violating_features: [], start_features: [0], name: "w" } };
   assert.throws(() => sessionLoader(general), /world states = 2000, over the page's limit maxStates/);
   assert.ok(LIMITS.maxSliceWork >= 1024 * 1024 * 5, "the limits admit the goal-success walk of the largest grid");

@@ -1,6 +1,6 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { policyOpacity, STYLE, textColourOn } from "../src/style.js";
+import { policyOpacity, STYLE, textColourOn } from "../src/core/style.js";
 import { vectors } from "./_vectors.js";
 
 const V = vectors("style");

@@ -1,8 +1,8 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { advantages, contextReward, DemonstrationTeacher, EvaluativeTeacher, MixedTeacher, pathCosts } from "../src/teachers.js";
-import { defaultRng } from "../src/random.js";
-import { GridWorld, paperWorld } from "../src/worlds.js";
+import { advantages, contextReward, DemonstrationTeacher, EvaluativeTeacher, MixedTeacher, pathCosts } from "../src/core/teachers.js";
+import { defaultRng } from "../src/core/random.js";
+import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const V = vectors("teachers");

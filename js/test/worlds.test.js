@@ -1,7 +1,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { GridWorld, paperWorld, PAPER_MAPS, World } from "../src/worlds.js";
-import { blockAbstraction } from "../src/abstraction.js";
+import { GridWorld, paperWorld, PAPER_MAPS, World } from "../src/core/worlds.js";
+import { blockAbstraction } from "../src/core/abstraction.js";
 import { vectors } from "./_vectors.js";
 
 const V = vectors("worlds");

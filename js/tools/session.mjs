@@ -4,7 +4,7 @@
 //   node js/tools/session.mjs replay SESSION.json -> replays a session file here; prints its summary
 // A script is {"settings": {...}, "ops": [["instruct", a], ["evaluate", r], ["skip"], ["teacher", n, p], ["undo"]]}.
 import { readFileSync } from "node:fs";
-import { sessionFromDict, TeachingSession } from "../src/session.js";
+import { sessionFromDict, TeachingSession } from "../src/core/session.js";
 
 function run(script) {
   const st = script.settings;

@@ -1,9 +1,9 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { evaluation, instruction, Learner } from "../src/learning.js";
-import { learnerConfig } from "../src/planning.js";
-import { defaultRng } from "../src/random.js";
-import { paperWorld } from "../src/worlds.js";
+import { evaluation, instruction } from "../src/core/feedback.js";
+import { Learner, learnerConfig } from "../src/core/learning.js";
+import { defaultRng } from "../src/core/random.js";
+import { paperWorld } from "../src/core/worlds.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 test("a learner fed 140 feedback items (buffer past 100: a real subsample) follows normlab", (t) => {

@@ -7,7 +7,7 @@ import { StaticPanel } from "./panel.js";
 import { PolicyExplorer, StateExplorer } from "./explorables.js";
 import { CSS } from "./css.js";
 
-export { TeachingSession, sessionFromDict } from "./session.js";
+export { TeachingSession, sessionFromDict } from "../core/session.js";
 export { StaticPanel } from "./panel.js";
 export { PolicyExplorer, StateExplorer } from "./explorables.js";
 

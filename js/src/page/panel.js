@@ -6,13 +6,14 @@
 // Long work (the automated teacher, an upload's replay, undo's replay) runs as the panel's one
 // job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
 
-import { sessionFromDict, sessionLoader, TeachingSession } from "./session.js";
-import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from "./render.js";
-import { LIMITS, parseSession } from "./session_format.js";
+import { RATINGS } from "../core/feedback.js";
+import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from "../core/render.js";
+import { sessionFromDict, sessionLoader, TeachingSession } from "../core/session.js";
+import { parseSession } from "../core/session_format.js";
+import { LIMITS } from "../core/session_limits.js";
+import { STYLE } from "../core/style.js";
+import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "../core/worlds.js";
 import { runSliced, SLICE_MS } from "./stepwise.js";
-import { STYLE } from "./style.js";
-import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "./worlds.js";
-import { RATINGS } from "./learning.js";
 
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
 /** Most steps one "let the teacher continue" may ask for. */

@@ -2,12 +2,13 @@
 // "state" (chapter 2: a state of a grid world, its features and where each action leads) and
 // "policy" (chapter 3: Algorithm 1's policy and values as beta and gamma change).
 
-import { gridSvg } from "./render.js";
-import { goalSuccess } from "./metrics.js";
-import { learnerConfig, plan } from "./planning.js";
-import { worldFromSpec } from "./session_format.js";
-import { STYLE } from "./style.js";
-import { ACTIONS, FEATURE_NAMES } from "./worlds.js";
+import { gridSvg } from "../core/render.js";
+import { learnerConfig } from "../core/learning.js";
+import { goalSuccess } from "../core/metrics.js";
+import { plan } from "../core/planning.js";
+import { STYLE } from "../core/style.js";
+import { worldFromSpec } from "../core/world_specs.js";
+import { ACTIONS, FEATURE_NAMES } from "../core/worlds.js";
 
 function el(tag, attrs = {}, html = "") {
   const e = document.createElement(tag);

@@ -1,12 +1,13 @@
-// The teaching-session file format, version 1: the mirror of normlab/session_format.py.
+// The teaching-session file format, version 1: the mirror of normlab.teach.session_format.
 // A session file is a JSON object {format, version, world, teach_on, config, seed,
 // rating_scale, max_steps, n_steps, steps: [...]} whose steps record the proposal, the
 // feedback and the result of every step. Files written here load in Python
-// (TeachingSession.load) and files written by Python load here (sessionFromDict).
+// (TeachingSession.load) and files written by Python load here (sessionFromDict). The world's
+// description is world_specs.js's; the bounds on what a file may ask for, session_limits.js's.
 
-import { GridWorld, World, paperWorld, PAPER_MAPS } from "./worlds.js";
-import { RATINGS } from "./learning.js";
-import { close } from "./tolerance.js";
+import { RATINGS } from "./feedback.js";
+import { checkLimit, LIMITS } from "./session_limits.js";
+import { close, REPLAY_TOLERANCE } from "./tolerance.js";
 
 export const FORMAT = "normlab.teaching-session";
 export const VERSION = 1;
@@ -14,53 +15,16 @@ export const STEP_KINDS = Object.freeze(["instruction", "evaluation", "none"]);
 export const SOURCES = Object.freeze(["person", "teacher"]);
 /** Written into files made here, so that a reader knows whose arithmetic made the weights. */
 export const PRODUCER = "normlab-js 0.1.0";
+/**
+ * How far a replayed number may be from the recorded one, for every file (CROSS_TOLERANCE):
+ * |a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|). Another machine, browser or language rounds the
+ * last bits differently; tolerance 0 asks for bit for bit.
+ */
+export const CROSS_TOLERANCE = REPLAY_TOLERANCE;
 
 /** NaN as null (strict JSON has no NaN), and back. */
 export const num = (x) => (Number.isNaN(x) ? null : x);
 export const unnum = (x) => (x === null ? NaN : Number(x));
-
-/** A JSON description of a world (normlab.session_format.world_spec). */
-export function worldSpec(world, paperName = null) {
-  const base = {
-    goal_features: world.goalFeatures.slice(),
-    violating_features: world.violatingFeatures.slice(),
-    start_features: world.startFeatures.slice(),
-    name: world.name,
-  };
-  if (paperName !== null) return { type: "paper", paper: paperName, ...base };
-  if (world instanceof GridWorld) return { type: "grid", feature_map: world.featureMap.map((r) => r.slice()), n_features: world.nFeatures, ...base };
-  const S = world.nStates, A = world.nActions, F = world.nFeatures;
-  return {
-    type: "world",
-    features: Array.from({ length: S }, (_, s) => Array.from(world.phi.subarray(s * F, (s + 1) * F))),
-    next_states: Array.from({ length: S }, (_, s) => Array.from(world.next.subarray(s * A, (s + 1) * A))),
-    ...base,
-  };
-}
-
-export function worldFromSpec(spec) {
-  if (!spec || typeof spec !== "object" || !("type" in spec)) {
-    throw new Error(`session file: 'world' must be an object with a 'type', got ${JSON.stringify(spec)}`);
-  }
-  const need = (k) => {
-    if (!(k in spec)) throw new Error(`session file: world description lacks '${k}'`);
-    return spec[k];
-  };
-  const opts = () => ({ goalFeatures: need("goal_features"), violatingFeatures: need("violating_features"), startFeatures: need("start_features"), name: need("name") });
-  if (spec.type === "paper") return paperWorld(need("paper"), need("violating_features"));
-  if (spec.type === "grid") return new GridWorld(need("feature_map"), { ...opts(), nFeatures: need("n_features") });
-  if (spec.type === "world") return new World(need("features"), need("next_states"), opts());
-  throw new Error(`session file: unknown world type '${spec.type}'`);
-}
-
-/** The name of a paper world if ``world`` is exactly one (map and features), else null. */
-export function paperNameOf(world) {
-  if (!(world instanceof GridWorld) || !(world.name in PAPER_MAPS)) return null;
-  const ref = PAPER_MAPS[world.name];
-  const same = world.nFeatures === 5 && JSON.stringify(world.featureMap) === JSON.stringify(ref)
-    && JSON.stringify(world.goalFeatures) === "[4]" && JSON.stringify(world.startFeatures) === "[0]";
-  return same ? world.name : null;
-}
 
 export function stepToDict(r) {
   return {
@@ -92,72 +56,6 @@ const KEYS = STEP_KEYS;
 /** The fields of a session file (normlab.session_format.SESSION_KEYS): no others are accepted. */
 export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config", "seed", "steps", "producer", "teach_on",
   "rating_scale", "max_steps", "n_steps"]);
-
-/**
- * Bounds on what a file may ask the page to do (normlab.session_limits.Limits, with a smaller
- * budget of work, and one more). Work counts cell sweeps as replay_work does; this code replays
- * 3e7 to 8e7 of them a second (measured in Chromium 156 and node 20 on the 2 busy cores of the
- * machine that built the book: about 6e7 for the test/vectors sessions, 8e7 for instructions,
- * 3e7 for evaluations with 1000 sweeps). So maxWork = 2e9 replays in about 25 s, at most about a
- * minute, in slices with progress and a stop (panel.js), never blocking the page: it admits what a
- * reader teaches here (a 6x6 session of about 1000 instructions at the paper's settings; 135 steps
- * with 118 instructions are 2.3e8) and refuses a 1 KB file asking for hours. maxSliceWork = 6e6
- * (sliceWork: the most work between two chances for the page to draw) is about 100 ms, at most
- * 200 ms: it admits a 32x32 grid (S S A = 5.2e6) and 1000 sweeps on the paper worlds. A caller
- * may pass other limits, as to normlab's loader.
- */
-export const LIMITS = Object.freeze({
-  maxBytes: 64 * 2 ** 20, maxRecordedSteps: 50000, maxStates: 1024, maxActions: 8, maxFeatures: 256,
-  maxIterations: 1000, maxInstructionSteps: 10000, maxInstructionBatch: 100000, maxWork: 2e9, maxSliceWork: 6e6,
-});
-
-/** Cell sweeps of replaying steps of ``kinds`` (normlab.session_limits.replay_work). */
-export function replayWork(kinds, config, [s, a], ground = null) {
-  const plan = config.iterations * s * a;
-  let measure = plan + s * s * a;
-  if (ground) measure += config.iterations * ground[0] * ground[1] + ground[0] * ground[0] * ground[1];
-  const nInstr = kinds.filter((k) => k === "instruction").length, nEval = kinds.filter((k) => k === "evaluation").length;
-  return kinds.length * measure + nInstr * 2 * plan * config.instruction_steps + nEval * 2 * plan;
-}
-
-/**
- * The most cell sweeps between two yields of a session's stepwise work (stepwise.js): a gradient
- * step (2 K S A), a plan (K S A) or a measure (the goal-success walk, S S A), on the taught world
- * or (plans and measures) on the ground world; a page draws between two of these at the earliest.
- */
-export function sliceWork(config, [s, a], ground = null) {
-  const k = config.iterations;
-  let most = Math.max(2 * k * s * a, s * s * a);
-  if (ground) most = Math.max(most, k * ground[0] * ground[1], ground[0] * ground[0] * ground[1]);
-  return most;
-}
-
-/** Raise unless ``value`` (``what`` the file asks for) is within the limit ``name``. */
-export function checkLimit(name, value, what, limits = LIMITS) {
-  if (value > limits[name]) {
-    throw new Error(`session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`);
-  }
-}
-
-/**
- * Raise unless the world a file's spec describes is within the limits (states, actions, features),
- * before it is built. A malformed spec passes here: worldFromSpec names what is wrong with it.
- */
-export function checkWorldSpec(spec, limits = LIMITS) {
-  if (!spec || typeof spec !== "object") return;
-  const len = (x) => (Array.isArray(x) ? x.length : 0);
-  if (spec.type === "grid") {
-    const fm = spec.feature_map;
-    // a map as text holds at most one cell per character that is not a space
-    const cells = typeof fm === "string" ? fm.replace(/\s/g, "").length : Array.isArray(fm) ? fm.reduce((n, row) => n + len(row), 0) : 0;
-    checkLimit("maxStates", cells, "world states", limits);
-    if (typeof spec.n_features === "number") checkLimit("maxFeatures", spec.n_features, "features", limits);
-  } else if (spec.type === "world") {
-    checkLimit("maxStates", len(spec.features), "world states", limits);
-    checkLimit("maxFeatures", len(len(spec.features) ? spec.features[0] : []), "features", limits);
-    checkLimit("maxActions", len(len(spec.next_states) ? spec.next_states[0] : []), "actions", limits);
-  }
-}
 
 /** The i-th (1-based) step of a file, checked (normlab.session_format.step_from_dict). */
 export function stepFromDict(r, i, nFeatures) {

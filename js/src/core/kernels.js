@@ -1,49 +1,20 @@
-// Algorithm 1 (softmax value iteration) and its exact reverse-mode gradient.
-// Mirrors normlab/kernels.py loop for loop and in the same summation order, so the
-// numbers agree with normlab to rounding (Math.exp and glibc's exp differ in the last
-// bit for some inputs; see static-panel-notes). V_0 = R is a constant for gradients.
+// Algorithm 1 (softmax value iteration) and its exact reverse-mode gradient: the mirror of
+// normlab.core.kernels (the fast backend), loop for loop and in the same summation order, so the
+// numbers agree with normlab to rounding (Math.exp and glibc's exp differ in the last bit for
+// some inputs; see static-panel-notes). V_0 = R is a constant for gradients.
 //
 //   Q(s, a) = V(next(s, a));  pi = softmax(beta Q);  V(s) = R(s) + gamma sum_a pi Q
 //
 // Gradient of one sweep (pi = softmax(beta Q), Qbar = sum_a pi Q):
 //   dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s))),  dQ(s, a)/dV(z) = [next(s, a) = z].
-// Shape letters: S states, A actions, F features, K sweeps. Flat row-major arrays.
+// Shape letters: S states, A actions, F features, K sweeps. Flat row-major arrays. The functions
+// take a world (its phi and next) and a learner config (beta, gamma, iterations, learning_rate,
+// instruction_steps, evaluation_scaling) where normlab's take the arrays and numbers.
 
-import { drain } from "./stepwise.js";
+import { drain } from "../page/stepwise.js";
 
 export const EVAL_PAPER = 0;
 export const EVAL_CLIPPED = 1;
-
-/** The learner's hyperparameters (normlab.LearnerConfig; paper / reference-notes defaults). */
-export const DEFAULT_CONFIG = Object.freeze({
-  beta: 10.0,
-  gamma: 0.9,
-  iterations: 50,
-  learning_rate: 1e-3,
-  instruction_batch: 100,
-  instruction_steps: 100,
-  evaluation_scaling: "paper",
-});
-
-/** A checked learner config (snake_case keys, as in the session file). */
-export function learnerConfig(changes = {}) {
-  const known = Object.keys(DEFAULT_CONFIG);
-  const unknown = Object.keys(changes).filter((k) => !known.includes(k)).sort();
-  if (unknown.length) throw new Error(`unknown learner settings ${JSON.stringify(unknown)}`);
-  const c = { ...DEFAULT_CONFIG, ...changes };
-  if (!(typeof c.beta === "number" && Number.isFinite(c.beta) && c.beta > 0)) throw new Error(`beta must be a finite number > 0, got ${c.beta}`);
-  if (!(typeof c.gamma === "number" && c.gamma >= 0 && c.gamma <= 1)) throw new Error(`gamma must lie in [0, 1], got ${c.gamma}`);
-  for (const k of ["iterations", "instruction_batch", "instruction_steps"]) {
-    if (!Number.isInteger(c[k]) || c[k] < 1) throw new Error(`${k} must be an int >= 1, got ${c[k]}`);
-  }
-  if (!(typeof c.learning_rate === "number" && Number.isFinite(c.learning_rate) && c.learning_rate > 0)) {
-    throw new Error(`learning_rate must be > 0, got ${c.learning_rate}`);
-  }
-  if (c.evaluation_scaling !== "paper" && c.evaluation_scaling !== "clipped_ratio") {
-    throw new Error(`evaluation_scaling must be 'paper' or 'clipped_ratio', got '${c.evaluation_scaling}'`);
-  }
-  return Object.freeze(c);
-}
 
 /** R(s) = w . phi(s): w (F,), phi (S, F) -> out (S,). */
 export function reward(w, phi, S, F, out = new Float64Array(S)) {
@@ -177,25 +148,25 @@ export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
 }
 
 /**
- * Plan under R(s) = w . phi(s): returns q (S, A), v (S,), policy and logPolicy (S, A).
- * @param {import("./worlds.js").World} world
+ * Plan one run (kernels.plan_one): w (F,) -> q (S, A), v (S,), policy and logPolicy (S, A).
  * @param {ArrayLike<number>} w (F,)
+ * @param {import("./worlds.js").World} world
  */
-export function plan(world, w, config = DEFAULT_CONFIG) {
+export function planOne(w, world, beta, gamma, K) {
   const { nStates: S, nActions: A, nFeatures: F } = world;
-  const K = config.iterations;
   const ws = workspace(K, S, A, F);
   reward(w, world.phi, S, F, ws.reward);
-  forward(ws.reward, world.next, config.beta, config.gamma, K, S, A, ws);
-  const q = new Float64Array(S * A), vo = (K - 1) * S;
+  forward(ws.reward, world.next, beta, gamma, K, S, A, ws);
+  const q = new Float64Array(S * A),
+    vo = (K - 1) * S;
   for (let i = 0; i < S * A; i++) q[i] = ws.vs[vo + world.next[i]];
   const logPolicy = new Float64Array(S * A);
   const policy = new Float64Array(S * A);
   for (let s = 0; s < S; s++) {
-    logSoftmaxRow(q, s * A, A, config.beta, logPolicy, s * A);
+    logSoftmaxRow(q, s * A, A, beta, logPolicy, s * A);
     for (let a = 0; a < A; a++) policy[s * A + a] = Math.exp(logPolicy[s * A + a]);
   }
-  return { q, v: ws.v.slice(), policy, logPolicy, S, A };
+  return { q, v: ws.v.slice(), policy, logPolicy };
 }
 
 /**
@@ -203,7 +174,7 @@ export function plan(world, w, config = DEFAULT_CONFIG) {
  * Each of ``config.instruction_steps`` steps re-plans and takes w -= lr * grad mean(-log pi(a|s))
  * (kernels.instruction_update_one).
  */
-export function instructionUpdate(w, states, actions, world, config = DEFAULT_CONFIG) {
+export function instructionUpdate(w, states, actions, world, config) {
   return drain(instructionSteps(w, states, actions, world, config));
 }
 
@@ -211,7 +182,7 @@ export function instructionUpdate(w, states, actions, world, config = DEFAULT_CO
  * instructionUpdate, stepwise (stepwise.js): yields the cell sweeps of each gradient step
  * (2 K S A, forward and backward) after taking it, and returns w.
  */
-export function* instructionSteps(w, states, actions, world, config = DEFAULT_CONFIG) {
+export function* instructionSteps(w, states, actions, world, config) {
   const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
   const { beta, gamma, learning_rate: lr, instruction_steps: nSteps } = config;
   const K = config.iterations;
@@ -241,7 +212,7 @@ export function* instructionSteps(w, states, actions, world, config = DEFAULT_CO
  * f' = f (the paper) or clip(f / pi(a|s), -1, 1) ("clipped_ratio", the scripts), pi held constant
  * (kernels.evaluation_update_one).
  */
-export function evaluationUpdate(w, s, act, f, world, config = DEFAULT_CONFIG) {
+export function evaluationUpdate(w, s, act, f, world, config) {
   const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
   const { beta, gamma, learning_rate: lr } = config;
   const K = config.iterations;

@@ -6,7 +6,7 @@
 // Shape letters: S states, A actions, F features. Flat row-major arrays.
 
 import { STAY } from "./worlds.js";
-import { instruction, evaluation } from "./learning.js";
+import { evaluation, instruction } from "./feedback.js";
 
 /**
  * Least path cost to a goal (cost_to_go (S,), Infinity where unreachable) and the action that

@@ -1,4 +1,4 @@
-// Teach the robot yourself: the mirror of normlab/session.py's TeachingSession.
+// Teach the robot yourself: the mirror of normlab.teach.session's TeachingSession.
 // A controller over the Learner and the episode rules of episode.js; it needs no page.
 // At every step the robot proposes (the masked argmax of its policy); the person instructs,
 // evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
@@ -11,24 +11,27 @@
 
 import { blockAbstraction } from "./abstraction.js";
 import { advance, begin, EPISODE_START, episodeRules, isProposal, KeyedStreams, propose } from "./episode.js";
-import { fromRating, instruction, Learner, RATINGS } from "./learning.js";
+import { evaluation, fromRating, instruction, RATINGS } from "./feedback.js";
+import { Learner, learnerConfig } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
-import { learnerConfig, plan } from "./planning.js";
-import {
-  FORMAT, LIMITS, PRODUCER, VERSION, checkLimit, checkWorldSpec, compareStep, paperNameOf, parseSession, replayWork, sliceWork,
-  stepFromDict, stepToDict, worldFromSpec, worldSpec,
-} from "./session_format.js";
-import { drain } from "./stepwise.js";
+import { plan } from "./planning.js";
+import { CROSS_TOLERANCE, FORMAT, PRODUCER, VERSION, compareStep, parseSession, stepFromDict, stepToDict } from "./session_format.js";
+import { LIMITS, checkLimit, replayWork, sliceWork } from "./session_limits.js";
+import { drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
-import { REPLAY_TOLERANCE } from "./tolerance.js";
-import { ACTIONS, GridWorld, paperWorld } from "./worlds.js";
+import { stripName, worldFromSpec, worldSpec } from "./world_specs.js";
+import { ACTIONS, GridWorld, PAPER_MAPS, paperWorld } from "./worlds.js";
 
 /**
- * How far a replayed number may be from the recorded one, for every file (normlab.session_format.CROSS_TOLERANCE):
- * |a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|). Another machine, browser or language rounds the last bits
- * differently; tolerance 0 asks for bit for bit.
+ * The name of a paper world if ``world`` is exactly one (its description, context aside, is the
+ * paper world's of that name), else null: TeachingSession's test in normlab.teach.session.
  */
-export const CROSS_TOLERANCE = REPLAY_TOLERANCE;
+function paperNameOf(world) {
+  if (!(world instanceof GridWorld) || !(world.name in PAPER_MAPS)) return null;
+  const mine = worldSpec(world);
+  const paper = worldSpec(paperWorld(world.name, world.violatingFeatures));
+  return JSON.stringify(mine) === JSON.stringify(paper) ? world.name : null;
+}
 
 export class TeachingSession {
   /**
@@ -152,72 +155,77 @@ export class TeachingSession {
     this._initial = m.initial;
   }
 
+  /** The proposal in the robot's state: its planned action there (masked argmax) and pi(.|s). */
+  _makeProposal() {
+    const policy = this.learner.policy;
+    const A = this.world.nActions;
+    const s = this._es.state;
+    return Object.freeze({
+      state: s,
+      action: propose(this._rules, policy, this._es),
+      policy: policy.slice(s * A, (s + 1) * A),
+      step: this._steps.length + 1,
+      episode: this._es.episode,
+    });
+  }
+
   /** The robot's current state and planned action; shown for evaluation. */
   propose() {
-    if (this._proposal === null) {
-      const policy = this.learner.policy, A = this.world.nActions, s = this._es.state;
-      this._proposal = Object.freeze({
-        state: s,
-        action: propose(this._rules, policy, this._es),
-        policy: policy.slice(s * A, (s + 1) * A),
-        step: this._steps.length + 1,
-        episode: this._es.episode,
-      });
-    }
+    if (this._proposal === null) this._proposal = this._makeProposal();
     return this._proposal;
   }
 
   /**
-   * Apply feedback on the current proposal, then let the robot act: all or nothing, stepwise.
-   * Everything is computed first without changing the session (the update on a copy of w, its
-   * plan, the metrics, the move, the next episode state), then committed after the last yield;
-   * an error, or closing the generator early, puts back the one thing touched (the batch draw).
+   * Apply feedback on the current proposal, then let the robot act: all or nothing, stepwise
+   * (normlab.teach.session's _step). Everything is computed first without changing the session
+   * (the update on a copy of w with the batch drawn from a copy of the generator, its plan, the
+   * metrics, the move, the next episode state); then, after the last yield, the learner's commit
+   * (which checks before it changes anything) and the session's record are made at once. An
+   * error anywhere, or closing the generator early, leaves the session as it was.
    */
   *_stepping(feedback, rating, source) {
-    const prop = this.propose();
+    const prop = this._proposal ?? this._makeProposal();
     const learner = this.learner;
-    const pending = feedback === null ? null : learner.prepare(feedback); // validates first; throws before any change
-    let committed = false;
-    try {
-      let w = learner.w, planned = null, policy = learner.policy;
-      if (pending !== null) {
-        w = yield* learner.updating(pending);
-        if (!w.every(Number.isFinite)) throw new Error(`update produced non-finite weights ${Array.from(w)}; nothing was changed`);
-        planned = plan(this.world, w, this.config);
-        policy = planned.policy;
-        yield this.config.iterations * this.world.nStates * this.world.nActions;
+    const pending = feedback === null ? null : learner.prepare(feedback); // validates first; changes nothing
+    let w = learner.w;
+    let planned = null;
+    let policy = learner.policy;
+    if (pending !== null) {
+      w = yield* learner.updating(pending);
+      if (!w.every(Number.isFinite)) {
+        throw new Error(`update produced non-finite weights ${Array.from(w)}; nothing was changed`);
       }
-      const moved = advance(this._rules, this._es, prop.action);
-      const [gs, pv, ggs, gpv] = yield* this._measuring(w, policy);
-      const kind = feedback === null ? "none" : feedback.kind;
-      const rec = Object.freeze({
-        step: this._steps.length + 1,
-        episode: this._es.episode,
-        state: prop.state,
-        proposal: prop,
-        kind,
-        action: kind === "instruction" ? feedback.action : -1,
-        rating,
-        value: kind === "evaluation" ? feedback.value : NaN,
-        source,
-        weights: Float64Array.from(w),
-        goalSuccess: gs,
-        violations: pv,
-        groundGoalSuccess: ggs,
-        groundViolations: gpv,
-        nextState: moved.nextState,
-        episodeDone: moved.episodeDone,
-      });
-      const after = begin(this._rules, moved.after, this._streams);
-      if (pending !== null) learner.commit(pending, w, planned);
-      this._steps.push(rec);
-      this._proposal = null;
-      this._es = after;
-      committed = true;
-      return rec;
-    } finally {
-      if (pending !== null && !committed) learner.rng.setState(pending.rngState);
+      planned = plan(this.world, w, this.config);
+      policy = planned.policy;
+      yield this.config.iterations * this.world.nStates * this.world.nActions;
     }
+    const moved = advance(this._rules, this._es, prop.action);
+    const [gs, pv, ggs, gpv] = yield* this._measuring(w, policy);
+    const kind = feedback === null ? "none" : feedback.kind;
+    const rec = Object.freeze({
+      step: this._steps.length + 1,
+      episode: this._es.episode,
+      state: prop.state,
+      proposal: prop,
+      kind,
+      action: kind === "instruction" ? feedback.action : -1,
+      rating,
+      value: kind === "evaluation" ? feedback.value : NaN,
+      source,
+      weights: Float64Array.from(w),
+      goalSuccess: gs,
+      violations: pv,
+      groundGoalSuccess: ggs,
+      groundViolations: gpv,
+      nextState: moved.nextState,
+      episodeDone: moved.episodeDone,
+    });
+    const after = begin(this._rules, moved.after, this._streams);
+    if (pending !== null) learner.commit(pending, w, planned); // raises before changing anything
+    this._steps.push(rec);
+    this._proposal = null;
+    this._es = after;
+    return rec;
   }
 
   /** Show the robot the right action here (0..4 or a name: "up", "right", "down", "left", "stay"); it then acts. */
@@ -316,7 +324,7 @@ export class TeachingSession {
     }
     let fb = null;
     if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
-    else if (rec.kind === "evaluation") fb = { kind: "evaluation", state: rec.state, action: rec.proposal.action, value: rec.value };
+    else if (rec.kind === "evaluation") fb = evaluation(rec.state, rec.proposal.action, rec.value);
     return yield* this._stepping(fb, rec.rating, rec.source);
   }
 
@@ -359,7 +367,7 @@ export class TeachingSession {
 /**
  * A session rebuilt from a file (text or object) by replaying its recorded feedback; checks that
  * the replayed numbers equal the recorded ones within ``tolerance`` (default CROSS_TOLERANCE for every
- * file, whoever wrote it; 0: bit for bit). ``limits``: the bounds of session_format.LIMITS, or others.
+ * file, whoever wrote it; 0: bit for bit). ``limits``: the bounds of session_limits.LIMITS, or others.
  */
 export function sessionFromDict(source, options = {}) {
   return drain(sessionLoader(source, options).replay());
@@ -375,10 +383,9 @@ export function sessionFromDict(source, options = {}) {
  */
 export function sessionLoader(source, { tolerance = null, world = null, limits = LIMITS } = {}) {
   const d = parseSession(source, limits);
-  checkWorldSpec(d.world, limits); // sizes first: building a world of a million states is work too
-  const ground = worldFromSpec(d.world);
+  const ground = worldFromSpec(d.world, limits); // its size is checked before it is built
   if (world !== null) {
-    const strip = (spec) => JSON.stringify({ ...spec, name: undefined, violating_features: undefined });
+    const strip = (spec) => JSON.stringify(stripName(spec));
     if (strip(worldSpec(ground)) !== strip(worldSpec(world))) {
       throw new Error(`the file is a session of world '${ground.name}', not of '${world.name}'`);
     }

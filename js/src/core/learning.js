@@ -1,32 +1,55 @@
 // Learning a reward from instruction and evaluation through one likelihood (paper Sec. IV-A).
-// Mirrors normlab/learning.py (the "fast" backend): an instruction joins the buffer B (repeats
+// Mirrors normlab.core.learning (the "fast" backend): an instruction joins the buffer B (repeats
 // kept) and takes instruction_steps gradient steps on the mean -log pi(a|s) of a batch of
 // min(instruction_batch, |B|) buffer entries drawn without replacement (numpy's
 // Generator.choice, mirrored bit for bit in random.js); an evaluation f takes one step on
 // grad log pi(a|s) * f (the paper) or * clip(f / pi(a|s), -1, 1) (the scripts).
-// Every update is prepared (validated, batch drawn) before anything changes.
+// Every update is prepared (validated, batch drawn on a copy of the generator) before anything
+// changes, and committed at once.
 
-import { DEFAULT_CONFIG, evaluationUpdate, instructionSteps, plan } from "./planning.js";
+import { evaluationUpdate, instructionSteps } from "./kernels.js";
+import { checkPlannerParams, plan } from "./planning.js";
 import { defaultRng } from "./random.js";
-import { drain } from "./stepwise.js";
+import { drain } from "../page/stepwise.js";
 
-export function instruction(state, action) {
-  return Object.freeze({ kind: "instruction", state, action, value: NaN });
-}
+/** The learner's hyperparameters (normlab.core.learning.LearnerConfig: the authors' scripts' values). */
+export const DEFAULT_CONFIG = Object.freeze({
+  beta: 10.0,
+  gamma: 0.9,
+  iterations: 50,
+  learning_rate: 1e-3,
+  instruction_batch: 100,
+  instruction_steps: 100,
+  evaluation_scaling: "paper",
+});
 
-export function evaluation(state, action, value) {
-  if (typeof value !== "number" || !Number.isFinite(value)) {
-    throw new Error(`evaluation value must be a finite number, got ${JSON.stringify(value)}`);
+/** A checked learner config (snake_case keys, as in the session file): LearnerConfig(**changes). */
+export function learnerConfig(changes = {}) {
+  const known = Object.keys(DEFAULT_CONFIG);
+  const unknown = Object.keys(changes)
+    .filter((k) => !known.includes(k))
+    .sort();
+  if (unknown.length) throw new Error(`unknown learner settings ${JSON.stringify(unknown)}`);
+  const c = { ...DEFAULT_CONFIG, ...changes };
+  checkPlannerParams(c.beta, c.gamma, c.iterations);
+  const lr = c.learning_rate;
+  if (!(typeof lr === "number" && Number.isFinite(lr) && lr > 0)) {
+    throw new Error(`learning_rate must be a finite number > 0, got ${JSON.stringify(lr)}`);
   }
-  return Object.freeze({ kind: "evaluation", state, action, value });
+  for (const k of ["instruction_batch", "instruction_steps"]) {
+    if (!Number.isInteger(c[k]) || c[k] < 1) throw new Error(`${k} must be an int >= 1, got ${JSON.stringify(c[k])}`);
+  }
+  if (c.evaluation_scaling !== "paper" && c.evaluation_scaling !== "clipped_ratio") {
+    throw new Error(`evaluation_scaling must be 'paper' or 'clipped_ratio', got '${c.evaluation_scaling}'`);
+  }
+  return Object.freeze(c);
 }
 
-/** The study's 5-point evaluation scale (Sec. III-A). */
-export const RATINGS = Object.freeze([-2, -1, 0, 1, 2]);
-
-export function fromRating(state, action, rating, scale = 1.0) {
-  if (!RATINGS.includes(rating)) throw new Error(`rating must be one of [-2, -1, 0, 1, 2], got ${JSON.stringify(rating)}`);
-  return evaluation(state, action, rating * scale);
+/** An independent generator in the same state: draws from it leave ``rng`` as it is. */
+function copyGenerator(rng) {
+  const copy = defaultRng(0);
+  copy.setState(rng.getState());
+  return copy;
 }
 
 /** The robot's reward learner: w = 0 at first, one object for both kinds of feedback. */
@@ -59,7 +82,10 @@ export class Learner {
     return this.plan.policy;
   }
 
-  /** Validate ``feedback`` and draw its instruction batch; changes nothing but the rng (restorable). */
+  /**
+   * Validate ``feedback`` and draw its instruction batch from a copy of the generator; changes
+   * nothing (Learner.prepare). The learner's generator adopts the copy's state at commit().
+   */
   prepare(feedback) {
     if (!feedback || (feedback.kind !== "instruction" && feedback.kind !== "evaluation")) {
       throw new TypeError(`feedback must be an instruction or an evaluation, got ${JSON.stringify(feedback)}`);
@@ -67,18 +93,22 @@ export class Learner {
     this.world.checkState(feedback.state);
     this.world.checkAction(feedback.action);
     const rngState = this.rng.getState();
-    let buffer = this.buffer, states, actions;
+    let buffer = this.buffer;
+    let states, actions;
+    let rngStateAfter = null;
     if (feedback.kind === "instruction") {
       buffer = this.buffer.concat([feedback]);
       const n = Math.min(this.config.instruction_batch, buffer.length);
-      const idx = this.rng.choice(buffer.length, n, { replace: false });
+      const rng = copyGenerator(this.rng);
+      const idx = rng.choice(buffer.length, n, { replace: false });
+      rngStateAfter = rng.getState();
       states = Array.from(idx, (i) => buffer[Number(i)].state);
       actions = Array.from(idx, (i) => buffer[Number(i)].action);
     } else {
       states = [feedback.state];
       actions = [feedback.action];
     }
-    return { feedback, buffer, states, actions, rngState, historyLength: this.history.length };
+    return { feedback, buffer, states, actions, rngState, rngStateAfter, historyLength: this.history.length };
   }
 
   /** The new weights of a prepared update (pure: the learner is not changed). */
@@ -110,18 +140,31 @@ export class Learner {
     this._plan = m.plan;
   }
 
-  /** Make a prepared update take effect with the new weights ``w`` (F,) and, if given, their plan. */
+  /**
+   * Make a prepared update take effect with the new weights ``w`` (F,) and, if given, their plan:
+   * every check first, then every change at once (Learner.commit).
+   */
   commit(pending, w, plan = null) {
-    if (pending.historyLength !== this.history.length) throw new Error("this update was prepared for an older state of the learner");
+    if (pending.historyLength !== this.history.length) {
+      throw new Error("this update was prepared for an older state of the learner");
+    }
+    if (pending.rngStateAfter !== null && !sameState(this.rng.getState(), pending.rngState)) {
+      throw new Error("the learner's generator moved since this update was prepared");
+    }
+    if (w.length !== this.w.length) throw new Error(`new weights must have ${this.w.length} entries, got ${w.length}`);
     if (!w.every(Number.isFinite)) {
-      this.rng.setState(pending.rngState);
       throw new Error(`update produced non-finite weights ${Array.from(w)}; nothing was changed`);
     }
-    const before = this.w;
+    const step = {
+      index: this.history.length + 1,
+      feedback: pending.feedback,
+      weights: Array.from(w),
+      weightsBefore: Array.from(this.w),
+    };
+    if (pending.rngStateAfter !== null) this.rng.setState(pending.rngStateAfter);
     this.w = Float64Array.from(w);
     this.buffer = pending.buffer;
     this._plan = plan;
-    const step = { index: this.history.length + 1, feedback: pending.feedback, weights: Array.from(w), weightsBefore: Array.from(before) };
     this.history.push(step);
     return step;
   }
@@ -129,13 +172,8 @@ export class Learner {
   /** Apply one feedback item and record it; validates before changing anything. */
   give(feedback) {
     const pending = this.prepare(feedback);
-    let w;
-    try {
-      w = this.update(pending);
-    } catch (e) {
-      this.rng.setState(pending.rngState);
-      throw e;
-    }
-    return this.commit(pending, w);
+    return this.commit(pending, this.update(pending));
   }
 }
+
+const sameState = (a, b) => JSON.stringify(a) === JSON.stringify(b);
