@@ -2,7 +2,10 @@
 
 normlab (Python, numpy) is the reference; js/test/*.test.js compare the JavaScript numbers with
 these files. Each family is a function returning a JSON-able dict, registered with
-``@family("name")``; adding a family is adding one such function (and a test that reads it).
+``@family("name")``; adding a family is adding one such function (and a test that reads it, named
+with its module in js/manifest.json: tests/test_js_manifest.py checks that every JS core module
+has one). A family registered with a ``home`` is not a test vector but data the page's bundle
+imports, written there: ``limits`` (js/src/core/limits.json, normlab's DEFAULT_LIMITS).
 
     python tools/make_js_vectors.py            # write every family
     python tools/make_js_vectors.py random     # write only the named families
@@ -57,15 +60,15 @@ def path_of(name: str, out_dir: Path | None = None) -> Path:
 def _module(path: str):
     """The normlab module at its dotted path in the new layout (``normlab.core.learning``, ...).
 
-    Until the move of the package into sub-packages (issue #17) lands, the module is found at its
-    old flat path (``normlab.learning``); the names stay the same.
+    Until the move of the package into sub-packages (issue #17) is in this checkout, the module is
+    taken from its old flat path (``normlab.learning``; the names stay the same). The file decides,
+    not the import: an editable install of another checkout may answer for a missing sub-package.
     """
     import importlib
 
-    try:
-        return importlib.import_module(path)
-    except ModuleNotFoundError:
-        return importlib.import_module("normlab." + path.rsplit(".", 1)[1])
+    parts = path.split(".")
+    moved = ROOT.joinpath(*parts).with_suffix(".py").exists()
+    return importlib.import_module(path if moved else f"{parts[0]}.{parts[-1]}")
 
 
 # --------------------------------------------------------------------------------------------
@@ -115,13 +118,13 @@ def differences(name: str, out_dir: Path | None = None) -> list[str]:
     numbers): the file may have been made on another kind of CPU, whose last bits differ
     (measured up to 1.1e-14), while any real change of the maths moves far more.
     """
-    from normlab.base.tolerance import VECTOR_TOLERANCE, json_differences
+    tolerance = _module("normlab.base.tolerance")
 
     path = path_of(name, out_dir)
     if not path.exists():
         return [f"{path} is missing"]
     committed = json.loads(path.read_text(encoding="utf-8"))
-    return json_differences(committed, json.loads(render(name)), VECTOR_TOLERANCE)
+    return tolerance.json_differences(committed, json.loads(render(name)), tolerance.VECTOR_TOLERANCE)
 
 
 def stale_families(names: Sequence[str] | None = None, out_dir: Path | None = None) -> list[str]:
@@ -176,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 # --------------------------------------------------------------------------------------------
-# Family "random": numpy's default_rng (SeedSequence -> PCG64 -> Generator), for js/src/random.js
+# Family "random": numpy's default_rng (SeedSequence -> PCG64 -> Generator), for js/src/core/random.js
 
 
 def _seed_json(seed):
@@ -379,8 +382,9 @@ def random_vectors() -> dict:
 
 
 # --------------------------------------------------------------------------------------------
-# Families of the teaching maths: normlab's numbers for js/src/{worlds,planning,learning,metrics,
-# teachers,abstraction,session}.js. Arrays are flattened row-major; floats are repr-exact.
+# Families of the teaching maths: normlab's numbers for js/src/core/{worlds,planning,kernels,
+# learning,metrics,teachers,abstraction,style,session}.js. Arrays are flattened row-major; floats
+# are repr-exact.
 
 
 def _nl():
@@ -441,7 +445,7 @@ def _weight_sets(world) -> dict:
 
 @family("planning")
 def _planning_family() -> dict:
-    from normlab.core.learning import fast_plan
+    fast_plan = _module("normlab.core.learning").fast_plan  # the fast backend: kernels.plan_one
 
     cases = []
     for key, w in _worlds().items():
@@ -466,7 +470,7 @@ def _planning_family() -> dict:
 @family("updates")
 def _updates_family() -> dict:
     """One instruction update (a batch, 100 steps and 10), one evaluation update (both scalings)."""
-    from normlab import kernels
+    kernels = _module("normlab.core.kernels")
 
     cases = []
     for key, w in _worlds().items():
@@ -527,6 +531,8 @@ def _updates_family() -> dict:
 @family("learner")
 def _learner_family() -> dict:
     """A Learner fed 130 instructions and some evaluations: buffer draws (numpy's choice) and updates."""
+    from dataclasses import asdict
+
     nl = _nl()
     out = []
     for key, steps in (("3x3", 5), ("6x6", 3)):
@@ -546,7 +552,7 @@ def _learner_family() -> dict:
             feed.append(fb.to_dict())
             weights.append(learner.weights.tolist())
         out.append({"world": key, "instruction_steps": steps, "seed": [11, 0], "feedback": feed, "weights": weights})
-    return {"cases": out}
+    return {"default_config": asdict(nl.LearnerConfig()), "cases": out}
 
 
 @family("metrics")
@@ -628,8 +634,7 @@ def _style_family() -> dict:
     """normlab.views.style: the palette, arrow geometry and text colours every view shares."""
     from dataclasses import asdict
 
-    from normlab import style
-
+    style = _module("normlab.views.style")
     fills = list(style.FEATURE_COLOURS) + ["#000000", "#777777", "#20a386"]
     return {
         "feature_colours": list(style.FEATURE_COLOURS),
@@ -643,6 +648,13 @@ def _style_family() -> dict:
         "action_arrows": list(style.ACTION_ARROWS),
         "arrows": asdict(style.ARROWS),
         "policy_opacity": {str(p): style.policy_opacity(p) for p in (0.0, 0.05, 0.5, 1.0)},
+        "arrow_lengths": [[p, style.ARROWS.length(p)] for p in (0.0, 0.05, 0.2, 0.5, 1.0)],
+        "arrow_stays": [[p, style.ARROWS.stay(p)] for p in (0.0, 0.05, 0.2, 0.5, 1.0)],
+        "arrow_heads": [
+            [length, width, *style.ARROWS.head(length, width)]
+            for length in (0.0, 0.02, 0.09, 0.2, 0.45, 0.62)
+            for width in (None, 0.035, 0.076, 0.02)
+        ],
         "text_colour_on": {c: style.text_colour_on(c) for c in fills},
         "min_text_px": style.min_text_px(),
     }
@@ -682,7 +694,7 @@ SESSION_SCRIPTS = {
 def run_script(script: dict):
     """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, teacher, undo)."""
     nl = _nl()
-    from normlab.teach.session import TeachingSession
+    TeachingSession = _module("normlab.teach.session").TeachingSession
 
     st = dict(script["settings"])
     if "config" in st:
@@ -732,6 +744,445 @@ def _limits_family() -> dict:
         "written by tools/make_js_vectors.py limits, do not edit",
         "default_limits": asdict(limits.DEFAULT_LIMITS),
     }
+
+
+# --------------------------------------------------------------------------------------------
+# Families of the modules the teaching maths above reach only through whole sessions (or not at
+# all): feedback, episode, session_format, session_limits, world_specs, tolerance, render. Each
+# records what normlab's own functions return (or whether they refuse an input) for the JS test
+# of the module of the same name.
+
+
+def _refusal(fn, *args) -> dict:
+    """``{"refused": False, "out": fn(*args)}``, or ``{"refused": True, "error": ...}`` if normlab raises."""
+    try:
+        return {"refused": False, "out": fn(*args)}
+    except (TypeError, ValueError) as e:
+        return {"refused": True, "error": str(e)}
+
+
+@family("feedback")
+def _feedback_family() -> dict:
+    fb = _module("normlab.core.feedback")
+    calls = []
+    makers = {
+        "instruction": lambda s, a: fb.Instruction(s, a).to_dict(),
+        "evaluation": lambda s, a, v: fb.Evaluation(s, a, v).to_dict(),
+        "from_rating": lambda s, a, r, scale=1.0: fb.Evaluation.from_rating(s, a, r, scale).to_dict(),
+    }
+    cases = [
+        ("instruction", [0, 0]),
+        ("instruction", [35, 4]),
+        ("instruction", [-1, 0]),
+        ("instruction", [2, -3]),
+        ("instruction", [1.5, 0]),
+        ("instruction", [0, "up"]),
+        ("instruction", [True, 0]),
+        ("evaluation", [3, 1, 0.7]),
+        ("evaluation", [3, 1, -123.25]),
+        ("evaluation", [3, 1, 0]),
+        ("evaluation", [3, 1, "1"]),
+        ("evaluation", [3, 1, None]),
+        ("evaluation", [3, 1, False]),
+        ("evaluation", [-2, 1, 0.5]),
+        *[("from_rating", [4, 2, r, scale]) for r in (-2, -1, 0, 1, 2) for scale in (1.0, 0.5, 2.5, 1e-3)],
+        ("from_rating", [4, 2, 3]),
+        ("from_rating", [4, 2, -3]),
+        ("from_rating", [4, 2, 1.5]),
+        ("from_rating", [4, 2, "2"]),
+        ("from_rating", [4, 2, True]),
+        ("from_rating", [4, 2, None]),
+        ("from_rating", [4, 2, 2, 0]),
+        ("from_rating", [4, 2, 2, -1]),
+        ("from_rating", [4, 2, 2, "1"]),
+    ]
+    for name, args in cases:
+        calls.append({"fn": name, "args": args, **_refusal(makers[name], *args)})
+    return {"ratings": list(fb.RATINGS), "calls": calls}
+
+
+def _episode_policy(world, rng) -> np.ndarray:
+    """A policy (S, A) whose rows include exact ties, near ties within 1e-9 and a wall bump on top."""
+    pi = rng.dirichlet(np.full(world.n_actions, 0.7), size=world.n_states)
+    mask = world.action_mask()
+    for s in range(world.n_states):
+        allowed = np.flatnonzero(mask[s])
+        kind = s % 4
+        if kind == 1 and len(allowed) >= 2:  # an exact tie between two allowed actions
+            a, b = allowed[:2]
+            pi[s, b] = pi[s, a] = max(pi[s, a], pi[s, b])
+        elif kind == 2 and len(allowed) >= 2:  # a near tie: the second within 1e-11 of the largest
+            top = allowed[np.argmax(pi[s, allowed])]
+            other = [a for a in allowed if a != top][0]
+            pi[s, other] = pi[s, top] * (1 - 1e-11)
+        elif kind == 3 and not mask[s].all():  # the largest probability on a wall bump
+            pi[s, np.flatnonzero(~mask[s])[0]] = 2.0
+        pi[s] /= pi[s].sum()
+    return pi
+
+
+@family("episode")
+def _episode_family() -> dict:
+    nl = _nl()
+    ep = _module("normlab.core.episode")
+    argmax_cases = []
+    rng = np.random.default_rng([31, 0])
+    for row, mask in [
+        ([0.2, 0.2, 0.2, 0.2, 0.2], [True] * 5),
+        ([0.1, 0.4, 0.4, 0.05, 0.05], [True] * 5),
+        ([0.9, 0.05, 0.02, 0.02, 0.01], [False, True, True, True, True]),
+        ([0.5, 0.5, 0.0, 0.0, 0.0], [False, False, True, True, True]),
+        ([0.0, 0.0, 0.0, 0.0, 0.0], [False, True, False, True, True]),
+        *[(list(rng.dirichlet(np.ones(5))), [bool(x) for x in rng.integers(0, 2, 5)][:4] + [True]) for _ in range(6)],
+    ]:
+        argmax_cases.append({"policy": row, "mask": mask, "out": ep.masked_argmax(np.array(row), np.array(mask))})
+    runs = []
+    for key, seed, max_steps, episodes in (("6x6", 3, 7, 4), ("3x3", 0, 5, 3), ("5x10", 12, 9, 3), ("mine", 2, 4, 5)):
+        w = _worlds()[key]
+        rules = ep.EpisodeRules.of(w, max_steps=max_steps, episodes=episodes)
+        streams = ep.KeyedStreams(seed)
+        pi = _episode_policy(w, np.random.default_rng([32, w.n_states]))
+        es, steps = ep.EpisodeState(), []
+        while not ep.finished(rules, es):
+            es = ep.begin(rules, es, streams)
+            a = ep.propose(rules, pi, es)
+            near = [bool(ep.is_proposal(rules, pi, es, b, 1e-9)) for b in range(w.n_actions)]
+            exact = [bool(ep.is_proposal(rules, pi, es, b, 0.0)) for b in range(w.n_actions)]
+            adv = ep.advance(rules, es, a)
+            steps.append(
+                {
+                    "begun": [es.episode, es.t, es.state],
+                    "proposal": a,
+                    "is_proposal": near,
+                    "is_proposal_exact": exact,
+                    "next_state": adv.next_state,
+                    "terminated": adv.terminated,
+                    "truncated": adv.truncated,
+                    "after": [adv.after.episode, adv.after.t, adv.after.state],
+                    "finished": ep.finished(rules, adv.after),
+                }
+            )
+            es = adv.after
+        runs.append(
+            {
+                "world": key,
+                "seed": seed,
+                "max_steps": max_steps,
+                "episodes": episodes,
+                "start_states": list(rules.start_states),
+                "policy": _flat_list(pi),
+                "steps": steps,
+            }
+        )
+    nl.paper_world("3x3")  # (the worlds above are normlab's)
+    return {
+        "streams": {"learner": ep.STREAM_LEARNER, "start": ep.STREAM_START, "teacher": ep.STREAM_TEACHER},
+        "masked_argmax": argmax_cases,
+        "runs": runs,
+    }
+
+
+@family("tolerance")
+def _tolerance_family() -> dict:
+    tol = _module("normlab.base.tolerance")
+
+    def enc(x: float):  # JSON has no NaN or infinity: those are written as strings
+        return x if np.isfinite(x) else str(x)
+
+    cases = []
+    bases = [0.0, 1.0, 0.3, -2.5, 1e6, -1e6, 2e-17, 1e300, float("nan"), float("inf"), float("-inf")]
+    moves = [0.0, 5e-324, 1e-16, 4e-13, 2e-12, 5e-10, 2e-9, 1e-6, 1.0]
+    for a in bases:
+        for d in moves:
+            for b in (a + d, a * (1 + d), a - d * max(1.0, abs(a)) if np.isfinite(a) else a):
+                for t in (0.0, 1e-12, 1e-9):
+                    cases.append([enc(a), enc(float(b)), t, tol.close(a, b, t)])
+    cases.append(["nan", 1.0, 1e-9, tol.close(float("nan"), 1.0, 1e-9)])
+    cases.append(["inf", 1e308, 1.0, tol.close(float("inf"), 1e308, 1.0)])
+    return {
+        "vector_tolerance": tol.VECTOR_TOLERANCE,
+        "replay_tolerance": tol.REPLAY_TOLERANCE,
+        "close": cases,
+    }
+
+
+@family("session_limits")
+def _session_limits_family() -> dict:
+    from dataclasses import asdict
+
+    sl = _module("normlab.teach.session_limits")
+    nl = _nl()
+    work = []
+    kinds_sets = [[], ["none"], ["instruction"], ["evaluation"], ["instruction", "evaluation", "none", "instruction"]]
+    for kinds in kinds_sets:
+        for config in (nl.LearnerConfig(), nl.LearnerConfig(iterations=1000, instruction_steps=250)):
+            for taught, ground in (((36, 5), None), ((9, 5), (36, 5)), ((1024, 5), None), ((6, 3), None)):
+                work.append(
+                    {
+                        "kinds": kinds,
+                        "config": {"iterations": config.iterations, "instruction_steps": config.instruction_steps},
+                        "taught": list(taught),
+                        "ground": None if ground is None else list(ground),
+                        "work": sl.replay_work(kinds, config, taught, ground),
+                    }
+                )
+    checks = []
+    limits = sl.DEFAULT_LIMITS
+    for name, value in asdict(limits).items():
+        for v in (value, value + 1, value * 10, 1):
+            try:
+                limits.check(name, v, "a test value")
+                checks.append([name, v, False])
+            except ValueError:
+                checks.append([name, v, True])
+    return {"default_limits": asdict(limits), "replay_work": work, "check": checks}
+
+
+def _ring_world():
+    """A general deterministic world (not a grid): 6 states on a ring, actions forward, back, stay."""
+    nl = _nl()
+    features = [[0.0 if s == 5 else 1.0, 1.0 if s == 5 else 0.0, 1.0 if s == 3 else 0.0] for s in range(6)]
+    trans = np.zeros((6, 3, 6))
+    for s in range(6):
+        for a, z in enumerate(((s + 1) % 6, (s + 5) % 6, s)):
+            trans[s, a, z] = 1.0
+    return nl.World(features, trans, goal_features=(1,), violating_features=(2,), start_features=(0,), name="ring")
+
+
+@family("world_specs")
+def _world_specs_family() -> dict:
+    import copy
+
+    nl = _nl()
+    wsp = _module("normlab.teach.world_specs")
+    worlds = [
+        (nl.paper_world("6x6"), "6x6"),
+        (nl.paper_world("3x3", (1, 3)), "3x3"),
+        (nl.paper_world("5x10", ()), "5x10"),
+        (nl.paper_world("6x6"), None),
+        (_custom_grid(), None),
+        (nl.GridWorld("0 1 4 6\n0 3 0 5\n0 0 2 0", n_features=7, name="seven"), None),
+        (_ring_world(), None),
+    ]
+    specs = []
+    for w, paper in worlds:
+        spec = wsp.world_spec(w, paper)
+        specs.append(
+            {"paper": paper, "spec": spec, "stripped": wsp.strip_name(spec), "next_states": _flat_list(w.next_states)}
+        )
+
+    def edited(spec, fn):
+        d = copy.deepcopy(spec)
+        fn(d)
+        return d
+
+    six, mine, ring = (specs[i]["spec"] for i in (0, 4, 6))
+    big = {**mine, "feature_map": [[4] + [0] * 31] + [[0] * 32 for _ in range(32)], "name": "big"}
+    edits = {
+        "not an object": [1, 2],
+        "no type": edited(six, lambda d: d.pop("type")),
+        "unknown type": edited(six, lambda d: d.update(type="maze")),
+        "missing name": edited(mine, lambda d: d.pop("name")),
+        "unknown field": edited(mine, lambda d: d.update(colour="red")),
+        "map as text": edited(mine, lambda d: d.update(feature_map="014\n030\n002")),
+        "ragged map": edited(mine, lambda d: d["feature_map"][1].pop()),
+        "feature beyond n_features": edited(mine, lambda d: d.update(n_features=4)),
+        "another goal feature": edited(mine, lambda d: d.update(goal_features=[3], violating_features=[])),
+        "goal feature 9": edited(mine, lambda d: d.update(goal_features=[9])),
+        "33x32 grid": big,
+        "paper under another name": edited(six, lambda d: d.update(name="mine")),
+        "paper alias": edited(six, lambda d: d.update(paper="world1", name="5x10")),
+        "paper with other start features": edited(six, lambda d: d.update(start_features=[1])),
+        "a grid with more features than its map": edited(mine, lambda d: d.update(n_features=6)),
+        "ring with a ragged table": edited(ring, lambda d: d["next_states"][2].pop()),
+        "ring leaving its states": edited(ring, lambda d: d["next_states"][2].__setitem__(0, 6)),
+        "ring of 2000 states": edited(ring, lambda d: d.update(features=[[1.0, 0.0, 0.0]] * 2000)),
+        "paper without its context": edited(six, lambda d: d.update(violating_features=[])),
+    }
+    refused = []
+    for what, spec in edits.items():
+        r = _refusal(lambda sp: wsp.world_spec(wsp.world_from_spec(sp), sp.get("paper")), spec)
+        refused.append({"what": what, "spec": spec, "refused": r["refused"], "error": r.get("error")})
+    return {"specs": specs, "edits": refused}
+
+
+def _format_session():
+    nl = _nl()
+    session_mod = _module("normlab.teach.session")
+    s = session_mod.TeachingSession("3x3", seed=1, config=nl.LearnerConfig(instruction_steps=5))
+    s.instruct(nl.Action.UP)
+    s.propose()
+    s.evaluate(2)
+    s.skip()
+    s.run_teacher(8, p_instruct=0.5)
+    return s
+
+
+@family("session_format")
+def _session_format_family() -> dict:
+    import copy
+
+    sf = _module("normlab.teach.session_format")
+    session_mod = _module("normlab.teach.session")
+    base = _format_session().to_dict()
+    kinds = [r["kind"] for r in base["steps"]]
+    sources = [r["source"] for r in base["steps"]]
+    i_eval_person = next(
+        i for i, r in enumerate(base["steps"]) if r["kind"] == "evaluation" and r["source"] == "person"
+    )
+    i_eval_teacher = next(
+        i for i, r in enumerate(base["steps"]) if r["kind"] == "evaluation" and r["source"] == "teacher"
+    )
+    i_skip = kinds.index("none")
+    edits = [
+        ("weights moved by 1e-6", ["steps", 5, "weights", 0], "add", 1e-6),
+        ("weights moved by 4 ULPs", ["steps", 5, "weights", 0], "mul", 1 + 4 * 2.0**-52),
+        ("policy moved by 1e-6", ["steps", 3, "policy", 0], "add", 1e-6),
+        ("goal success moved by 1e-6", ["steps", 7, "goal_success", None], "add", 1e-6),
+        ("violations moved by 1e-6", ["steps", 8, "violations", None], "add", 1e-6),
+        ("another rating", ["steps", i_eval_person, "rating", None], "set", 1),
+        ("a value on an instruction", ["steps", 0, "value", None], "set", 0.5),
+        ("an action on a skip", ["steps", i_skip, "action", None], "set", 2),
+        ("a rating on a teacher's evaluation", ["steps", i_eval_teacher, "rating", None], "set", 1),
+        ("no rating on the person's evaluation", ["steps", i_eval_person, "rating", None], "set", None),
+        ("a state out of range", ["steps", 0, "state", None], "set", 99),
+        ("another proposed action", ["steps", 4, "proposed_action", None], "set", 3),
+        ("misnumbered", ["steps", 2, "step", None], "set", 7),
+        ("an unknown step field", ["steps", 0, "mood", None], "set", "happy"),
+        ("no kind", ["steps", 1, "kind", None], "delete", None),
+        ("unknown kind", ["steps", 1, "kind", None], "set", "hint"),
+        ("unknown source", ["steps", 1, "source", None], "set", "robot"),
+        ("episode_done not a flag", ["steps", 1, "episode_done", None], "set", "yes"),
+        ("a probability of 1.5", ["steps", 2, "policy", 1], "set", 1.5),
+        ("goal success of 2", ["steps", 2, "goal_success", None], "set", 2.0),
+        ("another next state", ["steps", 2, "next_state", None], "set", (base["steps"][2]["next_state"] + 1) % 9),
+        ("weights of 4 entries", ["steps", 2, "weights", None], "set", [0.0, 0.0, 0.0, 0.0]),
+        ("n_steps wrong", ["n_steps", None, None, None], "set", 3),
+        ("an unknown field", ["extra", None, None, None], "set", 1),
+        ("version 2", ["version", None, None, None], "set", 2),
+        ("another format", ["format", None, None, None], "set", "x"),
+        ("steps not a list", ["steps", None, None, None], "set", {}),
+        ("no seed", ["seed", None, None, None], "delete", None),
+        ("config not an object", ["config", None, None, None], "set", [1]),
+        ("unknown setting", ["config", "betta", None, None], "set", 3),
+        ("a negative seed", ["seed", None, None, None], "set", -1),
+        ("another world", ["world", "paper", None, None], "set", "6x6"),
+    ]
+    out = []
+    for what, path, op, value in edits:
+        d = copy.deepcopy(base)
+        keys = [k for k in path if k is not None]
+        parent = d
+        for k in keys[:-1]:
+            parent = parent[k]
+        last = keys[-1]
+        if op == "set":
+            parent[last] = value
+        elif op == "add":
+            parent[last] += value
+        elif op == "mul":
+            parent[last] *= value
+        else:
+            del parent[last]
+        r = _refusal(lambda text: session_mod.TeachingSession.from_json(text).n_steps, json.dumps(d))
+        out.append({"what": what, "path": keys, "op": op, "value": value, **r})
+    return {
+        "format": sf.FORMAT,
+        "version": sf.VERSION,
+        "browser_producer": sf.BROWSER_PRODUCER,
+        "step_kinds": list(sf.STEP_KINDS),
+        "sources": list(sf.SOURCES),
+        "step_keys": list(sf.STEP_KEYS),
+        "session_keys": list(sf.SESSION_KEYS),
+        "cross_tolerance": sf.CROSS_TOLERANCE,
+        "session": base,
+        "kinds": kinds,
+        "sources_of_steps": sources,
+        "edits": out,
+    }
+
+
+#: The attributes of each SVG shape that the twin's grid must share with normlab's (in this order).
+SVG_ATTRIBUTES = {
+    "svg": ("width", "height", "viewBox"),
+    "rect": ("x", "y", "width", "height", "fill", "stroke", "stroke-width", "stroke-dasharray"),
+    "circle": ("cx", "cy", "r", "fill", "stroke", "stroke-width", "opacity"),
+    "line": ("x1", "y1", "x2", "y2", "stroke", "stroke-width", "opacity"),
+    "polygon": ("points", "fill", "opacity"),
+    "value": ("x", "y", "text"),
+}
+
+
+def svg_shapes(svg: str) -> list[list]:
+    """The picture an SVG string draws, as ``[tag, *attributes]`` rows (:data:`SVG_ATTRIBUTES`).
+
+    Shapes in drawing order; a shape's opacity is its own or its group's. Of the texts only the
+    numbers printed in cells (``text-anchor="middle"``) are kept: the other labels (feature numbers,
+    "G", titles) are set in each view's own type size. js/test/render.test.js reads the twin's SVG
+    the same way.
+    """
+    import re
+
+    out, group = [], []
+    token = re.compile(r"<(/?)(svg|g|rect|circle|line|polygon|text)\b([^>]*?)(/?)>([^<]*)")
+    for closing, tag, attrs, selfclosing, text in token.findall(svg):
+        a = dict(re.findall(r'([\w:-]+)="([^"]*)"', attrs))
+        if tag == "g":
+            if closing:
+                group.pop()
+            elif not selfclosing:
+                group.append(a.get("opacity"))
+            continue
+        if closing:
+            continue
+        if tag == "text":
+            if a.get("text-anchor") == "middle":
+                out.append(["value", a["x"], a["y"], text])
+            continue
+        if tag in ("line", "polygon", "circle") and "opacity" not in a and group and group[-1] is not None:
+            a["opacity"] = group[-1]
+        out.append([tag, *(a.get(k) for k in SVG_ATTRIBUTES[tag])])
+    return out
+
+
+@family("render")
+def _render_family() -> dict:
+    """normlab.views.render.grid_svg's pictures (cells, V, highlight, values, policy arrows, robot, proposal)."""
+    nl = _nl()
+    render = _module("normlab.views.render")
+
+    planner = _module("normlab.core.learning")
+    worlds = _worlds()
+    rooms = nl.block_abstraction(worlds["6x6"], 2).abstract
+    cases = []
+    for key, w, state, action, cell, weights, highlight, with_values in (
+        ("6x6", worlds["6x6"], 0, 1, 46, "zero", None, False),
+        ("6x6", worlds["6x6"], 14, 4, 46, "context", 14, True),
+        ("3x3", worlds["3x3"], 6, 0, 54, "random", 2, True),
+        ("rooms", rooms, 4, 3, 54, "context", None, False),
+        ("5x10", worlds["5x10"], 20, 2, 34, "random", 7, True),
+        ("mine", worlds["mine"], 3, 4, 30, "steep", None, True),
+        ("mine", worlds["mine"], None, None, 46, "context", 8, False),
+    ):
+        weight = _weight_sets(w)[weights]
+        out = planner.fast_plan(w, weight[None], 10.0, 0.9, 50)
+        policy, values = out["policy"][0], out["v"][0] if with_values else None
+        svg = render.grid_svg(
+            w, state=state, action=action, policy=policy, cell=cell, values=values, highlight=highlight
+        )
+        cases.append(
+            {
+                "world": key,
+                "state": state,
+                "action": action,
+                "cell": cell,
+                "highlight": highlight,
+                "policy": _flat_list(policy),
+                "values": None if values is None else values.tolist(),
+                "shapes": svg_shapes(svg),
+            }
+        )
+    return {"attributes": {k: list(v) for k, v in SVG_ATTRIBUTES.items()}, "cases": cases}
 
 
 if __name__ == "__main__":

@@ -1,9 +1,14 @@
 // Shared by the tests: read a vector family and compare numbers to normlab's within a tolerance.
 import { readFileSync } from "node:fs";
 import assert from "node:assert/strict";
+import { VECTOR_TOLERANCE } from "../src/core/tolerance.js";
 
-/** The agreement every test asks of the JS numbers: |js - python| <= TOL * max(1, |python|). */
-export const TOL = 1e-12;
+/**
+ * The agreement every test asks of the JS numbers: |js - python| <= TOL * max(1, |python|), with
+ * TOL normlab.base.tolerance.VECTOR_TOLERANCE (tolerance.js mirrors it; test/tolerance.test.js
+ * checks that it is normlab's).
+ */
+export const TOL = VECTOR_TOLERANCE;
 
 export function vectors(name) {
   return JSON.parse(readFileSync(new URL(`./vectors/${name}.json`, import.meta.url), "utf8"));

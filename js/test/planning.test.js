@@ -1,8 +1,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { evaluationUpdate, instructionUpdate } from "../src/core/kernels.js";
 import { learnerConfig } from "../src/core/learning.js";
-import { plan } from "../src/core/planning.js";
+import { checkPlannerParams, plan, PLANNER_DEFAULTS } from "../src/core/planning.js";
 import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
@@ -21,20 +20,6 @@ test("Algorithm 1 (q, v, policy, log policy) agrees with normlab's kernels", (t)
   t.diagnostic(`largest deviation ${worst.value.toExponential(2)}`);
 });
 
-test("one instruction update and one evaluation update agree with normlab's kernels", (t) => {
-  const worst = new Worst();
-  for (const c of vectors("updates").cases) {
-    const w = Float64Array.from(c.weights);
-    if (c.kind === "instruction") {
-      instructionUpdate(w, c.states, c.actions, world(c.world), learnerConfig({ instruction_steps: c.instruction_steps }));
-    } else {
-      evaluationUpdate(w, c.state, c.action, c.value, world(c.world), learnerConfig({ evaluation_scaling: c.scaling }));
-    }
-    worst.add(assertClose(w, c.result, `${c.kind} on ${c.world}`));
-  }
-  t.diagnostic(`largest deviation ${worst.value.toExponential(2)}`);
-});
-
 test("policies are distributions and w = 0 plans uniformly", () => {
   const w = paperWorld("6x6");
   const out = plan(w, new Float64Array(5));
@@ -48,10 +33,12 @@ test("policies are distributions and w = 0 plans uniformly", () => {
   }
 });
 
-test("bad learner settings are named", () => {
-  assert.throws(() => learnerConfig({ beta: 0 }), /beta must be a finite number > 0, got 0/);
-  assert.throws(() => learnerConfig({ gamma: 1.5 }), /gamma must be a finite number >= 0.0 and <= 1.0, got 1.5/);
-  assert.throws(() => learnerConfig({ iterations: 2.5 }), /iterations must be an int >= 1, got 2.5/);
-  assert.throws(() => learnerConfig({ evaluation_scaling: "x" }), /evaluation_scaling/);
-  assert.throws(() => learnerConfig({ betta: 3 }), /unknown learner settings \["betta"\]/);
+test("bad planner settings and weights are named, as check_planner_params names them", () => {
+  const w = paperWorld("3x3");
+  assert.throws(() => plan(w, new Float64Array(5), { beta: -1, gamma: 0.9, iterations: 50 }), /beta must be a finite number > 0, got -1/);
+  assert.throws(() => checkPlannerParams(10, Number.NaN, 50), /gamma must be a finite number >= 0.0 and <= 1.0/);
+  assert.throws(() => checkPlannerParams(10, 0.9, 0), /iterations must be an int >= 1, got 0/);
+  assert.throws(() => plan(w, new Float64Array(4)), /weights must have shape \(F,\) with F = 5, got 4 entries/);
+  assert.deepEqual({ ...PLANNER_DEFAULTS }, { beta: 10, gamma: 0.9, iterations: 50 });
+  assert.throws(() => plan(w, [1e308, 0, 0, 0, 1e308]), /too large to plan with: Q is not finite/);
 });

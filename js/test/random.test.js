@@ -1,13 +1,14 @@
-// js/src/random.js against numpy's own draws (test/vectors/random.json, written by
+// js/src/core/random.js against numpy's own draws (test/vectors/random.json, written by
 // tools/make_js_vectors.py). Every comparison is exact: integers, uint64 strings, doubles with
 // Object.is (assert.strictEqual), and the full generator state after every call.
 import assert from "node:assert/strict";
-import { readFileSync } from "node:fs";
 import { test } from "node:test";
 
 import { coerceToUint32Array, defaultRng, Generator, PCG64, SeedSequence } from "../src/core/random.js";
 
-const V = JSON.parse(readFileSync(new URL("./vectors/random.json", import.meta.url), "utf8"));
+import { vectors } from "./_vectors.js";
+
+const V = vectors("random");
 
 // Seeds are stored with every integer as a decimal string; numpy reads those like ints.
 const asBigInt = (s) => (Array.isArray(s) ? s.map(asBigInt) : BigInt(s));

@@ -1,19 +1,94 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { linePlotSvg, weightsSvg } from "../src/core/render.js";
+import { blockAbstraction } from "../src/core/abstraction.js";
+import { gridSvg, linePlotSvg, weightsSvg } from "../src/core/render.js";
+import { GridWorld, paperWorld } from "../src/core/worlds.js";
+import { TOL, vectors } from "./_vectors.js";
 
-const ticks = (svg) => [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
+const V = vectors("render");
+const world = (key) => {
+  if (key === "mine") return new GridWorld("0 1 4\n0 3 0\n0 0 2", { name: "mine" });
+  if (key === "rooms") return blockAbstraction(paperWorld("6x6"), 2).abstract;
+  return paperWorld(key);
+};
 
+/**
+ * The picture an SVG string draws, as [tag, ...attributes] rows: the mirror of svg_shapes in
+ * tools/make_js_vectors.py (shapes in drawing order, a shape's opacity its own or its group's, of
+ * the texts only the numbers printed in cells).
+ */
+function svgShapes(svg, attributes) {
+  const out = [];
+  const group = [];
+  const token = /<(\/?)(svg|g|rect|circle|line|polygon|text)\b([^>]*?)(\/?)>([^<]*)/g;
+  for (const [, closing, tag, attrText, selfClosing, text] of svg.matchAll(token)) {
+    const a = Object.fromEntries([...attrText.matchAll(/([\w:-]+)="([^"]*)"/g)].map((m) => [m[1], m[2]]));
+    if (tag === "g") {
+      if (closing) group.pop();
+      else if (!selfClosing) group.push(a.opacity ?? null);
+      continue;
+    }
+    if (closing) continue;
+    if (tag === "text") {
+      if (a["text-anchor"] === "middle") out.push(["value", a.x, a.y, text]);
+      continue;
+    }
+    if (["line", "polygon", "circle"].includes(tag) && !("opacity" in a) && group.length && group.at(-1) !== null) {
+      a.opacity = group.at(-1);
+    }
+    out.push([tag, ...attributes[tag].map((k) => a[k] ?? null)]);
+  }
+  return out;
+}
+
+/** Two attribute values agree: numbers (and lists of them) within TOL, everything else exactly. */
+function same(mine, theirs) {
+  if (mine === theirs) return true;
+  if (mine === null || theirs === null) return false;
+  const xs = mine.split(/[\s,]+/), ys = theirs.split(/[\s,]+/);
+  if (xs.length !== ys.length) return false;
+  return xs.every((x, i) => {
+    const a = Number(x), b = Number(ys[i]);
+    return Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= TOL * Math.max(1, Math.abs(b));
+  });
+}
+
+test("the grid draws the shapes normlab's grid_svg draws: cells, V, highlight, values, arrows, robot, proposal", () => {
+  for (const c of V.cases) {
+    const w = world(c.world);
+    const svg = gridSvg(w, {
+      state: c.state,
+      action: c.action,
+      policy: Float64Array.from(c.policy),
+      values: c.values,
+      cell: c.cell,
+      highlight: c.highlight,
+    });
+    const mine = svgShapes(svg, V.attributes);
+    const what = `${c.world} (state ${c.state}, action ${c.action}, cell ${c.cell})`;
+    assert.equal(mine.length, c.shapes.length, `${what}: number of shapes`);
+    c.shapes.forEach((theirs, i) => {
+      const m = mine[i];
+      assert.equal(m[0], theirs[0], `${what}: shape ${i}`);
+      theirs.forEach((v, k) => {
+        const attr = k === 0 ? "tag" : (V.attributes[theirs[0]] ?? ["x", "y", "text"])[k - 1];
+        assert.ok(same(m[k], v), `${what}: shape ${i} (${theirs[0]}) ${attr} is ${m[k]}, normlab's ${v}`);
+      });
+    });
+  }
+  const tags = new Set(V.cases.flatMap((c) => c.shapes.map((s) => s[0])));
+  assert.deepEqual([...tags].sort(), ["circle", "line", "polygon", "rect", "svg", "value"]);
+});
+
+// The line plots have no vectors: the page lays them out for itself (legend rows, margins, the
+// page's type size), where normlab.views.render.line_plot_svg draws small plots for the widget.
 test("the weights plot at w = 0 has a readable axis and never prints -0.00", () => {
+  const ticks = (svg) => [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
   const svg = weightsSvg([new Float64Array(5), new Float64Array(5)]);
   const labels = ticks(svg);
   assert.ok(labels.includes("-0.05") && labels.includes("0.05"), labels.join(" "));
   assert.ok(!svg.includes(">-0.00<") && !svg.includes(">-0.0<"), labels.join(" "));
-});
-
-test("a small range gets three decimals, a rounded negative zero prints as 0", () => {
-  const svg = linePlotSvg([{ label: "a", values: [-0.0001, 0.01], colour: "#000" }]);
-  const labels = ticks(svg);
-  assert.ok(labels.every((l) => l !== "-0.000" && l !== "-0.00"), labels.join(" "));
-  assert.ok(labels.some((l) => /^-?\d\.\d{3}$/.test(l)), labels.join(" "));
+  const small = ticks(linePlotSvg([{ label: "a", values: [-0.0001, 0.01], colour: "#000" }]));
+  assert.ok(small.every((l) => l !== "-0.000" && l !== "-0.00"), small.join(" "));
+  assert.ok(small.some((l) => /^-?\d\.\d{3}$/.test(l)), small.join(" "));
 });

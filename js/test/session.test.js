@@ -3,27 +3,10 @@ import assert from "node:assert/strict";
 import { sessionFromDict, TeachingSession } from "../src/core/session.js";
 import { parseSession, stepToDict } from "../src/core/session_format.js";
 import { LIMITS } from "../src/core/session_limits.js";
+import { runScript } from "../tools/session_script.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const V = vectors("sessions");
-
-/** A JS session driven by the same script of operations as tools/make_js_vectors.py's run_script. */
-function runScript(script) {
-  const st = script.settings;
-  const session = new TeachingSession({
-    world: st.world, seed: st.seed, config: st.config ?? {}, maxSteps: st.max_steps ?? 100,
-    teachOn: st.teach_on ?? null, context: st.context ?? null,
-  });
-  for (const op of script.ops) {
-    if (op[0] === "instruct") session.instruct(op[1]);
-    else if (op[0] === "evaluate") { session.propose(); session.evaluate(op[1]); }
-    else if (op[0] === "skip") session.skip();
-    else if (op[0] === "teacher") session.runTeacher(op[1], op[2]);
-    else if (op[0] === "undo") session.undo();
-    else throw new Error(`unknown operation ${op}`);
-  }
-  return session;
-}
 
 const EXACT = ["step", "episode", "state", "proposed_action", "kind", "action", "rating", "source", "next_state", "episode_done"];
 const FLOATS = ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"];
@@ -130,7 +113,7 @@ test("strict loading compares every recorded field and bounds the work, as norml
   assert.throws(() => sessionFromDict(edit((d) => { d.steps[2].next_state = (d.steps[2].next_state + 1) % 9; })), /'next_state' differs at step 3/);
   assert.throws(() => sessionFromDict(edit((d) => { d.steps[0].mood = "happy"; })), /step 1 has unknown fields \["mood"\]/);
   assert.throws(() => sessionFromDict(edit((d) => { d.extra = 1; })), /unknown fields \["extra"\]/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[1].episode_done = "yes"; })), /'episode_done' "yes"/);
+  assert.throws(() => sessionFromDict(edit((d) => { d.steps[1].episode_done = "yes"; })), /'episode_done' must be true or false, got "yes"/);
   assert.throws(() => sessionFromDict(edit((d) => { d.n_steps = 3; })), /'n_steps' is 3/);
   assert.throws(() => sessionFromDict(edit((d) => { d.config.instruction_steps = 20000; })), /maxInstructionSteps/);
   const big = JSON.parse(JSON.stringify(V["6x6 cells"].session));
@@ -163,4 +146,81 @@ test("every file replays within the machine tolerance, near ties included; toler
   const tied = t.toDict();
   assert.deepEqual(sessionFromDict(tied).toDict().steps, tied.steps);
   assert.throws(() => sessionFromDict(tied, { tolerance: 0 }), /step 1 does not replay/);
+});
+
+/** Everything a step may change: the record, the learner (weights, buffer, history, generator), the episode, the proposal. */
+function snapshot(s) {
+  const l = s.learner;
+  return JSON.stringify({
+    file: s.toDict(),
+    w: Array.from(l.w),
+    buffer: l.buffer,
+    history: l.history.length,
+    rng: l.rng.getState(),
+    es: s._es,
+    proposal: s._proposal && { ...s._proposal, policy: Array.from(s._proposal.policy) },
+    metrics: s.metrics,
+  });
+}
+
+test("a step that fails after the update leaves the session unchanged (all or nothing, as normlab's _step)", () => {
+  const make = () => new TeachingSession({ world: "6x6", seed: 7, config: { instruction_steps: 5 } });
+  const s = make();
+  const twin = make();
+  for (const t of [s, twin]) {
+    t.instruct(1);
+    t.runTeacher(4, 0.5);
+  }
+  const failures = {
+    "the measurement": () => {
+      s._measuring = function* () {
+        yield 1; // after the update and its plan
+        throw new Error("injected: the measurement failed");
+      };
+      return () => delete s._measuring;
+    },
+    "the learner's commit": () => {
+      s.learner.commit = () => {
+        throw new Error("injected: the commit failed");
+      };
+      return () => delete s.learner.commit;
+    },
+  };
+  for (const [where, inject] of Object.entries(failures)) {
+    // an evaluation and a teacher's step are given on the proposal shown (a teacher's step shows
+    // it first, as run_teacher does); an instruction needs none, and a failed one shows none
+    for (const [what, shown, step] of [
+      ["an instruction", false, () => s.instruct(2)],
+      ["an evaluation", true, () => s.evaluate(-2)],
+      ["a teacher's step", true, () => s.runTeacher(1, 0.5)],
+    ]) {
+      s._proposal = null;
+      if (shown) s.propose();
+      const before = snapshot(s);
+      const undo = inject();
+      assert.throws(step, /injected/, `${what}, failing in ${where}`);
+      undo();
+      assert.equal(snapshot(s), before, `${what} failing in ${where} changed the session`);
+    }
+  }
+  // a real failure after the update: the rating's value makes the weights non-finite
+  const huge = new TeachingSession({ world: "3x3", seed: 2, ratingScale: 1e307 });
+  huge.propose();
+  const before = snapshot(huge);
+  assert.throws(() => huge.evaluate(2), /non-finite weights/);
+  assert.equal(snapshot(huge), before);
+  // nothing of the failed steps is left: the session goes on as one that never failed
+  s.instruct(2);
+  twin.instruct(2);
+  s.runTeacher(3, 0.5);
+  twin.runTeacher(3, 0.5);
+  assert.deepEqual(s.toDict(), twin.toDict());
+});
+
+test("the session-script interpreter names what it cannot run", () => {
+  assert.throws(() => runScript({ settings: { world: "3x3", speed: 2 }, ops: [] }), /unknown session settings \["speed"\]/);
+  assert.throws(() => runScript({ settings: { world: "3x3" }, ops: [["dance"]] }), /unknown operation \["dance"\]/);
+  assert.throws(() => runScript({ settings: {} }), /a session script must be an object/);
+  const s = runScript({ settings: { world: "3x3", seed: 1, config: { instruction_steps: 5 }, max_steps: 4 }, ops: [["skip"], ["instruct", "up"]] });
+  assert.deepEqual([s.nSteps, s.maxSteps, s.config.instruction_steps, s.history[1].kind], [2, 4, 5, "instruction"]);
 });

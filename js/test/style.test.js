@@ -1,7 +1,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { policyOpacity, STYLE, textColourOn } from "../src/core/style.js";
-import { vectors } from "./_vectors.js";
+import { arrowHead, arrowLength, arrowStay, policyOpacity, STYLE, textColourOn } from "../src/core/style.js";
+import { assertClose, vectors } from "./_vectors.js";
 
 const V = vectors("style");
 
@@ -16,4 +16,12 @@ test("the palette, arrows and glyphs are normlab.style's", () => {
   for (const [p, o] of Object.entries(V.policy_opacity)) assert.equal(policyOpacity(Number(p)), o);
   for (const [fill, ink] of Object.entries(V.text_colour_on)) assert.equal(textColourOn(fill), ink, fill);
   assert.ok(STYLE.fontPx >= Math.floor(V.min_text_px), "SVG text at least the page's smallest body text");
+});
+
+test("the arrow geometry is normlab.style.ARROWS': lengths, STAY dots and heads", () => {
+  for (const [p, length] of V.arrow_lengths) assertClose([arrowLength(p)], [length], `length(${p})`);
+  for (const [p, r] of V.arrow_stays) assertClose([arrowStay(p)], [r], `stay(${p})`);
+  for (const [length, width, headLength, headWidth] of V.arrow_heads) {
+    assertClose(arrowHead(length, width), [headLength, headWidth], `head(${length}, ${width})`);
+  }
 });

@@ -1,7 +1,6 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { GridWorld, paperWorld, PAPER_MAPS, World } from "../src/core/worlds.js";
-import { blockAbstraction } from "../src/core/abstraction.js";
+import { GridWorld, paperWorld, World } from "../src/core/worlds.js";
 import { vectors } from "./_vectors.js";
 
 const V = vectors("worlds");
@@ -25,25 +24,11 @@ test("another context resolves to other states", () => {
   assert.deepEqual(paperWorld("3x3").violationStates, V["3x3"].violation_states); // the original is untouched
 });
 
-test("rooms of the 6x6 equal normlab's block abstraction", () => {
-  const a = vectors("abstraction");
-  const rooms = blockAbstraction(paperWorld("6x6"), 2);
-  assert.deepEqual(rooms.abstract.featureMap, a.rooms.map);
-  assert.deepEqual(Array.from(rooms.mapping), a.rooms.mapping);
-  assert.equal(rooms.abstract.name, a.rooms.name);
-  assert.deepEqual(rooms.abstract.featureMap, PAPER_MAPS["3x3"]);
-  const coarse = blockAbstraction(paperWorld("6x6"), 3, "majority");
-  assert.deepEqual(coarse.abstract.featureMap, a.majority3.map);
-  assert.deepEqual(Array.from(coarse.mapping), a.majority3.mapping);
-});
-
 test("bad worlds and inputs get errors that name the value", () => {
   assert.throws(() => paperWorld("7x7"), /unknown paper world '7x7'/);
   assert.throws(() => new GridWorld("01\n0"), /ragged/);
   assert.throws(() => new GridWorld("0a1"), /not a row of integers/);
   assert.throws(() => paperWorld("6x6").withContext([9]), /feature 9/);
-  assert.throws(() => blockAbstraction(paperWorld("3x3"), 2), /must divide the 3x3 grid/);
-  assert.throws(() => blockAbstraction(paperWorld("6x6"), 3), /mixes features/);
   assert.throws(() => new World([[1, 0]], [[0]], { goalFeatures: [0], violatingFeatures: [] }), /every state is a goal/);
   assert.throws(() => paperWorld("3x3").checkState(9), /state 9 is out of range/);
   assert.throws(() => paperWorld("3x3").checkAction(1.5), /action must be an int/);

@@ -1,4 +1,4 @@
-// The step of a teaching episode, written once: the mirror of normlab/episode.py, line for line.
+// The step of a teaching episode, written once: the mirror of normlab.core.episode, line for line.
 // An episode starts on a start cell drawn uniformly (begin); at every step the robot proposes
 // the masked argmax of its policy (propose), the teacher gives feedback, the robot learns, and
 // then it takes its own proposed action (advance); the episode ends on entering a goal
@@ -28,6 +28,12 @@ export function maskedArgmax(policyRow, maskRow) {
 
 /** The rules of episodes in a deterministic world (normlab.episode.EpisodeRules.of). */
 export function episodeRules(world, maxSteps = 100, episodes = null) {
+  if (!Number.isInteger(maxSteps) || maxSteps < 1) {
+    throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
+  }
+  if (episodes !== null && (!Number.isInteger(episodes) || episodes < 1)) {
+    throw new Error(`episodes must be an int >= 1, got ${JSON.stringify(episodes)}`);
+  }
   if (!world.startStates.length) {
     throw new Error(`'${world.name}' has no start cells (non-goal cells of features ${JSON.stringify(world.startFeatures)})`);
   }

@@ -29,6 +29,20 @@ export function checkPlannerParams(beta, gamma, iterations) {
 }
 
 /**
+ * Raise unless a plan's Q (S, A), V (S,) and policy (S, A) are all finite (check_finite_plan):
+ * weights so large that the values overflow float64 give no policy.
+ */
+export function checkFinitePlan(q, v, policy) {
+  for (const [name, x] of [["Q", q], ["V", v], ["policy", policy]]) {
+    if (!x.every(Number.isFinite)) {
+      throw new Error(
+        `the weights are too large to plan with: ${name} is not finite (the values R + gamma V overflow float64); scale the weights down (|w| well below 1e307)`,
+      );
+    }
+  }
+}
+
+/**
  * Plan in ``world`` under R(s) = w . phi(s) (soft_value_iteration): returns the Plan's q (S, A),
  * v (S,), policy and logPolicy (S, A), with S and A.
  * @param {import("./worlds.js").World} world
@@ -41,5 +55,6 @@ export function plan(world, w, { beta, gamma, iterations } = PLANNER_DEFAULTS) {
     throw new Error(`weights must have shape (F,) with F = ${world.nFeatures}, got ${w ? w.length : w} entries`);
   }
   const out = planOne(w, world, beta, gamma, iterations);
+  checkFinitePlan(out.q, out.v, out.policy);
   return { ...out, S: world.nStates, A: world.nActions };
 }

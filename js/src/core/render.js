@@ -1,27 +1,41 @@
 // SVG pictures for the static pages: the grid, the robot, its plan, values, and small line plots.
-// The same views as normlab/render.py draws for the live panel (the paper's colours, Fig. 1:
+// The mirror of normlab.views.render: the grid is the picture normlab draws for the live panel
+// (test/render.test.js checks every shape against normlab's), with the page's own type size for
+// its labels; the line plots are laid out for the page (the paper's colours, Fig. 1:
 // feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green; V drawn with a red dashed border).
 // Plain strings; a view that redraws every step (the panel's) uses the set...Svg functions,
 // which replace only the parts that changed since the last drawing.
 
-import { policyOpacity, STYLE, textColourOn } from "./style.js";
+import { arrowHead, arrowLength, arrowStay, policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
 
 export const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
 
 const colour = (f, palette) => (f >= 0 && f < palette.length ? palette[f] : "#cccccc");
 
-function arrow(x, y, dx, dy, width, col, opacity = 1.0, cls = "") {
+/**
+ * A line from (x, y) by (dx, dy) with a triangular head (STYLE.arrows, as normlab.views.render's
+ * _arrow), in a group of the given opacity and class.
+ */
+function arrow(x, y, dx, dy, width, col, opacity, cls, cell) {
   const length = Math.hypot(dx, dy);
   if (length < 1e-9) return "";
-  const ux = dx / length, uy = dy / length;
-  const head = Math.min(length * 0.45, 3.2 * width + 2);
-  const bx = x + dx - ux * head, by = y + dy - uy * head;
-  const px = -uy * head * 0.55, py = ux * head * 0.55;
-  const c = cls ? ` class="${cls}"` : "";
-  return `<g${c} opacity="${opacity.toFixed(2)}"><line x1="${x.toFixed(1)}" y1="${y.toFixed(1)}" x2="${bx.toFixed(1)}" y2="${by.toFixed(1)}" stroke="${col}" stroke-width="${width.toFixed(1)}" stroke-linecap="round"/>`
-    + `<polygon points="${(x + dx).toFixed(1)},${(y + dy).toFixed(1)} ${(bx + px).toFixed(1)},${(by + py).toFixed(1)} ${(bx - px).toFixed(1)},${(by - py).toFixed(1)}" fill="${col}"/></g>`;
+  const ux = dx / length;
+  const uy = dy / length;
+  const [headLength, headWidth] = arrowHead(length / cell, width / cell);
+  const head = cell * headLength;
+  const half = cell * headWidth;
+  const bx = x + dx - ux * head;
+  const by = y + dy - uy * head;
+  const px = (-uy * half) / 2;
+  const py = (ux * half) / 2;
+  const f = (v) => v.toFixed(1);
+  const line = `<line x1="${f(x)}" y1="${f(y)}" x2="${f(bx)}" y2="${f(by)}" stroke="${col}" stroke-width="${f(width)}" stroke-linecap="round"/>`;
+  const tip = `${f(x + dx)},${f(y + dy)} ${f(bx + px)},${f(by + py)} ${f(bx - px)},${f(by - py)}`;
+  return `<g class="${cls}" opacity="${opacity.toFixed(2)}">${line}<polygon points="${tip}" fill="${col}"/></g>`;
 }
+
+const G = STYLE.arrows;
 
 /**
  * The grid as SVG.
@@ -29,8 +43,6 @@ function arrow(x, y, dx, dy, width, col, opacity = 1.0, cls = "") {
  * @param {{state?: number|null, action?: number|null, policy?: Float64Array|null, values?: ArrayLike<number>|null,
  *   cell?: number, title?: string, highlight?: number|null, clickable?: boolean}} opts
  */
-const G = STYLE.arrows;
-
 export function gridSvg(world, opts = {}) {
   const { base, overlay } = gridParts(world, opts);
   return base + overlay + "</svg>";
@@ -77,11 +89,11 @@ export function gridParts(world, { state = null, action = null, policy = null, v
         const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
         if (p < G.threshold) continue;
         if (a === STAY) {
-          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * (G.stay_radius + G.stay_growth * p)).toFixed(1)}" fill="${STYLE.policyColour}" opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" pointer-events="none"/>`);
+          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(arrowStay(p) * cell).toFixed(1)}" fill="${STYLE.policyColour}" opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" pointer-events="none"/>`);
         } else {
           const [dr, dc] = ACTION_DELTAS[a];
-          const L = G.max_length * cell * p;
-          out.push(arrow(cx, cy, dc * L, dr * L, Math.max(1.2, G.shaft_width * cell), STYLE.policyColour, policyOpacity(p), "nl-policy-arrow"));
+          const L = arrowLength(p) * cell;
+          out.push(arrow(cx, cy, dc * L, dr * L, G.shaft_width * cell, STYLE.policyColour, policyOpacity(p), "nl-policy-arrow", cell));
         }
       }
     }
@@ -96,7 +108,7 @@ export function gridParts(world, { state = null, action = null, policy = null, v
       } else {
         const [dr, dc] = ACTION_DELTAS[action];
         const off = G.proposal_offset * cell, len = G.proposal_length * cell;
-        out.push(arrow(cx + dc * off, cy + dr * off, dc * len, dr * len, G.proposal_width * cell, STYLE.proposalColour, 1.0, "nl-proposal"));
+        out.push(arrow(cx + dc * off, cy + dr * off, dc * len, dr * len, G.proposal_width * cell, STYLE.proposalColour, 1.0, "nl-proposal", cell));
       }
     }
   }

@@ -416,7 +416,9 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
   } catch (e) {
     throw new Error(`session file has bad settings: ${e.message}`);
   }
-  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, session.world.nFeatures));
+  const w = session.world;
+  const sizes = { nStates: w.nStates, nActions: w.nActions, ratingScale: session.ratingScale };
+  const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, w.nFeatures, sizes));
   const work = session.replayWork(steps);
   checkLimit("maxWork", work, "cell sweeps of replay work", limits);
   const tol = tolerance ?? CROSS_TOLERANCE;

@@ -6,7 +6,7 @@
 // description is world_specs.js's; the bounds on what a file may ask for, session_limits.js's.
 
 import { RATINGS } from "./feedback.js";
-import { checkLimit, LIMITS } from "./session_limits.js";
+import { checkLimit, fileBool, fileInt, fileList, fileNumber, fileNumbers, fileStr, LIMITS, short } from "./session_limits.js";
 import { close, REPLAY_TOLERANCE } from "./tolerance.js";
 
 export const FORMAT = "normlab.teaching-session";
@@ -52,60 +52,85 @@ export function stepToDict(r) {
 export const STEP_KEYS = Object.freeze(["step", "episode", "state", "proposed_action", "policy", "kind", "action", "rating",
   "value", "source", "weights", "goal_success", "violations", "ground_goal_success", "ground_violations", "next_state",
   "episode_done"]);
-const KEYS = STEP_KEYS;
 /** The fields of a session file (normlab.session_format.SESSION_KEYS): no others are accepted. */
 export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config", "seed", "steps", "producer", "teach_on",
   "rating_scale", "max_steps", "n_steps"]);
 
-/** The i-th (1-based) step of a file, checked (normlab.session_format.step_from_dict). */
-export function stepFromDict(r, i, nFeatures) {
-  if (!r || typeof r !== "object" || Array.isArray(r)) throw new Error(`session file: step ${i} must be an object`);
+const KEYS = STEP_KEYS;
+
+/**
+ * The i-th (1-based) step of a file, checked (step_from_dict); an error names the step and the
+ * field. Every field of STEP_KEYS must be there with its type and range (states and actions in the
+ * taught world when its sizes are given), and the feedback fields must agree with the kind: an
+ * instruction has an action and no value, an evaluation a finite value (and, from a person, the
+ * rating it came from: value = rating * ratingScale), a skip neither.
+ */
+export function stepFromDict(r, i, nFeatures, { nStates = null, nActions = null, ratingScale = null } = {}) {
+  if (!r || typeof r !== "object" || Array.isArray(r)) {
+    throw new Error(`session file: step ${i} must be an object, got ${short(r)}`);
+  }
   for (const k of KEYS) if (!(k in r)) throw new Error(`session file: step ${i} lacks '${k}'`);
-  const unknown = Object.keys(r).filter((k) => !KEYS.includes(k)).sort();
-  if (unknown.length) throw new Error(`session file: step ${i} has unknown fields ${JSON.stringify(unknown)}`);
-  if (!STEP_KINDS.includes(r.kind)) throw new Error(`session file: step ${i} has unknown kind ${JSON.stringify(r.kind)}`);
-  if (!SOURCES.includes(r.source)) throw new Error(`session file: step ${i} has unknown source ${JSON.stringify(r.source)}`);
-  if (typeof r.episode_done !== "boolean") throw new Error(`session file: step ${i} has 'episode_done' ${JSON.stringify(r.episode_done)}, not true or false`);
-  for (const k of ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"]) {
-    if (r[k] !== null && !(typeof r[k] === "number" && Number.isFinite(r[k]))) {
-      throw new Error(`session file: step ${i} has '${k}' ${JSON.stringify(r[k])}, not a finite number or null`);
-    }
+  const unknown = Object.keys(r)
+    .filter((k) => !KEYS.includes(k))
+    .sort();
+  if (unknown.length) throw new Error(`session file: step ${i} has unknown fields ${short(unknown)}`);
+  const at = `step ${i} `;
+  const topS = nStates === null ? null : nStates - 1;
+  const topA = nActions === null ? null : nActions - 1;
+  const step = fileInt(r.step, at, "step", 1);
+  if (step !== i) throw new Error(`session file: step ${i} is numbered ${step}`);
+  const kind = r.kind;
+  if (!STEP_KINDS.includes(kind)) throw new Error(`session file: step ${i} has unknown kind ${short(kind)}`);
+  const source = fileStr(r.source, at, "source", SOURCES);
+  const state = fileInt(r.state, at, "state", 0, topS);
+  const proposed = fileInt(r.proposed_action, at, "proposed_action", 0, topA);
+  const action = fileInt(r.action, at, "action", -1, topA);
+  const rating = r.rating;
+  if (rating !== null && !RATINGS.includes(rating)) {
+    throw new Error(`session file: step ${i} has rating ${short(rating)}, not one of [-2, -1, 0, 1, 2]`);
   }
-  if (!Array.isArray(r.policy) || !r.policy.every((x) => typeof x === "number" && Number.isFinite(x))) {
-    throw new Error(`session file: step ${i} has a 'policy' that is not a list of finite numbers`);
+  const value = r.value === null ? NaN : fileNumber(r.value, at, "value");
+  if (kind === "instruction" && action < 0) {
+    throw new Error(`session file: instruction at step ${i} has no action ('action' is ${action})`);
   }
-  if (!STEP_KINDS.includes(r.kind)) throw new Error(`session file: step ${i} has unknown kind ${JSON.stringify(r.kind)}`);
-  if (r.rating !== null && !RATINGS.includes(r.rating)) {
-    throw new Error(`session file: step ${i} has rating ${JSON.stringify(r.rating)}, not one of [-2, -1, 0, 1, 2]`);
+  if (kind !== "instruction" && action !== -1) {
+    throw new Error(`session file: step ${i} (${kind}) must have 'action' -1, got ${action}`);
   }
-  for (const k of ["step", "episode", "state", "proposed_action", "action", "next_state"]) {
-    if (!Number.isInteger(r[k])) throw new Error(`session file: step ${i} is malformed ('${k}' must be an int, got ${JSON.stringify(r[k])})`);
+  if (kind === "evaluation" && Number.isNaN(value)) throw new Error(`session file: evaluation at step ${i} has no value`);
+  if (kind !== "evaluation" && !Number.isNaN(value)) {
+    throw new Error(`session file: step ${i} (${kind}) must have 'value' null, got ${short(r.value)}`);
   }
-  if (r.step !== i) throw new Error(`session file: step ${i} is numbered ${r.step}`);
-  if (!Array.isArray(r.weights) || r.weights.length !== nFeatures || !r.weights.every((x) => typeof x === "number" && Number.isFinite(x))) {
-    throw new Error(`session file: step ${i} weights must have ${nFeatures} entries`);
+  const personRates = kind === "evaluation" && source === "person";
+  if (personRates && rating === null) throw new Error(`session file: evaluation by the person at step ${i} has no rating`);
+  if (!personRates && rating !== null) {
+    throw new Error(`session file: step ${i} (${kind} by the ${source}) must have 'rating' null, got ${rating}`);
   }
-  const value = r.value === null ? NaN : r.value;
-  if (r.kind === "evaluation" && !(typeof value === "number" && Number.isFinite(value))) {
-    throw new Error(`session file: evaluation at step ${i} has no value`);
+  if (personRates && ratingScale !== null && value !== rating * ratingScale) {
+    throw new Error(
+      `session file: step ${i} has rating ${rating} but value ${value}; with rating_scale ${ratingScale} the value is ${rating * ratingScale}`,
+    );
   }
+  const nPolicy = nActions ?? fileList(r.policy, at, "policy").length;
+  const policy = fileNumbers(r.policy, at, "policy", nPolicy, 0.0, 1.0);
+  const episode = fileInt(r.episode, at, "episode", 1);
+  const metric = (key) => (r[key] === null ? NaN : fileNumber(r[key], at, key, 0.0, 1.0));
   return {
-    step: r.step,
-    episode: r.episode,
-    state: r.state,
-    proposal: { state: r.state, action: r.proposed_action, policy: Float64Array.from(r.policy), step: r.step, episode: r.episode },
-    kind: r.kind,
-    action: r.action,
-    rating: r.rating,
+    step,
+    episode,
+    state,
+    proposal: { state, action: proposed, policy, step, episode },
+    kind,
+    action,
+    rating,
     value,
-    source: String(r.source),
-    weights: Float64Array.from(r.weights),
-    goalSuccess: unnum(r.goal_success),
-    violations: unnum(r.violations),
-    groundGoalSuccess: unnum(r.ground_goal_success),
-    groundViolations: unnum(r.ground_violations),
-    nextState: r.next_state,
-    episodeDone: Boolean(r.episode_done),
+    source,
+    weights: fileNumbers(r.weights, at, "weights", nFeatures),
+    goalSuccess: metric("goal_success"),
+    violations: metric("violations"),
+    groundGoalSuccess: metric("ground_goal_success"),
+    groundViolations: metric("ground_violations"),
+    nextState: fileInt(r.next_state, at, "next_state", 0, topS),
+    episodeDone: fileBool(r.episode_done, at, "episode_done"),
   };
 }
 

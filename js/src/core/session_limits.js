@@ -70,3 +70,65 @@ export function checkLimit(name, value, what, limits = LIMITS) {
     throw new Error(`session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`);
   }
 }
+
+// -- how a file's fields are read (file_int, file_number, ...): errors name the field and value ----
+
+/** A value of a file for a message, cut to ``n`` characters (short: file values can be huge). */
+export function short(value, n = 60) {
+  const text = value === undefined ? "undefined" : (JSON.stringify(value) ?? String(value));
+  return text.length <= n ? text : `${text.slice(0, n - 3)}...`;
+}
+
+const where_ = (where, key) => (where ? `session file: ${where}'${key}'` : `session file: '${key}'`);
+
+/** An int field of a file (JSON integers; an integral number, as both languages write them). */
+export function fileInt(value, where, key, low = null, high = null) {
+  let range = "";
+  if (low !== null && high !== null) range = ` in ${low}..${high}`;
+  else if (low !== null) range = ` >= ${low}`;
+  if (!Number.isSafeInteger(value) || (low !== null && value < low) || (high !== null && value > high)) {
+    throw new Error(`${where_(where, key)} must be an integer${range}, got ${short(value)}`);
+  }
+  return value;
+}
+
+/** A finite number field of a file (``null`` is not a number here). */
+export function fileNumber(value, where, key, low = null, high = null) {
+  if (typeof value !== "number") throw new Error(`${where_(where, key)} must be a number, got ${short(value)}`);
+  if (!Number.isFinite(value) || (low !== null && value < low) || (high !== null && value > high)) {
+    const range = low !== null && high !== null ? ` in [${low.toFixed(1)}, ${high.toFixed(1)}]` : "";
+    throw new Error(`${where_(where, key)} must be a finite number${range}, got ${short(value)}`);
+  }
+  return value;
+}
+
+/** A list of ``n`` finite numbers -> Float64Array (n,). */
+export function fileNumbers(value, where, key, n, low = null, high = null) {
+  if (!Array.isArray(value) || value.length !== n) {
+    const got = Array.isArray(value) ? `${value.length} entries` : short(value);
+    throw new Error(`${where_(where, key)} must be a list of ${n} numbers, got ${got}`);
+  }
+  return Float64Array.from(value, (x, j) => fileNumber(x, where, `${key}[${j}]`, low, high));
+}
+
+/** A string field of a file, one of ``choices`` if given. */
+export function fileStr(value, where, key, choices = null) {
+  if (typeof value !== "string" || (choices !== null && !choices.includes(value))) {
+    const expected = choices !== null ? `one of ${JSON.stringify(choices)}` : "a string";
+    throw new Error(`${where_(where, key)} must be ${expected}, got ${short(value)}`);
+  }
+  return value;
+}
+
+export function fileBool(value, where, key) {
+  if (typeof value !== "boolean") throw new Error(`${where_(where, key)} must be true or false, got ${short(value)}`);
+  return value;
+}
+
+export function fileList(value, where, key, maxLen = null) {
+  if (!Array.isArray(value)) throw new Error(`${where_(where, key)} must be a list, got ${short(value)}`);
+  if (maxLen !== null && value.length > maxLen) {
+    throw new Error(`${where_(where, key)} has ${value.length} entries, more than ${maxLen}`);
+  }
+  return value;
+}

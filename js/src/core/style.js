@@ -1,4 +1,4 @@
-// The look of every view: the mirror of normlab/style.py (checked by test/style.test.js against
+// The look of every view: the mirror of normlab.views.style (checked by test/style.test.js against
 // the "style" vectors). The paper's feature colours (Fig. 1), line colours that show on white,
 // Figure 2's mixture colours, one arrow geometry (in cell units), and the text colour for a fill.
 
@@ -26,6 +26,27 @@ export const STYLE = Object.freeze({
   /** Text size inside the SVG views, in CSS px at their natural size: the page's smallest body text (14 px). */
   fontPx: 14,
 });
+
+const G = STYLE.arrows;
+
+/** Length of the arrow of an action of probability p, in cells (ArrowGeometry.length). */
+export function arrowLength(p) {
+  return G.max_length * p;
+}
+
+/** Radius of the STAY dot of probability p, in cells (ArrowGeometry.stay). */
+export function arrowStay(p) {
+  return G.stay_radius + G.stay_growth * p;
+}
+
+/**
+ * [head length, head width] of an arrow of ``length`` and shaft ``width`` (cells; ArrowGeometry.head):
+ * the head scales with the shaft, and is at most 45% of the arrow long.
+ */
+export function arrowHead(length, width = null) {
+  const scale = width === null ? 1.0 : width / G.shaft_width;
+  return [Math.min(G.head_length * scale, 0.45 * length), G.head_width * scale];
+}
 
 /** Opacity of a policy arrow of probability p: faint for unlikely moves (normlab.style.policy_opacity). */
 export function policyOpacity(p) {
