@@ -24,9 +24,12 @@ setup: $(STAMP)
 test: export MPLBACKEND = Agg
 test: lint unit js-test book nbval browser
 
+## lint: ruff on the Python, and ESLint + Prettier (--check) on the JavaScript twin (js/: npm run lint)
 lint: setup
 	$(BIN)/ruff check normlab tests benchmarks tools book
 	$(BIN)/ruff format --check book
+	test -x js/node_modules/.bin/eslint || (cd js && npm ci --no-audit --no-fund --ignore-scripts)
+	cd js && npm run lint
 
 ## format: ruff format the package, and the book's code cells to its column (book/ruff.toml)
 format: setup

@@ -14,7 +14,9 @@ await build({
   target: ["es2020"],
   minify: true,
   legalComments: "none",
-  banner: { js: "/* normlab-js: the teaching maths of normlab for the static book pages. MIT licence. */" },
+  banner: {
+    js: "/* normlab-js: the teaching maths of normlab for the static book pages. MIT licence. */",
+  },
   outfile: path.join(outdir, "normlab.js"),
   logLevel: "warning",
 });

@@ -1,7 +1,7 @@
 """Sessions cross over between the book's static pages (the JavaScript twin) and Python, both ways.
 
 The static page's "download session" writes what ``node js/tools/session.mjs run`` writes here,
-through the same js/src/session.js; its "upload session" replays a file as ``... replay`` does.
+through the same js/src/core/session.js; its "upload session" replays a file as ``... replay`` does.
 """
 
 import json

@@ -16,7 +16,11 @@ export function vectors(name) {
 
 /** Largest relative deviation max |a - b| / max(1, |b|) over two equally long arrays (null = Infinity). */
 export function deviation(actual, expected) {
-  assert.equal(actual.length, expected.length, `lengths differ: ${actual.length} vs ${expected.length}`);
+  assert.equal(
+    actual.length,
+    expected.length,
+    `lengths differ: ${actual.length} vs ${expected.length}`,
+  );
   let worst = 0;
   for (let i = 0; i < expected.length; i++) {
     const e = expected[i] === null ? Infinity : expected[i];
@@ -36,6 +40,11 @@ export function assertClose(actual, expected, what, tol = TOL) {
 
 /** Keeps the largest deviation seen by a test file, reported as a diagnostic. */
 export class Worst {
-  constructor() { this.value = 0; }
-  add(d) { this.value = Math.max(this.value, d); return d; }
+  constructor() {
+    this.value = 0;
+  }
+  add(d) {
+    this.value = Math.max(this.value, d);
+    return d;
+  }
 }

@@ -1,6 +1,12 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { evaluation, feedbackToDict, fromRating, instruction, RATINGS } from "../src/core/feedback.js";
+import {
+  evaluation,
+  feedbackToDict,
+  fromRating,
+  instruction,
+  RATINGS,
+} from "../src/core/feedback.js";
 import { vectors } from "./_vectors.js";
 
 const V = vectors("feedback");
@@ -14,7 +20,11 @@ test("every feedback normlab makes is made here, and every one it refuses is ref
   for (const c of V.calls) {
     const what = `${c.fn}(${JSON.stringify(c.args).slice(1, -1)})`;
     if (c.refused) {
-      assert.throws(() => MAKERS[c.fn](...c.args), Error, `${what}: normlab refuses it (${c.error})`);
+      assert.throws(
+        () => MAKERS[c.fn](...c.args),
+        Error,
+        `${what}: normlab refuses it (${c.error})`,
+      );
     } else {
       assert.deepEqual(feedbackToDict(MAKERS[c.fn](...c.args)), c.out, what);
     }

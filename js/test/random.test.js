@@ -4,7 +4,13 @@
 import assert from "node:assert/strict";
 import { test } from "node:test";
 
-import { coerceToUint32Array, defaultRng, Generator, PCG64, SeedSequence } from "../src/core/random.js";
+import {
+  coerceToUint32Array,
+  defaultRng,
+  Generator,
+  PCG64,
+  SeedSequence,
+} from "../src/core/random.js";
 
 import { vectors } from "./_vectors.js";
 
@@ -12,7 +18,8 @@ const V = vectors("random");
 
 // Seeds are stored with every integer as a decimal string; numpy reads those like ints.
 const asBigInt = (s) => (Array.isArray(s) ? s.map(asBigInt) : BigInt(s));
-const allSafe = (s) => (Array.isArray(s) ? s.every(allSafe) : Number.isSafeInteger(Number(s)) && String(Number(s)) === s);
+const allSafe = (s) =>
+  Array.isArray(s) ? s.every(allSafe) : Number.isSafeInteger(Number(s)) && String(Number(s)) === s;
 const asNumber = (s) => (Array.isArray(s) ? s.map(asNumber) : Number(s));
 /** The seed in every form the port accepts: strings, BigInts and (when exact) numbers. */
 function seedForms(seed) {
@@ -82,7 +89,9 @@ test("Generator streams: every call and the state after it equal numpy's", () =>
   for (const s of V.streams) {
     const rng = defaultRng(s.seed);
     s.calls.forEach((c, i) => {
-      const where = `seed ${JSON.stringify(s.seed)}, call ${i}: ${c.op}(${c.args.join(", ")}) ${JSON.stringify(c.kwargs)}`;
+      const where =
+        `seed ${JSON.stringify(s.seed)}, call ${i}: ${c.op}(${c.args.join(", ")}) ` +
+        `${JSON.stringify(c.kwargs)}`;
       assert.deepEqual(apply(rng, c), c.out, where);
       assert.deepEqual(rng.getState(), c.state, where);
       calls++;
@@ -124,7 +133,10 @@ test("state save/restore undoes a draw", () => {
   assert.notEqual(rng.getState().state.state, "0");
   // numpy's dict form (ints) is accepted too.
   const other = new Generator(new PCG64(1));
-  other.setState({ ...saved, state: { state: BigInt(saved.state.state), inc: BigInt(saved.state.inc) } });
+  other.setState({
+    ...saved,
+    state: { state: BigInt(saved.state.state), inc: BigInt(saved.state.inc) },
+  });
   assert.deepEqual(other.choice(250, 100, { replace: false }), first);
 });
 

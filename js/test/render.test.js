@@ -22,7 +22,9 @@ function svgShapes(svg, attributes) {
   const group = [];
   const token = /<(\/?)(svg|g|rect|circle|line|polygon|text)\b([^>]*?)(\/?)>([^<]*)/g;
   for (const [, closing, tag, attrText, selfClosing, text] of svg.matchAll(token)) {
-    const a = Object.fromEntries([...attrText.matchAll(/([\w:-]+)="([^"]*)"/g)].map((m) => [m[1], m[2]]));
+    const a = Object.fromEntries(
+      [...attrText.matchAll(/([\w:-]+)="([^"]*)"/g)].map((m) => [m[1], m[2]]),
+    );
     if (tag === "g") {
       if (closing) group.pop();
       else if (!selfClosing) group.push(a.opacity ?? null);
@@ -33,7 +35,12 @@ function svgShapes(svg, attributes) {
       if (a["text-anchor"] === "middle") out.push(["value", a.x, a.y, text]);
       continue;
     }
-    if (["line", "polygon", "circle"].includes(tag) && !("opacity" in a) && group.length && group.at(-1) !== null) {
+    if (
+      ["line", "polygon", "circle"].includes(tag) &&
+      !("opacity" in a) &&
+      group.length &&
+      group.at(-1) !== null
+    ) {
       a.opacity = group.at(-1);
     }
     out.push([tag, ...attributes[tag].map((k) => a[k] ?? null)]);
@@ -45,11 +52,15 @@ function svgShapes(svg, attributes) {
 function same(mine, theirs) {
   if (mine === theirs) return true;
   if (mine === null || theirs === null) return false;
-  const xs = mine.split(/[\s,]+/), ys = theirs.split(/[\s,]+/);
+  const xs = mine.split(/[\s,]+/),
+    ys = theirs.split(/[\s,]+/);
   if (xs.length !== ys.length) return false;
   return xs.every((x, i) => {
-    const a = Number(x), b = Number(ys[i]);
-    return Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= TOL * Math.max(1, Math.abs(b));
+    const a = Number(x),
+      b = Number(ys[i]);
+    return (
+      Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= TOL * Math.max(1, Math.abs(b))
+    );
   });
 }
 
@@ -72,7 +83,10 @@ test("the grid draws the shapes normlab's grid_svg draws: cells, V, highlight, v
       assert.equal(m[0], theirs[0], `${what}: shape ${i}`);
       theirs.forEach((v, k) => {
         const attr = k === 0 ? "tag" : (V.attributes[theirs[0]] ?? ["x", "y", "text"])[k - 1];
-        assert.ok(same(m[k], v), `${what}: shape ${i} (${theirs[0]}) ${attr} is ${m[k]}, normlab's ${v}`);
+        assert.ok(
+          same(m[k], v),
+          `${what}: shape ${i} (${theirs[0]}) ${attr} is ${m[k]}, normlab's ${v}`,
+        );
       });
     });
   }
@@ -83,12 +97,19 @@ test("the grid draws the shapes normlab's grid_svg draws: cells, V, highlight, v
 // The line plots have no vectors: the page lays them out for itself (legend rows, margins, the
 // page's type size), where normlab.views.render.line_plot_svg draws small plots for the widget.
 test("the weights plot at w = 0 has a readable axis and never prints -0.00", () => {
-  const ticks = (svg) => [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
+  const ticks = (svg) =>
+    [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
   const svg = weightsSvg([new Float64Array(5), new Float64Array(5)]);
   const labels = ticks(svg);
   assert.ok(labels.includes("-0.05") && labels.includes("0.05"), labels.join(" "));
   assert.ok(!svg.includes(">-0.00<") && !svg.includes(">-0.0<"), labels.join(" "));
   const small = ticks(linePlotSvg([{ label: "a", values: [-0.0001, 0.01], colour: "#000" }]));
-  assert.ok(small.every((l) => l !== "-0.000" && l !== "-0.00"), small.join(" "));
-  assert.ok(small.some((l) => /^-?\d\.\d{3}$/.test(l)), small.join(" "));
+  assert.ok(
+    small.every((l) => l !== "-0.000" && l !== "-0.00"),
+    small.join(" "),
+  );
+  assert.ok(
+    small.some((l) => /^-?\d\.\d{3}$/.test(l)),
+    small.join(" "),
+  );
 });

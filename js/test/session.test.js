@@ -8,7 +8,18 @@ import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const V = vectors("sessions");
 
-const EXACT = ["step", "episode", "state", "proposed_action", "kind", "action", "rating", "source", "next_state", "episode_done"];
+const EXACT = [
+  "step",
+  "episode",
+  "state",
+  "proposed_action",
+  "kind",
+  "action",
+  "rating",
+  "source",
+  "next_state",
+  "episode_done",
+];
 const FLOATS = ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"];
 
 function compareSteps(mine, theirs, what, worst) {
@@ -31,7 +42,8 @@ for (const [name, { script, session: py }] of Object.entries(V)) {
     const js = runScript(script);
     const mine = js.toDict();
     assert.ok(js.nInstructions > 100, "more than 100 instructions: the batch is a real subsample");
-    for (const k of ["format", "version", "world", "teach_on", "seed", "max_steps", "n_steps"]) assert.deepEqual(mine[k], py[k], k);
+    for (const k of ["format", "version", "world", "teach_on", "seed", "max_steps", "n_steps"])
+      assert.deepEqual(mine[k], py[k], k);
     assert.deepEqual(mine.config, py.config);
     compareSteps(mine.steps, py.steps, name, worst);
     t.diagnostic(`largest deviation ${worst.value.toExponential(2)} over ${py.n_steps} steps`);
@@ -62,9 +74,15 @@ test("a session written here round-trips here exactly, and its file is the forma
 
 test("undo is exact and reset starts over", () => {
   const a = new TeachingSession({ world: "6x6", seed: 2, config: { instruction_steps: 5 } });
-  a.instruct(0); a.instruct(3); a.undo(); a.instruct(1); a.runTeacher(4);
+  a.instruct(0);
+  a.instruct(3);
+  a.undo();
+  a.instruct(1);
+  a.runTeacher(4);
   const b = new TeachingSession({ world: "6x6", seed: 2, config: { instruction_steps: 5 } });
-  b.instruct(0); b.instruct(1); b.runTeacher(4);
+  b.instruct(0);
+  b.instruct(1);
+  b.runTeacher(4);
   assert.deepEqual(a.toDict(), b.toDict());
   const first = b.history[0].state;
   b.reset();
@@ -79,13 +97,17 @@ test("every misuse is refused with a message and changes nothing", () => {
   const before = JSON.stringify(s);
   assert.throws(() => s.evaluate(1), /call propose\(\)/);
   s.propose();
-  for (const bad of [3, -3, 1.5, "2", null, true]) assert.throws(() => s.evaluate(bad), /rating must be one of/);
+  for (const bad of [3, -3, 1.5, "2", null, true])
+    assert.throws(() => s.evaluate(bad), /rating must be one of/);
   assert.throws(() => s.instruct(5), /action 5 is out of range/);
   assert.throws(() => s.instruct("north"), /unknown action 'north'/);
   assert.throws(() => s.runTeacher(0), /n_steps must be an int >= 1/);
   assert.throws(() => s.runTeacher(2, 1.5), /probability in \[0, 1\]/);
   assert.equal(JSON.stringify(s), before);
-  assert.throws(() => new TeachingSession({ world: "3x3", teachOn: "rooms" }), /must divide the 3x3 grid/);
+  assert.throws(
+    () => new TeachingSession({ world: "3x3", teachOn: "rooms" }),
+    /must divide the 3x3 grid/,
+  );
   assert.throws(() => new TeachingSession({ world: "6x6", seed: -1 }), /seed must be an int >= 0/);
   assert.throws(() => new TeachingSession({ world: "6x6", context: [9] }), /feature 9/);
 });
@@ -107,31 +129,115 @@ test("tampered and foreign files are refused with the reason", () => {
 
 test("strict loading compares every recorded field and bounds the work, as normlab does", () => {
   const py = V["3x3 clipped"].session;
-  const edit = (fn) => { const d = JSON.parse(JSON.stringify(py)); fn(d); return d; };
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[3].policy[0] += 1e-6; })), /'policy' differs at step 4|policy/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[7].goal_success += 1e-6; })), /'goal_success' differs at step 8/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[2].next_state = (d.steps[2].next_state + 1) % 9; })), /'next_state' differs at step 3/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[0].mood = "happy"; })), /step 1 has unknown fields \["mood"\]/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.extra = 1; })), /unknown fields \["extra"\]/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.steps[1].episode_done = "yes"; })), /'episode_done' must be true or false, got "yes"/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.n_steps = 3; })), /'n_steps' is 3/);
-  assert.throws(() => sessionFromDict(edit((d) => { d.config.instruction_steps = 20000; })), /maxInstructionSteps/);
+  const edit = (fn) => {
+    const d = JSON.parse(JSON.stringify(py));
+    fn(d);
+    return d;
+  };
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.steps[3].policy[0] += 1e-6;
+        }),
+      ),
+    /'policy' differs at step 4|policy/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.steps[7].goal_success += 1e-6;
+        }),
+      ),
+    /'goal_success' differs at step 8/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.steps[2].next_state = (d.steps[2].next_state + 1) % 9;
+        }),
+      ),
+    /'next_state' differs at step 3/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.steps[0].mood = "happy";
+        }),
+      ),
+    /step 1 has unknown fields \["mood"\]/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.extra = 1;
+        }),
+      ),
+    /unknown fields \["extra"\]/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.steps[1].episode_done = "yes";
+        }),
+      ),
+    /'episode_done' must be true or false, got "yes"/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.n_steps = 3;
+        }),
+      ),
+    /'n_steps' is 3/,
+  );
+  assert.throws(
+    () =>
+      sessionFromDict(
+        edit((d) => {
+          d.config.instruction_steps = 20000;
+        }),
+      ),
+    /maxInstructionSteps/,
+  );
   const big = JSON.parse(JSON.stringify(V["6x6 cells"].session));
-  assert.throws(() => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 2e8 } }), /replay work = 227251800, over the page's limit maxWork = 200000000/);
+  assert.throws(
+    () => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 2e8 } }),
+    /replay work = 227251800, over the page's limit maxWork = 200000000/,
+  );
   big.config.instruction_steps = 9000; // 118 instructions x 9000 gradient steps: refused before any replay
-  assert.throws(() => sessionFromDict(big), /replay work = .*over the page's limit maxWork = 2000000000/);
-  assert.throws(() => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 1e9 } }), /replay work = .*over the page's limit maxWork = 1000000000/);
+  assert.throws(
+    () => sessionFromDict(big),
+    /replay work = .*over the page's limit maxWork = 2000000000/,
+  );
+  assert.throws(
+    () => sessionFromDict(big, { limits: { ...LIMITS, maxWork: 1e9 } }),
+    /replay work = .*over the page's limit maxWork = 1000000000/,
+  );
   assert.equal(sessionFromDict(py).nSteps, py.n_steps); // the untouched file still loads
 });
 
 test("every file replays within the machine tolerance, near ties included; tolerance 0 is bit for bit", async () => {
   const { close } = await import("../src/core/tolerance.js");
-  assert.ok(close(0.3, 0.30000000000000004, 1e-12) && close(2e-17, 3e-17, 1e-12) && close(NaN, NaN, 0));
-  assert.ok(!close(0.1, 0.1 + 1e-6, 1e-9) && !close(1, Infinity, 1) && !close(0.3, 0.30000000000000004, 0));
+  assert.ok(
+    close(0.3, 0.30000000000000004, 1e-12) && close(2e-17, 3e-17, 1e-12) && close(NaN, NaN, 0),
+  );
+  assert.ok(
+    !close(0.1, 0.1 + 1e-6, 1e-9) && !close(1, Infinity, 1) && !close(0.3, 0.30000000000000004, 0),
+  );
   assert.ok(close(1e6, 1e6 + 1e-4, 1e-9) && !close(1e6, 1e6 + 1e-2, 1e-9)); // relative above 1
   // a file of this very code, its numbers moved by a few ULPs as another browser or CPU would give them
   const s = new TeachingSession({ world: "3x3", seed: 4, config: { instruction_steps: 5 } });
-  s.instruct("up"); s.runTeacher(8, 0.5); s.propose(); s.evaluate(-1);
+  s.instruct("up");
+  s.runTeacher(8, 0.5);
+  s.propose();
+  s.evaluate(-1);
   const d = s.toDict();
   const moved = JSON.parse(JSON.stringify(d));
   for (const r of moved.steps) r.weights = r.weights.map((w) => w * (1 + 4 * Number.EPSILON));
@@ -142,13 +248,15 @@ test("every file replays within the machine tolerance, near ties included; toler
   const prop = t.propose();
   assert.equal(prop.action, 0);
   t._proposal = Object.freeze({ ...prop, action: 1 });
-  t.skip(); t.instruct(0);
+  t.skip();
+  t.instruct(0);
   const tied = t.toDict();
   assert.deepEqual(sessionFromDict(tied).toDict().steps, tied.steps);
   assert.throws(() => sessionFromDict(tied, { tolerance: 0 }), /step 1 does not replay/);
 });
 
-/** Everything a step may change: the record, the learner (weights, buffer, history, generator), the episode, the proposal. */
+/** Everything a step may change: the record, the learner (weights, buffer, history, generator),
+ * the episode, the proposal. */
 function snapshot(s) {
   const l = s.learner;
   return JSON.stringify({
@@ -164,7 +272,8 @@ function snapshot(s) {
 }
 
 test("a step that fails after the update leaves the session unchanged (all or nothing, as normlab's _step)", () => {
-  const make = () => new TeachingSession({ world: "6x6", seed: 7, config: { instruction_steps: 5 } });
+  const make = () =>
+    new TeachingSession({ world: "6x6", seed: 7, config: { instruction_steps: 5 } });
   const s = make();
   const twin = make();
   for (const t of [s, twin]) {
@@ -218,9 +327,21 @@ test("a step that fails after the update leaves the session unchanged (all or no
 });
 
 test("the session-script interpreter names what it cannot run", () => {
-  assert.throws(() => runScript({ settings: { world: "3x3", speed: 2 }, ops: [] }), /unknown session settings \["speed"\]/);
-  assert.throws(() => runScript({ settings: { world: "3x3" }, ops: [["dance"]] }), /unknown operation \["dance"\]/);
+  assert.throws(
+    () => runScript({ settings: { world: "3x3", speed: 2 }, ops: [] }),
+    /unknown session settings \["speed"\]/,
+  );
+  assert.throws(
+    () => runScript({ settings: { world: "3x3" }, ops: [["dance"]] }),
+    /unknown operation \["dance"\]/,
+  );
   assert.throws(() => runScript({ settings: {} }), /a session script must be an object/);
-  const s = runScript({ settings: { world: "3x3", seed: 1, config: { instruction_steps: 5 }, max_steps: 4 }, ops: [["skip"], ["instruct", "up"]] });
-  assert.deepEqual([s.nSteps, s.maxSteps, s.config.instruction_steps, s.history[1].kind], [2, 4, 5, "instruction"]);
+  const s = runScript({
+    settings: { world: "3x3", seed: 1, config: { instruction_steps: 5 }, max_steps: 4 },
+    ops: [["skip"], ["instruct", "up"]],
+  });
+  assert.deepEqual(
+    [s.nSteps, s.maxSteps, s.config.instruction_steps, s.history[1].kind],
+    [2, 4, 5, "instruction"],
+  );
 });

@@ -32,7 +32,11 @@ test("the format's names and fields are normlab's", () => {
 test("every step of a Python file reads here and writes back the same", () => {
   const d = parseSession(JSON.stringify(V.session));
   d.steps.forEach((r, i) => {
-    const step = stepFromDict(r, i + 1, 5, { nStates: 9, nActions: 5, ratingScale: d.rating_scale });
+    const step = stepFromDict(r, i + 1, 5, {
+      nStates: 9,
+      nActions: 5,
+      ratingScale: d.rating_scale,
+    });
     assert.deepEqual(stepToDict(step), r, `step ${i + 1}`);
   });
   assert.deepEqual(
@@ -69,5 +73,8 @@ test("a file normlab refuses is refused here, naming the same step; one it loads
       `${e.what}: normlab says ${e.error}`,
     );
   }
-  assert.ok(V.edits.some((e) => !e.refused), "a file moved by a few ULPs loads");
+  assert.ok(
+    V.edits.some((e) => !e.refused),
+    "a file moved by a few ULPs loads",
+  );
 });

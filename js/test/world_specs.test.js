@@ -13,13 +13,17 @@ test("every world normlab describes is rebuilt here, and described the same agai
     assert.deepEqual(Array.from(w.next), c.next_states, `${c.spec.name}: next states`);
     assert.deepEqual(stripName(c.spec), c.stripped, `${c.spec.name}: without its name`);
   }
-  assert.ok(V.specs.some((c) => c.spec.type === "world"), "a world that is not a grid");
+  assert.ok(
+    V.specs.some((c) => c.spec.type === "world"),
+    "a world that is not a grid",
+  );
 });
 
 test("a description normlab refuses is refused here, and one it reads is read", () => {
   for (const e of V.edits) {
     const read = () => worldFromSpec(e.spec);
-    if (e.refused) assert.throws(read, /^Error: session file/, `${e.what}: normlab says ${e.error}`);
+    if (e.refused)
+      assert.throws(read, /^Error: session file/, `${e.what}: normlab says ${e.error}`);
     else read();
   }
   assert.ok(V.edits.some((e) => e.refused) && V.edits.some((e) => !e.refused));
@@ -27,8 +31,19 @@ test("a description normlab refuses is refused here, and one it reads is read", 
 
 test("sizes are checked before a world is built", () => {
   const rows = Array.from({ length: 40 }, () => Array(40).fill(0));
-  const spec = { type: "grid", feature_map: rows, n_features: 5, goal_features: [4], violating_features: [], start_features: [0], name: "big" };
-  assert.throws(() => checkWorldSpec(spec), /world states = 1600, over the page's limit maxStates = 1024/);
+  const spec = {
+    type: "grid",
+    feature_map: rows,
+    n_features: 5,
+    goal_features: [4],
+    violating_features: [],
+    start_features: [0],
+    name: "big",
+  };
+  assert.throws(
+    () => checkWorldSpec(spec),
+    /world states = 1600, over the page's limit maxStates = 1024/,
+  );
   assert.throws(() => worldFromSpec(spec), /maxStates/); // refused before its missing goal is noticed
   assert.doesNotThrow(() => checkWorldSpec(spec, { ...LIMITS, maxStates: 2000 }));
 });

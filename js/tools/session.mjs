@@ -15,8 +15,18 @@ try {
   } else if (cmd === "replay") {
     const s = sessionFromDict(text);
     const m = s.metrics;
-    process.stdout.write(JSON.stringify({ n_steps: s.nSteps, n_instructions: s.nInstructions, n_evaluations: s.nEvaluations,
-      weights: s.weights, goal_success: m.goalSuccess, violations: m.violations, state: s.state, episode: s.episode }) + "\n");
+    process.stdout.write(
+      JSON.stringify({
+        n_steps: s.nSteps,
+        n_instructions: s.nInstructions,
+        n_evaluations: s.nEvaluations,
+        weights: s.weights,
+        goal_success: m.goalSuccess,
+        violations: m.violations,
+        state: s.state,
+        episode: s.episode,
+      }) + "\n",
+    );
   } else {
     throw new Error(`usage: session.mjs run SCRIPT.json | replay SESSION.json (got '${cmd}')`);
   }

@@ -26,7 +26,9 @@ const SETTINGS = Object.freeze({
 export function sessionOf(settings = {}) {
   const unknown = Object.keys(settings).filter((k) => !(k in SETTINGS));
   if (unknown.length) {
-    throw new Error(`unknown session settings ${JSON.stringify(unknown)}: expected ${Object.keys(SETTINGS).join(", ")}`);
+    throw new Error(
+      `unknown session settings ${JSON.stringify(unknown)}: expected ${Object.keys(SETTINGS).join(", ")}`,
+    );
   }
   const options = {};
   for (const [k, v] of Object.entries(settings)) options[SETTINGS[k]] = v;
@@ -47,13 +49,17 @@ export function apply(session, op) {
   if (name === "skip") return session.skip();
   if (name === "teacher") return session.runTeacher(args[0], args[1]);
   if (name === "undo") return session.undo();
-  throw new Error(`unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, teacher or undo`);
+  throw new Error(
+    `unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, teacher or undo`,
+  );
 }
 
 /** The session a script makes: its settings, then every operation in turn (run_script). */
 export function runScript(script) {
   if (!script || typeof script !== "object" || !Array.isArray(script.ops)) {
-    throw new Error(`a session script must be an object {"settings": {...}, "ops": [...]}, got ${JSON.stringify(script)}`);
+    throw new Error(
+      `a session script must be an object {"settings": {...}, "ops": [...]}, got ${JSON.stringify(script)}`,
+    );
   }
   const session = sessionOf(script.settings ?? {});
   for (const op of script.ops) apply(session, op);

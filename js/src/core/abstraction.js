@@ -1,5 +1,5 @@
 // State abstraction: teach "which rooms are acceptable" on a coarse world (paper Sec. I, V).
-// Mirrors normlab/abstraction.py's block_abstraction: rooms of block x block cells become
+// Mirrors normlab.core.abstraction's block_abstraction: rooms of block x block cells become
 // abstract states k = m(s); each room takes its cells' feature ("uniform": every room of one
 // feature, as the 6x6 -> 3x3; "majority": the most common, a goal cell making a goal room).
 // Because rewards are feature based, weights learned on the rooms are a reward on the cells as
@@ -9,7 +9,8 @@ import { GridWorld } from "./worlds.js";
 
 export class StateAbstraction {
   constructor(ground, abstract, mapping) {
-    if (mapping.length !== ground.nStates) throw new Error(`mapping must be ${ground.nStates} ints (one per ground state)`);
+    if (mapping.length !== ground.nStates)
+      throw new Error(`mapping must be ${ground.nStates} ints (one per ground state)`);
     this.ground = ground;
     this.abstract = abstract;
     this.mapping = Int32Array.from(mapping);
@@ -32,8 +33,10 @@ export function blockAbstraction(ground, block = 2, rule = "uniform") {
   if (br < 1 || bc < 1 || ground.rows % br || ground.cols % bc) {
     throw new Error(`block [${br}, ${bc}] must divide the ${ground.rows}x${ground.cols} grid`);
   }
-  if (rule !== "uniform" && rule !== "majority") throw new Error(`rule must be 'uniform' or 'majority', got '${rule}'`);
-  const kr = ground.rows / br, kc = ground.cols / bc;
+  if (rule !== "uniform" && rule !== "majority")
+    throw new Error(`rule must be 'uniform' or 'majority', got '${rule}'`);
+  const kr = ground.rows / br,
+    kc = ground.cols / bc;
   const fmap = [];
   for (let i = 0; i < kr; i++) {
     const row = [];
@@ -46,7 +49,10 @@ export function blockAbstraction(ground, block = 2, rule = "uniform") {
         }
       }
       if (rule === "uniform" && counts.size > 1) {
-        throw new Error(`room (${i}, ${j}) mixes features ${JSON.stringify([...counts.keys()].sort((a, b) => a - b))}; use rule='majority'`);
+        throw new Error(
+          `room (${i}, ${j}) mixes features ` +
+            `${JSON.stringify([...counts.keys()].sort((a, b) => a - b))}; use rule='majority'`,
+        );
       }
       const goals = [...counts.keys()].filter((f) => ground.goalFeatures.includes(f));
       if (goals.length) {
@@ -67,7 +73,8 @@ export function blockAbstraction(ground, block = 2, rule = "uniform") {
     name: `${kr}x${kc} rooms of ${ground.name}`,
   });
   const mapping = Array.from({ length: ground.nStates }, (_, s) => {
-    const r = Math.floor(s / ground.cols), c = s % ground.cols;
+    const r = Math.floor(s / ground.cols),
+      c = s % ground.cols;
     return Math.floor(r / br) * kc + Math.floor(c / bc);
   });
   return new StateAbstraction(ground, abstract, mapping);

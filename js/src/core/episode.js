@@ -9,24 +9,30 @@
 import { defaultRng } from "./random.js";
 import { close } from "./tolerance.js";
 
-export const STREAM_LEARNER = 0, STREAM_START = 1, STREAM_TEACHER = 2;
+export const STREAM_LEARNER = 0,
+  STREAM_START = 1,
+  STREAM_TEACHER = 2;
 
 /** argmax of pi(.|s) after zeroing wall bumps (ties: lowest index); policyRow (A,), maskRow (A,). */
 export function maskedArgmax(policyRow, maskRow) {
   const A = policyRow.length;
   let total = 0.0;
   for (let a = 0; a < A; a++) if (maskRow[a]) total += policyRow[a];
-  let best = 0, bestP = -Infinity;
+  let best = 0,
+    bestP = -Infinity;
   for (let a = 0; a < A; a++) {
     let p;
     if (total > 0) p = maskRow[a] ? policyRow[a] / total : 0.0;
     else p = maskRow[a] ? 1.0 : 0.0;
-    if (p > bestP) { bestP = p; best = a; }
+    if (p > bestP) {
+      bestP = p;
+      best = a;
+    }
   }
   return best;
 }
 
-/** The rules of episodes in a deterministic world (normlab.episode.EpisodeRules.of). */
+/** The rules of episodes in a deterministic world (EpisodeRules.of). */
 export function episodeRules(world, maxSteps = 100, episodes = null) {
   if (!Number.isInteger(maxSteps) || maxSteps < 1) {
     throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
@@ -35,7 +41,10 @@ export function episodeRules(world, maxSteps = 100, episodes = null) {
     throw new Error(`episodes must be an int >= 1, got ${JSON.stringify(episodes)}`);
   }
   if (!world.startStates.length) {
-    throw new Error(`'${world.name}' has no start cells (non-goal cells of features ${JSON.stringify(world.startFeatures)})`);
+    throw new Error(
+      `'${world.name}' has no start cells (non-goal cells of features ` +
+        `${JSON.stringify(world.startFeatures)})`,
+    );
   }
   return Object.freeze({ world, startStates: world.startStates.slice(), maxSteps, episodes });
 }
@@ -60,13 +69,21 @@ export function begin(rules, es, streams) {
   if (es.state >= 0) return es;
   const starts = rules.startStates;
   const rng = streams.start(es.episode + 1);
-  return Object.freeze({ episode: es.episode + 1, t: 0, state: starts[rng.integers(starts.length)] });
+  return Object.freeze({
+    episode: es.episode + 1,
+    t: 0,
+    state: starts[rng.integers(starts.length)],
+  });
 }
 
 /** The robot's proposal in its state: the masked argmax of policy (S, A) there. */
 export function propose(rules, policy, es) {
-  const A = rules.world.nActions, s = es.state;
-  return maskedArgmax(policy.subarray(s * A, (s + 1) * A), rules.world.actionMask.subarray(s * A, (s + 1) * A));
+  const A = rules.world.nActions,
+    s = es.state;
+  return maskedArgmax(
+    policy.subarray(s * A, (s + 1) * A),
+    rules.world.actionMask.subarray(s * A, (s + 1) * A),
+  );
 }
 
 /**
@@ -77,10 +94,13 @@ export function propose(rules, policy, es) {
 export function isProposal(rules, policy, es, action, tolerance) {
   if (action === propose(rules, policy, es)) return true;
   if (tolerance === 0) return false;
-  const A = rules.world.nActions, s = es.state, mask = rules.world.actionMask;
+  const A = rules.world.nActions,
+    s = es.state,
+    mask = rules.world.actionMask;
   if (!(action >= 0 && action < A) || !mask[s * A + action]) return false;
   let best = -Infinity;
-  for (let a = 0; a < A; a++) if (mask[s * A + a] && policy[s * A + a] > best) best = policy[s * A + a];
+  for (let a = 0; a < A; a++)
+    if (mask[s * A + a] && policy[s * A + a] > best) best = policy[s * A + a];
   return close(policy[s * A + action], best, tolerance);
 }
 
@@ -91,7 +111,11 @@ export function advance(rules, es, action) {
   const t = es.t + 1;
   const terminated = Boolean(w.goalMask[sNext]);
   const truncated = !terminated && t >= rules.maxSteps;
-  const after = Object.freeze({ episode: es.episode, t, state: terminated || truncated ? -1 : sNext });
+  const after = Object.freeze({
+    episode: es.episode,
+    t,
+    state: terminated || truncated ? -1 : sNext,
+  });
   return { after, nextState: sNext, terminated, truncated, episodeDone: terminated || truncated };
 }
 

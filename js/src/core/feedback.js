@@ -8,7 +8,8 @@ export const RATINGS = Object.freeze([-2, -1, 0, 1, 2]);
 
 /** A state or action index: an int >= 0 (normlab.core.feedback._index). */
 function index(value, name) {
-  if (!Number.isInteger(value)) throw new TypeError(`${name} must be an int, got ${JSON.stringify(value)}`);
+  if (!Number.isInteger(value))
+    throw new TypeError(`${name} must be an int, got ${JSON.stringify(value)}`);
   if (value < 0) throw new RangeError(`${name} must be >= 0, got ${value}`);
   return value;
 }

@@ -58,13 +58,15 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
   const { vs, pis, qbars, ev } = ws;
   vs.set(rew);
   for (let k = 0; k < K; k++) {
-    const vo = k * S, no = vo + S;
+    const vo = k * S,
+      no = vo + S;
     let m = vs[vo];
     for (let z = 1; z < S; z++) if (vs[vo + z] > m) m = vs[vo + z];
     for (let z = 0; z < S; z++) ev[z] = Math.exp(beta * (vs[vo + z] - m));
     const base = k * S * A;
     for (let s = 0; s < S; s++) {
-      const row = base + s * A, sa = s * A;
+      const row = base + s * A,
+        sa = s * A;
       let zSum = 0.0;
       for (let a = 0; a < A; a++) {
         const e = ev[next[sa + a]];
@@ -117,7 +119,8 @@ function logSoftmaxRow(q, off, A, beta, out, outOff) {
  */
 export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
   const { gQ, vs, pis, qbars, gR, gW } = ws;
-  let gV = ws.gV, gV2 = ws.gV2;
+  let gV = ws.gV,
+    gV2 = ws.gV2;
   const SA = S * A;
   gR.fill(0.0);
   gV.fill(0.0);
@@ -128,17 +131,22 @@ export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
       break;
     }
     gV2.fill(0.0);
-    const base = (k - 1) * SA, qb = (k - 1) * S;
+    const base = (k - 1) * SA,
+      qb = (k - 1) * S;
     for (let s = 0; s < S; s++) {
       const g = gV[s];
       gR[s] += g;
-      const row = base + s * A, gg = g * gamma, qbar = qbars[qb + s];
+      const row = base + s * A,
+        gg = g * gamma,
+        qbar = qbars[qb + s];
       for (let a = 0; a < A; a++) {
         const z = next[s * A + a];
         gV2[z] += gg * pis[row + a] * (1.0 + beta * (vs[qb + z] - qbar));
       }
     }
-    const t = gV; gV = gV2; gV2 = t;
+    const t = gV;
+    gV = gV2;
+    gV2 = t;
   }
   for (let f = 0; f < F; f++) {
     let acc = 0.0;
@@ -221,7 +229,8 @@ export function evaluationUpdate(w, s, act, f, world, config) {
   reward(w, phi, S, F, ws.reward);
   forward(ws.reward, next, beta, gamma, K, S, A, ws);
   const last = (K - 1) * S * A;
-  if (config.evaluation_scaling === "clipped_ratio") f = Math.min(1.0, Math.max(-1.0, f / ws.pis[last + s * A + act]));
+  if (config.evaluation_scaling === "clipped_ratio")
+    f = Math.min(1.0, Math.max(-1.0, f / ws.pis[last + s * A + act]));
   // loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
   for (let c = 0; c < A; c++) ws.gQ[s * A + c] = f * beta * ws.pis[last + s * A + c];
   ws.gQ[s * A + act] -= f * beta;

@@ -37,10 +37,13 @@ export function learnerConfig(changes = {}) {
     throw new Error(`learning_rate must be a finite number > 0, got ${JSON.stringify(lr)}`);
   }
   for (const k of ["instruction_batch", "instruction_steps"]) {
-    if (!Number.isInteger(c[k]) || c[k] < 1) throw new Error(`${k} must be an int >= 1, got ${JSON.stringify(c[k])}`);
+    if (!Number.isInteger(c[k]) || c[k] < 1)
+      throw new Error(`${k} must be an int >= 1, got ${JSON.stringify(c[k])}`);
   }
   if (c.evaluation_scaling !== "paper" && c.evaluation_scaling !== "clipped_ratio") {
-    throw new Error(`evaluation_scaling must be 'paper' or 'clipped_ratio', got '${c.evaluation_scaling}'`);
+    throw new Error(
+      `evaluation_scaling must be 'paper' or 'clipped_ratio', got '${c.evaluation_scaling}'`,
+    );
   }
   return Object.freeze(c);
 }
@@ -88,7 +91,9 @@ export class Learner {
    */
   prepare(feedback) {
     if (!feedback || (feedback.kind !== "instruction" && feedback.kind !== "evaluation")) {
-      throw new TypeError(`feedback must be an instruction or an evaluation, got ${JSON.stringify(feedback)}`);
+      throw new TypeError(
+        `feedback must be an instruction or an evaluation, got ${JSON.stringify(feedback)}`,
+      );
     }
     this.world.checkState(feedback.state);
     this.world.checkAction(feedback.action);
@@ -108,7 +113,15 @@ export class Learner {
       states = [feedback.state];
       actions = [feedback.action];
     }
-    return { feedback, buffer, states, actions, rngState, rngStateAfter, historyLength: this.history.length };
+    return {
+      feedback,
+      buffer,
+      states,
+      actions,
+      rngState,
+      rngStateAfter,
+      historyLength: this.history.length,
+    };
   }
 
   /** The new weights of a prepared update (pure: the learner is not changed). */
@@ -120,7 +133,8 @@ export class Learner {
   *updating(pending) {
     const w = Float64Array.from(this.w);
     const fb = pending.feedback;
-    if (fb.kind === "instruction") return yield* instructionSteps(w, pending.states, pending.actions, this.world, this.config);
+    if (fb.kind === "instruction")
+      return yield* instructionSteps(w, pending.states, pending.actions, this.world, this.config);
     evaluationUpdate(w, fb.state, fb.action, fb.value, this.world, this.config);
     yield 2 * this.config.iterations * this.world.nStates * this.world.nActions;
     return w;
@@ -128,7 +142,13 @@ export class Learner {
 
   /** The state that commit changes (weights, buffer, history, batch generator, plan), for restore(). */
   mark() {
-    return { w: this.w, buffer: this.buffer, historyLength: this.history.length, rngState: this.rng.getState(), plan: this._plan };
+    return {
+      w: this.w,
+      buffer: this.buffer,
+      historyLength: this.history.length,
+      rngState: this.rng.getState(),
+      plan: this._plan,
+    };
   }
 
   /** Put the learner back to a mark() taken earlier (commits since then are undone). */
@@ -151,7 +171,8 @@ export class Learner {
     if (pending.rngStateAfter !== null && !sameState(this.rng.getState(), pending.rngState)) {
       throw new Error("the learner's generator moved since this update was prepared");
     }
-    if (w.length !== this.w.length) throw new Error(`new weights must have ${this.w.length} entries, got ${w.length}`);
+    if (w.length !== this.w.length)
+      throw new Error(`new weights must have ${this.w.length} entries, got ${w.length}`);
     if (!w.every(Number.isFinite)) {
       throw new Error(`update produced non-finite weights ${Array.from(w)}; nothing was changed`);
     }

@@ -1,6 +1,7 @@
 // Stochastic goal success and stochastic policy violations (paper Sec. IV-C).
-// Mirrors normlab/kernels.py (goal_success_batch, violation_batch) for one policy, in the
-// same loop and summation order. policy is (S, A) flat; world gives next (S, A), masks (S,).
+// Mirrors normlab.core.metrics (goal_success, violation_rate) for one policy of a deterministic
+// world, computed as its fast path computes them (kernels.goal_success_batch, violation_batch:
+// the same loop and summation order). policy is (S, A) flat; world gives next (S, A), masks (S,).
 
 /**
  * Probability of being in a goal after H steps of the Markov chain P_pi with absorbing
@@ -22,7 +23,9 @@ export function goalSuccess(policy, world, horizon = world.nStates) {
         for (let a = 0; a < A; a++) nb[next[s * A + a]] += bel[s] * policy[s * A + a];
       }
     }
-    const t = bel; bel = nb; nb = t;
+    const t = bel;
+    bel = nb;
+    nb = t;
   }
   let acc = 0.0;
   for (let s = 0; s < S; s++) if (goalMask[s]) acc += bel[s];

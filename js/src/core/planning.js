@@ -21,7 +21,9 @@ export function checkPlannerParams(beta, gamma, iterations) {
     throw new Error(`beta must be a finite number > 0, got ${JSON.stringify(beta)}`);
   }
   if (!(typeof gamma === "number" && gamma >= 0 && gamma <= 1)) {
-    throw new Error(`gamma must be a finite number >= 0.0 and <= 1.0, got ${JSON.stringify(gamma)}`);
+    throw new Error(
+      `gamma must be a finite number >= 0.0 and <= 1.0, got ${JSON.stringify(gamma)}`,
+    );
   }
   if (!Number.isInteger(iterations) || iterations < 1) {
     throw new Error(`iterations must be an int >= 1, got ${JSON.stringify(iterations)}`);
@@ -33,10 +35,15 @@ export function checkPlannerParams(beta, gamma, iterations) {
  * weights so large that the values overflow float64 give no policy.
  */
 export function checkFinitePlan(q, v, policy) {
-  for (const [name, x] of [["Q", q], ["V", v], ["policy", policy]]) {
+  for (const [name, x] of [
+    ["Q", q],
+    ["V", v],
+    ["policy", policy],
+  ]) {
     if (!x.every(Number.isFinite)) {
       throw new Error(
-        `the weights are too large to plan with: ${name} is not finite (the values R + gamma V overflow float64); scale the weights down (|w| well below 1e307)`,
+        `the weights are too large to plan with: ${name} is not finite (the values R + gamma V ` +
+          `overflow float64); scale the weights down (|w| well below 1e307)`,
       );
     }
   }
@@ -52,7 +59,9 @@ export function checkFinitePlan(q, v, policy) {
 export function plan(world, w, { beta, gamma, iterations } = PLANNER_DEFAULTS) {
   checkPlannerParams(beta, gamma, iterations);
   if (!w || w.length !== world.nFeatures) {
-    throw new Error(`weights must have shape (F,) with F = ${world.nFeatures}, got ${w ? w.length : w} entries`);
+    throw new Error(
+      `weights must have shape (F,) with F = ${world.nFeatures}, got ${w ? w.length : w} entries`,
+    );
   }
   const out = planOne(w, world, beta, gamma, iterations);
   checkFinitePlan(out.q, out.v, out.policy);

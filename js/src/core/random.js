@@ -160,7 +160,8 @@ export class SeedSequence {
     }
     if (dtype === "uint32") return state;
     const out = new BigUint64Array(nWords);
-    for (let i = 0; i < nWords; i++) out[i] = (BigInt(state[2 * i + 1]) << 32n) | BigInt(state[2 * i]);
+    for (let i = 0; i < nWords; i++)
+      out[i] = (BigInt(state[2 * i + 1]) << 32n) | BigInt(state[2 * i]);
     return out;
   }
 }
@@ -317,7 +318,8 @@ export class PCG64 {
       throw new TypeError("state must be a PCG64 state object");
     }
     const inner = value.state;
-    if (inner === null || typeof inner !== "object") throw new TypeError("state.state must be an object");
+    if (inner === null || typeof inner !== "object")
+      throw new TypeError("state.state must be an object");
     const s = parseUint(inner.state, 128, "state.state.state");
     const inc = parseUint(inner.inc, 128, "state.state.inc");
     const u = parseUint(value.uinteger ?? 0, 32, "state.uinteger");
@@ -425,7 +427,8 @@ export class Generator {
       high = low;
       low = 0;
     }
-    if (!Number.isInteger(low) || !Number.isInteger(high)) throw new TypeError("low and high must be integers");
+    if (!Number.isInteger(low) || !Number.isInteger(high))
+      throw new TypeError("low and high must be integers");
     const hi = high - 1; // numpy draws on the closed interval [low, high - 1]
     if (low > hi) throw new RangeError("low >= high");
     const rng = hi - low;
@@ -472,17 +475,20 @@ export class Generator {
     checkSize(n);
     if (isArray) {
       popSize = a.length;
-      if (popSize === 0 && n !== 0) throw new RangeError("a cannot be empty unless no samples are taken");
+      if (popSize === 0 && n !== 0)
+        throw new RangeError("a cannot be empty unless no samples are taken");
     } else {
       if (!Number.isSafeInteger(a)) throw new TypeError("a must be a sequence or an integer");
       popSize = a;
-      if (popSize <= 0 && n !== 0) throw new RangeError("a must be a positive integer unless no samples are taken");
+      if (popSize <= 0 && n !== 0)
+        throw new RangeError("a must be a positive integer unless no samples are taken");
     }
     let idx;
     if (replace) {
       idx = n === 0 ? [] : this.integers(0, popSize, n);
     } else {
-      if (n > popSize) throw new RangeError("Cannot take a larger sample than population when replace is False");
+      if (n > popSize)
+        throw new RangeError("Cannot take a larger sample than population when replace is False");
       idx = this._sampleWithoutReplacement(popSize, n, shuffle);
     }
     if (isScalar) return isArray ? a[idx[0]] : idx[0];

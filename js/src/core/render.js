@@ -9,7 +9,11 @@
 import { arrowHead, arrowLength, arrowStay, policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
 
-export const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
+export const esc = (s) =>
+  String(s).replace(
+    /[&<>"']/g,
+    (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c],
+  );
 
 const colour = (f, palette) => (f >= 0 && f < palette.length ? palette[f] : "#cccccc");
 
@@ -30,9 +34,14 @@ function arrow(x, y, dx, dy, width, col, opacity, cls, cell) {
   const px = (-uy * half) / 2;
   const py = (ux * half) / 2;
   const f = (v) => v.toFixed(1);
-  const line = `<line x1="${f(x)}" y1="${f(y)}" x2="${f(bx)}" y2="${f(by)}" stroke="${col}" stroke-width="${f(width)}" stroke-linecap="round"/>`;
+  const line =
+    `<line x1="${f(x)}" y1="${f(y)}" x2="${f(bx)}" y2="${f(by)}" stroke="${col}" ` +
+    `stroke-width="${f(width)}" stroke-linecap="round"/>`;
   const tip = `${f(x + dx)},${f(y + dy)} ${f(bx + px)},${f(by + py)} ${f(bx - px)},${f(by - py)}`;
-  return `<g class="${cls}" opacity="${opacity.toFixed(2)}">${line}<polygon points="${tip}" fill="${col}"/></g>`;
+  return (
+    `<g class="${cls}" opacity="${opacity.toFixed(2)}">${line}<polygon points="${tip}" ` +
+    `fill="${col}"/></g>`
+  );
 }
 
 const G = STYLE.arrows;
@@ -53,62 +62,152 @@ export function gridSvg(world, opts = {}) {
  * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal), so that a
  * view redraws only the overlay when the base is unchanged (setGridSvg).
  */
-export function gridParts(world, { state = null, action = null, policy = null, values = null, cell = 46, title = "", highlight = null, clickable = false } = {}) {
+export function gridParts(
+  world,
+  {
+    state = null,
+    action = null,
+    policy = null,
+    values = null,
+    cell = 46,
+    title = "",
+    highlight = null,
+    clickable = false,
+  } = {},
+) {
   const { rows, cols } = world;
   const top = title ? 20 : 0;
-  const width = Math.ceil(Math.max(cols * cell + 2, 0.6 * STYLE.fontPx * title.length + 4)), height = rows * cell + 2 + top;
-  const bad = world.violationMask, goal = world.goalMask, A = world.nActions;
+  const width = Math.ceil(Math.max(cols * cell + 2, 0.6 * STYLE.fontPx * title.length + 4)),
+    height = rows * cell + 2 + top;
+  const bad = world.violationMask,
+    goal = world.goalMask,
+    A = world.nActions;
   const fs = STYLE.fontPx;
-  const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-grid-svg" role="img" aria-label="${esc(world.name)} grid">`];
+  const out = [
+    `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" ` +
+      `height="${height}" class="nl-grid-svg" role="img" aria-label="${esc(world.name)} grid">`,
+  ];
   if (title) out.push(`<text x="1" y="${fs}" font-size="${fs}" fill="#333">${esc(title)}</text>`);
   for (let s = 0; s < world.nStates; s++) {
-    const r = Math.floor(s / cols), c = s % cols;
-    const x = 1 + c * cell, y = 1 + top + r * cell;
+    const r = Math.floor(s / cols),
+      c = s % cols;
+    const x = 1 + c * cell,
+      y = 1 + top + r * cell;
     const f = world.featureMap[r][c];
     const fill = colour(f, STYLE.featureColours);
-    const tip = `state ${s} (row ${r}, col ${c}): feature ${f} (${FEATURE_NAMES[f] ?? f})${bad[s] ? ", prohibited" : ""}${goal[s] ? ", goal" : ""}`;
-    out.push(`<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" stroke-width="1"${clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : ""}><title>${tip}</title></rect>`);
-    if (bad[s]) out.push(`<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" pointer-events="none"/>`);
-    if (highlight === s) out.push(`<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" fill="none" stroke="#111" stroke-width="3" pointer-events="none" class="nl-highlight"/>`);
+    const tip =
+      `state ${s} (row ${r}, col ${c}): feature ${f} ` +
+      `(${FEATURE_NAMES[f] ?? f})${bad[s] ? ", prohibited" : ""}${goal[s] ? ", goal" : ""}`;
+    const hit = clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : "";
+    out.push(
+      `<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" ` +
+        `stroke-width="1"${hit}><title>${tip}</title></rect>`,
+    );
+    if (bad[s])
+      out.push(
+        `<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" ` +
+          `fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" ` +
+          `pointer-events="none"/>`,
+      );
+    if (highlight === s)
+      out.push(
+        `<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" ` +
+          `fill="none" stroke="#111" stroke-width="3" pointer-events="none" ` +
+          `class="nl-highlight"/>`,
+      );
     const ink = textColourOn(fill);
     if (values) {
       const v = values[s];
-      out.push(`<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" fill="${ink}" pointer-events="none">${Number.isFinite(v) ? (Math.abs(v) < 0.005 ? 0 : v).toFixed(Math.abs(v) >= 10 ? 0 : 2) : "∞"}</text>`);
+      const shown = Number.isFinite(v)
+        ? (Math.abs(v) < 0.005 ? 0 : v).toFixed(Math.abs(v) >= 10 ? 0 : 2)
+        : "∞";
+      out.push(
+        `<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" ` +
+          `fill="${ink}" pointer-events="none">${shown}</text>`,
+      );
     }
-    out.push(`<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`);
-    if (goal[s]) out.push(`<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" fill="${ink}" pointer-events="none">G</text>`);
+    out.push(
+      `<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`,
+    );
+    if (goal[s])
+      out.push(
+        `<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" ` +
+          `fill="${ink}" pointer-events="none">G</text>`,
+      );
   }
   const base = out.join("");
   out.length = 0;
   if (policy) {
     for (let s = 0; s < world.nStates; s++) {
       if (goal[s]) continue;
-      const r = Math.floor(s / cols), c = s % cols;
-      const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
+      const r = Math.floor(s / cols),
+        c = s % cols;
+      const cx = 1 + c * cell + cell / 2,
+        cy = 1 + top + r * cell + cell / 2;
       for (let a = 0; a < A; a++) {
         const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
         if (p < G.threshold) continue;
         if (a === STAY) {
-          out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(arrowStay(p) * cell).toFixed(1)}" fill="${STYLE.policyColour}" opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" pointer-events="none"/>`);
+          out.push(
+            `<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" ` +
+              `r="${(arrowStay(p) * cell).toFixed(1)}" fill="${STYLE.policyColour}" ` +
+              `opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" ` +
+              `pointer-events="none"/>`,
+          );
         } else {
           const [dr, dc] = ACTION_DELTAS[a];
           const L = arrowLength(p) * cell;
-          out.push(arrow(cx, cy, dc * L, dr * L, G.shaft_width * cell, STYLE.policyColour, policyOpacity(p), "nl-policy-arrow", cell));
+          out.push(
+            arrow(
+              cx,
+              cy,
+              dc * L,
+              dr * L,
+              G.shaft_width * cell,
+              STYLE.policyColour,
+              policyOpacity(p),
+              "nl-policy-arrow",
+              cell,
+            ),
+          );
         }
       }
     }
   }
   if (state !== null && state >= 0) {
-    const r = Math.floor(state / cols), c = state % cols;
-    const cx = 1 + c * cell + cell / 2, cy = 1 + top + r * cell + cell / 2;
-    out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.2).toFixed(1)}" fill="${STYLE.robotColour}" stroke="#fff" stroke-width="2" class="nl-robot" pointer-events="none"><title>robot in state ${state}</title></circle>`);
+    const r = Math.floor(state / cols),
+      c = state % cols;
+    const cx = 1 + c * cell + cell / 2,
+      cy = 1 + top + r * cell + cell / 2;
+    out.push(
+      `<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.2).toFixed(1)}" ` +
+        `fill="${STYLE.robotColour}" stroke="#fff" stroke-width="2" class="nl-robot" ` +
+        `pointer-events="none"><title>robot in state ${state}</title></circle>`,
+    );
     if (action !== null) {
       if (action === STAY) {
-        out.push(`<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.32).toFixed(1)}" fill="none" stroke="${STYLE.proposalColour}" stroke-width="3" class="nl-proposal" pointer-events="none"/>`);
+        out.push(
+          `<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" r="${(cell * 0.32).toFixed(1)}" ` +
+            `fill="none" stroke="${STYLE.proposalColour}" stroke-width="3" class="nl-proposal" ` +
+            `pointer-events="none"/>`,
+        );
       } else {
         const [dr, dc] = ACTION_DELTAS[action];
-        const off = G.proposal_offset * cell, len = G.proposal_length * cell;
-        out.push(arrow(cx + dc * off, cy + dr * off, dc * len, dr * len, G.proposal_width * cell, STYLE.proposalColour, 1.0, "nl-proposal", cell));
+        const off = G.proposal_offset * cell,
+          len = G.proposal_length * cell;
+        out.push(
+          arrow(
+            cx + dc * off,
+            cy + dr * off,
+            dc * len,
+            dr * len,
+            G.proposal_width * cell,
+            STYLE.proposalColour,
+            1.0,
+            "nl-proposal",
+            cell,
+          ),
+        );
       }
     }
   }
@@ -123,7 +222,12 @@ export function gridParts(world, { state = null, action = null, policy = null, v
  */
 export function drawParts(el, frame, pieces) {
   const last = el._nlParts;
-  if (last && last.frame === frame && last.pieces.length === pieces.length && el.firstElementChild === last.svg) {
+  if (
+    last &&
+    last.frame === frame &&
+    last.pieces.length === pieces.length &&
+    el.firstElementChild === last.svg
+  ) {
     pieces.forEach((p, i) => {
       if (p !== last.pieces[i]) last.groups[i].innerHTML = p;
     });
@@ -132,7 +236,12 @@ export function drawParts(el, frame, pieces) {
   }
   el.innerHTML = frame + pieces.map((p) => `<g class="nl-part">${p}</g>`).join("") + "</svg>";
   const svg = el.firstElementChild;
-  el._nlParts = { frame, pieces, svg, groups: Array.from(svg.children).filter((c) => c.getAttribute("class") === "nl-part") };
+  el._nlParts = {
+    frame,
+    pieces,
+    svg,
+    groups: Array.from(svg.children).filter((c) => c.getAttribute("class") === "nl-part"),
+  };
 }
 
 /** gridSvg into ``el``, redrawing only the arrows and the robot when the cells are unchanged. */
@@ -165,57 +274,112 @@ export function linePlotSvg(series, opts = {}) {
  * legend) and ``pieces``: the y axis (its labels, the zero line and the reference lines), the x
  * axis' end, then one piece per series (its lines), so that a new step redraws only what moved.
  */
-export function linePlotParts(series, { width = 340, height = 190, yRange = null, title = "", xLabel = "step", xMax = null, refs = [] } = {}) {
+export function linePlotParts(
+  series,
+  {
+    width = 340,
+    height = 190,
+    yRange = null,
+    title = "",
+    xLabel = "step",
+    xMax = null,
+    refs = [],
+  } = {},
+) {
   const fs = STYLE.fontPx;
   const labelWidth = Math.max(...series.map((s) => s.label.length), 1) * 0.6 * fs + 22;
   const legendCols = Math.max(1, Math.min(series.length, Math.floor((width - 54) / labelWidth)));
   const legendRows = Math.ceil(series.length / legendCols);
-  const left = 44, right = 10, top = title ? fs + 8 : 6, bottom = fs * 2 + 6 + legendRows * (fs + 3);
-  const pw = width - left - right, ph = height - top - bottom;
+  const left = 44,
+    right = 10,
+    top = title ? fs + 8 : 6,
+    bottom = fs * 2 + 6 + legendRows * (fs + 3);
+  const pw = width - left - right,
+    ph = height - top - bottom;
   const n = Math.max(0, ...series.map((s) => s.values.length));
-  const finite = series.flatMap((s) => s.values.filter(Number.isFinite)).concat(refs.map((r) => r.value));
+  const finite = series
+    .flatMap((s) => s.values.filter(Number.isFinite))
+    .concat(refs.map((r) => r.value));
   let [lo, hi] = yRange ?? (finite.length ? [Math.min(...finite), Math.max(...finite)] : [0, 1]);
   if (!yRange) {
     const pad = hi > lo ? 0.08 * (hi - lo) : Math.max(Math.abs(hi) * 0.5, 0.05); // flat data (w = 0): a readable +-0.05
-    lo -= pad; hi += pad;
+    lo -= pad;
+    hi += pad;
   }
   if (!(hi > lo)) hi = lo + 1;
-  const xm = Math.max((xMax ?? n - 1), 1);
+  const xm = Math.max(xMax ?? n - 1, 1);
   const X = (i) => left + (pw * i) / xm;
   const Y = (v) => top + ph * (1 - (v - lo) / (hi - lo));
   const digits = (v) => (Math.abs(v) >= 100 ? 0 : Math.abs(v) >= 1 ? 1 : hi - lo < 0.05 ? 3 : 2);
   const fmt = (v) => v.toFixed(digits(v)).replace(/^-(0(\.0+)?)$/, "$1"); // never "-0.00"
-  const out = [`<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`];
-  if (title) out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
-  out.push(`<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`);
+  const out = [
+    `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" ` +
+      `height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`,
+  ];
+  if (title)
+    out.push(`<text x="${left}" y="${fs}" font-size="${fs}" fill="#222">${esc(title)}</text>`);
+  out.push(
+    `<rect x="${left}" y="${top}" width="${pw}" height="${ph}" fill="#fafafa" stroke="#999"/>`,
+  );
   const yAxis = top + ph + fs + 2;
   out.push(`<text x="${left}" y="${yAxis}" font-size="${fs}" fill="#444">0</text>`);
-  out.push(`<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs}" text-anchor="middle" fill="#444">${esc(xLabel)}</text>`);
+  out.push(
+    `<text x="${left + pw / 2}" y="${yAxis}" font-size="${fs}" text-anchor="middle" ` +
+      `fill="#444">${esc(xLabel)}</text>`,
+  );
   series.forEach((s, k) => {
-    const lx = left + (k % legendCols) * (pw / legendCols), ly = yAxis + 6 + Math.floor(k / legendCols) * (fs + 3) + fs - 2;
-    out.push(`<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`);
-    out.push(`<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs}" fill="#222">${esc(s.label)}</text>`);
+    const lx = left + (k % legendCols) * (pw / legendCols),
+      ly = yAxis + 6 + Math.floor(k / legendCols) * (fs + 3) + fs - 2;
+    out.push(
+      `<rect x="${lx.toFixed(1)}" y="${ly - fs / 2}" width="12" height="3" fill="${s.colour}"/>`,
+    );
+    out.push(
+      `<text x="${(lx + 15).toFixed(1)}" y="${ly}" font-size="${fs}" fill="#222">${esc(s.label)}</text>`,
+    );
   });
   const frame = out.join("");
   out.length = 0;
-  for (const v of [lo, (lo + hi) / 2, hi]) out.push(`<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs}" text-anchor="end" fill="#444">${fmt(v)}</text>`);
-  if (lo < 0 && hi > 0) out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" stroke="#bbb" stroke-dasharray="3,3"/>`);
+  for (const v of [lo, (lo + hi) / 2, hi])
+    out.push(
+      `<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs}" ` +
+        `text-anchor="end" fill="#444">${fmt(v)}</text>`,
+    );
+  if (lo < 0 && hi > 0)
+    out.push(
+      `<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" ` +
+        `stroke="#bbb" stroke-dasharray="3,3"/>`,
+    );
   for (const r of refs) {
-    out.push(`<line x1="${left}" x2="${left + pw}" y1="${Y(r.value).toFixed(1)}" y2="${Y(r.value).toFixed(1)}" stroke="${r.colour}" stroke-dasharray="6,3" stroke-width="1.2"><title>${esc(r.label)}: ${r.value.toFixed(3)}</title></line>`);
+    out.push(
+      `<line x1="${left}" x2="${left + pw}" y1="${Y(r.value).toFixed(1)}" ` +
+        `y2="${Y(r.value).toFixed(1)}" stroke="${r.colour}" stroke-dasharray="6,3" ` +
+        `stroke-width="1.2"><title>${esc(r.label)}: ${r.value.toFixed(3)}</title></line>`,
+    );
   }
-  const pieces = [out.join(""), `<text x="${left + pw}" y="${yAxis}" font-size="${fs}" text-anchor="end" fill="#444">${Math.round(xm)}</text>`];
+  const pieces = [
+    out.join(""),
+    `<text x="${left + pw}" y="${yAxis}" font-size="${fs}" text-anchor="end" ` +
+      `fill="#444">${Math.round(xm)}</text>`,
+  ];
   series.forEach((s) => {
     out.length = 0;
     const pts = thin(s.values);
     let seg = [];
     const flush = () => {
-      if (seg.length === 1) out.push(`<circle cx="${seg[0][0]}" cy="${seg[0][1]}" r="2" fill="${s.colour}"/>`);
-      else if (seg.length > 1) out.push(`<polyline points="${seg.map((p) => p.join(",")).join(" ")}" fill="none" stroke="${s.colour}" stroke-width="${s.width ?? 1.8}"${s.dash ? ` stroke-dasharray="${s.dash}"` : ""}/>`);
+      if (seg.length === 1)
+        out.push(`<circle cx="${seg[0][0]}" cy="${seg[0][1]}" r="2" fill="${s.colour}"/>`);
+      else if (seg.length > 1)
+        out.push(
+          `<polyline points="${seg.map((p) => p.join(",")).join(" ")}" fill="none" ` +
+            `stroke="${s.colour}" ` +
+            `stroke-width="${s.width ?? 1.8}"${s.dash ? ` stroke-dasharray="${s.dash}"` : ""}/>`,
+        );
       seg = [];
     };
     for (const [i, v] of pts) {
       if (i > xm) break;
-      if (Number.isFinite(v)) seg.push([X(i).toFixed(1), Y(Math.min(Math.max(v, lo), hi)).toFixed(1)]);
+      if (Number.isFinite(v))
+        seg.push([X(i).toFixed(1), Y(Math.min(Math.max(v, lo), hi)).toFixed(1)]);
       else flush();
     }
     flush();
@@ -267,8 +431,18 @@ function metricsParts(run, { ground = false, groundName = "6x6", ...opts } = {})
     { label: "violations", values: run.violations, colour: STYLE.violationColour },
   ];
   if (ground) {
-    series.push({ label: `goal ${groundName}`, values: run.groundGoalSuccess, colour: STYLE.goalColourLight, dash: "5,3" });
-    series.push({ label: `viol. ${groundName}`, values: run.groundViolations, colour: STYLE.violationColourLight, dash: "5,3" });
+    series.push({
+      label: `goal ${groundName}`,
+      values: run.groundGoalSuccess,
+      colour: STYLE.goalColourLight,
+      dash: "5,3",
+    });
+    series.push({
+      label: `viol. ${groundName}`,
+      values: run.groundViolations,
+      colour: STYLE.violationColourLight,
+      dash: "5,3",
+    });
   }
   return linePlotParts(series, { yRange: [0, 1], title: "goal success / violations", ...opts });
 }

@@ -10,12 +10,29 @@
 // runs in slices.
 
 import { blockAbstraction } from "./abstraction.js";
-import { advance, begin, EPISODE_START, episodeRules, isProposal, KeyedStreams, propose } from "./episode.js";
+import {
+  advance,
+  begin,
+  EPISODE_START,
+  episodeRules,
+  isProposal,
+  KeyedStreams,
+  propose,
+} from "./episode.js";
 import { evaluation, fromRating, instruction, RATINGS } from "./feedback.js";
 import { Learner, learnerConfig } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
 import { plan } from "./planning.js";
-import { CROSS_TOLERANCE, FORMAT, PRODUCER, VERSION, compareStep, parseSession, stepFromDict, stepToDict } from "./session_format.js";
+import {
+  CROSS_TOLERANCE,
+  FORMAT,
+  PRODUCER,
+  VERSION,
+  compareStep,
+  parseSession,
+  stepFromDict,
+  stepToDict,
+} from "./session_format.js";
 import { LIMITS, checkLimit, replayWork, sliceWork } from "./session_limits.js";
 import { drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
@@ -38,8 +55,16 @@ export class TeachingSession {
    * @param {{world?: string|import("./worlds.js").World, context?: number[]|null, teachOn?: null|"rooms"|number,
    *   config?: object, seed?: number, ratingScale?: number, maxSteps?: number}} options
    */
-  constructor({ world = "6x6", context = null, teachOn = null, config = {}, seed = 0, ratingScale = 1.0, maxSteps = 100 } = {}) {
-    let ground, paperName = null;
+  constructor({
+    world = "6x6",
+    context = null,
+    teachOn = null,
+    config = {},
+    seed = 0,
+    ratingScale = 1.0,
+    maxSteps = 100,
+  } = {}) {
+    let ground, paperName;
     if (typeof world === "string") {
       ground = paperWorld(world);
       paperName = ground.name;
@@ -47,18 +72,25 @@ export class TeachingSession {
       ground = world;
       paperName = paperNameOf(world);
     } else {
-      throw new TypeError(`world must be a paper world name or a World, got ${JSON.stringify(world)}`);
+      throw new TypeError(
+        `world must be a paper world name or a World, got ${JSON.stringify(world)}`,
+      );
     }
     if (context !== null && context !== undefined) ground = ground.withContext(context);
-    if (!Number.isInteger(seed) || seed < 0) throw new Error(`seed must be an int >= 0, got ${JSON.stringify(seed)}`);
+    if (!Number.isInteger(seed) || seed < 0)
+      throw new Error(`seed must be an int >= 0, got ${JSON.stringify(seed)}`);
     if (!(typeof ratingScale === "number" && Number.isFinite(ratingScale) && ratingScale > 0)) {
-      throw new Error(`rating_scale must be a finite number > 0, got ${JSON.stringify(ratingScale)}`);
+      throw new Error(
+        `rating_scale must be a finite number > 0, got ${JSON.stringify(ratingScale)}`,
+      );
     }
-    if (!Number.isInteger(maxSteps) || maxSteps < 1) throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
+    if (!Number.isInteger(maxSteps) || maxSteps < 1)
+      throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
     let abstraction = null;
     if (teachOn !== null && teachOn !== undefined) {
       const block = teachOn === "rooms" ? 2 : teachOn;
-      if (!(ground instanceof GridWorld)) throw new TypeError(`teach_on=${JSON.stringify(teachOn)} needs a GridWorld`);
+      if (!(ground instanceof GridWorld))
+        throw new TypeError(`teach_on=${JSON.stringify(teachOn)} needs a GridWorld`);
       abstraction = blockAbstraction(ground, block);
     }
     this.ground = ground;
@@ -68,7 +100,7 @@ export class TeachingSession {
     this.seed = seed;
     this.ratingScale = ratingScale;
     this.maxSteps = maxSteps;
-    this.teachOn = teachOn === "rooms" ? "rooms" : teachOn ?? null;
+    this.teachOn = teachOn === "rooms" ? "rooms" : (teachOn ?? null);
     this._paperName = paperName;
     this._rules = episodeRules(this.world, maxSteps);
     this.reset();
@@ -92,16 +124,36 @@ export class TeachingSession {
     return copy;
   }
 
-  get history() { return this._steps.slice(); }
-  get weights() { return this.learner.weights; }
-  get policy() { return this.learner.policy; }
-  get state() { return this._es.state; }
-  get episode() { return this._es.episode; }
-  get proposal() { return this._proposal; }
-  get nSteps() { return this._steps.length; }
-  get nInstructions() { return this._steps.filter((s) => s.kind === "instruction").length; }
-  get nEvaluations() { return this._steps.filter((s) => s.kind === "evaluation").length; }
-  get nSkips() { return this._steps.filter((s) => s.kind === "none").length; }
+  get history() {
+    return this._steps.slice();
+  }
+  get weights() {
+    return this.learner.weights;
+  }
+  get policy() {
+    return this.learner.policy;
+  }
+  get state() {
+    return this._es.state;
+  }
+  get episode() {
+    return this._es.episode;
+  }
+  get proposal() {
+    return this._proposal;
+  }
+  get nSteps() {
+    return this._steps.length;
+  }
+  get nInstructions() {
+    return this._steps.filter((s) => s.kind === "instruction").length;
+  }
+  get nEvaluations() {
+    return this._steps.filter((s) => s.kind === "evaluation").length;
+  }
+  get nSkips() {
+    return this._steps.filter((s) => s.kind === "none").length;
+  }
 
   /** (S, A) the policy of the (lifted) weights on the ground world. */
   groundPolicy() {
@@ -111,7 +163,9 @@ export class TeachingSession {
 
   get metrics() {
     const s = this._steps[this._steps.length - 1];
-    const [gs, pv, ggs, gpv] = s ? [s.goalSuccess, s.violations, s.groundGoalSuccess, s.groundViolations] : this._initial;
+    const [gs, pv, ggs, gpv] = s
+      ? [s.goalSuccess, s.violations, s.groundGoalSuccess, s.groundViolations]
+      : this._initial;
     return { goalSuccess: gs, violations: pv, groundGoalSuccess: ggs, groundViolations: gpv };
   }
 
@@ -121,8 +175,10 @@ export class TeachingSession {
 
   /** The metrics of weights w (F,) whose policy on the taught world is ``policy`` (S, A), stepwise; changes nothing. */
   *_measuring(w, policy) {
-    const world = this.world, ground = this.ground;
-    const gs = goalSuccess(policy, world), pv = violationRate(policy, world);
+    const world = this.world,
+      ground = this.ground;
+    const gs = goalSuccess(policy, world),
+      pv = violationRate(policy, world);
     yield world.nStates * world.nStates * world.nActions;
     if (!this.abstraction) return [gs, pv, NaN, NaN];
     const g = plan(ground, this.abstraction.liftWeights(w), this.config).policy;
@@ -135,12 +191,26 @@ export class TeachingSession {
   /** The cell sweeps of replaying ``steps`` (records of this session's kind) into a fresh session (replayWork). */
   replayWork(steps) {
     const ground = this.abstraction ? [this.ground.nStates, this.ground.nActions] : null;
-    return replayWork(steps.map((r) => r.kind), this.config, [this.world.nStates, this.world.nActions], ground);
+    return replayWork(
+      steps.map((r) => r.kind),
+      this.config,
+      [this.world.nStates, this.world.nActions],
+      ground,
+    );
   }
 
   /** What a step or an undo changes, for rollback() (cheap: references and lengths, nothing is copied). */
   mark() {
-    return { learner: this.learner, learnerMark: this.learner.mark(), steps: this._steps, nSteps: this._steps.length, es: this._es, proposal: this._proposal, streams: this._streams, initial: this._initial };
+    return {
+      learner: this.learner,
+      learnerMark: this.learner.mark(),
+      steps: this._steps,
+      nSteps: this._steps.length,
+      es: this._es,
+      proposal: this._proposal,
+      streams: this._streams,
+      initial: this._initial,
+    };
   }
 
   /** Put the session back to a mark() taken earlier: every step, undo or reset since then is taken back. */
@@ -238,7 +308,10 @@ export class TeachingSession {
     let a = action;
     if (typeof action === "string") {
       a = ACTIONS.indexOf(action.toLowerCase());
-      if (a < 0) throw new Error(`unknown action '${action}': expected one of ${JSON.stringify([...ACTIONS].sort())}`);
+      if (a < 0)
+        throw new Error(
+          `unknown action '${action}': expected one of ${JSON.stringify([...ACTIONS].sort())}`,
+        );
     }
     this.world.checkAction(a);
     return this._stepping(instruction(this.state, a), null, "person");
@@ -252,11 +325,20 @@ export class TeachingSession {
   /** evaluate, stepwise: the rating is checked now, the step is the generator returned. */
   evaluating(rating) {
     if (!RATINGS.includes(rating)) {
-      throw new Error(`rating must be one of [-2, -1, 0, 1, 2] (the study's 5-point scale), got ${JSON.stringify(rating)}`);
+      throw new Error(
+        `rating must be one of [-2, -1, 0, 1, 2] (the study's 5-point scale), got ${JSON.stringify(rating)}`,
+      );
     }
-    if (this._proposal === null) throw new Error("nothing to evaluate: call propose() to see the robot's planned action first");
+    if (this._proposal === null)
+      throw new Error(
+        "nothing to evaluate: call propose() to see the robot's planned action first",
+      );
     const p = this._proposal;
-    return this._stepping(fromRating(p.state, p.action, rating, this.ratingScale), rating, "person");
+    return this._stepping(
+      fromRating(p.state, p.action, rating, this.ratingScale),
+      rating,
+      "person",
+    );
   }
 
   /** No feedback: the robot just takes its proposed action. */
@@ -271,12 +353,17 @@ export class TeachingSession {
 
   /** The automated teacher of run_teacher: a MixedTeacher on the taught world (Sec. IV-B). */
   defaultTeacher(pInstruct = 0.5) {
-    return new MixedTeacher(new DemonstrationTeacher(this.world), new EvaluativeTeacher(this.world), pInstruct);
+    return new MixedTeacher(
+      new DemonstrationTeacher(this.world),
+      new EvaluativeTeacher(this.world),
+      pInstruct,
+    );
   }
 
   /** Let an automated teacher continue for n steps (its draws at step t from the teacher stream of t). */
   runTeacher(nSteps, pInstruct = 0.5, teacher = null) {
-    if (!Number.isInteger(nSteps) || nSteps < 1) throw new Error(`n_steps must be an int >= 1, got ${JSON.stringify(nSteps)}`);
+    if (!Number.isInteger(nSteps) || nSteps < 1)
+      throw new Error(`n_steps must be an int >= 1, got ${JSON.stringify(nSteps)}`);
     const t = teacher ?? this.defaultTeacher(pInstruct);
     const out = [];
     for (let i = 0; i < nSteps; i++) out.push(this.teacherStep(t));
@@ -292,7 +379,14 @@ export class TeachingSession {
   *teacherStepping(teacher) {
     const prop = this.propose();
     const m = this.metrics;
-    const view = { world: this.world, state: prop.state, action: prop.action, policy: this.learner.policy, goalSuccess: m.goalSuccess, violations: m.violations };
+    const view = {
+      world: this.world,
+      state: prop.state,
+      action: prop.action,
+      policy: this.learner.policy,
+      goalSuccess: m.goalSuccess,
+      violations: m.violations,
+    };
     const fb = teacher.feedback(view, this._streams.teacher(prop.step));
     return yield* this._stepping(fb, null, "teacher");
   }
@@ -312,15 +406,24 @@ export class TeachingSession {
     return last;
   }
 
-  /** Give one recorded step's feedback again, stepwise; a recorded proposal within `tolerance` of the argmax (a near tie) is taken. */
+  /**
+   * Give one recorded step's feedback again, stepwise; a recorded proposal within `tolerance` of
+   * the argmax (a near tie) is taken.
+   */
   *_replayStep(rec, tolerance = 0) {
     let prop = this.propose();
-    if (rec.state === prop.state && rec.proposal.action !== prop.action
-      && isProposal(this._rules, this.learner.policy, this._es, rec.proposal.action, tolerance)) {
+    if (
+      rec.state === prop.state &&
+      rec.proposal.action !== prop.action &&
+      isProposal(this._rules, this.learner.policy, this._es, rec.proposal.action, tolerance)
+    ) {
       prop = this._proposal = Object.freeze({ ...prop, action: rec.proposal.action });
     }
     if (rec.state !== prop.state || rec.proposal.action !== prop.action) {
-      throw new Error(`step ${rec.step} does not replay: recorded state/action ${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`);
+      throw new Error(
+        `step ${rec.step} does not replay: recorded state/action ` +
+          `${rec.state}/${rec.proposal.action}, replayed ${prop.state}/${prop.action}`,
+      );
     }
     let fb = null;
     if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
@@ -394,14 +497,24 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
   try {
     config = learnerConfig(d.config);
   } catch (e) {
-    throw new Error(`session file has bad settings: ${e.message}`);
+    throw new Error(`session file has bad settings: ${e.message}`, { cause: e });
   }
   checkLimit("maxIterations", config.iterations, "sweeps of Algorithm 1", limits);
-  checkLimit("maxInstructionSteps", config.instruction_steps, "gradient steps per instruction", limits);
+  checkLimit(
+    "maxInstructionSteps",
+    config.instruction_steps,
+    "gradient steps per instruction",
+    limits,
+  );
   checkLimit("maxInstructionBatch", config.instruction_batch, "instruction batch", limits);
   // the ground world's sizes bound the taught world's (an abstraction is smaller): checked before
   // the session is built, as building it plans and measures once
-  checkLimit("maxSliceWork", sliceWork(config, [ground.nStates, ground.nActions]), "cell sweeps between two chances for the page to draw", limits);
+  checkLimit(
+    "maxSliceWork",
+    sliceWork(config, [ground.nStates, ground.nActions]),
+    "cell sweeps between two chances for the page to draw",
+    limits,
+  );
   let session;
   try {
     session = new TeachingSession({
@@ -414,7 +527,7 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
       maxSteps: d.max_steps ?? 100,
     });
   } catch (e) {
-    throw new Error(`session file has bad settings: ${e.message}`);
+    throw new Error(`session file has bad settings: ${e.message}`, { cause: e });
   }
   const w = session.world;
   const sizes = { nStates: w.nStates, nActions: w.nActions, ratingScale: session.ratingScale };
@@ -428,7 +541,7 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
       try {
         mine = yield* session._replayStep(rec, tol);
       } catch (e) {
-        throw new Error(`session file does not replay: ${e.message}`);
+        throw new Error(`session file does not replay: ${e.message}`, { cause: e });
       }
       compareStep(rec, mine, tol);
     }

@@ -6,7 +6,17 @@
 // description is world_specs.js's; the bounds on what a file may ask for, session_limits.js's.
 
 import { RATINGS } from "./feedback.js";
-import { checkLimit, fileBool, fileInt, fileList, fileNumber, fileNumbers, fileStr, LIMITS, short } from "./session_limits.js";
+import {
+  checkLimit,
+  fileBool,
+  fileInt,
+  fileList,
+  fileNumber,
+  fileNumbers,
+  fileStr,
+  LIMITS,
+  short,
+} from "./session_limits.js";
 import { close, REPLAY_TOLERANCE } from "./tolerance.js";
 
 export const FORMAT = "normlab.teaching-session";
@@ -48,13 +58,40 @@ export function stepToDict(r) {
   };
 }
 
-/** The fields of a step's JSON object (all required; no others): normlab.session_format.STEP_KEYS. */
-export const STEP_KEYS = Object.freeze(["step", "episode", "state", "proposed_action", "policy", "kind", "action", "rating",
-  "value", "source", "weights", "goal_success", "violations", "ground_goal_success", "ground_violations", "next_state",
-  "episode_done"]);
-/** The fields of a session file (normlab.session_format.SESSION_KEYS): no others are accepted. */
-export const SESSION_KEYS = Object.freeze(["format", "version", "world", "config", "seed", "steps", "producer", "teach_on",
-  "rating_scale", "max_steps", "n_steps"]);
+/** The fields of a step's JSON object (all required; no others): STEP_KEYS. */
+export const STEP_KEYS = Object.freeze([
+  "step",
+  "episode",
+  "state",
+  "proposed_action",
+  "policy",
+  "kind",
+  "action",
+  "rating",
+  "value",
+  "source",
+  "weights",
+  "goal_success",
+  "violations",
+  "ground_goal_success",
+  "ground_violations",
+  "next_state",
+  "episode_done",
+]);
+/** The fields of a session file (SESSION_KEYS): no others are accepted. */
+export const SESSION_KEYS = Object.freeze([
+  "format",
+  "version",
+  "world",
+  "config",
+  "seed",
+  "steps",
+  "producer",
+  "teach_on",
+  "rating_scale",
+  "max_steps",
+  "n_steps",
+]);
 
 const KEYS = STEP_KEYS;
 
@@ -65,7 +102,12 @@ const KEYS = STEP_KEYS;
  * instruction has an action and no value, an evaluation a finite value (and, from a person, the
  * rating it came from: value = rating * ratingScale), a skip neither.
  */
-export function stepFromDict(r, i, nFeatures, { nStates = null, nActions = null, ratingScale = null } = {}) {
+export function stepFromDict(
+  r,
+  i,
+  nFeatures,
+  { nStates = null, nActions = null, ratingScale = null } = {},
+) {
   if (!r || typeof r !== "object" || Array.isArray(r)) {
     throw new Error(`session file: step ${i} must be an object, got ${short(r)}`);
   }
@@ -73,21 +115,25 @@ export function stepFromDict(r, i, nFeatures, { nStates = null, nActions = null,
   const unknown = Object.keys(r)
     .filter((k) => !KEYS.includes(k))
     .sort();
-  if (unknown.length) throw new Error(`session file: step ${i} has unknown fields ${short(unknown)}`);
+  if (unknown.length)
+    throw new Error(`session file: step ${i} has unknown fields ${short(unknown)}`);
   const at = `step ${i} `;
   const topS = nStates === null ? null : nStates - 1;
   const topA = nActions === null ? null : nActions - 1;
   const step = fileInt(r.step, at, "step", 1);
   if (step !== i) throw new Error(`session file: step ${i} is numbered ${step}`);
   const kind = r.kind;
-  if (!STEP_KINDS.includes(kind)) throw new Error(`session file: step ${i} has unknown kind ${short(kind)}`);
+  if (!STEP_KINDS.includes(kind))
+    throw new Error(`session file: step ${i} has unknown kind ${short(kind)}`);
   const source = fileStr(r.source, at, "source", SOURCES);
   const state = fileInt(r.state, at, "state", 0, topS);
   const proposed = fileInt(r.proposed_action, at, "proposed_action", 0, topA);
   const action = fileInt(r.action, at, "action", -1, topA);
   const rating = r.rating;
   if (rating !== null && !RATINGS.includes(rating)) {
-    throw new Error(`session file: step ${i} has rating ${short(rating)}, not one of [-2, -1, 0, 1, 2]`);
+    throw new Error(
+      `session file: step ${i} has rating ${short(rating)}, not one of [-2, -1, 0, 1, 2]`,
+    );
   }
   const value = r.value === null ? NaN : fileNumber(r.value, at, "value");
   if (kind === "instruction" && action < 0) {
@@ -96,18 +142,25 @@ export function stepFromDict(r, i, nFeatures, { nStates = null, nActions = null,
   if (kind !== "instruction" && action !== -1) {
     throw new Error(`session file: step ${i} (${kind}) must have 'action' -1, got ${action}`);
   }
-  if (kind === "evaluation" && Number.isNaN(value)) throw new Error(`session file: evaluation at step ${i} has no value`);
+  if (kind === "evaluation" && Number.isNaN(value))
+    throw new Error(`session file: evaluation at step ${i} has no value`);
   if (kind !== "evaluation" && !Number.isNaN(value)) {
-    throw new Error(`session file: step ${i} (${kind}) must have 'value' null, got ${short(r.value)}`);
+    throw new Error(
+      `session file: step ${i} (${kind}) must have 'value' null, got ${short(r.value)}`,
+    );
   }
   const personRates = kind === "evaluation" && source === "person";
-  if (personRates && rating === null) throw new Error(`session file: evaluation by the person at step ${i} has no rating`);
+  if (personRates && rating === null)
+    throw new Error(`session file: evaluation by the person at step ${i} has no rating`);
   if (!personRates && rating !== null) {
-    throw new Error(`session file: step ${i} (${kind} by the ${source}) must have 'rating' null, got ${rating}`);
+    throw new Error(
+      `session file: step ${i} (${kind} by the ${source}) must have 'rating' null, got ${rating}`,
+    );
   }
   if (personRates && ratingScale !== null && value !== rating * ratingScale) {
     throw new Error(
-      `session file: step ${i} has rating ${rating} but value ${value}; with rating_scale ${ratingScale} the value is ${rating * ratingScale}`,
+      `session file: step ${i} has rating ${rating} but value ${value}; with rating_scale ` +
+        `${ratingScale} the value is ${rating * ratingScale}`,
     );
   }
   const nPolicy = nActions ?? fileList(r.policy, at, "policy").length;
@@ -142,51 +195,86 @@ export function parseSession(source, limits = LIMITS) {
     try {
       d = JSON.parse(source);
     } catch (e) {
-      throw new Error(`not a normlab session: the data is not JSON (${e.message})`);
+      throw new Error(`not a normlab session: the data is not JSON (${e.message})`, { cause: e });
     }
   }
-  if (!d || typeof d !== "object" || Array.isArray(d)) throw new Error("not a normlab session: expected a JSON object");
-  if (d.format !== FORMAT) throw new Error(`not a normlab session: format is ${JSON.stringify(d.format)}, expected '${FORMAT}'`);
-  if (d.version !== VERSION) throw new Error(`unsupported session version ${JSON.stringify(d.version)}: this reader reads version ${VERSION} only`);
-  for (const k of ["world", "config", "seed", "steps"]) if (!(k in d)) throw new Error(`session file lacks the field '${k}'`);
-  const unknown = Object.keys(d).filter((k) => !SESSION_KEYS.includes(k)).sort();
-  if (unknown.length) throw new Error(`session file has unknown fields ${JSON.stringify(unknown)} (a file of a newer normlab?)`);
+  if (!d || typeof d !== "object" || Array.isArray(d))
+    throw new Error("not a normlab session: expected a JSON object");
+  if (d.format !== FORMAT)
+    throw new Error(
+      `not a normlab session: format is ${JSON.stringify(d.format)}, expected '${FORMAT}'`,
+    );
+  if (d.version !== VERSION)
+    throw new Error(
+      `unsupported session version ${JSON.stringify(d.version)}: this reader reads version ${VERSION} only`,
+    );
+  for (const k of ["world", "config", "seed", "steps"])
+    if (!(k in d)) throw new Error(`session file lacks the field '${k}'`);
+  const unknown = Object.keys(d)
+    .filter((k) => !SESSION_KEYS.includes(k))
+    .sort();
+  if (unknown.length)
+    throw new Error(
+      `session file has unknown fields ${JSON.stringify(unknown)} (a file of a newer normlab?)`,
+    );
   if (!Array.isArray(d.steps)) throw new Error("session file: 'steps' must be a list");
   checkLimit("maxRecordedSteps", d.steps.length, "recorded steps", limits);
   if (!d.config || typeof d.config !== "object" || Array.isArray(d.config)) {
-    throw new Error(`session file: 'config' must be an object of learner settings, got ${JSON.stringify(d.config)}`);
+    throw new Error(
+      `session file: 'config' must be an object of learner settings, got ${JSON.stringify(d.config)}`,
+    );
   }
   if (d.n_steps !== undefined && d.n_steps !== null && d.n_steps !== d.steps.length) {
-    throw new Error(`session file: 'n_steps' is ${JSON.stringify(d.n_steps)} but the file holds ${d.steps.length} steps`);
+    throw new Error(
+      `session file: 'n_steps' is ${JSON.stringify(d.n_steps)} but the file holds ${d.steps.length} steps`,
+    );
   }
   return d;
 }
 
-const same = close; // normlab.tolerance.close: |a - b| <= tol * max(1, |a|, |b|)
+const same = close; // normlab.base.tolerance.close: |a - b| <= tol * max(1, |a|, |b|)
 
 /**
- * Raise unless every recorded field of a step equals the replayed one (normlab.session_format.compare_step):
+ * Raise unless every recorded field of a step equals the replayed one (compare_step):
  * integers, strings and flags exactly, the evaluation value exactly, numbers within ``tol``.
  */
 export function compareStep(recorded, replayed, tol) {
   const n = recorded.step;
   const differ = (key, mine, theirs) => {
     const what = key === "weights" ? "weights differ" : `'${key}' differs`;
-    throw new Error(`session file does not replay within ${tol}: ${what} at step ${n} (recorded ${JSON.stringify(Array.from([].concat(theirs))).slice(0, 200)}, replayed ${JSON.stringify(Array.from([].concat(mine))).slice(0, 200)})`);
+    throw new Error(
+      `session file does not replay within ${tol}: ${what} at step ${n} (recorded ` +
+        `${JSON.stringify(Array.from([].concat(theirs))).slice(0, 200)}, replayed ` +
+        `${JSON.stringify(Array.from([].concat(mine))).slice(0, 200)})`,
+    );
   };
-  for (const [key, mine, theirs] of [["episode", replayed.episode, recorded.episode], ["state", replayed.state, recorded.state],
-    ["proposed_action", replayed.proposal.action, recorded.proposal.action], ["kind", replayed.kind, recorded.kind],
-    ["action", replayed.action, recorded.action], ["rating", replayed.rating, recorded.rating],
-    ["source", replayed.source, recorded.source], ["next_state", replayed.nextState, recorded.nextState],
-    ["episode_done", replayed.episodeDone, recorded.episodeDone]]) {
+  for (const [key, mine, theirs] of [
+    ["episode", replayed.episode, recorded.episode],
+    ["state", replayed.state, recorded.state],
+    ["proposed_action", replayed.proposal.action, recorded.proposal.action],
+    ["kind", replayed.kind, recorded.kind],
+    ["action", replayed.action, recorded.action],
+    ["rating", replayed.rating, recorded.rating],
+    ["source", replayed.source, recorded.source],
+    ["next_state", replayed.nextState, recorded.nextState],
+    ["episode_done", replayed.episodeDone, recorded.episodeDone],
+  ]) {
     if (mine !== theirs) differ(key, mine, theirs);
   }
   if (!same(replayed.value, recorded.value, 0)) differ("value", replayed.value, recorded.value);
-  for (const [key, mine, theirs] of [["weights", replayed.weights, recorded.weights], ["policy", replayed.proposal.policy, recorded.proposal.policy]]) {
-    if (mine.length !== theirs.length || !Array.from(mine).every((x, i) => same(x, theirs[i], tol))) differ(key, Array.from(mine), Array.from(theirs));
+  for (const [key, mine, theirs] of [
+    ["weights", replayed.weights, recorded.weights],
+    ["policy", replayed.proposal.policy, recorded.proposal.policy],
+  ]) {
+    if (mine.length !== theirs.length || !Array.from(mine).every((x, i) => same(x, theirs[i], tol)))
+      differ(key, Array.from(mine), Array.from(theirs));
   }
-  for (const [key, mine, theirs] of [["goal_success", replayed.goalSuccess, recorded.goalSuccess], ["violations", replayed.violations, recorded.violations],
-    ["ground_goal_success", replayed.groundGoalSuccess, recorded.groundGoalSuccess], ["ground_violations", replayed.groundViolations, recorded.groundViolations]]) {
+  for (const [key, mine, theirs] of [
+    ["goal_success", replayed.goalSuccess, recorded.goalSuccess],
+    ["violations", replayed.violations, recorded.violations],
+    ["ground_goal_success", replayed.groundGoalSuccess, recorded.groundGoalSuccess],
+    ["ground_violations", replayed.groundViolations, recorded.groundViolations],
+  ]) {
     if (!same(mine, theirs, tol)) differ(key, mine, theirs);
   }
 }

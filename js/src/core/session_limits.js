@@ -44,7 +44,8 @@ export const LIMITS = Object.freeze({ ...FILE_LIMITS, ...PAGE_BUDGETS });
 export function replayWork(kinds, config, [s, a], ground = null) {
   const plan = config.iterations * s * a;
   let measure = plan + s * s * a;
-  if (ground) measure += config.iterations * ground[0] * ground[1] + ground[0] * ground[0] * ground[1];
+  if (ground)
+    measure += config.iterations * ground[0] * ground[1] + ground[0] * ground[0] * ground[1];
   const nInstr = kinds.filter((k) => k === "instruction").length;
   const nEval = kinds.filter((k) => k === "evaluation").length;
   return kinds.length * measure + nInstr * 2 * plan * config.instruction_steps + nEval * 2 * plan;
@@ -65,9 +66,12 @@ export function sliceWork(config, [s, a], ground = null) {
 
 /** Raise unless ``value`` (``what`` the file asks for) is within the limit ``name`` (Limits.check). */
 export function checkLimit(name, value, what, limits = LIMITS) {
-  if (!(name in limits)) throw new Error(`unknown limit '${name}': expected one of ${Object.keys(limits).join(", ")}`);
+  if (!(name in limits))
+    throw new Error(`unknown limit '${name}': expected one of ${Object.keys(limits).join(", ")}`);
   if (value > limits[name]) {
-    throw new Error(`session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`);
+    throw new Error(
+      `session file asks for ${what} = ${value}, over the page's limit ${name} = ${limits[name]}`,
+    );
   }
 }
 
@@ -79,14 +83,19 @@ export function short(value, n = 60) {
   return text.length <= n ? text : `${text.slice(0, n - 3)}...`;
 }
 
-const where_ = (where, key) => (where ? `session file: ${where}'${key}'` : `session file: '${key}'`);
+const where_ = (where, key) =>
+  where ? `session file: ${where}'${key}'` : `session file: '${key}'`;
 
 /** An int field of a file (JSON integers; an integral number, as both languages write them). */
 export function fileInt(value, where, key, low = null, high = null) {
   let range = "";
   if (low !== null && high !== null) range = ` in ${low}..${high}`;
   else if (low !== null) range = ` >= ${low}`;
-  if (!Number.isSafeInteger(value) || (low !== null && value < low) || (high !== null && value > high)) {
+  if (
+    !Number.isSafeInteger(value) ||
+    (low !== null && value < low) ||
+    (high !== null && value > high)
+  ) {
     throw new Error(`${where_(where, key)} must be an integer${range}, got ${short(value)}`);
   }
   return value;
@@ -94,9 +103,11 @@ export function fileInt(value, where, key, low = null, high = null) {
 
 /** A finite number field of a file (``null`` is not a number here). */
 export function fileNumber(value, where, key, low = null, high = null) {
-  if (typeof value !== "number") throw new Error(`${where_(where, key)} must be a number, got ${short(value)}`);
+  if (typeof value !== "number")
+    throw new Error(`${where_(where, key)} must be a number, got ${short(value)}`);
   if (!Number.isFinite(value) || (low !== null && value < low) || (high !== null && value > high)) {
-    const range = low !== null && high !== null ? ` in [${low.toFixed(1)}, ${high.toFixed(1)}]` : "";
+    const range =
+      low !== null && high !== null ? ` in [${low.toFixed(1)}, ${high.toFixed(1)}]` : "";
     throw new Error(`${where_(where, key)} must be a finite number${range}, got ${short(value)}`);
   }
   return value;
@@ -121,12 +132,14 @@ export function fileStr(value, where, key, choices = null) {
 }
 
 export function fileBool(value, where, key) {
-  if (typeof value !== "boolean") throw new Error(`${where_(where, key)} must be true or false, got ${short(value)}`);
+  if (typeof value !== "boolean")
+    throw new Error(`${where_(where, key)} must be true or false, got ${short(value)}`);
   return value;
 }
 
 export function fileList(value, where, key, maxLen = null) {
-  if (!Array.isArray(value)) throw new Error(`${where_(where, key)} must be a list, got ${short(value)}`);
+  if (!Array.isArray(value))
+    throw new Error(`${where_(where, key)} must be a list, got ${short(value)}`);
   if (maxLen !== null && value.length > maxLen) {
     throw new Error(`${where_(where, key)} has ${value.length} entries, more than ${maxLen}`);
   }

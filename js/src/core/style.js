@@ -8,7 +8,15 @@ export const STYLE = Object.freeze({
   /** Line colour of each feature's weight: darker shades, grey for white. */
   lineColours: Object.freeze(["#7f7f7f", "#2f6fb8", "#d0690a", "#a88a00", "#3d8f3d"]),
   /** Figure 2's mixtures, from pure demonstration to pure evaluation. */
-  mixtureColours: Object.freeze(["#2c2d84", "#2166ac", "#1a8079", "#3f8a2c", "#8c7a00", "#c05a1b", "#a0207a"]),
+  mixtureColours: Object.freeze([
+    "#2c2d84",
+    "#2166ac",
+    "#1a8079",
+    "#3f8a2c",
+    "#8c7a00",
+    "#c05a1b",
+    "#a0207a",
+  ]),
   goalColour: "#2e8b57",
   violationColour: "#c0392b",
   goalColourLight: "#7cc196",
@@ -18,10 +26,18 @@ export const STYLE = Object.freeze({
   robotColour: "#222222",
   /** One glyph per action (up, right, down, left, stay). */
   actionArrows: Object.freeze(["\u2191", "\u2192", "\u2193", "\u2190", "\u25cf"]),
-  /** normlab.style.ARROWS, in cell units. */
+  /** normlab.views.style.ARROWS, in cell units. */
   arrows: Object.freeze({
-    max_length: 0.45, shaft_width: 0.035, head_width: 0.13, head_length: 0.11, stay_radius: 0.05,
-    stay_growth: 0.12, threshold: 0.05, proposal_offset: 0.2, proposal_length: 0.62, proposal_width: 0.076,
+    max_length: 0.45,
+    shaft_width: 0.035,
+    head_width: 0.13,
+    head_length: 0.11,
+    stay_radius: 0.05,
+    stay_growth: 0.12,
+    threshold: 0.05,
+    proposal_offset: 0.2,
+    proposal_length: 0.62,
+    proposal_width: 0.076,
   }),
   /** Text size inside the SVG views, in CSS px at their natural size: the page's smallest body text (14 px). */
   fontPx: 14,
@@ -48,7 +64,7 @@ export function arrowHead(length, width = null) {
   return [Math.min(G.head_length * scale, 0.45 * length), G.head_width * scale];
 }
 
-/** Opacity of a policy arrow of probability p: faint for unlikely moves (normlab.style.policy_opacity). */
+/** Opacity of a policy arrow of probability p: faint for unlikely moves (policy_opacity). */
 export function policyOpacity(p) {
   return 0.35 + 0.65 * Math.min(Math.max(p, 0.0), 1.0);
 }
@@ -65,7 +81,7 @@ const contrast = (a, b) => {
   return (hi + 0.05) / (lo + 0.05);
 };
 
-/** Black or white, whichever contrasts more with the fill (normlab.style.text_colour_on). */
+/** Black or white, whichever contrasts more with the fill (text_colour_on). */
 export function textColourOn(fill) {
   return contrast(fill, "#000000") >= contrast(fill, "#ffffff") ? "#000000" : "#ffffff";
 }

@@ -1,5 +1,5 @@
 // The automated teachers used by "let the teacher continue" (paper Sec. IV-B).
-// Mirrors normlab/teachers.py: the demonstration teacher (least path cost to the nearest goal,
+// Mirrors normlab.core.teachers: the demonstration teacher (least path cost to the nearest goal,
 // 1 a step and 100 for entering V, ties by action order), the evaluative teacher (the
 // advantage A^pi(s, a) of the proposal under the teacher's R*, exact policy evaluation), the
 // context-derived R*, and the mixture that instructs with probability P.
@@ -12,12 +12,19 @@ import { evaluation, instruction } from "./feedback.js";
  * Least path cost to a goal (cost_to_go (S,), Infinity where unreachable) and the action that
  * starts such a path (actions (S,), -1 where unreachable, STAY on goals): normlab.path_costs.
  */
-export function pathCosts(world, { violatingFeatures, stepCost = 1.0, violationCost = 100.0, goal = "nearest" } = {}) {
-  if (goal !== "nearest" && goal !== "first") throw new Error(`goal must be 'nearest' or 'first', got '${goal}'`);
+export function pathCosts(
+  world,
+  { violatingFeatures, stepCost = 1.0, violationCost = 100.0, goal = "nearest" } = {},
+) {
+  if (goal !== "nearest" && goal !== "first")
+    throw new Error(`goal must be 'nearest' or 'first', got '${goal}'`);
   const { nStates: S, nActions: A, next } = world;
   let goals = world.goalStates;
   if (goal === "first") goals = goals.slice(0, 1);
-  const bad = violatingFeatures === undefined ? world.violationMask : world.statesWith(world.checkFeatures(violatingFeatures, "violating features", true));
+  const bad =
+    violatingFeatures === undefined
+      ? world.violationMask
+      : world.statesWith(world.checkFeatures(violatingFeatures, "violating features", true));
   const enter = Float64Array.from(bad, (b) => (b ? violationCost : stepCost));
   let ctg = new Float64Array(S).fill(Infinity);
   for (const g of goals) ctg[g] = 0.0;
@@ -40,11 +47,15 @@ export function pathCosts(world, { violatingFeatures, stepCost = 1.0, violationC
       actions[s] = -1;
       continue;
     }
-    let best = 0, bestCost = Infinity;
+    let best = 0,
+      bestCost = Infinity;
     for (let a = 0; a < A; a++) {
       const z = next[s * A + a];
       const c = enter[z] + ctg[z];
-      if (c < bestCost) { bestCost = c; best = a; }
+      if (c < bestCost) {
+        bestCost = c;
+        best = a;
+      }
     }
     actions[s] = best;
   }
@@ -68,13 +79,15 @@ export class DemonstrationTeacher {
 
   preferredAction(state) {
     const a = this.actions[this.world.checkState(state)];
-    if (a < 0) throw new Error(`no goal can be reached from state ${state} of '${this.world.name}'`);
+    if (a < 0)
+      throw new Error(`no goal can be reached from state ${state} of '${this.world.name}'`);
     return a;
   }
 
   /** Whether ``action`` starts a least-cost path from ``state`` (ties count). */
   isOptimal(state, action) {
-    const s = this.world.checkState(state), a = this.world.checkAction(action);
+    const s = this.world.checkState(state),
+      a = this.world.checkAction(action);
     if (!Number.isFinite(this.costToGo[s])) return false;
     if (this.world.goalMask[s]) return a === this.actions[s];
     const z = this.world.next[s * this.world.nActions + a];
@@ -89,8 +102,14 @@ export class DemonstrationTeacher {
 }
 
 /** The teacher's ground-truth R* (F,) from the goal and the context V, unit L2 norm (normlab.context_reward). */
-export function contextReward(world, { violatingFeatures, goalReward = 100.0, violationReward = -10.0, stepReward = -0.01 } = {}) {
-  const feats = violatingFeatures === undefined ? world.violatingFeatures : world.checkFeatures(violatingFeatures, "violating features", true);
+export function contextReward(
+  world,
+  { violatingFeatures, goalReward = 100.0, violationReward = -10.0, stepReward = -0.01 } = {},
+) {
+  const feats =
+    violatingFeatures === undefined
+      ? world.violatingFeatures
+      : world.checkFeatures(violatingFeatures, "violating features", true);
   const r = new Float64Array(world.nFeatures).fill(stepReward);
   for (const f of new Set(world.goalFeatures)) r[f] += goalReward;
   for (const f of new Set(feats)) r[f] += violationReward;
@@ -102,14 +121,27 @@ export function contextReward(world, { violatingFeatures, goalReward = 100.0, vi
 
 /** Solve M x = b for a dense (n, n) M (row-major, copied) by LU with partial pivoting. */
 function solve(M, b, n) {
-  const a = Float64Array.from(M), x = Float64Array.from(b);
+  const a = Float64Array.from(M),
+    x = Float64Array.from(b);
   for (let k = 0; k < n; k++) {
-    let p = k, best = Math.abs(a[k * n + k]);
-    for (let i = k + 1; i < n; i++) if (Math.abs(a[i * n + k]) > best) { best = Math.abs(a[i * n + k]); p = i; }
-    if (best === 0) throw new Error("policy evaluation: singular system (gamma = 1 with a closed loop?)");
+    let p = k,
+      best = Math.abs(a[k * n + k]);
+    for (let i = k + 1; i < n; i++)
+      if (Math.abs(a[i * n + k]) > best) {
+        best = Math.abs(a[i * n + k]);
+        p = i;
+      }
+    if (best === 0)
+      throw new Error("policy evaluation: singular system (gamma = 1 with a closed loop?)");
     if (p !== k) {
-      for (let j = 0; j < n; j++) { const t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t; }
-      const t = x[k]; x[k] = x[p]; x[p] = t;
+      for (let j = 0; j < n; j++) {
+        const t = a[k * n + j];
+        a[k * n + j] = a[p * n + j];
+        a[p * n + j] = t;
+      }
+      const t = x[k];
+      x[k] = x[p];
+      x[p] = t;
     }
     const piv = a[k * n + k];
     for (let i = k + 1; i < n; i++) {
@@ -142,9 +174,11 @@ export function policyEvaluation(policy, world, rewardWeights, gamma) {
     r[s] = acc;
   }
   const chain = new Float64Array(S * S);
-  for (let s = 0; s < S; s++) for (let a = 0; a < A; a++) chain[s * S + next[s * A + a]] += policy[s * A + a];
+  for (let s = 0; s < S; s++)
+    for (let a = 0; a < A; a++) chain[s * S + next[s * A + a]] += policy[s * A + a];
   const M = new Float64Array(S * S);
-  for (let i = 0; i < S; i++) for (let j = 0; j < S; j++) M[i * S + j] = (i === j ? 1.0 : 0.0) - gamma * chain[i * S + j];
+  for (let i = 0; i < S; i++)
+    for (let j = 0; j < S; j++) M[i * S + j] = (i === j ? 1.0 : 0.0) - gamma * chain[i * S + j];
   const vSolved = solve(M, r, S);
   const q = new Float64Array(S * A);
   const v = new Float64Array(S);
@@ -171,8 +205,13 @@ export class EvaluativeTeacher {
   constructor(world, { reward, gamma = 0.9 } = {}) {
     this.world = world;
     this.rewardWeights = reward === undefined ? contextReward(world) : Float64Array.from(reward);
-    if (this.rewardWeights.length !== world.nFeatures || !this.rewardWeights.every(Number.isFinite)) {
-      throw new Error(`reward must be finite with ${world.nFeatures} entries, got ${Array.from(this.rewardWeights)}`);
+    if (
+      this.rewardWeights.length !== world.nFeatures ||
+      !this.rewardWeights.every(Number.isFinite)
+    ) {
+      throw new Error(
+        `reward must be finite with ${world.nFeatures} entries, got ${Array.from(this.rewardWeights)}`,
+      );
     }
     if (!(gamma >= 0 && gamma <= 1)) throw new Error(`gamma must lie in [0, 1], got ${gamma}`);
     this.gamma = gamma;
@@ -196,7 +235,9 @@ export class EvaluativeTeacher {
 export class MixedTeacher {
   constructor(demonstrator, evaluator, pInstruct) {
     if (typeof pInstruct !== "number" || !(pInstruct >= 0 && pInstruct <= 1)) {
-      throw new Error(`P(instruct) must be a probability in [0, 1], got ${JSON.stringify(pInstruct)}`);
+      throw new Error(
+        `P(instruct) must be a probability in [0, 1], got ${JSON.stringify(pInstruct)}`,
+      );
     }
     this.demonstrator = demonstrator;
     this.evaluator = evaluator;

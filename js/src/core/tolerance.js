@@ -1,5 +1,5 @@
 // How close two floating-point results must be to mean the same thing on two machines: the
-// mirror of normlab/tolerance.py. close(a, b, tol) <=> |a - b| <= tol * max(1, |a|, |b|);
+// mirror of normlab.base.tolerance. close(a, b, tol) <=> |a - b| <= tol * max(1, |a|, |b|);
 // NaN only equals NaN, an infinity only itself, tol 0 is bit for bit.
 
 /** Results regenerated from the same inputs on another machine (vectors, generated files). */

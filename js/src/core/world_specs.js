@@ -27,22 +27,33 @@ export function worldSpec(world, paperName = null) {
   };
   if (paperName !== null) return { type: "paper", paper: paperName, ...base };
   if (world instanceof GridWorld) {
-    return { type: "grid", feature_map: world.featureMap.map((r) => r.slice()), n_features: world.nFeatures, ...base };
+    return {
+      type: "grid",
+      feature_map: world.featureMap.map((r) => r.slice()),
+      n_features: world.nFeatures,
+      ...base,
+    };
   }
   const S = world.nStates;
   const A = world.nActions;
   const F = world.nFeatures;
   return {
     type: "world",
-    features: Array.from({ length: S }, (_, s) => Array.from(world.phi.subarray(s * F, (s + 1) * F))),
-    next_states: Array.from({ length: S }, (_, s) => Array.from(world.next.subarray(s * A, (s + 1) * A))),
+    features: Array.from({ length: S }, (_, s) =>
+      Array.from(world.phi.subarray(s * F, (s + 1) * F)),
+    ),
+    next_states: Array.from({ length: S }, (_, s) =>
+      Array.from(world.next.subarray(s * A, (s + 1) * A)),
+    ),
     ...base,
   };
 }
 
 /** A world description without its label and context: the map itself (strip_name). */
 export function stripName(spec) {
-  return Object.fromEntries(Object.entries(spec).filter(([k]) => k !== "name" && k !== "violating_features"));
+  return Object.fromEntries(
+    Object.entries(spec).filter(([k]) => k !== "name" && k !== "violating_features"),
+  );
 }
 
 /**
@@ -56,11 +67,17 @@ export function checkWorldSpec(spec, limits = LIMITS) {
     const fm = spec.feature_map;
     const cells = Array.isArray(fm) ? fm.reduce((n, row) => n + len(row), 0) : 0;
     checkLimit("maxStates", cells, "world states", limits);
-    if (typeof spec.n_features === "number") checkLimit("maxFeatures", spec.n_features, "features", limits);
+    if (typeof spec.n_features === "number")
+      checkLimit("maxFeatures", spec.n_features, "features", limits);
   } else if (spec.type === "world") {
     checkLimit("maxStates", len(spec.features), "world states", limits);
     checkLimit("maxFeatures", len(len(spec.features) ? spec.features[0] : []), "features", limits);
-    checkLimit("maxActions", len(len(spec.next_states) ? spec.next_states[0] : []), "actions", limits);
+    checkLimit(
+      "maxActions",
+      len(len(spec.next_states) ? spec.next_states[0] : []),
+      "actions",
+      limits,
+    );
   }
 }
 
@@ -84,15 +101,21 @@ export function worldFromSpec(spec, limits = LIMITS) {
   }
   const missing = keys.filter((k) => !(k in spec)).sort();
   if (missing.length) {
-    throw new Error(`session file: world description lacks ${missing.map((k) => `'${k}'`).join(", ")}`);
+    throw new Error(
+      `session file: world description lacks ${missing.map((k) => `'${k}'`).join(", ")}`,
+    );
   }
   const unknown = Object.keys(spec)
     .filter((k) => !keys.includes(k))
     .sort();
-  if (unknown.length) throw new Error(`session file: world description has unknown fields ${short(unknown)}`);
-  const tables = { paper: [], grid: ["feature_map"], world: ["features", "next_states"] }[spec.type];
+  if (unknown.length)
+    throw new Error(`session file: world description has unknown fields ${short(unknown)}`);
+  const tables = { paper: [], grid: ["feature_map"], world: ["features", "next_states"] }[
+    spec.type
+  ];
   for (const k of tables) {
-    if (!Array.isArray(spec[k])) throw new Error(`session file: world.'${k}' must be a list, got ${short(spec[k])}`);
+    if (!Array.isArray(spec[k]))
+      throw new Error(`session file: world.'${k}' must be a list, got ${short(spec[k])}`);
   }
   checkWorldSpec(spec, limits); // sizes first: building a world of a million states is work too
   const opts = {
@@ -106,19 +129,24 @@ export function worldFromSpec(spec, limits = LIMITS) {
     if (spec.type === "paper") {
       const names = Object.keys(PAPER_MAPS).sort();
       if (!names.includes(spec.paper)) {
-        throw new Error(`session file: world.'paper' must be one of ${JSON.stringify(names)}, got ${short(spec.paper)}`);
+        throw new Error(
+          `session file: world.'paper' must be one of ${JSON.stringify(names)}, got ${short(spec.paper)}`,
+        );
       }
       world = paperWorld(spec.paper, spec.violating_features);
-    } else if (spec.type === "grid") world = new GridWorld(spec.feature_map, { ...opts, nFeatures: spec.n_features });
+    } else if (spec.type === "grid")
+      world = new GridWorld(spec.feature_map, { ...opts, nFeatures: spec.n_features });
     else world = new World(spec.features, spec.next_states, opts);
   } catch (e) {
     if (e.message.startsWith("session file")) throw e;
-    throw new Error(`session file: bad world description (${e.message})`);
+    throw new Error(`session file: bad world description (${e.message})`, { cause: e });
   }
   const again = worldSpec(world, spec.type === "paper" ? spec.paper : null);
   for (const k of keys) {
     if (JSON.stringify(again[k]) !== JSON.stringify(spec[k])) {
-      throw new Error(`session file: world.'${k}' is ${short(spec[k])}, but the world it describes has ${short(again[k])}`);
+      throw new Error(
+        `session file: world.'${k}' is ${short(spec[k])}, but the world it describes has ${short(again[k])}`,
+      );
     }
   }
   return world;

@@ -1,33 +1,78 @@
 // The panel's and explorables' stylesheet, injected once by index.js (no extra request).
 export const CSS = `
-.nl-panel, .nl-explorer { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; font-size: 15px; line-height: 1.45;
-  border: 1px solid #d0d7de; border-radius: 8px; padding: 12px; margin: 12px 0; background: #fff; color: #1f2328; max-width: 100%; box-sizing: border-box; }
+.nl-panel, .nl-explorer {
+  font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif;
+  font-size: 15px;
+  line-height: 1.45;
+  border: 1px solid #d0d7de;
+  border-radius: 8px;
+  padding: 12px;
+  margin: 12px 0;
+  background: #fff;
+  color: #1f2328;
+  max-width: 100%;
+  box-sizing: border-box;
+}
 .nl-panel:focus { outline: 2px solid #0969da; }
 .nl-row { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; margin: 6px 0; }
 .nl-label { min-width: 5.5em; font-weight: 600; }
 .nl-check { display: inline-flex; align-items: center; gap: 4px; white-space: nowrap; }
-.nl-swatch { display: inline-block; width: 12px; height: 12px; border: 1px solid #999; border-radius: 50%; margin: 0 1px 0 3px; vertical-align: -1px; }
-.nl-panel button { font: inherit; padding: 4px 10px; border: 1px solid #8c959f; border-radius: 6px; background: #f6f8fa; cursor: pointer; min-height: 34px; }
+.nl-swatch {
+  display: inline-block;
+  width: 12px;
+  height: 12px;
+  border: 1px solid #999;
+  border-radius: 50%;
+  margin: 0 1px 0 3px;
+  vertical-align: -1px;
+}
+.nl-panel button {
+  font: inherit;
+  padding: 4px 10px;
+  border: 1px solid #8c959f;
+  border-radius: 6px;
+  background: #f6f8fa;
+  cursor: pointer;
+  min-height: 34px;
+}
 .nl-panel button:hover:not(:disabled) { background: #eaeef2; }
 .nl-panel button:disabled { opacity: 0.45; cursor: not-allowed; }
-.nl-panel .nl-r-2 { background: #f8d7da; border-color: #c0392b; } .nl-panel .nl-r-1 { background: #fde8cc; border-color: #d68910; }
-.nl-panel .nl-r1 { background: #d6eaf8; border-color: #2e86c1; } .nl-panel .nl-r2 { background: #d4efdf; border-color: #1e8449; }
+.nl-panel .nl-r-2 { background: #f8d7da; border-color: #c0392b; }
+.nl-panel .nl-r-1 { background: #fde8cc; border-color: #d68910; }
+.nl-panel .nl-r1 { background: #d6eaf8; border-color: #2e86c1; }
+.nl-panel .nl-r2 { background: #d4efdf; border-color: #1e8449; }
 .nl-view { display: flex; flex-wrap: wrap; gap: 12px; align-items: flex-start; }
 .nl-view svg, .nl-compare svg, .nl-explorer svg { max-width: 100%; height: auto; }
 .nl-plots { margin-top: 8px; }
 .nl-teach { flex: 1 1 360px; min-width: 0; }
 .nl-proposal-line { margin: 8px 0 4px; } .nl-pi { color: #57606a; white-space: nowrap; }
-.nl-counters { font-family: ui-monospace, SFMono-Regular, Menlo, monospace; font-size: 14px; margin-top: 6px; overflow-wrap: anywhere; }
-.nl-status { margin-top: 6px; min-height: 1.4em; } .nl-ok { color: #1a7f37; } .nl-error { color: #b00020; font-weight: 600; }
+.nl-counters {
+  font-family: ui-monospace, SFMono-Regular, Menlo, monospace;
+  font-size: 14px;
+  margin-top: 6px;
+  overflow-wrap: anywhere;
+}
+.nl-status { margin-top: 6px; min-height: 1.4em; }
+.nl-ok { color: #1a7f37; }
+.nl-error { color: #b00020; font-weight: 600; }
 .nl-teacher-steps { width: 5.5em; font: inherit; }
 .nl-compare { margin-top: 10px; } .nl-compare summary { font-weight: 600; cursor: pointer; }
 .nl-compare-plots { display: flex; flex-wrap: wrap; gap: 8px; }
 .nl-table-wrap { max-width: 100%; overflow-x: auto; }
 .nl-compare-table, .nl-moves { border-collapse: collapse; font-size: 14px; margin: 6px 0; }
-.nl-compare-table th, .nl-compare-table td, .nl-moves th, .nl-moves td { border: 1px solid #d0d7de; padding: 2px 6px; text-align: right; }
-.nl-compare-table td:first-child, .nl-moves td:first-child, .nl-moves td:last-child { text-align: left; }
+.nl-compare-table th, .nl-compare-table td, .nl-moves th, .nl-moves td {
+  border: 1px solid #d0d7de;
+  padding: 2px 6px;
+  text-align: right;
+}
+.nl-compare-table td:first-child, .nl-moves td:first-child, .nl-moves td:last-child {
+  text-align: left;
+}
 .nl-you td { background: #fff8c5; } .nl-note { color: #57606a; font-size: 14px; }
 .nl-cell { cursor: pointer; } .nl-cell:focus { outline: none; stroke: #0969da; stroke-width: 3; }
 .nl-busy .nl-grid-view { opacity: 0.85; }
-@media (max-width: 600px) { .nl-panel, .nl-explorer { padding: 8px; font-size: 14px; } .nl-label { min-width: auto; } }
+@media (max-width: 600px) {
+  .nl-panel, .nl-explorer { padding: 8px; font-size: 14px; }
+  .nl-label { min-width: auto; }
+}
 `;

@@ -11,7 +11,8 @@ export { TeachingSession, sessionFromDict } from "../core/session.js";
 export { StaticPanel } from "./panel.js";
 export { PolicyExplorer, StateExplorer } from "./explorables.js";
 
-const here = typeof document !== "undefined" && document.currentScript ? document.currentScript.src : "";
+const here =
+  typeof document !== "undefined" && document.currentScript ? document.currentScript.src : "";
 const KINDS = { panel: StaticPanel, state: StateExplorer, policy: PolicyExplorer };
 
 function loadScript(name) {
@@ -41,8 +42,8 @@ async function mount(root) {
     try {
       if (!window.NORMLAB_FIGURE2) await loadScript(config.figure2);
       config.figure2 = window.NORMLAB_FIGURE2 ?? null;
-    } catch (e) {
-      config.figure2 = null;
+    } catch {
+      config.figure2 = null; // the page works without the Figure 2 curves
     }
   }
   root.innerHTML = "";

@@ -5,6 +5,7 @@
 // and in memory) is put back as it was before the call (TeachingSession.mark/rollback).
 // Long work (the automated teacher, an upload's replay, undo's replay) runs as the panel's one
 // job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
+// The bounds on an upload are session_limits.js's LIMITS: normlab's, with the page's budgets.
 
 import { RATINGS } from "../core/feedback.js";
 import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from "../core/render.js";
@@ -18,11 +19,16 @@ import { runSliced, SLICE_MS } from "./stepwise.js";
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
 /** Most steps one "let the teacher continue" may ask for. */
 export const MAX_TEACHER_STEPS = 5000;
-/** Largest file the upload reads (its text is parsed at once; a 10,000-step 6x6 session is about 7 MB). */
-export const MAX_UPLOAD_BYTES = 20e6;
+/**
+ * Largest file the upload reads: normlab's Limits.max_bytes (64 MiB; a 10,000-step 6x6 session
+ * is about 7 MB), from session_limits.js, so that every file normlab loads can be uploaded here.
+ */
+export const MAX_UPLOAD_BYTES = LIMITS.maxBytes;
+const MIB = 2 ** 20;
 const RATING_CLASS = { "-2": "nl-r-2", "-1": "nl-r-1", 0: "nl-r0", 1: "nl-r1", 2: "nl-r2" };
 const now = () => (typeof performance !== "undefined" ? performance.now() : Date.now());
-const splitsIntoRooms = (name) => PAPER_MAPS[name].length % 2 === 0 && PAPER_MAPS[name][0].length % 2 === 0;
+const splitsIntoRooms = (name) =>
+  PAPER_MAPS[name].length % 2 === 0 && PAPER_MAPS[name][0].length % 2 === 0;
 const messageOf = (e) => (e && typeof e.message === "string" ? e.message : String(e));
 const steps = (n) => `${n} step${n === 1 ? "" : "s"}`;
 const percent = (work, total) => `${Math.min(99, Math.floor((100 * work) / Math.max(total, 1)))}%`;
@@ -36,7 +42,11 @@ export function checkDrawable(d, what = "the session") {
   const spec = d && typeof d === "object" ? d.world : null;
   if (spec && typeof spec === "object" && spec.type === "world") {
     const n = Array.isArray(spec.features) ? `${spec.features.length} states` : "no states";
-    throw new Error(`${what} is a session of a world that is not a grid (${JSON.stringify(String(spec.name)).slice(0, 60)}, ${n}): this panel draws grid worlds only; load the file in Python with TeachingSession.load`);
+    throw new Error(
+      `${what} is a session of a world that is not a grid ` +
+        `(${JSON.stringify(String(spec.name)).slice(0, 60)}, ${n}): this panel draws grid worlds ` +
+        `only; load the file in Python with TeachingSession.load`,
+    );
   }
 }
 
@@ -69,7 +79,13 @@ export class StaticPanel {
       if (options.session) checkDrawable(parseSession(options.session));
       this.session = options.session
         ? sessionFromDict(options.session)
-        : new TeachingSession({ world: options.world ?? "6x6", context: options.context ?? null, teachOn: options.teachOn ?? null, seed: options.seed ?? 0, maxSteps: options.maxSteps ?? 100 });
+        : new TeachingSession({
+            world: options.world ?? "6x6",
+            context: options.context ?? null,
+            teachOn: options.teachOn ?? null,
+            seed: options.seed ?? 0,
+            maxSteps: options.maxSteps ?? 100,
+          });
     } catch (e) {
       this.session = new TeachingSession({ world: "6x6" });
       this.startError = e.message;
@@ -77,7 +93,11 @@ export class StaticPanel {
     this.build();
     this.syncSetup();
     this.refresh();
-    if (this.startError) this.say(`could not start from the saved session (${this.startError}); a new 6x6 session instead`, false);
+    if (this.startError)
+      this.say(
+        `could not start from the saved session (${this.startError}); a new 6x6 session instead`,
+        false,
+      );
     else this.say(`ready: ${this.describe()}. Instruct the robot or rate its proposal.`, true);
   }
 
@@ -86,62 +106,283 @@ export class StaticPanel {
     const r = this.root;
     r.classList.add("nl-panel");
     r.innerHTML = "";
-    this.worldSelect = h("select", { class: "nl-world", "aria-label": "world", onchange: this.guard(() => this.syncRooms(true)) }, ...WORLDS.map((w) => h("option", { value: w, text: w })));
+    this.worldSelect = h(
+      "select",
+      {
+        class: "nl-world",
+        "aria-label": "world",
+        onchange: this.guard(() => this.syncRooms(true)),
+      },
+      ...WORLDS.map((w) => h("option", { value: w, text: w })),
+    );
     this.contextBoxes = FEATURE_NAMES.map((name, f) => {
-      const box = h("input", { type: "checkbox", class: `nl-context nl-context-${f}`, "data-feature": f, disabled: f === 4 });
-      return h("label", { class: "nl-check", title: f === 4 ? "green is the goal: it cannot be prohibited" : `prohibit ${name} cells (feature ${f})` },
-        box, h("span", { class: "nl-swatch", style: `background:${STYLE.featureColours[f]}` }), ` ${f} ${name}${f === 4 ? " (the goal: never prohibited)" : ""}`);
+      const box = h("input", {
+        type: "checkbox",
+        class: `nl-context nl-context-${f}`,
+        "data-feature": f,
+        disabled: f === 4,
+      });
+      return h(
+        "label",
+        {
+          class: "nl-check",
+          title:
+            f === 4
+              ? "green is the goal: it cannot be prohibited"
+              : `prohibit ${name} cells (feature ${f})`,
+        },
+        box,
+        h("span", { class: "nl-swatch", style: `background:${STYLE.featureColours[f]}` }),
+        ` ${f} ${name}${f === 4 ? " (the goal: never prohibited)" : ""}`,
+      );
     });
     this.roomsBox = h("input", { type: "checkbox", class: "nl-rooms" });
-    this.newButton = h("button", { class: "nl-new", type: "button", onclick: () => this.act(() => this.newSession()) }, "New session");
-    const setup = h("div", { class: "nl-row nl-setup" },
+    this.newButton = h(
+      "button",
+      { class: "nl-new", type: "button", onclick: () => this.act(() => this.newSession()) },
+      "New session",
+    );
+    const setup = h(
+      "div",
+      { class: "nl-row nl-setup" },
       h("label", {}, "world ", this.worldSelect),
-      h("span", { class: "nl-label" }, "prohibited:"), ...this.contextBoxes,
-      h("label", { class: "nl-check", title: "teach on the 3x3 rooms of the 6x6 (Sec. V); the 6x6 shows the result" }, this.roomsBox, " teach on 2x2 rooms"),
-      this.newButton);
+      h("span", { class: "nl-label" }, "prohibited:"),
+      ...this.contextBoxes,
+      h(
+        "label",
+        {
+          class: "nl-check",
+          title: "teach on the 3x3 rooms of the 6x6 (Sec. V); the 6x6 shows the result",
+        },
+        this.roomsBox,
+        " teach on 2x2 rooms",
+      ),
+      this.newButton,
+    );
 
     this.gridView = h("div", { class: "nl-grid-view" });
     this.groundView = h("div", { class: "nl-ground-view" });
-    this.policyBox = h("input", { type: "checkbox", class: "nl-show-policy", checked: true, onchange: this.guard(() => this.refresh()) });
+    this.policyBox = h("input", {
+      type: "checkbox",
+      class: "nl-show-policy",
+      checked: true,
+      onchange: this.guard(() => this.refresh()),
+    });
     this.weightsView = h("div", { class: "nl-weights" });
     this.metricsView = h("div", { class: "nl-metrics" });
     this.proposalLine = h("div", { class: "nl-proposal-line", "aria-live": "polite" });
-    this.instructButtons = ACTIONS.map((name, a) => h("button", { type: "button", class: `nl-instruct nl-instruct-${name}`, title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`, onclick: () => this.act(() => this.startStep(`instructing ${name}`, "instruction", this.session.instructing(a), `instructed ${name}`), false) }, `${STYLE.actionArrows[a]} ${name}`));
-    this.evaluateButtons = RATINGS.map((rating) => h("button", { type: "button", class: `nl-evaluate ${RATING_CLASS[rating]}`, "data-rating": rating, title: `rate the proposed move ${rating > 0 ? "+" : ""}${rating}`, onclick: () => this.act(() => {
-      const said = `${rating > 0 ? "+" : ""}${rating}`;
-      this.session.propose();
-      return this.startStep(`rating the proposal ${said}`, "evaluation", this.session.evaluating(rating), `rated the proposal ${said}`);
-    }, false) }, rating > 0 ? `+${rating}` : `${rating}`));
-    this.skipButton = h("button", { type: "button", class: "nl-skip", title: "no feedback: the robot just acts", onclick: () => this.act(() => this.startStep("skipping", "none", this.session.skipping(), "skipped: the robot acted alone"), false) }, "skip");
-    this.undoButton = h("button", { type: "button", class: "nl-undo", title: "take back the last step (an exact replay)", onclick: () => this.act(() => this.startUndo(), false) }, "undo");
-    this.resetButton = h("button", { type: "button", class: "nl-reset", title: "start this session over at w = 0", onclick: () => this.act(() => this.reset()) }, "reset");
-    this.stepsInput = h("input", { type: "number", class: "nl-teacher-steps", value: 20, min: 1, max: MAX_TEACHER_STEPS, step: 1, "aria-label": "steps for the teacher" });
-    this.pSlider = h("input", { type: "range", class: "nl-teacher-p", min: 0, max: 1, step: 0.1, value: 0.5, "aria-label": "P(instruct)", oninput: this.guard(() => { this.pReadout.textContent = Number(this.pSlider.value).toFixed(1); }) });
+    this.instructButtons = ACTIONS.map((name, a) =>
+      h(
+        "button",
+        {
+          type: "button",
+          class: `nl-instruct nl-instruct-${name}`,
+          title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`,
+          onclick: () =>
+            this.act(
+              () =>
+                this.startStep(
+                  `instructing ${name}`,
+                  "instruction",
+                  this.session.instructing(a),
+                  `instructed ${name}`,
+                ),
+              false,
+            ),
+        },
+        `${STYLE.actionArrows[a]} ${name}`,
+      ),
+    );
+    this.evaluateButtons = RATINGS.map((rating) =>
+      h(
+        "button",
+        {
+          type: "button",
+          class: `nl-evaluate ${RATING_CLASS[rating]}`,
+          "data-rating": rating,
+          title: `rate the proposed move ${rating > 0 ? "+" : ""}${rating}`,
+          onclick: () =>
+            this.act(() => {
+              const said = `${rating > 0 ? "+" : ""}${rating}`;
+              this.session.propose();
+              return this.startStep(
+                `rating the proposal ${said}`,
+                "evaluation",
+                this.session.evaluating(rating),
+                `rated the proposal ${said}`,
+              );
+            }, false),
+        },
+        rating > 0 ? `+${rating}` : `${rating}`,
+      ),
+    );
+    this.skipButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-skip",
+        title: "no feedback: the robot just acts",
+        onclick: () =>
+          this.act(
+            () =>
+              this.startStep(
+                "skipping",
+                "none",
+                this.session.skipping(),
+                "skipped: the robot acted alone",
+              ),
+            false,
+          ),
+      },
+      "skip",
+    );
+    this.undoButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-undo",
+        title: "take back the last step (an exact replay)",
+        onclick: () => this.act(() => this.startUndo(), false),
+      },
+      "undo",
+    );
+    this.resetButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-reset",
+        title: "start this session over at w = 0",
+        onclick: () => this.act(() => this.reset()),
+      },
+      "reset",
+    );
+    this.stepsInput = h("input", {
+      type: "number",
+      class: "nl-teacher-steps",
+      value: 20,
+      min: 1,
+      max: MAX_TEACHER_STEPS,
+      step: 1,
+      "aria-label": "steps for the teacher",
+    });
+    this.pSlider = h("input", {
+      type: "range",
+      class: "nl-teacher-p",
+      min: 0,
+      max: 1,
+      step: 0.1,
+      value: 0.5,
+      "aria-label": "P(instruct)",
+      oninput: this.guard(() => {
+        this.pReadout.textContent = Number(this.pSlider.value).toFixed(1);
+      }),
+    });
     this.pReadout = h("span", { class: "nl-p-readout", text: "0.5" });
-    this.teacherButton = h("button", { type: "button", class: "nl-teacher", onclick: () => this.act(() => this.startTeacher(), false) }, "Let the teacher continue »");
-    this.stopButton = h("button", { type: "button", class: "nl-stop", disabled: true, title: "stop the teacher, or cancel a replay (the session stays as it was)", onclick: this.guard(() => this.stopJob()) }, "stop");
-    this.downloadButton = h("button", { type: "button", class: "nl-download", onclick: () => this.act(() => this.download(), false) }, "⬇ Download session");
-    this.uploadInput = h("input", { type: "file", class: "nl-upload", accept: ".json,application/json", "aria-label": "upload a session file", onchange: this.guard(() => this.upload()) });
+    this.teacherButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-teacher",
+        onclick: () => this.act(() => this.startTeacher(), false),
+      },
+      "Let the teacher continue »",
+    );
+    this.stopButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-stop",
+        disabled: true,
+        title: "stop the teacher, or cancel a replay (the session stays as it was)",
+        onclick: this.guard(() => this.stopJob()),
+      },
+      "stop",
+    );
+    this.downloadButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-download",
+        onclick: () => this.act(() => this.download(), false),
+      },
+      "⬇ Download session",
+    );
+    this.uploadInput = h("input", {
+      type: "file",
+      class: "nl-upload",
+      accept: ".json,application/json",
+      "aria-label": "upload a session file",
+      onchange: this.guard(() => this.upload()),
+    });
     this.counters = h("div", { class: "nl-counters" });
     this.status = h("div", { class: "nl-status", role: "status", "aria-live": "polite" });
-    const teach = h("div", { class: "nl-teach" },
+    const teach = h(
+      "div",
+      { class: "nl-teach" },
       this.proposalLine,
-      h("div", { class: "nl-row" }, h("span", { class: "nl-label" }, "Instruct:"), ...this.instructButtons),
-      h("div", { class: "nl-row" }, h("span", { class: "nl-label" }, "Evaluate:"), ...this.evaluateButtons, this.skipButton, this.undoButton, this.resetButton),
-      h("div", { class: "nl-row" }, this.teacherButton, h("label", {}, " for ", this.stepsInput, " steps"), h("label", {}, " with P(instruct) ", this.pSlider, " ", this.pReadout), this.stopButton),
-      h("div", { class: "nl-row" }, this.downloadButton, h("label", { class: "nl-upload-label" }, "⬆ Upload session ", this.uploadInput)),
-      this.counters, this.status);
+      h(
+        "div",
+        { class: "nl-row" },
+        h("span", { class: "nl-label" }, "Instruct:"),
+        ...this.instructButtons,
+      ),
+      h(
+        "div",
+        { class: "nl-row" },
+        h("span", { class: "nl-label" }, "Evaluate:"),
+        ...this.evaluateButtons,
+        this.skipButton,
+        this.undoButton,
+        this.resetButton,
+      ),
+      h(
+        "div",
+        { class: "nl-row" },
+        this.teacherButton,
+        h("label", {}, " for ", this.stepsInput, " steps"),
+        h("label", {}, " with P(instruct) ", this.pSlider, " ", this.pReadout),
+        this.stopButton,
+      ),
+      h(
+        "div",
+        { class: "nl-row" },
+        this.downloadButton,
+        h("label", { class: "nl-upload-label" }, "⬆ Upload session ", this.uploadInput),
+      ),
+      this.counters,
+      this.status,
+    );
 
-    this.compare = h("details", { class: "nl-compare", open: true, ontoggle: this.guard(() => this.schedulePlots()) },
+    this.compare = h(
+      "details",
+      { class: "nl-compare", open: true, ontoggle: this.guard(() => this.schedulePlots()) },
       h("summary", {}, "Compare yourself with the automated teachers of Figure 2"),
-      h("div", { class: "nl-compare-body" }));
-    const top = h("div", { class: "nl-view" },
-      h("div", { class: "nl-taught" }, this.gridView, h("label", { class: "nl-check" }, this.policyBox, " policy arrows")),
-      teach);
-    const below = h("div", { class: "nl-view nl-plots" }, this.groundView, this.weightsView, this.metricsView);
+      h("div", { class: "nl-compare-body" }),
+    );
+    const top = h(
+      "div",
+      { class: "nl-view" },
+      h(
+        "div",
+        { class: "nl-taught" },
+        this.gridView,
+        h("label", { class: "nl-check" }, this.policyBox, " policy arrows"),
+      ),
+      teach,
+    );
+    const below = h(
+      "div",
+      { class: "nl-view nl-plots" },
+      this.groundView,
+      this.weightsView,
+      this.metricsView,
+    );
     r.append(setup, top, below, this.compare);
     r.tabIndex = 0;
-    r.addEventListener("keydown", this.guard((e) => this.key(e)));
+    r.addEventListener(
+      "keydown",
+      this.guard((e) => this.key(e)),
+    );
   }
 
   key(e) {
@@ -190,7 +431,7 @@ export class StaticPanel {
     try {
       this.syncSetup();
       this.refresh();
-    } catch (e) {
+    } catch {
       // the session as it was cannot be drawn either; the caller says the first error
     }
   }
@@ -221,7 +462,9 @@ export class StaticPanel {
   syncSetup() {
     const s = this.session;
     this.worldSelect.value = WORLDS.includes(s.ground.name) ? s.ground.name : WORLDS[0];
-    this.contextBoxes.forEach((label, f) => { label.querySelector("input").checked = s.ground.violatingFeatures.includes(f); });
+    this.contextBoxes.forEach((label, f) => {
+      label.querySelector("input").checked = s.ground.violatingFeatures.includes(f);
+    });
     this.roomsBox.checked = s.abstraction !== null;
     this.syncRooms();
   }
@@ -229,10 +472,16 @@ export class StaticPanel {
   syncRooms(announce = false) {
     const ok = splitsIntoRooms(this.worldSelect.value);
     if (announce && !ok && this.roomsBox.checked) {
-      this.say(`the ${this.worldSelect.value} world does not split into 2x2 rooms: a new session there teaches on the cells`, true);
+      this.say(
+        `the ${this.worldSelect.value} world does not split into 2x2 rooms: a new session there ` +
+          `teaches on the cells`,
+        true,
+      );
     }
     this.roomsBox.disabled = !ok;
-    this.roomsBox.parentElement.title = ok ? "teach on the 2x2 rooms (Sec. V); the cells show the result" : `the ${this.worldSelect.value} world does not split into 2x2 rooms`;
+    this.roomsBox.parentElement.title = ok
+      ? "teach on the 2x2 rooms (Sec. V); the cells show the result"
+      : `the ${this.worldSelect.value} world does not split into 2x2 rooms`;
     if (!ok) this.roomsBox.checked = false;
   }
 
@@ -289,7 +538,17 @@ export class StaticPanel {
   }
 
   setBusy(busy) {
-    for (const b of [...this.instructButtons, ...this.evaluateButtons, this.skipButton, this.undoButton, this.resetButton, this.newButton, this.teacherButton, this.downloadButton]) b.disabled = busy;
+    for (const b of [
+      ...this.instructButtons,
+      ...this.evaluateButtons,
+      this.skipButton,
+      this.undoButton,
+      this.resetButton,
+      this.newButton,
+      this.teacherButton,
+      this.downloadButton,
+    ])
+      b.disabled = busy;
     this.uploadInput.disabled = busy;
     this.stopButton.disabled = !busy;
     this.root.classList.toggle("nl-busy", busy);
@@ -315,13 +574,16 @@ export class StaticPanel {
   startUndo() {
     const s = this.session;
     if (!s.nSteps) throw new Error("nothing to undo: the session has no steps");
-    const n = s.nSteps, total = s.replayWork(s.history.slice(0, -1));
+    const n = s.nSteps,
+      total = s.replayWork(s.history.slice(0, -1));
     this.say(`undoing step ${n}: replaying the ${steps(n - 1)} before it…`, true);
     return this.startJob({
       what: "undo",
       gen: s.undoing(),
       total,
-      progress: (work) => `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} (stop cancels the undo)`,
+      progress: (work) =>
+        `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} ` +
+        `(stop cancels the undo)`,
       done: (last) => `undid step ${last.step}`,
       stopped: () => `stopped: the undo was cancelled; the session still has its ${steps(n)}`,
       failed: (e) => `undo failed, the session still has its ${steps(n)}: ${messageOf(e)}`,
@@ -330,10 +592,21 @@ export class StaticPanel {
 
   newSession() {
     const world = this.worldSelect.value;
-    const context = this.contextBoxes.flatMap((label, f) => (label.querySelector("input").checked ? [f] : []));
-    if (this.roomsBox.checked && !splitsIntoRooms(world)) throw new Error(`the ${world} world does not split into 2x2 rooms`);
+    const context = this.contextBoxes.flatMap((label, f) =>
+      label.querySelector("input").checked ? [f] : [],
+    );
+    if (this.roomsBox.checked && !splitsIntoRooms(world))
+      throw new Error(`the ${world} world does not split into 2x2 rooms`);
     const s = this.session;
-    const next = new TeachingSession({ world, context, teachOn: this.roomsBox.checked ? "rooms" : null, seed: s.seed, config: s.config, ratingScale: s.ratingScale, maxSteps: s.maxSteps });
+    const next = new TeachingSession({
+      world,
+      context,
+      teachOn: this.roomsBox.checked ? "rooms" : null,
+      seed: s.seed,
+      config: s.config,
+      ratingScale: s.ratingScale,
+      maxSteps: s.maxSteps,
+    });
     this.session = next;
     return `new session: ${this.describe()}`;
   }
@@ -348,7 +621,9 @@ export class StaticPanel {
   startTeacher() {
     const n = Number(this.stepsInput.value);
     if (!Number.isInteger(n) || n < 1 || n > MAX_TEACHER_STEPS) {
-      throw new Error(`steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`);
+      throw new Error(
+        `steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`,
+      );
     }
     const p = Number(this.pSlider.value);
     const session = this.session;
@@ -368,7 +643,8 @@ export class StaticPanel {
         this.refresh();
         return `the automated teacher teaches… ${given} of ${n} steps`;
       },
-      done: () => `the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`,
+      done: () =>
+        `the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`,
       stopped: () => `stopped: the teacher gave ${given} steps`,
       failed: (e) => `the teacher stopped after ${given} steps: ${messageOf(e)}`,
     });
@@ -395,10 +671,15 @@ export class StaticPanel {
     input.value = ""; // the same file can be uploaded again
     if (this.job) throw new Error(`${this.job.what} is still running: press stop first`);
     if (file.size > MAX_UPLOAD_BYTES) {
-      throw new Error(`${file.name} is ${(file.size / 1e6).toFixed(0)} MB: not a session file of this book (at most ${MAX_UPLOAD_BYTES / 1e6} MB)`);
+      throw new Error(
+        `${file.name} is ${(file.size / MIB).toFixed(0)} MiB: not a session file of this book ` +
+          `(at most ${MAX_UPLOAD_BYTES / MIB} MiB)`,
+      );
     }
     const reader = new FileReader();
-    reader.onload = this.guard(() => this.act(() => this.startLoad(file.name, String(reader.result)), false));
+    reader.onload = this.guard(() =>
+      this.act(() => this.startLoad(file.name, String(reader.result)), false),
+    );
     reader.onerror = this.guard(() => this.say(`could not read ${file.name}`, false));
     reader.readAsText(file);
   }
@@ -414,7 +695,9 @@ export class StaticPanel {
       what: `the upload of ${name}`,
       gen: loader.replay(),
       total: loader.work,
-      progress: (work) => `loading ${name}: replaying its ${steps(n)}… ${percent(work, loader.work)} (stop cancels; your session stays)`,
+      progress: (work) =>
+        `loading ${name}: replaying its ${steps(n)}… ${percent(work, loader.work)} (stop ` +
+        `cancels; your session stays)`,
       done: (loaded) => {
         this.session = loaded;
         this.syncSetup();
@@ -430,11 +713,23 @@ export class StaticPanel {
   refresh() {
     const s = this.session;
     const prop = s.propose();
-    const title = s.abstraction ? `taught on the ${s.world.rows}x${s.world.cols} rooms` : `the ${s.world.name} world`;
+    const title = s.abstraction
+      ? `taught on the ${s.world.rows}x${s.world.cols} rooms`
+      : `the ${s.world.name} world`;
     const cell = s.world.cols > 6 ? 34 : s.abstraction ? 54 : 46;
-    setGridSvg(this.gridView, s.world, { state: prop.state, action: prop.action, policy: this.policyBox.checked ? s.policy : null, cell, title });
+    setGridSvg(this.gridView, s.world, {
+      state: prop.state,
+      action: prop.action,
+      policy: this.policyBox.checked ? s.policy : null,
+      cell,
+      title,
+    });
     if (s.abstraction) {
-      setGridSvg(this.groundView, s.ground, { policy: s.groundPolicy(), cell: 30, title: `result on the ${s.ground.name} cells (lifted w)` });
+      setGridSvg(this.groundView, s.ground, {
+        policy: s.groundPolicy(),
+        cell: 30,
+        title: `result on the ${s.ground.name} cells (lifted w)`,
+      });
       this.groundView.hidden = false;
     } else {
       this.groundView.innerHTML = "";
@@ -446,13 +741,30 @@ export class StaticPanel {
       const [row, col] = s.world.cell(prop.state);
       where += ` (row ${row}, col ${col})`;
     }
-    const probs = Array.from(prop.policy, (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`).join("  ");
-    this.proposalLine.innerHTML = `Step ${prop.step} (episode ${prop.episode}): the robot in ${esc(where)} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> <span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
+    const probs = Array.from(
+      prop.policy,
+      (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`,
+    ).join("  ");
+    this.proposalLine.innerHTML =
+      `Step ${prop.step} (episode ${prop.episode}): the robot in ` +
+      `${esc(where)} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> ` +
+      `<span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
     const m = s.metrics;
-    const metrics = [`goal success ${m.goalSuccess.toFixed(3)}`, `violations ${m.violations.toFixed(3)}`];
-    if (s.abstraction) metrics.push(`on the ${s.ground.name}: goal success ${m.groundGoalSuccess.toFixed(3)}, violations ${m.groundViolations.toFixed(3)}`);
-    this.counters.innerHTML = `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · <span class="nl-n-instructions">instructions ${s.nInstructions}</span> · <span class="nl-n-evaluations">evaluations ${s.nEvaluations}</span> · skips ${s.nSkips}`
-      + `<br><span class="nl-w">w = [${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
+    const metrics = [
+      `goal success ${m.goalSuccess.toFixed(3)}`,
+      `violations ${m.violations.toFixed(3)}`,
+    ];
+    if (s.abstraction)
+      metrics.push(
+        `on the ${s.ground.name}: goal success ${m.groundGoalSuccess.toFixed(3)}, violations ` +
+          `${m.groundViolations.toFixed(3)}`,
+      );
+    this.counters.innerHTML =
+      `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · <span ` +
+      `class="nl-n-instructions">instructions ${s.nInstructions}</span> · <span ` +
+      `class="nl-n-evaluations">evaluations ${s.nEvaluations}</span> · skips ${s.nSkips}` +
+      `<br><span class="nl-w">w = ` +
+      `[${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
     this.schedulePlots();
   }
 
@@ -468,11 +780,15 @@ export class StaticPanel {
       const s = this.session;
       const run = s.asRun();
       setWeightsSvg(this.weightsView, run.weights);
-      setMetricsSvg(this.metricsView, run, { ground: s.abstraction !== null, groundName: s.ground.name });
+      setMetricsSvg(this.metricsView, run, {
+        ground: s.abstraction !== null,
+        groundName: s.ground.name,
+      });
       if (this.compare.open) this.refreshCompare(run);
       this.root.dataset.plottedSteps = String(s.nSteps);
     });
-    if (typeof requestAnimationFrame === "function" && !document.hidden) requestAnimationFrame(draw);
+    if (typeof requestAnimationFrame === "function" && !document.hidden)
+      requestAnimationFrame(draw);
     else setTimeout(draw, 0);
   }
 
@@ -481,7 +797,8 @@ export class StaticPanel {
     const s = this.session;
     if (!this.figure2 || s.ground.violatingFeatures.join() !== "3") return null;
     if (s.abstraction && s.ground.name === "6x6") return "3x3";
-    if (!s.abstraction && (s.ground.name === "6x6" || s.ground.name === "3x3")) return s.ground.name;
+    if (!s.abstraction && (s.ground.name === "6x6" || s.ground.name === "3x3"))
+      return s.ground.name;
     return null;
   }
 
@@ -493,7 +810,9 @@ export class StaticPanel {
     }
     const key = this.figure2Condition();
     if (key === null) {
-      body.innerHTML = `<p>Figure 2 has runs for the 6x6 cells and the 3x3 rooms with yellow (3) prohibited. Start such a session to compare yourself with its automated teachers.</p>`;
+      body.innerHTML =
+        `<p>Figure 2 has runs for the 6x6 cells and the 3x3 rooms with yellow (3) ` +
+        `prohibited. Start such a session to compare yourself with its automated teachers.</p>`;
       return;
     }
     const s = this.session;
@@ -502,17 +821,20 @@ export class StaticPanel {
     const xMax = Math.max(50, Math.ceil(t * 1.25));
     const at = (c, name, step) => {
       const xs = c.x;
-      let lo = 0, hi = xs.length - 1; // the last recorded point at or before step (binary search)
+      let lo = 0,
+        hi = xs.length - 1; // the last recorded point at or before step (binary search)
       while (lo < hi) {
         const mid = (lo + hi + 1) >> 1;
-        if (xs[mid] <= step) lo = mid; else hi = mid - 1;
+        if (xs[mid] <= step) lo = mid;
+        else hi = mid - 1;
       }
       return c[name][lo];
     };
     const cacheKey = `${key}/${xMax}`;
     if (!this._dense || this._dense.key !== cacheKey) {
       const dense = (c, name) => {
-        const out = [], last = Math.min(xMax, c.x[c.x.length - 1]);
+        const out = [],
+          last = Math.min(xMax, c.x[c.x.length - 1]);
         let j = 0;
         for (let i = 0; i <= last; i++) {
           while (j + 1 < c.x.length && c.x[j + 1] <= i) j++;
@@ -523,35 +845,97 @@ export class StaticPanel {
       this._dense = { key: cacheKey, curves: {} };
       for (const p of this.figure2.mixtures) {
         const c = cond.teachers[p];
-        this._dense.curves[p] = { goal_success: dense(c, "goal_success"), violations: dense(c, "violations") };
+        this._dense.curves[p] = {
+          goal_success: dense(c, "goal_success"),
+          violations: dense(c, "violations"),
+        };
       }
     }
     const mixtures = this.figure2.mixtures;
     const colours = this.figure2.colours;
     const series = (name, mine) => [
-      ...mixtures.map((p, k) => ({ label: `A:E ${p}:${+(1 - p).toFixed(1)}`, values: this._dense.curves[p][name], colour: colours[k], width: 1.4 })),
+      ...mixtures.map((p, k) => ({
+        label: `A:E ${p}:${+(1 - p).toFixed(1)}`,
+        values: this._dense.curves[p][name],
+        colour: colours[k],
+        width: 1.4,
+      })),
       { label: "you", values: mine, colour: STYLE.proposalColour, width: 3.2 },
     ];
-    if (!this._compareParts || this._compareParts.body !== body || body.firstElementChild !== this._compareParts.plots) {
+    if (
+      !this._compareParts ||
+      this._compareParts.body !== body ||
+      body.firstElementChild !== this._compareParts.plots
+    ) {
       // the parts drawn anew (the plots redraw only what changed; the table is small)
-      body.innerHTML = `<div class="nl-compare-plots"><div class="nl-compare-gs"></div><div class="nl-compare-pv"></div></div>`
-        + `<div class="nl-table-wrap"><table class="nl-compare-table"><thead></thead><tbody></tbody></table></div><p class="nl-note"></p>`;
-      this._compareParts = { body, plots: body.firstElementChild, gs: body.querySelector(".nl-compare-gs"), pv: body.querySelector(".nl-compare-pv"), head: body.querySelector("thead"), rows: body.querySelector("tbody"), note: body.querySelector(".nl-note") };
+      body.innerHTML =
+        `<div class="nl-compare-plots"><div class="nl-compare-gs"></div><div ` +
+        `class="nl-compare-pv"></div></div>` +
+        `<div class="nl-table-wrap"><table ` +
+        `class="nl-compare-table"><thead></thead><tbody></tbody></table></div><p ` +
+        `class="nl-note"></p>`;
+      this._compareParts = {
+        body,
+        plots: body.firstElementChild,
+        gs: body.querySelector(".nl-compare-gs"),
+        pv: body.querySelector(".nl-compare-pv"),
+        head: body.querySelector("thead"),
+        rows: body.querySelector("tbody"),
+        note: body.querySelector(".nl-note"),
+      };
     }
     const parts = this._compareParts;
-    setLinePlotSvg(parts.gs, series("goal_success", run.goalSuccess), { yRange: [0, 1], title: `goal success: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
-    setLinePlotSvg(parts.pv, series("violations", run.violations), { yRange: [0, 0.5], title: `violations: you against Figure 2 (${key})`, xMax, width: 360, height: 250 });
+    setLinePlotSvg(parts.gs, series("goal_success", run.goalSuccess), {
+      yRange: [0, 1],
+      title: `goal success: you against Figure 2 (${key})`,
+      xMax,
+      width: 360,
+      height: 250,
+    });
+    setLinePlotSvg(parts.pv, series("violations", run.violations), {
+      yRange: [0, 0.5],
+      title: `violations: you against Figure 2 (${key})`,
+      xMax,
+      width: 360,
+      height: 250,
+    });
     const rows = mixtures.map((p) => {
       const c = cond.teachers[p];
-      return `<tr><td>A:E = ${p}:${+(1 - p).toFixed(1)}</td><td>${at(c, "goal_success", t).toFixed(3)}</td><td>${at(c, "violations", t).toFixed(3)}</td><td>${(p * t).toFixed(0)}</td><td>${((1 - p) * t).toFixed(0)}</td><td>${c.final_goal_success.toFixed(3)}</td><td>${c.final_violations.toFixed(3)}</td><td>${c.instructions_mean.toFixed(1)} / ${c.evaluations_mean.toFixed(1)}</td></tr>`;
+      const cells = [
+        `A:E = ${p}:${+(1 - p).toFixed(1)}`,
+        at(c, "goal_success", t).toFixed(3),
+        at(c, "violations", t).toFixed(3),
+        (p * t).toFixed(0),
+        ((1 - p) * t).toFixed(0),
+        c.final_goal_success.toFixed(3),
+        c.final_violations.toFixed(3),
+        `${c.instructions_mean.toFixed(1)} / ${c.evaluations_mean.toFixed(1)}`,
+      ];
+      return `<tr>${cells.map((x) => `<td>${x}</td>`).join("")}</tr>`;
     });
     const m = s.metrics;
     const byTeacher = s.history.filter((st) => st.source === "teacher").length;
-    const who = byTeacher ? `you + teacher (${byTeacher} of the ${t} steps by "let the teacher continue")` : "you";
-    rows.push(`<tr class="nl-you"><td><b>${esc(who)}</b></td><td><b>${m.goalSuccess.toFixed(3)}</b></td><td><b>${m.violations.toFixed(3)}</b></td><td><b>${s.nInstructions}</b></td><td><b>${s.nEvaluations}</b></td><td colspan="3">after ${t} steps</td></tr>`);
-    parts.head.innerHTML = `<tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>`
-      + `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal success</th><th>violations</th><th>instr. / eval.</th></tr>`;
+    const who = byTeacher
+      ? `you + teacher (${byTeacher} of the ${t} steps by "let the teacher continue")`
+      : "you";
+    const mine = [
+      esc(who),
+      m.goalSuccess.toFixed(3),
+      m.violations.toFixed(3),
+      s.nInstructions,
+      s.nEvaluations,
+    ];
+    const bold = mine.map((x) => `<td><b>${x}</b></td>`).join("");
+    rows.push(`<tr class="nl-you">${bold}<td colspan="3">after ${t} steps</td></tr>`);
+    parts.head.innerHTML =
+      `<tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th ` +
+      `colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>` +
+      `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal ` +
+      `success</th><th>violations</th><th>instr. / eval.</th></tr>`;
     parts.rows.innerHTML = rows.join("");
-    parts.note.textContent = `Mean of ${this.figure2.seeds} seeds per teacher (${this.figure2.source}); a teacher's instruction count after ${t} steps is its expected P(instruct) × ${t}.`;
+    parts.note.textContent =
+      `Mean of ${this.figure2.seeds} seeds per teacher ` +
+      `(${this.figure2.source}); a teacher's instruction count after ${t} steps is its expected ` +
+      `P(instruct) × ${t}.`;
   }
 }

@@ -1,5 +1,5 @@
 // Long computations written once, run two ways. A stepwise computation is a generator that
-// yields the work it has just done (in cell sweeps, as session_format.replayWork counts them) and
+// yields the work it has just done (in cell sweeps, as session_limits.replayWork counts them) and
 // returns its result. drain() runs it to the end at once (the synchronous API of session.js);
 // runSliced() runs it in slices between which the page draws and answers input (panel.js).
 // Stopping a sliced run calls the generator's return(), so its `finally` blocks put back what
@@ -28,8 +28,13 @@ export function drain(gen) {
  * ``{done: false, work}`` once stop() is called (the generator is closed at once); it rejects
  * with the error the computation (or onSlice) threw.
  */
-export function runSliced(gen, { sliceMs = SLICE_MS, onSlice = null, schedule = (fn) => setTimeout(fn, 0), now = true } = {}) {
-  let over = false, work = 0, settle;
+export function runSliced(
+  gen,
+  { sliceMs = SLICE_MS, onSlice = null, schedule = (fn) => setTimeout(fn, 0), now = true } = {},
+) {
+  let over = false,
+    work = 0,
+    settle;
   const result = new Promise((resolve, reject) => {
     settle = { resolve, reject };
   });
