@@ -57,20 +57,6 @@ def path_of(name: str, out_dir: Path | None = None) -> Path:
     return (out_dir if out_dir is not None else HOMES.get(name, VECTORS_DIR)) / f"{name}.json"
 
 
-def _module(path: str):
-    """The normlab module at its dotted path in the new layout (``normlab.core.learning``, ...).
-
-    Until the move of the package into sub-packages (issue #17) is in this checkout, the module is
-    taken from its old flat path (``normlab.learning``; the names stay the same). The file decides,
-    not the import: an editable install of another checkout may answer for a missing sub-package.
-    """
-    import importlib
-
-    parts = path.split(".")
-    moved = ROOT.joinpath(*parts).with_suffix(".py").exists()
-    return importlib.import_module(path if moved else f"{parts[0]}.{parts[-1]}")
-
-
 # --------------------------------------------------------------------------------------------
 # Writing
 
@@ -118,7 +104,7 @@ def differences(name: str, out_dir: Path | None = None) -> list[str]:
     numbers): the file may have been made on another kind of CPU, whose last bits differ
     (measured up to 1.1e-14), while any real change of the maths moves far more.
     """
-    tolerance = _module("normlab.base.tolerance")
+    from normlab.base import tolerance
 
     path = path_of(name, out_dir)
     if not path.exists():
@@ -374,7 +360,7 @@ def random_vectors() -> dict:
     streams.append(_stream([12345, 0], [("choice", [10050, 10050], _nofalse({})), ("integers", [3], {})]))
     streams.append(_stream([2024, 0], _session_like()))
     return {
-        "about": "numpy.random.default_rng draws for js/src/random.js; written by tools/make_js_vectors.py, do not edit",
+        "about": "numpy.random.default_rng draws for js/src/core/random.js; written by tools/make_js_vectors.py, do not edit",
         "seed_sequences": _seed_sequences(),
         "raw": _raw_outputs(),
         "streams": streams,
@@ -445,7 +431,7 @@ def _weight_sets(world) -> dict:
 
 @family("planning")
 def _planning_family() -> dict:
-    fast_plan = _module("normlab.core.learning").fast_plan  # the fast backend: kernels.plan_one
+    from normlab.core.learning import fast_plan  # the fast backend: kernels.plan_one
 
     cases = []
     for key, w in _worlds().items():
@@ -470,7 +456,7 @@ def _planning_family() -> dict:
 @family("updates")
 def _updates_family() -> dict:
     """One instruction update (a batch, 100 steps and 10), one evaluation update (both scalings)."""
-    kernels = _module("normlab.core.kernels")
+    from normlab.core import kernels
 
     cases = []
     for key, w in _worlds().items():
@@ -634,7 +620,8 @@ def _style_family() -> dict:
     """normlab.views.style: the palette, arrow geometry and text colours every view shares."""
     from dataclasses import asdict
 
-    style = _module("normlab.views.style")
+    from normlab.views import style
+
     fills = list(style.FEATURE_COLOURS) + ["#000000", "#777777", "#20a386"]
     return {
         "feature_colours": list(style.FEATURE_COLOURS),
@@ -694,7 +681,7 @@ SESSION_SCRIPTS = {
 def run_script(script: dict):
     """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, teacher, undo)."""
     nl = _nl()
-    TeachingSession = _module("normlab.teach.session").TeachingSession
+    from normlab.teach.session import TeachingSession
 
     st = dict(script["settings"])
     if "config" in st:
@@ -738,7 +725,8 @@ def _sessions_family() -> dict:
 def _limits_family() -> dict:
     from dataclasses import asdict
 
-    limits = _module("normlab.teach.session_limits")
+    from normlab.teach import session_limits as limits
+
     return {
         "about": "normlab.teach.session_limits.DEFAULT_LIMITS for js/src/core/session_limits.js; "
         "written by tools/make_js_vectors.py limits, do not edit",
@@ -763,7 +751,8 @@ def _refusal(fn, *args) -> dict:
 
 @family("feedback")
 def _feedback_family() -> dict:
-    fb = _module("normlab.core.feedback")
+    from normlab.core import feedback as fb
+
     calls = []
     makers = {
         "instruction": lambda s, a: fb.Instruction(s, a).to_dict(),
@@ -824,7 +813,8 @@ def _episode_policy(world, rng) -> np.ndarray:
 @family("episode")
 def _episode_family() -> dict:
     nl = _nl()
-    ep = _module("normlab.core.episode")
+    from normlab.core import episode as ep
+
     argmax_cases = []
     rng = np.random.default_rng([31, 0])
     for row, mask in [
@@ -884,7 +874,7 @@ def _episode_family() -> dict:
 
 @family("tolerance")
 def _tolerance_family() -> dict:
-    tol = _module("normlab.base.tolerance")
+    from normlab.base import tolerance as tol
 
     def enc(x: float):  # JSON has no NaN or infinity: those are written as strings
         return x if np.isfinite(x) else str(x)
@@ -910,7 +900,8 @@ def _tolerance_family() -> dict:
 def _session_limits_family() -> dict:
     from dataclasses import asdict
 
-    sl = _module("normlab.teach.session_limits")
+    from normlab.teach import session_limits as sl
+
     nl = _nl()
     work = []
     kinds_sets = [[], ["none"], ["instruction"], ["evaluation"], ["instruction", "evaluation", "none", "instruction"]]
@@ -954,7 +945,8 @@ def _world_specs_family() -> dict:
     import copy
 
     nl = _nl()
-    wsp = _module("normlab.teach.world_specs")
+    from normlab.teach import world_specs as wsp
+
     worlds = [
         (nl.paper_world("6x6"), "6x6"),
         (nl.paper_world("3x3", (1, 3)), "3x3"),
@@ -1008,7 +1000,8 @@ def _world_specs_family() -> dict:
 
 def _format_session():
     nl = _nl()
-    session_mod = _module("normlab.teach.session")
+    from normlab.teach import session as session_mod
+
     s = session_mod.TeachingSession("3x3", seed=1, config=nl.LearnerConfig(instruction_steps=5))
     s.instruct(nl.Action.UP)
     s.propose()
@@ -1022,8 +1015,9 @@ def _format_session():
 def _session_format_family() -> dict:
     import copy
 
-    sf = _module("normlab.teach.session_format")
-    session_mod = _module("normlab.teach.session")
+    from normlab.teach import session as session_mod
+    from normlab.teach import session_format as sf
+
     base = _format_session().to_dict()
     kinds = [r["kind"] for r in base["steps"]]
     sources = [r["source"] for r in base["steps"]]
@@ -1149,9 +1143,9 @@ def svg_shapes(svg: str) -> list[list]:
 def _render_family() -> dict:
     """normlab.views.render.grid_svg's pictures (cells, V, highlight, values, policy arrows, robot, proposal)."""
     nl = _nl()
-    render = _module("normlab.views.render")
+    from normlab.core import learning as planner
+    from normlab.views import render
 
-    planner = _module("normlab.core.learning")
     worlds = _worlds()
     rooms = nl.block_abstraction(worlds["6x6"], 2).abstract
     cases = []
