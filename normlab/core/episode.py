@@ -10,7 +10,7 @@ ends after ``episodes`` episodes (:func:`finished`).
 Both drivers use these functions and nothing else for the step rules:
 :func:`normlab.run.training.train_batch` (many runs, the learning done in batched kernels) and
 :class:`normlab.teach.session.TeachingSession` (one run, feedback from a person or a teacher). The
-JavaScript twin of the teaching maths (``js/src/episode.js``) mirrors this module line for line.
+JavaScript twin of the teaching maths (``js/src/core/episode.js``) mirrors this module line for line.
 
 Randomness comes in three draws, each from a stream of a :class:`Streams` object: the start
 cell of an episode, the teacher's draw at a step (a mixture's instruct-or-evaluate coin), and

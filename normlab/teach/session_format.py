@@ -7,7 +7,7 @@ settings and every recorded step (:class:`SessionStep`, one JSON object each:
 :func:`step_to_dict` / :func:`step_from_dict`). This module holds what does not
 depend on the session controller (:mod:`normlab.teach.session`): the records, world
 descriptions, parsing with errors that name what is wrong, NaN-free numbers, and
-atomic writes. The JavaScript twin (``js/src/session_format.js``) reads and writes
+atomic writes. The JavaScript twin (``js/src/core/session_format.js``) reads and writes
 the same format.
 
 A file is untrusted input: every field is checked (:mod:`normlab.teach.session_limits`
@@ -83,7 +83,7 @@ FORMAT = "normlab.teaching-session"
 VERSION = 1
 #: Written into every session file, so that a reader knows whose arithmetic made the weights.
 PRODUCER = "normlab 0.1.0"
-#: The prefix of files written by the JavaScript twin of the book's static pages (js/src/session_format.js).
+#: The prefix of files written by the JavaScript twin of the book's static pages (js/src/core/session_format.js).
 BROWSER_PRODUCER = "normlab-js"
 #: How far a replayed number (weights, policy, metrics) may be from the recorded one, for every file:
 #: ``|a - b| <= CROSS_TOLERANCE * max(1, |a|, |b|)`` (:func:`normlab.base.tolerance.close`). A file made on

@@ -6,7 +6,7 @@ A description names a paper world (``"type": "paper"``), gives a grid by its fea
 reads one from an untrusted file: every field is checked (ValueError naming it), the size is
 bounded by a :class:`~normlab.teach.session_limits.Limits`, and the description must be exactly what
 :func:`world_spec` writes for the world it builds. The JavaScript twin
-(``js/src/session_format.js``) reads and writes the same descriptions.
+(``js/src/core/world_specs.js``) reads and writes the same descriptions.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features.
 """

@@ -37,7 +37,7 @@ def mount_html(kind: str, config: dict, fallback: str = "", base: str = STATIC_B
 
     Args:
         kind: ``"panel"`` (the teaching panel), ``"state"`` (chapter 2) or ``"policy"`` (chapter 3).
-        config: the view's settings, JSON-able (see js/src/index.js).
+        config: the view's settings, JSON-able (see js/src/page/index.js).
         fallback: HTML shown until the script runs (or if scripts are off), e.g. a saved picture.
         base: where the page finds the bundle.
     """
