@@ -50,12 +50,12 @@ book: setup book-assets
 
 ## book-assets: vendor MathJax 3 (npm) and build the explorables' JavaScript bundle for offline pages
 book-assets: setup
-	bash tools/vendor_assets.sh
-	PY=$(BIN)/python bash tools/build_panel_assets.sh
+	bash tools/book/vendor_assets.sh
+	PY=$(BIN)/python bash tools/book/build_panel_assets.sh
 
 ## execute: run every chapter on a fresh kernel and save its outputs in the notebook (commit them)
 execute: setup
-	$(BIN)/python tools/execute_notebooks.py
+	$(BIN)/python tools/book/execute_notebooks.py
 
 ## live: open the book's notebooks in JupyterLab with working widgets
 live: setup

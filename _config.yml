@@ -60,10 +60,10 @@ html:
   favicon: book/_assets/favicon.png
 
 sphinx:
-  # The book's own Sphinx extension (tools/book_static.py): no ipywidgets state or
+  # The book's own Sphinx extension (book/_ext/book_static.py): no ipywidgets state or
   # html-manager on the static pages.
   local_extensions:
-    book_static: tools
+    book_static: book/_ext
   config:
     # Jupyter Book 1's default extensions without sphinx_thebe: thebe is off
     # (launch_buttons.thebe: false), yet sphinx-thebe still puts its script on every page,
@@ -82,7 +82,7 @@ sphinx:
       - sphinxcontrib.bibtex
       - sphinx_exercise
       - book_static
-    # Offline: everything the pages load comes from book/_vendor (tools/vendor_assets.sh,
+    # Offline: everything the pages load comes from book/_vendor (tools/book/vendor_assets.sh,
     # MathJax 3 from npm) and book/_assets (the book's CSS).
     html_static_path:
       - book/_vendor
@@ -90,7 +90,7 @@ sphinx:
     html_css_files:
       - normlab-book.css
     mathjax_path: mathjax/tex-chtml.js
-    # No ipywidgets html-manager on the static pages (see tools/book_static.py).
+    # No ipywidgets html-manager on the static pages (see book/_ext/book_static.py).
     nb_ipywidgets_js: {}
     # A cell output with a widget view and text/html shows its text/html (the JavaScript
     # twin of the control); a widget view with only text/plain shows nothing rather than

@@ -32,7 +32,7 @@ def test_no_widget_javascript_no_thebe_and_a_theme_mode():
     assert SPHINX["nb_ipywidgets_js"] == {}
     extensions = SPHINX["extensions"]
     assert "sphinx_thebe" not in extensions and "book_static" in extensions
-    assert CONFIG["sphinx"]["local_extensions"] == {"book_static": "tools"}
+    assert CONFIG["sphinx"]["local_extensions"] == {"book_static": "book/_ext"}
     assert SPHINX["html_context"]["default_mode"] in ("light", "dark", "auto")
     assert not any("_vendor_fonts" in p for p in SPHINX.get("html_extra_path", []))
     package = (ROOT / "package.json").read_text()
@@ -40,11 +40,11 @@ def test_no_widget_javascript_no_thebe_and_a_theme_mode():
 
 
 def test_book_static_drops_the_pages_widget_state():
-    sys.path.insert(0, str(ROOT / "tools"))
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
     try:
         import book_static
     finally:
-        sys.path.remove(str(ROOT / "tools"))
+        sys.path.remove(str(ROOT / "book" / "_ext"))
     js = {
         "ipywidgets_state": (None, {"type": "application/vnd.jupyter.widget-state+json", "body": "{}"}),
         "ipywidgets_0": ("widgets/embed-amd.js", {}),

@@ -1,7 +1,7 @@
-"""The JavaScript twin's test vectors (js/test/vectors/) are what tools/make_js_vectors.py makes now.
+"""The JavaScript twin's test vectors (js/test/vectors/) are what tools/generate/make_js_vectors.py makes now.
 
 If this fails after a change to normlab or numpy, regenerate with
-``python tools/make_js_vectors.py`` and run ``npm test`` in js/. Committed files are compared
+``python tools/generate/make_js_vectors.py`` and run ``npm test`` in js/. Committed files are compared
 within ``normlab.base.tolerance.VECTOR_TOLERANCE`` (they may come from another kind of CPU).
 """
 
@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _load_tool():
-    spec = importlib.util.spec_from_file_location("make_js_vectors", ROOT / "tools" / "make_js_vectors.py")
+    spec = importlib.util.spec_from_file_location("make_js_vectors", ROOT / "tools" / "generate" / "make_js_vectors.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -29,7 +29,7 @@ tool = _load_tool()
 def test_every_family_has_a_committed_file():
     assert "random" in tool.FAMILIES
     for name in tool.FAMILIES:
-        assert (tool.VECTORS_DIR / f"{name}.json").exists(), f"run python tools/make_js_vectors.py {name}"
+        assert (tool.VECTORS_DIR / f"{name}.json").exists(), f"run python tools/generate/make_js_vectors.py {name}"
 
 
 @pytest.mark.parametrize("name", sorted(tool.FAMILIES))
@@ -41,7 +41,7 @@ def test_committed_vectors_equal_fresh_ones(name):
     differently), while any change of the maths moves them far more.
     """
     assert tool.differences(name) == [], (
-        f"js/test/vectors/{name}.json is stale: run python tools/make_js_vectors.py {name}"
+        f"js/test/vectors/{name}.json is stale: run python tools/generate/make_js_vectors.py {name}"
     )
 
 

@@ -370,7 +370,7 @@ def test_scripted_people_are_deterministic_and_check_their_input():
 @pytest.mark.skipif(not SHIPPED.is_dir(), reason="the shipped class is not present")
 def test_the_shipped_class_is_what_the_tool_writes():
     spec = importlib.util.spec_from_file_location(
-        "make_synthetic_sessions", ROOT / "tools" / "make_synthetic_sessions.py"
+        "make_synthetic_sessions", ROOT / "tools" / "generate" / "make_synthetic_sessions.py"
     )
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
@@ -380,7 +380,7 @@ def test_the_shipped_class_is_what_the_tool_writes():
         json.loads((SHIPPED / "study_like" / "person-01.json").read_text()), again.to_dict(), VECTOR_TOLERANCE
     )
     assert diff == [], (
-        "book/data/class_study is stale: rerun python tools/make_synthetic_sessions.py (the learner changed?) "
+        "book/data/class_study is stale: rerun python tools/generate/make_synthetic_sessions.py (the learner changed?) "
         + "; ".join(diff)
     )
     sessions, skipped = collect_sessions(SHIPPED / "single")

@@ -1,5 +1,5 @@
 // js/src/random.js against numpy's own draws (test/vectors/random.json, written by
-// tools/make_js_vectors.py). Every comparison is exact: integers, uint64 strings, doubles with
+// tools/generate/make_js_vectors.py). Every comparison is exact: integers, uint64 strings, doubles with
 // Object.is (assert.strictEqual), and the full generator state after every call.
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -20,7 +20,7 @@ function seedForms(seed) {
   return forms;
 }
 
-/** One stream call, as tools/make_js_vectors.py's _apply makes it in Python. */
+/** One stream call, as tools/generate/make_js_vectors.py's _apply makes it in Python. */
 function apply(rng, { op, args, kwargs }) {
   switch (op) {
     case "integers":

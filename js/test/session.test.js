@@ -6,7 +6,7 @@ import { assertClose, vectors, Worst } from "./_vectors.js";
 
 const V = vectors("sessions");
 
-/** A JS session driven by the same script of operations as tools/make_js_vectors.py's run_script. */
+/** A JS session driven by the same script of operations as tools/generate/make_js_vectors.py's run_script. */
 function runScript(script) {
   const st = script.settings;
   const session = new TeachingSession({

@@ -19,7 +19,7 @@ advantages differ by 3e-13 *relative* but at most 9e-16 absolute.
 Two tolerances, each far above what was measured across machines and far below any real change:
 
 - :data:`VECTOR_TOLERANCE` (1e-12) for results regenerated from the same inputs (the JavaScript
-  twin's vectors, ``tools/make_js_vectors.py --check``): measured across CPU kinds at most
+  twin's vectors, ``tools/generate/make_js_vectors.py --check``): measured across CPU kinds at most
   1.1e-14 (a 230-step 5x10 session whose evaluations come from the teacher's linear solve),
   so 1e-12 leaves a factor of ~90.
 - :data:`REPLAY_TOLERANCE` (1e-9) for numbers recomputed along a long chain (a session's

@@ -10,7 +10,7 @@ session and tests can drive the person path without a frontend.
   evaluate the more likely after an appropriate proposal and as the accumulated score grows.
 - :class:`NoRulePerson`: instructs with a constant probability, whatever happens (the null case).
 
-The last two make the synthetic class of the class-study chapter (``tools/make_synthetic_sessions.py``).
+The last two make the synthetic class of the class-study chapter (``tools/generate/make_synthetic_sessions.py``).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ Per page (index, every chapter, glossary, references; the list comes from ``_toc
 - no page error, no console error or warning, no failed request, no HTTP status >= 400,
   no request to another host (all are blocked);
 - no ipywidgets machinery: no saved widget state, no require.js or html-manager
-  (the static pages use JavaScript twins instead, tools/book_static.py);
+  (the static pages use JavaScript twins instead, book/_ext/book_static.py);
 - at 1280 px: no box in the article scrolls sideways and nothing sticks out of the column
   (:data:`SCROLL_EXCEPTIONS` would list the unavoidable ones: none today), and every
   figure's smallest text is shown at least as large as the theme's smallest body text

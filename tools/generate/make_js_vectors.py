@@ -4,9 +4,9 @@ normlab (Python, numpy) is the reference; js/test/*.test.js compare the JavaScri
 these files. Each family is a function returning a JSON-able dict, registered with
 ``@family("name")``; adding a family is adding one such function (and a test that reads it).
 
-    python tools/make_js_vectors.py            # write every family
-    python tools/make_js_vectors.py random     # write only the named families
-    python tools/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
+    python tools/generate/make_js_vectors.py            # write every family
+    python tools/generate/make_js_vectors.py random     # write only the named families
+    python tools/generate/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
 
 The files are deterministic on one machine (same inputs, same bytes). Another kind of CPU rounds
 the last bits differently, so ``--check`` (and tests/test_js_vectors.py) compare a committed file
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 VECTORS_DIR = ROOT / "js" / "test" / "vectors"
 
@@ -137,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if diff:
                 stale += 1
                 print(
-                    f"stale: {args.out_dir / (name + '.json')} (run python tools/make_js_vectors.py {name}): "
+                    f"stale: {args.out_dir / (name + '.json')} (run python tools/generate/make_js_vectors.py {name}): "
                     + "; ".join(diff),
                     file=sys.stderr,
                 )
@@ -346,7 +346,7 @@ def random_vectors() -> dict:
     streams.append(_stream([12345, 0], [("choice", [10050, 10050], _nofalse({})), ("integers", [3], {})]))
     streams.append(_stream([2024, 0], _session_like()))
     return {
-        "about": "numpy.random.default_rng draws for js/src/random.js; written by tools/make_js_vectors.py, do not edit",
+        "about": "numpy.random.default_rng draws for js/src/random.js; written by tools/generate/make_js_vectors.py, do not edit",
         "seed_sequences": _seed_sequences(),
         "raw": _raw_outputs(),
         "streams": streams,

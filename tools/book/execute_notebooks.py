@@ -1,7 +1,7 @@
 """Execute the book's chapter notebooks in place, top to bottom, each on a fresh kernel.
 
-    python tools/execute_notebooks.py                 # every chapter (make execute)
-    python tools/execute_notebooks.py book/05_teachers.ipynb
+    python tools/book/execute_notebooks.py                 # every chapter (make execute)
+    python tools/book/execute_notebooks.py book/05_teachers.ipynb
 
 The committed notebooks carry exactly the outputs a fresh kernel gives (nbval
 compares them; the download button offers them), so run this after editing a
@@ -9,7 +9,7 @@ chapter. Every run uses the kernel ``python3`` of the Python that runs this
 script, with this repository first on ``PYTHONPATH`` (the normlab being edited,
 not an installed one), and writes no run-dependent noise: no execution timings
 in cell metadata and no ipywidgets state (``metadata.widgets``, random model ids
-and Output images that the static pages do not use; see tools/book_static.py).
+and Output images that the static pages do not use; see book/_ext/book_static.py).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "book"
 KERNEL = "python3"
 TIMEOUT = 600

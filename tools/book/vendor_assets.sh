@@ -7,9 +7,9 @@
 # Book 1 would inject every .js/.css under a _static folder into every page.
 #
 # The static pages use no ipywidgets html-manager (nor require.js or its Font Awesome
-# fonts): widget cells show a text/html output instead (tools/book_static.py).
+# fonts): widget cells show a text/html output instead (book/_ext/book_static.py).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 
 if [ ! -f node_modules/mathjax/es5/tex-chtml.js ]; then
     npm ci --no-audit --no-fund --ignore-scripts

@@ -1,6 +1,6 @@
 """Write the Figure 2 curves the static teaching panel compares a reader with (a classic script).
 
-    python tools/figure2_data.py results/fig2 book/_vendor/explorables/normlab-figure2.js
+    python tools/book/figure2_data.py results/fig2 book/_vendor/explorables/normlab-figure2.js
 
 The colours are normlab.views.style's mixture colours (one per mixture, from pure demonstration to
 pure evaluation), so the panel's comparison reads like Figure 2 in chapter 8.

@@ -1,7 +1,7 @@
 """Write the synthetic class of book/data/class_study: scripted people of known behaviour, and bad files.
 
-    python tools/make_synthetic_sessions.py                 # -> book/data/class_study (about a minute)
-    python tools/make_synthetic_sessions.py --out DIR --no-browser
+    python tools/generate/make_synthetic_sessions.py                 # -> book/data/class_study (about a minute)
+    python tools/generate/make_synthetic_sessions.py --out DIR --no-browser
 
 Deterministic: the same files, byte for byte, at every run on one machine (another kind of CPU
 may differ in the last bits; tests/test_study.py compares within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from normlab.teach.scripted import NoRulePerson, StudyLikePerson  # noqa: E402
