@@ -5,7 +5,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PYTEST := $(BIN)/python -m pytest -p no:cacheprovider
 
-.PHONY: setup test unit fuzz js-test lint format book book-assets execute live nbval browser bench reproduce clean
+.PHONY: setup test unit fuzz js-test lint format book book-assets execute live nbval browser bench reproduce clean \
+	generate generate-vectors generate-class generate-results generate-notebooks check-generated
 
 $(STAMP): requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -53,9 +54,41 @@ book-assets: setup
 	bash tools/book/vendor_assets.sh
 	PY=$(BIN)/python bash tools/book/build_panel_assets.sh
 
-## execute: run every chapter on a fresh kernel and save its outputs in the notebook (commit them)
-execute: setup
+## execute: the same as generate-notebooks
+execute: generate-notebooks
+
+## generate: rebuild every committed generated file (tools/README.md lists them), in the order they
+## read each other: the JS vectors, the synthetic class, results/ (Figure 2, both presets: about
+## 13 min), then the notebooks (they read results/fig2 and the class). Not the explorables' bundle:
+## it is built into book/_vendor by make book and never committed.
+generate: setup
+	$(MAKE) generate-vectors generate-class generate-results
+	$(MAKE) generate-notebooks
+
+## generate-vectors: js/test/vectors/*.json, the JavaScript twin's test vectors (a file current
+## within VECTOR_TOLERANCE is kept as it is)
+generate-vectors: setup
+	$(BIN)/python tools/generate/make_js_vectors.py
+
+## generate-class: book/data/class_study, the synthetic class of chapter 11 (node writes one session)
+generate-class: setup
+	$(BIN)/python tools/generate/make_synthetic_sessions.py
+
+## generate-results: results/fig2 and results/reference, Figure 2 under both presets (5 + 8 min)
+generate-results: setup
+	$(BIN)/normlab reproduce --out results/fig2
+	$(BIN)/normlab reproduce --preset reference --out results/reference
+
+## generate-notebooks: run every chapter on a fresh kernel and save its outputs in the notebook
+generate-notebooks: setup
 	$(BIN)/python tools/book/execute_notebooks.py
+
+## check-generated: fail, naming the file and its rebuild command, when a committed generated file
+## is not what its generator makes now (within normlab.base.tolerance; what each check compares:
+## tools/generate/check_generated.py). About 2 minutes, so not part of make test, whose unit tests
+## already compare every vector file and nbval every notebook output.
+check-generated: setup
+	$(BIN)/python tools/generate/check_generated.py
 
 ## live: open the book's notebooks in JupyterLab with working widgets
 live: setup

@@ -1,6 +1,6 @@
 """Execute the book's chapter notebooks in place, top to bottom, each on a fresh kernel.
 
-    python tools/book/execute_notebooks.py                 # every chapter (make execute)
+    python tools/book/execute_notebooks.py                 # every chapter (make generate-notebooks)
     python tools/book/execute_notebooks.py book/05_teachers.ipynb
 
 The committed notebooks carry exactly the outputs a fresh kernel gives (nbval

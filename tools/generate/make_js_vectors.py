@@ -4,7 +4,7 @@ normlab (Python, numpy) is the reference; js/test/*.test.js compare the JavaScri
 these files. Each family is a function returning a JSON-able dict, registered with
 ``@family("name")``; adding a family is adding one such function (and a test that reads it).
 
-    python tools/generate/make_js_vectors.py            # write every family
+    python tools/generate/make_js_vectors.py            # write every family (make generate-vectors)
     python tools/generate/make_js_vectors.py random     # write only the named families
     python tools/generate/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
 

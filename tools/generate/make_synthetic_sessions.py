@@ -1,10 +1,11 @@
 """Write the synthetic class of book/data/class_study: scripted people of known behaviour, and bad files.
 
-    python tools/generate/make_synthetic_sessions.py                 # -> book/data/class_study (about a minute)
+    python tools/generate/make_synthetic_sessions.py     # -> book/data/class_study (make generate-class; a minute)
     python tools/generate/make_synthetic_sessions.py --out DIR --no-browser
 
 Deterministic: the same files, byte for byte, at every run on one machine (another kind of CPU
-may differ in the last bits; tests/test_study.py compares within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
+may differ in the last bits: tools/generate/check_generated.py, make check-generated, compares the
+whole class within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
 steps, each with the learner's default settings (those of Figure 2) and ``rating_scale`` 1:
 
 - ``study_like/`` 12 :class:`~normlab.teach.scripted.StudyLikePerson` (instruct while starting out and
@@ -33,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+CLASS_DIR = ROOT / "book" / "data" / "class_study"
 sys.path.insert(0, str(ROOT))
 
 from normlab.teach.scripted import NoRulePerson, StudyLikePerson  # noqa: E402
@@ -77,21 +79,65 @@ def browser_copy(session: TeachingSession, node: str) -> str:
     return text
 
 
-def bad_files(out: Path) -> None:
-    bad = out / "bad"
-    bad.mkdir(parents=True, exist_ok=True)
-    (bad / "foreign.json").write_text(json.dumps({"name": "my-notebook-settings", "theme": "dark"}, indent=1) + "\n")
+BAD = ["bad/foreign.json", "bad/tampered.json", "bad/truncated.json", "bad/notes.txt"]
+
+
+def people() -> list[tuple[str, object, str, str | None]]:
+    """(name, person, world, teach_on) of every session, in order: the k-th is taught with seed k."""
+    out = []
+    for i, (world, on) in enumerate(STUDY_WORLDS, start=1):
+        out.append((f"study_like/person-{i:02d}", StudyLikePerson(), world, on))
+    for i, (world, on) in enumerate(NO_RULE_WORLDS, start=1):
+        out.append((f"no_rule/person-{i:02d}", NoRulePerson(0.5), world, on))
+    for i, (label, p, (world, on)) in enumerate(SINGLE, start=1):
+        out.append((f"single/{label}-{i:02d}", NoRulePerson(p), world, on))
+    return out
+
+
+def file_names() -> list[str]:
+    """Every file of the class, relative to its folder (computing nothing)."""
+    return [f"{name}.json" for name, *_ in people()] + BAD
+
+
+def bad_files() -> dict[str, str]:
+    """What a class also sends: file name -> text."""
     edited = teach(StudyLikePerson(), "3x3", None, 999, np.random.default_rng([SEED, 9]))
     d = json.loads(edited.to_json())
     d["steps"][9]["weights"][3] += 0.01  # "improve" the robot's dislike of yellow by hand
-    (bad / "tampered.json").write_text(json.dumps(d, indent=1) + "\n")
-    (bad / "truncated.json").write_text(edited.to_json()[:600])
-    (bad / "notes.txt").write_text("Kim's session is still on the lab laptop; I'll send it on Monday.\n")
+    return {
+        "bad/foreign.json": json.dumps({"name": "my-notebook-settings", "theme": "dark"}, indent=1) + "\n",
+        "bad/tampered.json": json.dumps(d, indent=1) + "\n",
+        "bad/truncated.json": edited.to_json()[:600],
+        "bad/notes.txt": "Kim's session is still on the lab laptop; I'll send it on Monday.\n",
+    }
+
+
+def sessions(node: str | None, only=None):
+    """(file name, session, text) of each session (those in ``only`` if given), in order."""
+    for k, (name, person, world, on) in enumerate(people()):
+        rel = f"{name}.json"
+        if only is not None and rel not in only:
+            continue
+        session = teach(person, world, on, seed=k, rng=np.random.default_rng([SEED, k]))
+        text = browser_copy(session, node) if name == BROWSER and node is not None else session.to_json()
+        yield rel, session, text
+
+
+def class_files(node: str | None, only=None) -> dict[str, str]:
+    """The class in memory: file name (relative to the folder) -> text; only the names in ``only`` if given.
+
+    The same text that :func:`main` writes (tools/generate/check_generated.py compares it with the
+    committed files). ``node`` None: the browser's session is written from Python too.
+    """
+    files = {rel: text for rel, _, text in sessions(node, only)}
+    if only is None or any(name in only for name in BAD):
+        files.update((k, v) for k, v in bad_files().items() if only is None or k in only)
+    return files
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default=str(ROOT / "book" / "data" / "class_study"))
+    parser.add_argument("--out", default=str(CLASS_DIR))
     parser.add_argument("--no-browser", action="store_true", help="write every session from Python")
     args = parser.parse_args(argv)
     out = Path(args.out)
@@ -100,23 +146,15 @@ def main(argv=None) -> int:
     node = None if args.no_browser else shutil.which("node")
     if not args.no_browser and node is None:
         print("node not found: writing every session from Python (--no-browser)", file=sys.stderr)
-    people = []
-    for i, (world, on) in enumerate(STUDY_WORLDS, start=1):
-        people.append((f"study_like/person-{i:02d}", StudyLikePerson(), world, on))
-    for i, (world, on) in enumerate(NO_RULE_WORLDS, start=1):
-        people.append((f"no_rule/person-{i:02d}", NoRulePerson(0.5), world, on))
-    for i, (label, p, (world, on)) in enumerate(SINGLE, start=1):
-        people.append((f"single/{label}-{i:02d}", NoRulePerson(p), world, on))
-    for k, (name, person, world, on) in enumerate(people):
-        session = teach(person, world, on, seed=k, rng=np.random.default_rng([SEED, k]))
-        path = out / f"{name}.json"
+    for rel, session, text in sessions(node):
+        path = out / rel
         path.parent.mkdir(parents=True, exist_ok=True)
-        if name == BROWSER and node is not None:
-            path.write_text(browser_copy(session, node))
-        else:
-            session.save(path)
-        print(f"{name:<28} {session!r}")
-    bad_files(out)
+        path.write_text(text)
+        print(f"{rel[: -len('.json')]:<28} {session!r}")
+    for rel, text in bad_files().items():
+        path = out / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
     return 0
 
 
