@@ -1,7 +1,7 @@
 """The JavaScript twin mirrors normlab one module per module: js/manifest.json, checked.
 
 Every JS core module (js/src/core/*.js) is listed once with its Python partner, the vector family
-that tools/make_js_vectors.py writes for it from Python, and the JS test that checks it against
+that tools/generate/make_js_vectors.py writes for it from Python, and the JS test that checks it against
 that family. A partner is named by its dotted path in the package's new layout
 (``normlab.core.learning``); its file may be at that path or, until the move into sub-packages
 lands, at the old flat one (``normlab/learning.py``). The page (js/src/page/) has no partner.
@@ -27,7 +27,7 @@ def _entries() -> list[dict]:
 
 
 def _families() -> set[str]:
-    spec = importlib.util.spec_from_file_location("make_js_vectors", ROOT / "tools" / "make_js_vectors.py")
+    spec = importlib.util.spec_from_file_location("make_js_vectors", ROOT / "tools" / "generate" / "make_js_vectors.py")
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     return set(tool.FAMILIES)
@@ -95,7 +95,7 @@ def test_the_vectors_are_generated_and_read_by_the_modules_test(entry):
     assert vectors.startswith("test/vectors/") and (JS / vectors).is_file(), (
         f"{js}: its vector file {vectors} is missing"
     )
-    assert family in FAMILIES, f"{js}: {vectors} is not a family of tools/make_js_vectors.py (vectors are generated)"
+    assert family in FAMILIES, f"{js}: {vectors} is not a family of tools/generate/make_js_vectors.py (vectors are generated)"
     assert (JS / test).is_file(), f"{js}: its test {test} is missing"
     source = (JS / test).read_text(encoding="utf-8")
     assert re.search(rf"""vectors\(\s*["']{re.escape(family)}["']\s*\)""", source), (

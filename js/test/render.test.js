@@ -14,7 +14,7 @@ const world = (key) => {
 
 /**
  * The picture an SVG string draws, as [tag, ...attributes] rows: the mirror of svg_shapes in
- * tools/make_js_vectors.py (shapes in drawing order, a shape's opacity its own or its group's, of
+ * tools/generate/make_js_vectors.py (shapes in drawing order, a shape's opacity its own or its group's, of
  * the texts only the numbers printed in cells).
  */
 function svgShapes(svg, attributes) {

@@ -1,7 +1,7 @@
 // The session-script interpreter of the JavaScript twin, written once: js/test/session.test.js
 // replays the scripts of the "sessions" vectors with it, and js/tools/session.mjs (the command line
 // of tests/test_js_sessions.py) runs a script file with it. Its reference is run_script in
-// tools/make_js_vectors.py, which drives normlab's TeachingSession with the same scripts and
+// tools/generate/make_js_vectors.py, which drives normlab's TeachingSession with the same scripts and
 // writes what it did into the vectors.
 //
 // A script is {"settings": {...}, "ops": [...]}: settings are TeachingSession's keyword arguments

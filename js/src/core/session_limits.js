@@ -4,7 +4,7 @@
 //
 // Two kinds of bound, kept apart:
 // - FILE_LIMITS: normlab's own DEFAULT_LIMITS (bytes, recorded steps, states, actions, features,
-//   sweeps, gradient steps, batch, work), read from limits.json, which tools/make_js_vectors.py
+//   sweeps, gradient steps, batch, work), read from limits.json, which tools/generate/make_js_vectors.py
 //   writes from normlab (family "limits"; `--check` fails when it is stale). Not a number of them
 //   is written here.
 // - PAGE_BUDGETS: bounds of the page alone, with no Python twin: maxWork (the page replays in

@@ -7,9 +7,9 @@ with its module in js/manifest.json: tests/test_js_manifest.py checks that every
 has one). A family registered with a ``home`` is not a test vector but data the page's bundle
 imports, written there: ``limits`` (js/src/core/limits.json, normlab's DEFAULT_LIMITS).
 
-    python tools/make_js_vectors.py            # write every family
-    python tools/make_js_vectors.py random     # write only the named families
-    python tools/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
+    python tools/generate/make_js_vectors.py            # write every family
+    python tools/generate/make_js_vectors.py random     # write only the named families
+    python tools/generate/make_js_vectors.py --check    # regenerate in memory; exit 1 if a file differs
 
 The files are deterministic on one machine (same inputs, same bytes). Another kind of CPU rounds
 the last bits differently, so ``--check`` (and tests/test_js_vectors.py) compare a committed file
@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 VECTORS_DIR = ROOT / "js" / "test" / "vectors"
 
@@ -151,7 +151,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if diff:
                 stale += 1
                 print(
-                    f"stale: {path_of(name, args.out_dir)} (run python tools/make_js_vectors.py {name}): "
+                    f"stale: {path_of(name, args.out_dir)} (run python tools/generate/make_js_vectors.py {name}): "
                     + "; ".join(diff),
                     file=sys.stderr,
                 )
@@ -360,7 +360,7 @@ def random_vectors() -> dict:
     streams.append(_stream([12345, 0], [("choice", [10050, 10050], _nofalse({})), ("integers", [3], {})]))
     streams.append(_stream([2024, 0], _session_like()))
     return {
-        "about": "numpy.random.default_rng draws for js/src/core/random.js; written by tools/make_js_vectors.py, do not edit",
+        "about": "numpy.random.default_rng draws for js/src/core/random.js; written by tools/generate/make_js_vectors.py, do not edit",
         "seed_sequences": _seed_sequences(),
         "raw": _raw_outputs(),
         "streams": streams,
@@ -729,7 +729,7 @@ def _limits_family() -> dict:
 
     return {
         "about": "normlab.teach.session_limits.DEFAULT_LIMITS for js/src/core/session_limits.js; "
-        "written by tools/make_js_vectors.py limits, do not edit",
+        "written by tools/generate/make_js_vectors.py limits, do not edit",
         "default_limits": asdict(limits.DEFAULT_LIMITS),
     }
 
