@@ -209,14 +209,22 @@ def test_feature_colour():
         plotting.feature_colour(-1)
 
 
-def test_policy_slider_is_the_policy_explorer():
-    pytest.importorskip("ipywidgets")
-    from normlab.views.ui import PolicyExplorer
+def test_the_matplotlib_modules_import_no_widget():
+    import ast
+    from pathlib import Path
 
-    world = nl.paper_world("3x3")
-    box = plotting.policy_slider(world, nl.context_reward(world), beta=10.0, gamma=0.5)
-    assert isinstance(box, PolicyExplorer)
-    assert box.beta.value == 10 and box.gamma.value == pytest.approx(0.5)
+    def imported(path):
+        for n in ast.walk(ast.parse(path.read_text())):
+            if isinstance(n, ast.Import):
+                yield from (a.name.split(".")[0] for a in n.names)
+            elif isinstance(n, ast.ImportFrom):
+                yield (n.module or "").rpartition(".")[2]
+                yield from (a.name for a in n.names)
+
+    widgets = {"ipywidgets", "ui", "teaching_panel", "explorers", "widget_twin"}
+    folder = Path(plotting.__file__).parent
+    for name in ("plotting", "canvas", "figure_io", "grid_plots", "curves", "diagrams", "figures"):
+        assert not widgets & set(imported(folder / f"{name}.py")), name
 
 
 def test_draw_trajectory_marks_moves_stays_and_instructions():
