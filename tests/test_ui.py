@@ -206,6 +206,15 @@ def test_policy_explorer_replans_on_beta_and_gamma():
     np.testing.assert_allclose(cfg["weights"], nl.context_reward(world))
 
 
+def test_policy_slider_is_the_policy_explorer():
+    from normlab.views.ui import PolicyExplorer, policy_slider
+
+    world = nl.paper_world("3x3")
+    box = policy_slider(world, nl.context_reward(world), beta=10.0, gamma=0.5)
+    assert isinstance(box, PolicyExplorer)
+    assert box.beta.value == 10 and box.gamma.value == pytest.approx(0.5)
+
+
 def test_panel_output_carries_its_static_twin(panel):
     panel.instruct_buttons[nl.Action.UP].click()
     twin = panel._repr_mimebundle_()
