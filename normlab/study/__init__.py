@@ -1,28 +1,21 @@
 """The class study: a folder of teaching sessions analysed as the paper's human study (Sec. III-A).
 
-:mod:`normlab.study.analysis` reads the sessions and fits the models; :mod:`normlab.study.output`
-writes a study's folder; :mod:`normlab.study.plots` draws its figures; the evidence a person has seen
-is defined once, in :mod:`normlab.core.evidence`. The names below are the public API (also that of
-the flat ``normlab.study`` module of earlier versions).
+:mod:`normlab.study.sessions` reads a folder of sessions, :mod:`normlab.study.reference` Figure 2's
+curves, :mod:`normlab.study.rows` makes the tables' rows and :mod:`normlab.study.models` fits the
+regressions; :mod:`normlab.study.analysis` puts them together (:func:`analyse`, with the definitions
+in its docstring, and :class:`StudyConfig` from :mod:`normlab.study.config`);
+:mod:`normlab.study.output` writes a study's folder; :mod:`normlab.study.plots` draws its figures;
+the evidence a person has seen is defined once, in :mod:`normlab.core.evidence`. The names below
+are the public API (also that of the flat ``normlab.study`` module of earlier versions).
 """
 
 from ..core.evidence import Evidence, LastEvidence, evidence, person_evidence
-from .analysis import (
-    DEFAULT_FIGURE2,
-    MIXTURES,
-    MODELS,
-    Figure2Reference,
-    SkippedFile,
-    StudyConfig,
-    StudyResult,
-    StudySession,
-    analyse,
-    collect_sessions,
-    figure2_condition,
-    fit_logit,
-    run_study,
-)
+from .analysis import StudyResult, analyse, run_study
+from .config import StudyConfig
+from .models import MODELS, fit_logit
 from .output import STUDY_FILES, check_study_folder, write_study
+from .reference import DEFAULT_FIGURE2, MIXTURES, Figure2Reference, figure2_condition
+from .sessions import SkippedFile, StudySession, collect_sessions
 
 __all__ = [
     "DEFAULT_FIGURE2",

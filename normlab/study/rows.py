@@ -1,0 +1,158 @@
+"""The rows of a class study's tables: one per step (``study.csv``), one per session (``sessions.csv``),
+and P(evaluate) per bin of steps (``study.json``'s "p_evaluate_by_step").
+
+The columns are defined in :mod:`normlab.study.analysis`'s docstring (appropriate, score, setback,
+evaluate next, ...); the evidence itself in :mod:`normlab.core.evidence`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..core.evidence import evidence
+from .config import StudyConfig
+from .reference import MIXTURES, Figure2Reference, figure2_condition
+from .sessions import StudySession
+
+__all__ = ["step_rows", "session_entry", "course"]
+
+#: The columns of a session's row that compare it with its nearest Figure 2 mixture.
+_MATCH_COLUMNS = (
+    "matched_mixture",
+    "ref_final_goal_success",
+    "ref_final_violations",
+    "ref_mean_goal_success",
+    "ref_mean_violations",
+)
+
+
+def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dict]:
+    """One row per step of the session: its evidence, the next step's kind, and which analyses use it."""
+    s = item.session
+    steps = s.history
+    ev = evidence(s.world, steps, cfg.score_rate, cfg.setback_threshold)
+    rows = []
+    for t, rec in enumerate(steps):
+        nxt = steps[t + 1] if t + 1 < len(steps) else None
+        has_next = rec.source == "person" and nxt is not None and nxt.source == "person" and nxt.kind != "none"
+        feedback = rec.source == "person" and rec.kind != "none"
+        keep = used_both or cfg.include_single
+        rows.append(
+            {
+                "session": item.id,
+                "group": item.group,
+                "step": rec.step,
+                "episode": rec.episode,
+                "source": rec.source,
+                "kind": rec.kind,
+                "rating": "" if rec.rating is None else rec.rating,
+                "state": rec.state,
+                "proposed_action": rec.proposal.action,
+                "appropriate": int(ev.appropriate[t]),
+                "score_before": float(ev.score_before[t]),
+                "score": float(ev.score[t]),
+                "setback": int(ev.setback[t]),
+                "next_kind": nxt.kind if has_next else "",
+                "evaluate_next": int(nxt.kind == "evaluation") if has_next else "",
+                "instruct_next": int(nxt.kind == "instruction") if has_next else "",
+                "in_regressions": int(has_next and keep),
+                "evaluate": int(rec.kind == "evaluation") if feedback else "",
+                "in_course": int(feedback and keep),
+                "goal_success": rec.goal_success,
+                "violations": rec.violations,
+            }
+        )
+    return rows
+
+
+def session_entry(item: StudySession, ref: Figure2Reference | None) -> tuple[dict, dict | None]:
+    """The session's row (effort, performance, nearest mixture) and its Figure 2 curves at its steps, or None."""
+    s = item.session
+    steps = s.history
+    run = s.as_run()
+    n_inst = sum(r.kind == "instruction" for r in steps)
+    n_eval = sum(r.kind == "evaluation" for r in steps)
+    person = [r for r in steps if r.source == "person"]
+    p_inst = sum(r.kind == "instruction" for r in person)
+    p_eval = sum(r.kind == "evaluation" for r in person)
+    condition = figure2_condition(s)
+    share_inst = n_inst / (n_inst + n_eval) if n_inst + n_eval else math.nan
+    ggs, gpv = s.ground_curves()
+    entry = {
+        "session": item.id,
+        "group": item.group,
+        "producer": item.producer,
+        "world": s.ground.name,
+        "context": "{" + ",".join(map(str, s.ground.violating_features)) + "}",
+        "taught_on": s.world.name,
+        "condition": condition or "",
+        "steps": s.n_steps,
+        "person_steps": len(person),
+        "teacher_steps": s.n_steps - len(person),
+        "instructions": n_inst,
+        "evaluations": n_eval,
+        "skips": s.n_skips,
+        "person_instructions": p_inst,
+        "person_evaluations": p_eval,
+        "used_both": int(p_inst > 0 and p_eval > 0),
+        "share_instructions": share_inst,
+        "final_goal_success": float(run.goal_success[-1]),
+        "final_violations": float(run.violations[-1]),
+        "mean_goal_success": float(run.goal_success.mean()),
+        "mean_violations": float(run.violations.mean()),
+        "final_ground_goal_success": float(ggs[-1]),
+        "final_ground_violations": float(gpv[-1]),
+    }
+    refs, matched = _mixture_match(s, ref, condition, share_inst)
+    entry["settings_match"] = (
+        int(ref is not None and ref.settings == s.config and ref.max_steps == s.max_steps) if refs else ""
+    )
+    for k in _MATCH_COLUMNS:
+        entry[k] = matched.get(k, "")
+    return entry, refs
+
+
+def _mixture_match(s, ref: Figure2Reference | None, condition: str | None, share_inst: float):
+    """(mixture -> Figure 2 at the session's steps, or None; the nearest mixture's columns, or {})."""
+    refs = None
+    matched: dict = {}
+    if ref is not None and condition is not None:
+        refs = {f"{p:g}": ref.at(condition, p, s.n_steps) for p in MIXTURES}
+        refs = {k: v for k, v in refs.items() if v is not None} or None
+    if refs and math.isfinite(share_inst):
+        best = min(refs, key=lambda k: abs(float(k) - share_inst))
+        m = refs[best]
+        matched = {
+            "matched_mixture": float(best),
+            "ref_final_goal_success": m["final_goal_success"],
+            "ref_final_violations": m["final_violations"],
+            "ref_mean_goal_success": m["mean_goal_success"],
+            "ref_mean_violations": m["mean_violations"],
+        }
+    return refs, matched
+
+
+def course(rows: list[dict], bin_size: int) -> list[dict]:
+    """P(evaluate) among the person feedback steps per bin of ``bin_size`` steps, per group and for all (group "")."""
+    use = [r for r in rows if r["evaluate"] != ""]  # every person feedback step (a description: all sessions)
+    out = []
+    for group in [""] + sorted({r["group"] for r in use}):
+        sub = [r for r in use if group == "" or r["group"] == group]
+        bins: dict[int, list[int]] = {}
+        for r in sub:
+            bins.setdefault((r["step"] - 1) // bin_size, []).append(r["evaluate"])
+        for b in sorted(bins):
+            vals = bins[b]
+            out.append(
+                {
+                    "group": group,
+                    "first_step": b * bin_size + 1,
+                    "last_step": (b + 1) * bin_size,
+                    "n": len(vals),
+                    "p_evaluate": float(np.mean(vals)),
+                    "sessions": len({r["session"] for r in sub if (r["step"] - 1) // bin_size == b}),
+                }
+            )
+    return out
