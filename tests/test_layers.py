@@ -1,8 +1,8 @@
 """normlab's house plan: imports go one way, from the command line down to the core, with no cycles.
 
 Layers, bottom to top (``normlab/__init__.py`` describes them): ``base`` < ``core`` < ``run`` <
-``teach`` < ``views`` < ``sweeps`` and ``study`` < the top (``cli``, ``exercises``, the package
-itself). Views sit below sweeps and the study because those write figures of their results;
+``teach`` < ``views`` < ``sweeps`` and ``study`` < the top (``cli`` and its ``commands``,
+``exercises``, the package itself). Views sit below sweeps and the study because those write figures of their results;
 views draw what ``run`` and ``teach`` make. A module may import its own layer or lower ones, never a higher one or a sibling of its
 rank, and never a private name (``_x``) of another module. Every import counts, also one inside a
 function: an import deferred to dodge a cycle is still a cycle.
@@ -70,7 +70,7 @@ def graph() -> dict[str, list[tuple[int, str, tuple[str, ...]]]]:
 
 def test_the_layers_are_the_documented_sub_packages():
     found = {p.name for p in PACKAGE.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
-    assert found == set(RANK) | {"exercises"}, found
+    assert found == set(RANK) | {"exercises", "commands"}, found
     flat = sorted(p.stem for p in PACKAGE.glob("*.py"))
     assert flat == ["__init__", "__main__", "_legacy", "cli"], f"modules outside the layers: {flat}"
 
