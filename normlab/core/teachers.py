@@ -536,7 +536,7 @@ def check_sensitive_params(
 
 
 class HumanTeacher(Teacher):
-    """Feedback produced by a person: the UI queues it, the loop takes it.
+    """Feedback produced by a person: a script queues it, the loop takes it (the panel drives a TeachingSession).
 
     ``instruct(action)`` and ``evaluate(rating)`` queue feedback for the robot's
     *next* request; :meth:`feedback` pops it, filling in the state (and, for

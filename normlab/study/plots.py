@@ -1,4 +1,4 @@
-"""Figures of a class study (:mod:`normlab.study`); matplotlib is imported only here.
+"""Figures of a class study (:mod:`normlab.study`); matplotlib is imported only when one is drawn.
 
 Every function takes ``ax=None``, draws on it (or on a new figure's axes) and returns the Axes;
 none calls ``plt.show()``. Group names are the names of the user's folders: the legends draw them

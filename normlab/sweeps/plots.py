@@ -1,4 +1,4 @@
-"""The plot across a sweep's grid (``grid.png``); matplotlib is imported only here.
+"""The plot across a sweep's grid (``grid.png``); matplotlib is imported only when it is drawn.
 
 :func:`plot_grid` draws the four metrics of ``grid.csv`` (final and mean goal success and
 violations) against the first numeric setting that varies, one line per world, teacher and

@@ -2,8 +2,8 @@
 
 Plain constants, no plotting library: the SVG views (:mod:`normlab.views.render`), the
 matplotlib pictures (:mod:`normlab.views.plotting`) and the Figure 2 layout
-(:mod:`normlab.views.figures`) all read them from here, and so will the JavaScript
-twin of the book pages.
+(:mod:`normlab.views.figures`) all read them from here; the JavaScript twin of the book
+pages mirrors them in ``js/src/style.js`` (checked against the "style" vectors).
 
 Colours follow the paper's Fig. 1: feature 0 white, 1 blue, 2 orange, 3 yellow,
 4 green. Cells are filled with :data:`FEATURE_COLOURS`; lines (weights per
@@ -212,7 +212,7 @@ def text_colour_on(background) -> str:
 
 
 def matplotlib_rc() -> dict:
-    """The book's matplotlib rcParams (a plain dict; :mod:`normlab.views.plotting` applies it)."""
+    """The book's matplotlib rcParams (a plain dict; :func:`normlab.views.canvas.book_style` applies it)."""
     return {
         "figure.dpi": DPI,
         "savefig.dpi": DPI,
