@@ -16,7 +16,7 @@ The package is layered, bottom to top (a module imports only its own layer or lo
 - :mod:`normlab.teach`: teaching sessions, their file format and limits, scripted people;
 - :mod:`normlab.sweeps` and :mod:`normlab.study`: sweeps of experiments, the class study;
 - :mod:`normlab.views`: the palette, renderers, plots, figures, widgets, static page twins;
-- the command line, :mod:`normlab.cli`, on top.
+- the command line, :mod:`normlab.cli` (its parts in :mod:`normlab.commands`), on top.
 
 The flat paths of earlier versions (``normlab.worlds``, ``normlab.session``, ...) still import:
 they are aliases of the moved modules (:mod:`normlab._legacy`).
