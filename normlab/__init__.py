@@ -11,11 +11,12 @@ The package is layered, bottom to top (a module imports only its own layer or lo
 
 - :mod:`normlab.base`: argument checks, the numeric tolerance, atomic files, safe text, config files;
 - :mod:`normlab.core`: the paper's model (worlds, feedback, planning, learning, metrics, teachers,
-  abstraction, the episode step);
+  abstraction, the episode step, the evidence a person has seen);
 - :mod:`normlab.run`: training runs, Figure 2's experiments, claims, diagnostics, cost;
 - :mod:`normlab.teach`: teaching sessions, their file format and limits, scripted people;
-- :mod:`normlab.sweeps` and :mod:`normlab.study`: sweeps of experiments, the class study;
 - :mod:`normlab.views`: the palette, renderers, plots, figures, widgets, static page twins;
+- :mod:`normlab.sweeps` and :mod:`normlab.study`: sweeps of experiments, the class study (above
+  the views, because both write figures of their results);
 - the command line, :mod:`normlab.cli` (its parts in :mod:`normlab.commands`), on top.
 
 The flat paths of earlier versions (``normlab.worlds``, ``normlab.session``, ...) still import:
