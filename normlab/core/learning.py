@@ -11,10 +11,11 @@ grad log pi(a|s) * clip(f / pi(a|s), -1, 1) (the authors' scripts:
 ``evaluation_scaling="clipped_ratio"``).
 
 Two backends compute the same updates: ``"torch"`` differentiates Algorithm 1
-with autograd (the reference), ``"fast"`` uses the exact analytic gradient in
-:mod:`normlab.core.kernels` (deterministic worlds only, about 10x faster). The fast backend never
-imports torch; the torch backend and the torch-typed API (:attr:`Learner.plan`, the losses)
-import it when first used.
+with autograd (the reference, here), ``"fast"`` uses the exact analytic gradient of the kernels
+(deterministic worlds only, about 10x faster). :mod:`normlab.core.backend` chooses between them
+(:func:`~normlab.core.backend.choose`) and plans and runs the fast updates; the torch updates stay
+here, next to the losses they differentiate. The fast backend never imports torch; the torch
+backend and the torch-typed API (:attr:`Learner.plan`, the losses) import it when first used.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``N`` feedback items.
 """
@@ -29,10 +30,10 @@ import numpy as np
 
 from ..base.atomic import deferred_interrupts
 from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number
-from . import kernels
+from . import backend as backends
 from .episode import masked_argmax
 from .feedback import Evaluation, Feedback, Instruction
-from .planning import Plan, as_weights_np, check_finite_plan, check_planner_params, soft_value_iteration
+from .planning import Plan, as_weights_np, check_planner_params, soft_value_iteration
 from .worlds import World, check_world
 
 if TYPE_CHECKING:
@@ -139,36 +140,17 @@ def clipped_ratio(f: torch.Tensor, p: torch.Tensor) -> torch.Tensor:
 
 
 def fast_plan(world: World, weights: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:
-    """Kernel planning for weights (B, F) -> dict of numpy q, v, policy, log_policy.
+    """Kernel planning for weights (B, F) -> dict of numpy q (B, S, A), v (B, S), policy, log_policy (B, S, A).
 
-    Checks its arguments as :func:`~normlab.core.planning.soft_value_iteration` does (the same
-    errors for the same bad input); the world must be deterministic.
+    :func:`normlab.core.backend.plan` on the fast backend, for weights of exactly (B, F): the
+    checks of :func:`~normlab.core.planning.soft_value_iteration`; the world must be deterministic.
     """
     check_world(world)
     check_planner_params(beta, gamma, iterations)
     w = as_weights_np(weights, world.n_features)
     if w.ndim != 2:
         raise ValueError(f"weights must have shape (B, F) = (B, {world.n_features}), got {w.shape}")
-    return plan_with_kernels(world, np.ascontiguousarray(w, dtype=np.float64), beta, gamma, iterations)
-
-
-def plan_with_kernels(world: World, w: np.ndarray, beta: float, gamma: float, iterations: int) -> dict:
-    """:func:`fast_plan` without the checks (callers that built the arguments themselves)."""
-    n = w.shape[0]
-    S, A = world.n_states, world.n_actions
-    out = {
-        "q": np.empty((n, S, A)),
-        "v": np.empty((n, S)),
-        "policy": np.empty((n, S, A)),
-        "log_policy": np.empty((n, S, A)),
-    }
-    args = (world.features_np, world.next_states, float(beta), float(gamma), int(iterations))
-    if n == 1:  # serial: no thread start-up for the single run of an interactive learner
-        kernels.plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
-    else:
-        kernels.plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
-    check_finite_plan(out["q"], out["v"], out["policy"])
-    return out
+    return backends.plan(world, w, beta, gamma, iterations, "fast")
 
 
 def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
@@ -216,7 +198,7 @@ class Learner:
         config: hyperparameters (:class:`LearnerConfig`).
         rng: generator for instruction batches; default ``np.random.default_rng(0)``.
         backend: ``"fast"`` (kernels; deterministic worlds), ``"torch"`` (autograd
-            reference) or ``"auto"`` (fast when possible).
+            reference) or ``"auto"`` (fast when possible): :func:`normlab.core.backend.choose`.
         weights: (F,) initial w; zeros by default (all policies optimal under R = 0).
 
     Every :meth:`give` validates the feedback first and only then changes
@@ -239,13 +221,7 @@ class Learner:
         self.config = config if config is not None else LearnerConfig()
         if not isinstance(self.config, LearnerConfig):
             raise ArgumentTypeError(f"config must be a LearnerConfig, got {type(self.config).__name__}")
-        if not isinstance(backend, str) or backend not in ("auto", "fast", "torch"):
-            raise ValueError(f"backend must be 'auto', 'fast' or 'torch', got {backend!r}")
-        if backend == "auto":
-            backend = "fast" if world.is_deterministic else "torch"
-        if backend == "fast" and not world.is_deterministic:
-            raise ValueError("the fast backend needs deterministic transitions; use backend='torch'")
-        self.backend = backend
+        self.backend = backends.choose(world, backend)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if not isinstance(self.rng, np.random.Generator):
             raise ArgumentTypeError(f"rng must be a numpy Generator, got {type(self.rng).__name__}")
@@ -288,25 +264,15 @@ class Learner:
 
     def plan_for(self, weights: np.ndarray) -> Plan:
         """The plan under weights (F,) with this learner's backend and config; changes nothing."""
-        import torch
-
         c = self.config
         w = np.array(weights, dtype=np.float64)
-        if self.backend == "fast":
-            out = plan_with_kernels(self.world, w[None], c.beta, c.gamma, c.iterations)
-            t = {k: torch.from_numpy(v[0]) for k, v in out.items()}
-            reward = self.world.features @ torch.from_numpy(w)
-            return Plan(t["q"], t["v"], t["policy"], t["log_policy"], reward)
-        with torch.no_grad():
-            return soft_value_iteration(self.world, torch.from_numpy(w), c.beta, c.gamma, c.iterations)
+        return backends.plan_tensors(self.world, w, c.beta, c.gamma, c.iterations, self.backend)
 
     def policy_for(self, weights: np.ndarray) -> np.ndarray:
         """(S, A) the policy of :meth:`plan_for` as numpy; the fast backend computes it without torch."""
-        if self.backend == "fast":
-            c = self.config
-            w = np.array(weights, dtype=np.float64)
-            return plan_with_kernels(self.world, w[None], c.beta, c.gamma, c.iterations)["policy"][0]
-        return self.plan_for(weights).policy.numpy()
+        c = self.config
+        w = np.array(weights, dtype=np.float64)
+        return backends.plan_unchecked(self.world, w, c.beta, c.gamma, c.iterations, self.backend)["policy"]
 
     @property
     def policy(self) -> np.ndarray:
@@ -407,20 +373,8 @@ class Learner:
     def _instruction_update(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
         c = self.config
         if self.backend == "fast":
-            w = self._w.copy()
-            kernels.instruction_update_one(
-                w,
-                states,
-                actions,
-                self.world.features_np,
-                self.world.next_states,
-                float(c.beta),
-                float(c.gamma),
-                int(c.iterations),
-                float(c.learning_rate),
-                int(c.instruction_steps),
-            )
-            return w
+            args = (c.beta, c.gamma, c.iterations, c.learning_rate, c.instruction_steps)
+            return backends.instruction_update(self.world, self._w, states, actions, *args)
         import torch
 
         w = torch.tensor(self._w, requires_grad=True)
@@ -435,22 +389,8 @@ class Learner:
     def _evaluation_update(self, fb: Evaluation) -> np.ndarray:
         c = self.config
         if self.backend == "fast":
-            w = self._w.copy()
-            mode = kernels.EVAL_CLIPPED if c.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
-            kernels.evaluation_update_one(
-                w,
-                int(fb.state),
-                int(fb.action),
-                float(fb.value),
-                self.world.features_np,
-                self.world.next_states,
-                float(c.beta),
-                float(c.gamma),
-                int(c.iterations),
-                float(c.learning_rate),
-                mode,
-            )
-            return w
+            args = (c.beta, c.gamma, c.iterations, c.learning_rate, c.evaluation_scaling)
+            return backends.evaluation_update(self.world, self._w, fb.state, fb.action, fb.value, *args)
         import torch
 
         w = torch.tensor(self._w, requires_grad=True)

@@ -4,7 +4,7 @@ Both take a stochastic policy (..., S, A), any leading batch dimensions, and
 return one number per policy (...,) in [0, 1]. They accept torch tensors or
 numpy arrays and return the same kind. They compute with torch, imported on first call (not
 with the module); :func:`check_policy_np` checks a policy without torch, for the kernels' metrics
-(:func:`normlab.run.training.kernel_metrics`).
+(:func:`normlab.core.backend.measure`).
 
 Shape letters: ``S`` states, ``A`` actions, ``...`` batch of runs.
 """

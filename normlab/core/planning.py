@@ -14,8 +14,8 @@ convergence test. Everything is a pure torch function of the weights, so
 batch dimensions of the weights (..., F) are carried through to (..., S, A).
 
 torch is imported by these functions when first called, not with the module: ``import normlab``
-and the fast backend (:mod:`normlab.core.kernels`) never load it. :func:`as_weights_np` checks
-weights as :func:`as_weights` does without torch.
+and the fast backend (:mod:`normlab.core.backend` on the kernels of :mod:`normlab.core.kernels`)
+never load it. :func:`as_weights_np` checks weights as :func:`as_weights` does without torch.
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``...`` batch of runs.
 """
@@ -68,7 +68,7 @@ class Plan:
 def check_planner_params(beta: float, gamma: float, iterations: int) -> None:
     """Raise for beta not a finite number > 0, gamma outside [0, 1], iterations not an int >= 1.
 
-    The one check of both backends (:func:`soft_value_iteration`, :func:`normlab.core.learning.fast_plan`,
+    The one check of both backends (:func:`soft_value_iteration`, :func:`normlab.core.backend.plan`,
     :class:`normlab.core.learning.LearnerConfig`): they accept exactly the same parameters.
     """
     check_number(beta, "beta", 0, low_open=True)

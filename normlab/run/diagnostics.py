@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.learning import LearnerConfig, fast_plan
+from ..core import backend
+from ..core.learning import LearnerConfig
 from ..core.metrics import check_policy_np
 from ..core.planning import hard_value_iteration
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher
@@ -116,12 +117,7 @@ def reference_policies(world: World, config: LearnerConfig | None = None, reward
     shown = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)
     has = demo.actions >= 0
     shown[has] = np.eye(world.n_actions)[demo.actions[has]]
-    if world.is_deterministic:
-        soft = fast_plan(world, r[None], config.beta, config.gamma, config.iterations)["policy"][0]
-    else:
-        from ..core.planning import soft_value_iteration
-
-        soft = soft_value_iteration(world, r, config.beta, config.gamma, config.iterations).policy.detach().numpy()
+    soft = backend.plan(world, r, config.beta, config.gamma, config.iterations)["policy"]
     hard = hard_value_iteration(world, r, config.gamma, config.iterations).policy.detach().numpy()
     return {"demonstrator": shown, "R* optimum (Algorithm 1)": soft, "R* optimum (hard)": hard}
 

@@ -52,8 +52,9 @@ from ..base.checks import (
 )
 from ..base.config_files import DEFAULT_CONFIG_LIMITS, ConfigLimits, parse_json, read_config_text
 from ..base.text import short
+from ..core import backend
 from ..core.abstraction import StateAbstraction, block_abstraction
-from ..core.learning import LearnerConfig, fast_plan
+from ..core.learning import LearnerConfig
 from ..core.teachers import (
     DemonstrationTeacher,
     EvaluativeTeacher,
@@ -63,7 +64,7 @@ from ..core.teachers import (
     check_sensitive_params,
 )
 from ..core.worlds import World, named_world
-from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
+from .training import KINDS, TrainingConfig, TrainingRun, train_batch
 
 __all__ = [
     "ExperimentConfig",
@@ -322,8 +323,8 @@ def pad_curves(curves: Sequence[np.ndarray]) -> np.ndarray:
 
 def _ground_metrics(ground: World, weights: np.ndarray, cfg: ExperimentConfig) -> tuple[np.ndarray, np.ndarray]:
     """Goal success and violations on the ground world of weights (T, F) learned elsewhere."""
-    pi = fast_plan(ground, weights, cfg.beta, cfg.gamma, cfg.iterations)["policy"]
-    return kernel_metrics(ground, pi, cfg.training_config().violation_definition)
+    pi = backend.plan(ground, weights, cfg.beta, cfg.gamma, cfg.iterations)["policy"]
+    return backend.measure(ground, pi, cfg.training_config().violation_definition)
 
 
 def abstraction_of(ground: World, world: World) -> StateAbstraction | None:

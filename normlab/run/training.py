@@ -28,10 +28,9 @@ import numpy as np
 from ..base.atomic import deferred_interrupts
 from ..base.checks import ArgumentTypeError, check_choice, check_int
 from ..base.text import wrap_fields
-from ..core import episode, kernels
+from ..core import backend, episode
 from ..core.episode import EpisodeRules, EpisodeState, SingleStream, Streams
-from ..core.learning import Learner, LearnerConfig, plan_with_kernels
-from ..core.metrics import check_policy_np
+from ..core.learning import Learner, LearnerConfig
 from ..core.teachers import LearnerView, Teacher
 from ..core.worlds import World, check_world
 
@@ -117,29 +116,10 @@ class TrainingRun:
 def kernel_metrics(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
     """Stochastic goal success and violations of policies (B, S, A) with the kernels -> (B,), (B,).
 
-    The same numbers as :func:`normlab.goal_success` and :func:`normlab.violation_rate`
-    for deterministic worlds (``definition="scripts"`` also counts STAY and wall bumps), and
-    the same checks of the policy (finite, >= 0, rows summing to 1) and of the arguments.
+    :func:`normlab.core.backend.measure` on the fast backend (deterministic worlds): the numbers of
+    :func:`normlab.goal_success` and :func:`normlab.violation_rate` and their checks.
     """
-    check_world(world)
-    pi = check_policy_np(policy, world)
-    if pi.ndim != 3:
-        raise ValueError(f"policy must have shape (B, S, A), got {pi.shape}")
-    check_choice(definition, "definition", ("paper", "scripts"))
-    if horizon is not None:
-        horizon = check_int(horizon, "horizon", 0)
-    return kernel_metrics_unchecked(world, pi, definition, horizon)
-
-
-def kernel_metrics_unchecked(world: World, policy: np.ndarray, definition: str = "paper", horizon: int | None = None):
-    """:func:`kernel_metrics` without the checks (policies the kernels just planned)."""
-    pi = np.ascontiguousarray(policy, dtype=np.float64)
-    gs, pv = np.empty(len(pi)), np.empty(len(pi))
-    kernels.goal_success_batch(
-        pi, world.next_states, world.goal_mask(), world.n_states if horizon is None else int(horizon), gs
-    )
-    kernels.violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
-    return gs, pv
+    return backend.measure(world, policy, definition, horizon, "fast")
 
 
 class _Metrics:
@@ -149,9 +129,9 @@ class _Metrics:
         self.world, self.lc, self.tc = world, lc, tc
 
     def __call__(self, weights: np.ndarray):
-        w = np.ascontiguousarray(weights, dtype=np.float64)
-        pi = plan_with_kernels(self.world, w, self.lc.beta, self.lc.gamma, self.lc.iterations)["policy"]
-        gs, pv = kernel_metrics_unchecked(self.world, pi, self.tc.violation_definition, self.tc.horizon)
+        lc, tc = self.lc, self.tc
+        pi = backend.plan_unchecked(self.world, weights, lc.beta, lc.gamma, lc.iterations, "fast")["policy"]
+        gs, pv = backend.measure_unchecked(self.world, pi, tc.violation_definition, tc.horizon, "fast")
         return pi, gs, pv
 
 
@@ -251,9 +231,7 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
     n_runs = len(teachers)
     learners = [Learner(world, lc, rng=streams[b].learner, backend="fast") for b in range(n_runs)]
     measure = _Metrics(world, lc, tc)
-    nxt = world.next_states
-    phi = world.features_np
-    mode = kernels.EVAL_CLIPPED if lc.evaluation_scaling == "clipped_ratio" else kernels.EVAL_PAPER
+    hyper = (lc.beta, lc.gamma, lc.iterations, lc.learning_rate)
 
     weights = np.zeros((n_runs, world.n_features))
     pi, gs, pv = measure(weights)
@@ -301,34 +279,12 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
                 evals[b] = True
                 e_states[b], e_actions[b], e_values[b] = fb.state, fb.action, fb.value
         if instr.any():
-            kernels.instruction_update_batch(
-                weights,
-                instr,
-                b_states,
-                b_actions,
-                counts,
-                phi,
-                nxt,
-                float(lc.beta),
-                float(lc.gamma),
-                int(lc.iterations),
-                float(lc.learning_rate),
-                int(lc.instruction_steps),
+            backend.instruction_update_batch(
+                world, weights, instr, b_states, b_actions, counts, *hyper, lc.instruction_steps
             )
         if evals.any():
-            kernels.evaluation_update_batch(
-                weights,
-                evals,
-                e_states,
-                e_actions,
-                e_values,
-                phi,
-                nxt,
-                float(lc.beta),
-                float(lc.gamma),
-                int(lc.iterations),
-                float(lc.learning_rate),
-                mode,
+            backend.evaluation_update_batch(
+                world, weights, evals, e_states, e_actions, e_values, *hyper, lc.evaluation_scaling
             )
         pi_new, gs_new, pv_new = measure(weights[active])
         pi[active], gs[active], pv[active] = pi_new, gs_new, pv_new

@@ -58,15 +58,14 @@ import numpy as np
 from ..base.atomic import atomic_write_text, deferred_interrupts
 from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number
 from ..base.text import wrap_fields
-from ..core import episode
+from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
 from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
-from ..core.learning import Learner, LearnerConfig, plan_with_kernels
-from ..core.planning import soft_value_iteration
+from ..core.learning import Learner, LearnerConfig
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
-from ..run.training import KINDS, TrainingRun, kernel_metrics_unchecked
+from ..run.training import KINDS, TrainingRun
 from .session_format import (
     CROSS_TOLERANCE,
     FORMAT,
@@ -334,16 +333,15 @@ class TeachingSession:
 
     # -- planning and metrics -------------------------------------------------------------------------
     def _plan(self, world: World, w: np.ndarray) -> np.ndarray:
+        """(S, A) the policy of weights (F,) on ``world`` (the ground: deterministic, so the kernels)."""
         c = self.config
-        if world.is_deterministic:
-            w = np.ascontiguousarray(np.asarray(w, dtype=np.float64)[None])
-            return plan_with_kernels(world, w, c.beta, c.gamma, c.iterations)["policy"][0]
-        return soft_value_iteration(world, w, c.beta, c.gamma, c.iterations).policy.detach().numpy()
+        w = np.asarray(w, dtype=np.float64)
+        return backend.plan_unchecked(world, w, c.beta, c.gamma, c.iterations, backend.choose(world))["policy"]
 
     @staticmethod
     def _score(world: World, policy: np.ndarray) -> tuple[float, float]:
-        gs, pv = kernel_metrics_unchecked(world, policy[None])
-        return float(gs[0]), float(pv[0])
+        gs, pv = backend.measure_unchecked(world, policy, backend=backend.choose(world))
+        return float(gs), float(pv)
 
     def _measure(self, weights: np.ndarray, policy: np.ndarray) -> tuple[float, float, float, float]:
         """Metrics of weights (F,) whose policy on the taught world is ``policy`` (S, A); changes nothing."""
