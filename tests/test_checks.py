@@ -66,3 +66,26 @@ def test_choice_bool_world():
     assert check_world(w) is w
     with pytest.raises(ArgumentTypeError, match="world must be a normlab World, got str"):
         check_world("3x3")
+
+
+def test_experiments_sessions_and_session_files_take_the_same_seeds():
+    """One bound, MAX_SEED, for a Figure-2 experiment's base seed, a teaching session's seed and a
+    session file's seed."""
+    from normlab.base.checks import MAX_SEED, check_seed
+    from normlab.run.experiments import ExperimentConfig
+    from normlab.teach.session import TeachingSession, replay
+
+    assert check_seed(np.uint64(MAX_SEED)) == MAX_SEED == 2**64 - 1
+    with pytest.raises(ValueError, match=rf"seed must be an int in \[0, {MAX_SEED}\], got {MAX_SEED + 1}"):
+        check_seed(MAX_SEED + 1)
+    with pytest.raises(ArgumentTypeError, match="base seed must be an int"):
+        check_seed(1.0, "base seed")
+    record = TeachingSession("3x3", seed=MAX_SEED).to_dict()
+    assert ExperimentConfig(seed=MAX_SEED).seed == replay(record).seed == MAX_SEED
+    for too_big in (MAX_SEED + 1, -1):
+        with pytest.raises(ValueError, match="seed"):
+            ExperimentConfig(seed=too_big)
+        with pytest.raises(ValueError, match="seed"):
+            TeachingSession("3x3", seed=too_big)
+        with pytest.raises(ValueError, match="seed"):
+            replay({**record, "seed": too_big})

@@ -20,6 +20,7 @@ from normlab.base.tolerance import VECTOR_TOLERANCE, json_differences
 from normlab.cli import main
 from normlab.study import (
     DEFAULT_FIGURE2,
+    MIXTURES,
     Figure2Reference,
     StudyConfig,
     analyse,
@@ -666,3 +667,11 @@ def test_a_permission_error_exits_1_and_keeps_the_folder(tmp_path, small_class, 
     _one_line(err)
     assert "Permission denied" in err and "is left as it was" in err
     assert _snapshot(out) == before
+
+
+def test_the_study_compares_with_figure_2s_own_mixtures():
+    """The study's reference points are the mixtures Figure 2 runs by default (one list)."""
+    from normlab.run.experiments import PAPER_MIXTURES, ExperimentConfig
+
+    assert MIXTURES is PAPER_MIXTURES
+    assert ExperimentConfig().mixtures == MIXTURES == (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)

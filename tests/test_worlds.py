@@ -147,3 +147,46 @@ def test_a_feature_id_beyond_the_limits_is_a_value_error_naming_it(entry):
         nl.GridWorld([[0, 4]], violating_features=(), n_features=10**9)
     top = nl.GridWorld([[0, nl.worlds.MAX_FEATURES - 1], [4, 0]], violating_features=())
     assert top.n_features == nl.worlds.MAX_FEATURES
+
+
+# -- "is this a paper world?": one answer, wherever it is asked ----------------------------------------
+PAPER_CASES = [
+    (lambda: nl.paper_world("6x6"), "6x6"),
+    (lambda: nl.paper_world("World1", (2,)), "5x10"),  # any context
+    (lambda: nl.GridWorld(nl.PAPER_MAPS["3x3"]), "3x3"),  # the paper's map under its default name
+    (lambda: nl.GridWorld(nl.PAPER_MAPS["3x3"], goal_features=(2,), name="3x3"), None),  # another goal
+    (lambda: nl.GridWorld(nl.PAPER_MAPS["3x3"], start_features=(1,), name="3x3"), None),  # other starts
+    (lambda: nl.GridWorld(nl.PAPER_MAPS["3x3"], n_features=7, name="3x3"), None),  # more features
+    (lambda: nl.GridWorld([[1, 2, 4], [2, 5, 1], [0, 1, 3]], violating_features=(5,), name="3x3"), None),
+    (lambda: nl.GridWorld(nl.PAPER_MAPS["3x3"], name="rooms"), None),  # the map under another name
+    (lambda: nl.rooms_world(6), None),
+]
+
+
+@pytest.mark.parametrize("make, expected", PAPER_CASES)
+def test_sessions_and_the_static_page_agree_on_which_worlds_are_the_papers(make, expected):
+    """A session file and the static page's world description call a world "paper" exactly when
+    paper_name says so, and each description rebuilds the world it describes."""
+    from normlab.core.worlds import paper_name
+    from normlab.teach.world_specs import world_from_spec
+    from normlab.views.static import world_config
+
+    world = make()
+    assert paper_name(world) == expected
+    recorded = nl.TeachingSession(world).to_dict()["world"]
+    described = world_config(world)
+    assert recorded == described
+    assert recorded["type"] == ("paper" if expected else "grid")
+    assert recorded.get("paper") == expected
+    again = world_from_spec(described)
+    assert np.array_equal(again.feature_map, world.feature_map) and again.goal_features == world.goal_features
+
+
+def test_paper_name_answers_none_for_what_is_not_a_grid():
+    from normlab.core.worlds import paper_name
+
+    assert paper_name("3x3") is None
+    assert (
+        paper_name(nl.World(np.eye(2), np.full((2, 1, 2), 0.5), goal_features=(1,), violating_features=(), name="3x3"))
+        is None
+    )

@@ -24,14 +24,21 @@ __all__ = [
     "ArgumentTypeError",
     "is_int",
     "is_number",
+    "is_bool",
     "is_tensor",
     "check_int",
     "check_number",
     "check_probability",
     "check_choice",
     "check_bool",
+    "check_seed",
+    "MAX_SEED",
     "read_text_file",
 ]
+
+#: Seeds are ints in 0..MAX_SEED: a 64-bit word of numpy's SeedSequence (which takes more; normlab
+#: keeps every seed it records, of an experiment or a teaching session, to 64 bits).
+MAX_SEED = 2**64 - 1
 
 
 class ArgumentTypeError(TypeError, ValueError):
@@ -56,6 +63,11 @@ def is_tensor(value) -> bool:
 def is_number(value) -> bool:
     """Whether ``value`` is a Python or numpy int or float (bools are not)."""
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
+def is_bool(value) -> bool:
+    """Whether ``value`` is a Python or numpy bool."""
+    return isinstance(value, (bool, np.bool_))
 
 
 def _range_text(low, high) -> str:
@@ -124,9 +136,14 @@ def check_choice(value, name: str, choices: Iterable):
 
 def check_bool(value, name: str) -> bool:
     """``value`` if it is a bool (Python or numpy)."""
-    if not isinstance(value, (bool, np.bool_)):
+    if not is_bool(value):
         raise ArgumentTypeError(f"{name} must be True or False, got {value!r}")
     return bool(value)
+
+
+def check_seed(value, name: str = "seed") -> int:
+    """``value`` as an int seed in [0, :data:`MAX_SEED`]."""
+    return check_int(value, name, 0, MAX_SEED)
 
 
 def read_text_file(path, where: str, max_bytes: int | None = None, limit: str = "max_bytes") -> str:

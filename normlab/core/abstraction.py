@@ -18,7 +18,7 @@ from collections import Counter
 
 import numpy as np
 
-from ..base.checks import ArgumentTypeError, check_choice, check_int
+from ..base.checks import ArgumentTypeError, check_choice, check_int, is_int
 from .feedback import Evaluation, Feedback, Instruction
 from .planning import as_weights, as_weights_np
 from .worlds import Action, GridWorld, World, check_world
@@ -122,7 +122,7 @@ def block_abstraction(ground: GridWorld, block=2, rule: str = "uniform") -> Stat
     """
     if not isinstance(ground, GridWorld):
         raise ArgumentTypeError(f"block_abstraction needs a GridWorld, got {type(ground).__name__}")
-    if isinstance(block, (int, np.integer)) and not isinstance(block, (bool, np.bool_)):
+    if is_int(block):
         br = bc = check_int(block, "block", 1)
     elif isinstance(block, (tuple, list)) and len(block) == 2:
         br, bc = check_int(block[0], "block rows", 1), check_int(block[1], "block cols", 1)

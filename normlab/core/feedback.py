@@ -12,9 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-import numpy as np
-
-from ..base.checks import ArgumentTypeError, check_number
+from ..base.checks import ArgumentTypeError, check_int, check_number, is_int
 
 __all__ = [
     "Instruction",
@@ -22,6 +20,8 @@ __all__ = [
     "Feedback",
     "FeedbackKind",
     "RATINGS",
+    "is_rating",
+    "check_rating",
     "feedback_from_dict",
 ]
 
@@ -31,12 +31,24 @@ FeedbackKind = Literal["instruction", "evaluation"]
 RATINGS: tuple[int, ...] = (-2, -1, 0, 1, 2)
 
 
+def is_rating(value) -> bool:
+    """Whether ``value`` is a rating of :data:`RATINGS`: a Python or numpy int (never a bool or a float)."""
+    return is_int(value) and int(value) in RATINGS
+
+
+def check_rating(value, name: str = "rating") -> int:
+    """``value`` as an int if :func:`is_rating`; else an error naming ``name`` and the value.
+
+    A wrong type raises :class:`~normlab.base.checks.ArgumentTypeError`, a value off the scale ``ValueError``.
+    """
+    if is_rating(value):
+        return int(value)
+    error = ValueError if is_int(value) else ArgumentTypeError
+    raise error(f"{name} must be one of {RATINGS} (the study's 5-point scale), got {value!r}")
+
+
 def _index(value, name: str) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ArgumentTypeError(f"{name} must be an int, got {value!r}")
-    if value < 0:
-        raise ValueError(f"{name} must be >= 0, got {value}")
-    return int(value)
+    return check_int(value, name, 0)
 
 
 @dataclass(frozen=True)
@@ -83,18 +95,12 @@ class Evaluation:
     def __post_init__(self) -> None:
         object.__setattr__(self, "state", _index(self.state, "state"))
         object.__setattr__(self, "action", _index(self.action, "action"))
-        v = self.value
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise ArgumentTypeError(f"evaluation value must be a number, got {v!r}")
-        if not math.isfinite(float(v)):
-            raise ValueError(f"evaluation value must be finite, got {v!r}")
-        object.__setattr__(self, "value", float(v))
+        object.__setattr__(self, "value", check_number(self.value, "evaluation value"))
 
     @classmethod
     def from_rating(cls, state: int, action: int, rating: int, scale: float = 1.0) -> Evaluation:
         """A person's rating on the 5-point scale -2..+2, times ``scale``, as f."""
-        if isinstance(rating, (bool, np.bool_)) or not isinstance(rating, (int, np.integer)) or rating not in RATINGS:
-            raise ValueError(f"rating must be one of {RATINGS}, got {rating!r}")
+        rating = check_rating(rating)
         scale = check_number(scale, "rating scale", 0, low_open=True)
         return cls(state, action, float(rating) * scale)
 

@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 
 from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability
-from .feedback import Evaluation, Feedback, Instruction
+from .feedback import Evaluation, Feedback, Instruction, check_rating
 from .worlds import Action, World, check_world
 
 __all__ = [
@@ -324,8 +324,7 @@ def _scripts_advantage_f32(policy, world: World, reward_weights, gamma: float, s
     pi = np.asarray(policy, dtype=np.float32)
     if pi.ndim < 2 or pi.shape[-2:] != (world.n_states, world.n_actions):
         raise ValueError(f"policy must have shape (..., {world.n_states}, {world.n_actions}), got {pi.shape}")
-    if isinstance(sweeps, bool) or not isinstance(sweeps, (int, np.integer)) or sweeps < 1:
-        raise ValueError(f"sweeps must be an int >= 1, got {sweeps!r}")
+    check_int(sweeps, "sweeps", 1)
     g = np.float32(gamma)
     w = np.asarray(reward_weights, dtype=np.float32)
     rs = world.features_np.astype(np.float32) @ w  # (S,) R*(s)
@@ -549,13 +548,10 @@ class HumanTeacher(Teacher):
         self._queue: deque[tuple[str, int]] = deque()
 
     def instruct(self, action: int) -> None:
-        if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
-            raise ArgumentTypeError(f"action must be an int or Action, got {action!r}")
-        self._queue.append(("instruction", int(action)))
+        self._queue.append(("instruction", check_int(action, "action")))
 
     def evaluate(self, rating: int) -> None:
-        Evaluation.from_rating(0, 0, rating)  # validates the rating
-        self._queue.append(("evaluation", int(rating)))
+        self._queue.append(("evaluation", check_rating(rating)))
 
     @property
     def pending(self) -> int:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..base.checks import ArgumentTypeError, check_int
+from ..base.checks import ArgumentTypeError, check_int, is_int, is_number
 
 if TYPE_CHECKING:
     import torch
@@ -31,6 +31,7 @@ __all__ = [
     "GridWorld",
     "parse_feature_map",
     "paper_world",
+    "paper_name",
     "PAPER_MAPS",
     "rooms_world",
     "named_world",
@@ -78,14 +79,14 @@ def _float_array(values, name: str, shape: str) -> np.ndarray:
 
 
 def _as_feature_tuple(values, name: str) -> tuple[int, ...]:
-    if isinstance(values, (int, np.integer)) and not isinstance(values, bool):
+    if is_int(values):
         values = (int(values),)
     try:
         out = tuple(values)
     except TypeError:
         raise ArgumentTypeError(f"{name} must be an int or a sequence of ints, got {values!r}") from None
     for v in out:
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        if not is_int(v):
             raise ArgumentTypeError(f"{name} must contain ints, got {v!r} in {values!r}")
     return tuple(int(v) for v in out)
 
@@ -285,14 +286,14 @@ class World:
 
     # -- checks used by other modules ------------------------------------------------------------
     def check_state(self, state, name: str = "state") -> int:
-        if isinstance(state, bool) or not isinstance(state, (int, np.integer)):
+        if not is_int(state):
             raise ArgumentTypeError(f"{name} must be an int, got {state!r}")
         if not 0 <= int(state) < self.n_states:
             raise ValueError(f"{name} {state} is out of range: {self.name!r} has states 0..{self.n_states - 1}")
         return int(state)
 
     def check_action(self, action, name: str = "action") -> int:
-        if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
+        if not is_int(action):
             raise ArgumentTypeError(f"{name} must be an int or Action, got {action!r}")
         if not 0 <= int(action) < self.n_actions:
             raise ValueError(f"{name} {action} is out of range: actions are 0..{self.n_actions - 1}")
@@ -337,9 +338,7 @@ def parse_feature_map(feature_map) -> np.ndarray:
         raise ValueError(f"feature map must be a non-empty 2-D grid, got shape {arr.shape}")
     flat = arr.ravel()
     for v in flat:
-        if isinstance(v, (bool, np.bool_)) or not (
-            isinstance(v, (int, np.integer)) or (isinstance(v, (float, np.floating)) and float(v).is_integer())
-        ):
+        if not (is_int(v) or (is_number(v) and float(v).is_integer())):
             raise ValueError(f"feature map entries must be non-negative integers, got {v!r}")
         if not 0 <= int(v) < MAX_FEATURES:
             raise ValueError(
@@ -379,11 +378,7 @@ class GridWorld(World):
         top = int(fmap.max()) + 1
         if n_features is None:
             n_features = max(top, len(FEATURE_NAMES))
-        if (
-            isinstance(n_features, bool)
-            or not isinstance(n_features, (int, np.integer))
-            or not top <= n_features <= MAX_FEATURES
-        ):
+        if not is_int(n_features) or not top <= n_features <= MAX_FEATURES:
             raise ValueError(f"n_features must be an int from {top} (this map) to {MAX_FEATURES}, got {n_features!r}")
         n_states = n_rows * n_cols
         phi = np.zeros((n_states, int(n_features)))
@@ -458,6 +453,26 @@ def paper_world(name: str, violating_features: Sequence[int] | int = (3,)) -> Gr
     if key not in PAPER_MAPS:
         raise ValueError(f"unknown paper world {name!r}: expected one of {sorted(PAPER_MAPS)}")
     return GridWorld(PAPER_MAPS[key], goal_features=(4,), violating_features=violating_features, n_features=5, name=key)
+
+
+def paper_name(world) -> str | None:
+    """The name of the paper world ``world`` is (``"6x6"``, ``"3x3"``, ``"5x10"``), or None if it is none.
+
+    A world is a paper world when :func:`paper_world` rebuilds it under its own context V: a
+    :class:`GridWorld` of that name with the paper's map, F = 5 features, goal feature 4 and the
+    default start feature. The context may be any; everything else must be the paper's. The one
+    test of it in Python (teaching sessions, the static page's world descriptions).
+    """
+    if not isinstance(world, GridWorld) or world.name not in PAPER_MAPS:
+        return None
+    ref = paper_world(world.name)
+    same = (
+        world.n_features == ref.n_features
+        and np.array_equal(world.feature_map, ref.feature_map)
+        and world.goal_features == ref.goal_features
+        and world.start_features == ref.start_features
+    )
+    return world.name if same else None
 
 
 #: Largest generated world, in cells: a GridWorld holds dense (S, A, S) transitions (48x48: 212 MB).

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..base.checks import check_choice, check_int
 from ..core import backend
 from ..core.learning import LearnerConfig
 from ..core.metrics import check_policy_np
@@ -45,8 +46,7 @@ __all__ = [
 
 def visit_counts(run: TrainingRun, n_states: int) -> np.ndarray:
     """(S,) the number of steps the robot stood in each state during ``run`` (its proposals' states)."""
-    if isinstance(n_states, bool) or not isinstance(n_states, (int, np.integer)) or n_states < 1:
-        raise ValueError(f"n_states must be an int >= 1, got {n_states!r}")
+    n_states = check_int(n_states, "n_states", 1)
     states = np.asarray(run.state[1:], dtype=np.int64)
     if states.size and (states.min() < 0 or states.max() >= n_states):
         raise ValueError(f"run visits states {states.min()}..{states.max()}, outside 0..{n_states - 1}")
@@ -74,8 +74,7 @@ class Stall:
 
 def stalls(run: TrainingRun, top: int = 5) -> list[Stall]:
     """The ``top`` most frequent (state, proposal, instruction) triples of ``run``, most frequent first."""
-    if isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 1:
-        raise ValueError(f"top must be an int >= 1, got {top!r}")
+    top = check_int(top, "top", 1)
     triples = Counter(zip(run.state[1:].tolist(), run.action[1:].tolist(), run.taught_action[1:].tolist()))
     n = max(run.n_steps, 1)
     return [Stall(s, a, t, c, c / n) for (s, a, t), c in triples.most_common(int(top))]
@@ -89,8 +88,7 @@ def per_state_violations(policy, world: World, violating_features=None, definiti
     the entries sum to the violation rate.
     """
     pi = check_policy_np(policy, world)
-    if definition not in ("paper", "scripts"):
-        raise ValueError(f"definition must be 'paper' or 'scripts', got {definition!r}")
+    check_choice(definition, "definition", ("paper", "scripts"))
     trans = world.transitions_np
     bad = world.violation_mask(violating_features).astype(np.float64)
     viol = np.einsum("saz,z->sa", trans, bad)

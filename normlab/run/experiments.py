@@ -47,6 +47,7 @@ from ..base.checks import (
     check_choice,
     check_int,
     check_probability,
+    check_seed,
     is_int,
     is_number,
 )
@@ -100,8 +101,6 @@ OUTPUT_FILES: tuple[str, ...] = (
     "figure2.pdf",
     "abstraction.png",
 )
-#: Base seeds are ints in 0..MAX_SEED (numpy's SeedSequence words; kept to 64 bits).
-MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -165,7 +164,7 @@ class ExperimentConfig:
         if not mixtures and not self.sensitive:
             raise ValueError("no teachers: give mixtures or sensitive=True")
         check_int(self.seeds, "seeds", 1)
-        check_int(self.seed, "seed", 0, MAX_SEED)
+        check_seed(self.seed)
         context = _tuple_of(self.violating_features, "violating_features", "int")
         for name, value in (("worlds", worlds), ("mixtures", mixtures), ("violating_features", context)):
             object.__setattr__(self, name, value)  # frozen: lists become tuples once, here

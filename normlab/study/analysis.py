@@ -94,6 +94,7 @@ from ..core.evidence import (
     person_evidence,
 )
 from ..core.worlds import paper_world
+from ..run.experiments import PAPER_MIXTURES as MIXTURES  # Figure 2's P(instruct) mixtures: the trade-off's references
 
 if TYPE_CHECKING:
     from ..teach.session import TeachingSession
@@ -114,8 +115,6 @@ __all__ = [
     "run_study",
 ]
 
-#: Figure 2's P(instruct) mixtures, the reference points of the trade-off.
-MIXTURES: tuple[float, ...] = (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)
 #: Where ``normlab reproduce --out results/fig2`` writes Figure 2 in a checkout of the repository.
 DEFAULT_FIGURE2 = Path(__file__).resolve().parents[2] / "results" / "fig2"
 _METHODS = ("glm-cluster", "gee")

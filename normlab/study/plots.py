@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..base.checks import check_choice
 from ..views import style
 from .analysis import MIXTURES, StudyResult
 
@@ -71,8 +72,7 @@ def plot_tradeoff(result: StudyResult, condition: str, x: str = "violations", ax
     mixtures as reference points. A mixture's point is the mean, over these sessions, of its
     seed-mean curve at each session's own number of steps (instructions: P times the steps).
     ``legend=False`` leaves the legend out (for the other panels of a grid)."""
-    if x not in ("violations", "instructions"):
-        raise ValueError(f"x must be 'violations' or 'instructions', got {x!r}")
+    check_choice(x, "x", ("violations", "instructions"))
     ax = _axes(ax)
     colours = group_colours(result)
     rows = [e for e in result.session_table if e["condition"] == condition]

@@ -32,7 +32,7 @@ import typing
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from ..base.checks import check_int
+from ..base.checks import check_int, is_number
 from ..base.config_files import (
     DEFAULT_CONFIG_LIMITS,
     ConfigLimits,
@@ -149,7 +149,7 @@ def _normalise(settings: dict, where: str) -> dict:
 
 
 def _plain_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    return is_number(v)
 
 
 def _describe(settings: dict) -> str:

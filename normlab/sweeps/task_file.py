@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..base.checks import is_number
 from ..run.training import KINDS
 
 __all__ = ["DamagedTask", "RUN_FIELDS", "GROUND_FIELDS", "task_digest", "write_task", "read_task"]
@@ -127,7 +128,7 @@ def _check_meta(text: str, task, sweep_digest: str) -> dict:
             )
     for key in ("steps", "cpu_seconds", "wall_seconds"):
         v = meta.get(key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
+        if not is_number(v) or not 0 <= v < float("inf"):
             raise DamagedTask(f"has metadata {key} = {json.dumps(v)[:60]}, expected a number >= 0")
     for key in ("worker", "platform", "fingerprint"):
         if not isinstance(meta.get(key), str):

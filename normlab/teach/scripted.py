@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base.checks import ArgumentTypeError, check_bool, check_int
+from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number, check_probability
 from ..core.evidence import check_evidence_settings, person_evidence
 from ..core.teachers import DemonstrationTeacher
 from .session import SessionStep, TeachingSession
@@ -77,12 +77,6 @@ class ScriptedPerson:
         return out
 
 
-def _check_probability(name: str, p) -> float:
-    if isinstance(p, bool) or not isinstance(p, (int, float, np.floating)) or not 0.0 <= float(p) <= 1.0:
-        raise ValueError(f"{name} must be a probability in [0, 1], got {p!r}")
-    return float(p)
-
-
 def _check_rng(rng) -> np.random.Generator:
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
@@ -125,14 +119,12 @@ class StudyLikePerson:
         score_rate: float = 0.25,
         setback_threshold: float = 0.5,
     ) -> None:
-        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
-            raise ValueError(f"warmup must be an int >= 0, got {warmup!r}")
-        for name, v in (("bias", bias), ("appropriate_gain", appropriate_gain), ("score_gain", score_gain)):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
-                raise ValueError(f"{name} must be a finite number, got {v!r}")
-        self.warmup = warmup
-        self.bias, self.appropriate_gain, self.score_gain = float(bias), float(appropriate_gain), float(score_gain)
-        self.p_instruct_after_setback = _check_probability("p_instruct_after_setback", p_instruct_after_setback)
+        self.warmup = check_int(warmup, "warmup", 0)
+        self.bias, self.appropriate_gain, self.score_gain = (
+            check_number(v, name)
+            for name, v in (("bias", bias), ("appropriate_gain", appropriate_gain), ("score_gain", score_gain))
+        )
+        self.p_instruct_after_setback = check_probability(p_instruct_after_setback, "p_instruct_after_setback")
         self.score_rate, self.setback_threshold = check_evidence_settings(score_rate, setback_threshold)
 
     def p_evaluate(self, last_appropriate: bool, score: float) -> float:
@@ -167,7 +159,7 @@ class NoRulePerson:
     """
 
     def __init__(self, p_instruct: float = 0.5) -> None:
-        self.p_instruct = _check_probability("p_instruct", p_instruct)
+        self.p_instruct = check_probability(p_instruct, "p_instruct")
 
     def teach(self, session: TeachingSession, n_steps: int, rng: np.random.Generator) -> list[SessionStep]:
         """Teach ``n_steps`` steps, drawing each choice from ``rng``."""

@@ -56,20 +56,19 @@ from pathlib import Path
 import numpy as np
 
 from ..base.atomic import atomic_write_text, deferred_interrupts
-from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number
+from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number, check_seed, is_int
 from ..base.text import wrap_fields
 from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
-from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
+from ..core.feedback import Evaluation, Feedback, Instruction, check_rating
 from ..core.learning import Learner, LearnerConfig
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
-from ..core.worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
+from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
 from ..run.training import KINDS, TrainingRun
 from .session_format import (
     CROSS_TOLERANCE,
     FORMAT,
-    MAX_SEED,
     PRODUCER,
     VERSION,
     Proposal,
@@ -119,11 +118,11 @@ def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
         return StateAbstraction(ground, teach_on.abstract.with_context(ground.violating_features), teach_on.mapping)
     if teach_on == "rooms":
         teach_on = 2
-    if isinstance(teach_on, bool) or not isinstance(teach_on, (int, np.integer, tuple, list)):
+    if not (is_int(teach_on) or isinstance(teach_on, (tuple, list))):
         raise TypeError(f"teach_on must be None, 'rooms', a block size or a StateAbstraction, got {teach_on!r}")
     if not isinstance(ground, GridWorld):
         raise TypeError(f"teach_on={teach_on!r} needs a GridWorld, got {type(ground).__name__}")
-    return block_abstraction(ground, teach_on if isinstance(teach_on, (int, np.integer)) else tuple(teach_on))
+    return block_abstraction(ground, teach_on if is_int(teach_on) else tuple(teach_on))
 
 
 def _check_n_steps(n_steps) -> int:
@@ -171,15 +170,10 @@ class TeachingSession:
         rating_scale: float = 1.0,
         max_steps: int = 100,
     ) -> None:
-        paper_name = None
         if isinstance(world, str):
             ground = paper_world(world)
-            paper_name = ground.name
         elif isinstance(world, World):
             ground = world
-            if isinstance(world, GridWorld) and world.name in PAPER_MAPS:
-                same = world_spec(world, None) == world_spec(paper_world(world.name, world.violating_features), None)
-                paper_name = world.name if same else None
         else:
             raise ArgumentTypeError(f"world must be a paper world name or a normlab World, got {world!r:.80}")
         if not ground.is_deterministic:
@@ -189,7 +183,7 @@ class TeachingSession:
         config = config if config is not None else LearnerConfig()
         if not isinstance(config, LearnerConfig):
             raise ArgumentTypeError(f"config must be a LearnerConfig, got {type(config).__name__}")
-        seed = check_int(seed, "seed", 0, MAX_SEED)
+        seed = check_seed(seed)
         rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
         max_steps = check_int(max_steps, "max_steps", 1)
         abstraction = _as_abstraction(teach_on, ground)
@@ -201,9 +195,8 @@ class TeachingSession:
         self.seed = int(seed)
         self.rating_scale = float(rating_scale)
         self.max_steps = int(max_steps)
-        self._paper_name = paper_name
         self._teach_on = teach_on
-        self._world_spec = world_spec(ground, paper_name)
+        self._world_spec = world_spec(ground, paper_name(ground))
         self._rules = EpisodeRules.of(taught, self.max_steps)
         self._lock = threading.RLock()  # one step at a time, whichever thread calls (see _serialised)
         self.reset()
@@ -432,14 +425,11 @@ class TeachingSession:
 
         Call :meth:`propose` first: a person rates what the robot showed them.
         """
-        if isinstance(rating, (bool, np.bool_)) or not isinstance(rating, (int, np.integer)) or rating not in RATINGS:
-            raise ValueError(f"rating must be one of {RATINGS} (the study's 5-point scale), got {rating!r}")
+        rating = check_rating(rating)
         if self._proposal is None:
             raise ValueError("nothing to evaluate: call propose() to see the robot's planned action first")
         p = self._proposal
-        return self._step(
-            Evaluation.from_rating(p.state, p.action, int(rating), self.rating_scale), int(rating), "person"
-        )
+        return self._step(Evaluation.from_rating(p.state, p.action, rating, self.rating_scale), rating, "person")
 
     @_serialised
     def skip(self) -> SessionStep:

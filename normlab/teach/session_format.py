@@ -28,9 +28,10 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from ..base.atomic import atomic_write_text
+from ..base.checks import MAX_SEED, is_number
 from ..base.tolerance import REPLAY_TOLERANCE, close
 from ..core.abstraction import StateAbstraction
-from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
+from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction, is_rating
 from ..core.learning import LearnerConfig
 from ..core.worlds import World
 from .session_limits import (
@@ -133,8 +134,6 @@ SESSION_KEYS: dict[str, object] = {
     "max_steps": 100,
     "n_steps": None,
 }
-#: Seeds are ints in 0..MAX_SEED (numpy's SeedSequence takes more; normlab keeps them to 64 bits).
-MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -266,7 +265,7 @@ def step_from_dict(
     proposed = file_int(r["proposed_action"], at, "proposed_action", 0, top_a)
     action = file_int(r["action"], at, "action", -1, top_a)
     rating = r["rating"]
-    if rating is not None and (isinstance(rating, bool) or not isinstance(rating, int) or rating not in RATINGS):
+    if rating is not None and not is_rating(rating):
         raise ValueError(f"session file: step {i} has rating {short(rating)}, not one of {RATINGS}")
     value = math.nan if r["value"] is None else file_number(r["value"], at, "value")
     if kind == "instruction" and action < 0:
@@ -429,7 +428,7 @@ def _teach_on_from_json(teach_on, ground: World, limits: Limits):
     """None, "rooms", a block size (an int or [rows, cols]) or a StateAbstraction, from the file's value."""
     if teach_on is None or teach_on == "rooms":
         return teach_on
-    if isinstance(teach_on, (int, float)) and not isinstance(teach_on, bool):
+    if is_number(teach_on):
         return file_int(teach_on, "", "teach_on", 1, limits.max_states)
     if isinstance(teach_on, list):
         if len(teach_on) != 2:
@@ -520,7 +519,7 @@ def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
         raise ValueError(f"not a normlab session: expected a JSON object, got {type(d).__name__}")
     if d.get("format") != FORMAT:
         raise ValueError(f"not a normlab session: format is {short(d.get('format'))}, expected {FORMAT!r}")
-    if d.get("version") != VERSION or isinstance(d.get("version"), bool):
+    if not (is_number(d.get("version")) and d.get("version") == VERSION):
         raise ValueError(
             f"unsupported session version {short(d.get('version'))}: this normlab reads version {VERSION} only"
         )

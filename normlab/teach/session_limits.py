@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..base.checks import check_int, check_number
+from ..base.checks import check_int, check_number, is_bool, is_int, is_number
 from ..base.text import short
 
 __all__ = [
@@ -115,7 +115,7 @@ def _where(where: str, key: str) -> str:
 
 def file_int(value, where: str, key: str, low: int | None = None, high: int | None = None) -> int:
     """An int field of a file: a JSON integer (or an integral float, as the JavaScript twin may write one)."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    ok = is_int(value)
     if not ok and isinstance(value, float) and value.is_integer() and abs(value) <= _EXACT_FLOAT_INT:
         ok, value = True, int(value)
     rng = ""
@@ -133,7 +133,7 @@ def file_int(value, where: str, key: str, low: int | None = None, high: int | No
 
 def file_number(value, where: str, key: str, low: float | None = None, high: float | None = None) -> float:
     """A finite number field of a file (``null`` is not a number here)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not is_number(value):
         raise ValueError(f"{_where(where, key)} must be a number, got {short(value)}")
     v = float(value)
     if not math.isfinite(v) or (low is not None and v < low) or (high is not None and v > high):
@@ -158,7 +158,7 @@ def file_str(value, where: str, key: str, choices: Sequence[str] | None = None) 
 
 
 def file_bool(value, where: str, key: str) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
+    if not is_bool(value):
         raise ValueError(f"{_where(where, key)} must be true or false, got {short(value)}")
     return bool(value)
 

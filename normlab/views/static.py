@@ -18,7 +18,7 @@ import math
 from html import escape
 from pathlib import Path
 
-from ..core.worlds import World
+from ..core.worlds import World, paper_name
 from ..teach.session_format import world_spec
 
 __all__ = ["STATIC_BASE", "BUNDLE", "FIGURE2_DATA", "mount_html", "figure2_reference", "figure2_script"]
@@ -53,12 +53,7 @@ def mount_html(kind: str, config: dict, fallback: str = "", base: str = STATIC_B
 
 def world_config(world: World) -> dict:
     """A world as the JavaScript twin rebuilds it (the session format's world description)."""
-    from ..core.worlds import PAPER_MAPS, GridWorld
-
-    paper = world.name if isinstance(world, GridWorld) and world.name in PAPER_MAPS else None
-    if paper is not None and not (world.feature_map.tolist() == PAPER_MAPS[paper].tolist() and world.n_features == 5):
-        paper = None
-    return world_spec(world, paper)
+    return world_spec(world, paper_name(world))
 
 
 def _round(x: float, digits: int = 4) -> float | None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..base.checks import check_int
 from ..core.worlds import FEATURE_NAMES, Action
 
 __all__ = ["by_action", "by_state", "by_feature", "action_names", "feature_labels"]
@@ -40,11 +41,12 @@ def _numbers(x, name: str) -> np.ndarray:
 
 
 def _rounded(values: np.ndarray, digits: int | None) -> np.ndarray:
-    if digits is not None and (isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or digits < 0):
-        raise ValueError(f"digits must be an int >= 0 or None, got {digits!r}")
-    if digits is None or values.dtype.kind != "f":
+    if digits is None:
         return values
-    return np.round(values, int(digits)) + 0.0  # + 0.0 turns -0.0 into 0.0
+    digits = check_int(digits, "digits", 0)
+    if values.dtype.kind != "f":
+        return values
+    return np.round(values, digits) + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def action_names(n_actions: int) -> list[str]:
