@@ -23,7 +23,7 @@ Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``N`` feedback items
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -398,7 +398,3 @@ class Learner:
         loss = evaluation_pseudo_loss(plan.log_policy, fb.state, fb.action, fb.value, c.evaluation_scaling)
         (grad,) = torch.autograd.grad(loss, w)
         return (w.detach() - c.learning_rate * grad).numpy().copy()
-
-    def with_config(self, **changes) -> Learner:
-        """A fresh learner on the same world with some hyperparameters changed."""
-        return Learner(self.world, replace(self.config, **changes), backend=self.backend)

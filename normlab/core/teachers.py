@@ -11,7 +11,8 @@ robot's state, its proposed action and its current policy).
   authors' scripts' policy evaluation exactly: :func:`scripts_advantage`).
 - :class:`MixedTeacher` instructs with a constant probability P, else evaluates
   (the seven mixtures of Fig. 2).
-- :class:`HumanTeacher` passes on feedback that a person queued (the UI's).
+- :class:`HumanTeacher` passes on feedback that a person queued, to drive :func:`~normlab.run.training.train`
+  by hand (the teaching session and its UI take feedback directly instead).
 
 Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``B`` runs.
 """
