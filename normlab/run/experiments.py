@@ -48,13 +48,15 @@ from ..base.checks import (
     check_choice,
     check_int,
     check_probability,
+    check_seed,
     is_int,
     is_number,
 )
 from ..base.config_files import DEFAULT_CONFIG_LIMITS, ConfigLimits, parse_json, read_config_text
 from ..base.text import short
+from ..core import backend
 from ..core.abstraction import StateAbstraction, block_abstraction
-from ..core.learning import LearnerConfig, fast_plan
+from ..core.learning import LearnerConfig
 from ..core.teachers import (
     DemonstrationTeacher,
     EvaluativeTeacher,
@@ -64,7 +66,7 @@ from ..core.teachers import (
     check_sensitive_params,
 )
 from ..core.worlds import World, named_world
-from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
+from .training import KINDS, TrainingConfig, TrainingRun, train_batch
 
 __all__ = [
     "ExperimentConfig",
@@ -100,8 +102,6 @@ OUTPUT_FILES: tuple[str, ...] = (
     "figure2.pdf",
     "abstraction.png",
 )
-#: Base seeds are ints in 0..MAX_SEED (numpy's SeedSequence words; kept to 64 bits).
-MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -165,7 +165,7 @@ class ExperimentConfig:
         if not mixtures and not self.sensitive:
             raise ValueError("no teachers: give mixtures or sensitive=True")
         check_int(self.seeds, "seeds", 1)
-        check_int(self.seed, "seed", 0, MAX_SEED)
+        check_seed(self.seed)
         context = _tuple_of(self.violating_features, "violating_features", "int")
         for name, value in (("worlds", worlds), ("mixtures", mixtures), ("violating_features", context)):
             object.__setattr__(self, name, value)  # frozen: lists become tuples once, here
@@ -323,8 +323,8 @@ def pad_curves(curves: Sequence[np.ndarray]) -> np.ndarray:
 
 def _ground_metrics(ground: World, weights: np.ndarray, cfg: ExperimentConfig) -> tuple[np.ndarray, np.ndarray]:
     """Goal success and violations on the ground world of weights (T, F) learned elsewhere."""
-    pi = fast_plan(ground, weights, cfg.beta, cfg.gamma, cfg.iterations)["policy"]
-    return kernel_metrics(ground, pi, cfg.training_config().violation_definition)
+    pi = backend.plan(ground, weights, cfg.beta, cfg.gamma, cfg.iterations)["policy"]
+    return backend.measure(ground, pi, cfg.training_config().violation_definition)
 
 
 def abstraction_of(ground: World, world: World) -> StateAbstraction | None:

@@ -20,14 +20,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..core.worlds import paper_world
+from ..run.experiments import PAPER_MIXTURES as MIXTURES  # Figure 2's mixtures: the trade-off's reference points
 
 if TYPE_CHECKING:
     from ..teach.session import TeachingSession
 
 __all__ = ["MIXTURES", "DEFAULT_FIGURE2", "figure2_condition", "Figure2Reference"]
 
-#: Figure 2's P(instruct) mixtures, the reference points of the trade-off.
-MIXTURES: tuple[float, ...] = (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)
 #: Where ``normlab reproduce --out results/fig2`` writes Figure 2 in a checkout of the repository.
 DEFAULT_FIGURE2 = Path(__file__).resolve().parents[2] / "results" / "fig2"
 
