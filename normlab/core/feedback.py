@@ -4,12 +4,18 @@
 demonstration). *Evaluation* scores the action the robot proposed with a
 scalar f (an advantage A^pi(s, a) from an automated teacher, or a person's
 rating on the study's 5-point scale -2..+2).
+
+:data:`FEEDBACK_KINDS` is the one table of the kinds (name, the code that
+:class:`~normlab.run.training.TrainingRun` records, the class, the learner's likelihood, what a
+session step records of it); :data:`NO_FEEDBACK` is a step without feedback (code 0). Code that
+needs to tell kinds apart asks :func:`kind_of` or :func:`kind_named` for a row instead of
+comparing the strings.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar, Literal
 
 import numpy as np
@@ -22,6 +28,14 @@ __all__ = [
     "Feedback",
     "FeedbackKind",
     "RATINGS",
+    "FeedbackKindSpec",
+    "NO_FEEDBACK",
+    "INSTRUCTION",
+    "EVALUATION",
+    "FEEDBACK_KINDS",
+    "KIND_NAMES",
+    "kind_of",
+    "kind_named",
     "feedback_from_dict",
 ]
 
@@ -105,15 +119,88 @@ class Evaluation:
 Feedback = Instruction | Evaluation
 
 
+@dataclass(frozen=True)
+class FeedbackKindSpec:
+    """One kind of feedback as data: a row of :data:`FEEDBACK_KINDS` (or :data:`NO_FEEDBACK`).
+
+    Attributes:
+        name: the kind's name, also the ``kind`` of its class and of a session step.
+        code: its code in :attr:`~normlab.run.training.TrainingRun.kind` and ``curves.csv``
+            (0 is no feedback).
+        cls: the Feedback class (None for no feedback).
+        likelihood: the learner's loss for it in :mod:`normlab.core.learning` (None for no feedback).
+        teaches_action: its ``action`` is the teacher's (a session step records it as ``action``
+            and a run as ``taught_action``), not the robot's proposal.
+        has_value: it carries a scalar f (``value``).
+        rated: a person gives it as a rating on :data:`RATINGS` (a session step records the rating).
+    """
+
+    name: str
+    code: int
+    cls: type | None
+    likelihood: str | None
+    teaches_action: bool = False
+    has_value: bool = False
+    rated: bool = False
+
+    def feedback(self, state: int, taught_action: int, proposed_action: int, value: float) -> Feedback | None:
+        """The feedback of a recorded step: the state, the step's taught and proposed action, its f.
+
+        The class is called as ``cls(state, action)``, or ``cls(state, action, value)`` for a kind
+        with a value, the action being the taught one or the proposal as :attr:`teaches_action` says.
+        """
+        if self.cls is None:
+            return None
+        action = taught_action if self.teaches_action else proposed_action
+        return self.cls(state, action, value) if self.has_value else self.cls(state, action)
+
+    def record(self, feedback: Feedback | None) -> tuple[int, float]:
+        """(taught action, value) that a step or a run records of ``feedback`` of this kind (-1 / NaN if none)."""
+        action = feedback.action if self.teaches_action else -1
+        value = feedback.value if self.has_value else math.nan
+        return action, value
+
+
+#: A step without feedback (a skip, or a teacher that gave none): code 0.
+NO_FEEDBACK = FeedbackKindSpec("none", 0, None, None)
+#: The teacher shows the action it wants (Sec. III-C).
+INSTRUCTION = FeedbackKindSpec(Instruction.kind, 1, Instruction, "instruction_nll", teaches_action=True)
+#: The teacher scores the robot's proposal (Sec. III-C).
+EVALUATION = FeedbackKindSpec(Evaluation.kind, 2, Evaluation, "evaluation_pseudo_loss", has_value=True, rated=True)
+#: The kinds of feedback, in code order (codes 1, 2, ...).
+FEEDBACK_KINDS: tuple[FeedbackKindSpec, ...] = (INSTRUCTION, EVALUATION)
+#: Names by code: index k is the name of code k (0: ``"none"``).
+KIND_NAMES: tuple[str, ...] = tuple(k.name for k in (NO_FEEDBACK, *FEEDBACK_KINDS))
+_BY_NAME = {k.name: k for k in (NO_FEEDBACK, *FEEDBACK_KINDS)}
+_BY_CLASS = {k.cls: k for k in FEEDBACK_KINDS}
+
+
+def kind_named(name, allow_none: bool = True) -> FeedbackKindSpec:
+    """The row of kind ``name`` (``"none"`` too unless ``allow_none=False``); ValueError naming the known ones."""
+    spec = _BY_NAME.get(name) if isinstance(name, str) else None
+    if spec is None or (spec is NO_FEEDBACK and not allow_none):
+        known = [k for k in KIND_NAMES if allow_none or k != NO_FEEDBACK.name]
+        raise ValueError(f"unknown feedback kind {name!r}: expected one of {', '.join(map(repr, known))}")
+    return spec
+
+
+def kind_of(feedback: Feedback | None) -> FeedbackKindSpec:
+    """The row of a feedback object (:data:`NO_FEEDBACK` for None); ArgumentTypeError for anything else."""
+    if feedback is None:
+        return NO_FEEDBACK
+    spec = _BY_CLASS.get(type(feedback))
+    if spec is None:
+        names = " or ".join(k.cls.__name__ for k in FEEDBACK_KINDS)
+        raise ArgumentTypeError(f"feedback must be an {names}, got {feedback!r:.80}")
+    return spec
+
+
 def feedback_from_dict(d: dict) -> Feedback:
     """Inverse of ``to_dict``; raises ValueError on anything else."""
     if not isinstance(d, dict) or "kind" not in d:
         raise ValueError(f"not a feedback record: {d!r}")
+    spec = kind_named(d["kind"], allow_none=False)
     try:
-        if d["kind"] == "instruction":
-            return Instruction(d["state"], d["action"])
-        if d["kind"] == "evaluation":
-            return Evaluation(d["state"], d["action"], d["value"])
+        return spec.cls(**{f.name: d[f.name] for f in fields(spec.cls)})
     except KeyError as e:
         raise ValueError(f"feedback record {d!r} lacks {e}") from None
-    raise ValueError(f"unknown feedback kind {d['kind']!r}: expected 'instruction' or 'evaluation'")

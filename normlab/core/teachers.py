@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 
 from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability
-from .feedback import Evaluation, Feedback, Instruction
+from .feedback import EVALUATION, INSTRUCTION, Evaluation, Feedback, FeedbackKindSpec, Instruction
 from .worlds import Action, World, check_world
 
 __all__ = [
@@ -546,16 +546,16 @@ class HumanTeacher(Teacher):
 
     def __init__(self, rating_scale: float = 1.0) -> None:
         self.rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
-        self._queue: deque[tuple[str, int]] = deque()
+        self._queue: deque[tuple[FeedbackKindSpec, int]] = deque()
 
     def instruct(self, action: int) -> None:
         if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
             raise ArgumentTypeError(f"action must be an int or Action, got {action!r}")
-        self._queue.append(("instruction", int(action)))
+        self._queue.append((INSTRUCTION, int(action)))
 
     def evaluate(self, rating: int) -> None:
         Evaluation.from_rating(0, 0, rating)  # validates the rating
-        self._queue.append(("evaluation", int(rating)))
+        self._queue.append((EVALUATION, int(rating)))
 
     @property
     def pending(self) -> int:
@@ -565,7 +565,7 @@ class HumanTeacher(Teacher):
         if not self._queue:
             return None
         kind, x = self._queue.popleft()
-        if kind == "instruction":
+        if kind is INSTRUCTION:
             view.world.check_action(x)
             return Instruction(view.state, x)
         return Evaluation.from_rating(view.state, view.action, x, self.rating_scale)

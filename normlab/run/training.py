@@ -30,6 +30,7 @@ from ..base.checks import ArgumentTypeError, check_choice, check_int
 from ..base.text import wrap_fields
 from ..core import episode, kernels
 from ..core.episode import EpisodeRules, EpisodeState, SingleStream, Streams
+from ..core.feedback import EVALUATION, INSTRUCTION, KIND_NAMES, kind_of
 from ..core.learning import Learner, LearnerConfig, plan_with_kernels
 from ..core.metrics import check_policy_np
 from ..core.teachers import LearnerView, Teacher
@@ -37,8 +38,9 @@ from ..core.worlds import World, check_world
 
 __all__ = ["TrainingConfig", "TrainingRun", "train", "train_batch", "kernel_metrics", "KINDS"]
 
-#: Codes of ``TrainingRun.kind``: 0 no feedback, 1 instruction, 2 evaluation.
-KINDS: tuple[str, ...] = ("none", "instruction", "evaluation")
+#: Names of the codes of ``TrainingRun.kind``: 0 no feedback, 1 instruction, 2 evaluation
+#: (:data:`normlab.core.feedback.KIND_NAMES`, from the table of feedback kinds).
+KINDS: tuple[str, ...] = KIND_NAMES
 
 
 @dataclass(frozen=True)
@@ -95,12 +97,12 @@ class TrainingRun:
     @property
     def n_instructions(self) -> int:
         """Teacher effort: instructions given."""
-        return int(np.sum(self.kind == 1))
+        return int(np.sum(self.kind == INSTRUCTION.code))
 
     @property
     def n_evaluations(self) -> int:
         """Teacher effort: evaluations given."""
-        return int(np.sum(self.kind == 2))
+        return int(np.sum(self.kind == EVALUATION.code))
 
     def __str__(self) -> str:
         """The repr, wrapped at its fields to the book's print width."""
@@ -341,11 +343,12 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
             log["gs"].append(gs[b])
             log["pv"].append(pv[b])
             log["w"].append(weights[b].copy())
-            log["kind"].append(0 if fb is None else KINDS.index(fb.kind))
+            kind = kind_of(fb)
+            log["kind"].append(kind.code)
             log["value"].append(fb.value if fb is not None else np.nan)
             log["state"].append(eps[b].state)
             log["action"].append(proposals[b])
-            log["taught"].append(fb.action if fb is not None and fb.kind == "instruction" else -1)
+            log["taught"].append(kind.record(fb)[0])
             log["episode"].append(eps[b].episode)
             eps[b] = episode.advance(rules, eps[b], int(proposals[b])).after
             if episode.finished(rules, eps[b]):

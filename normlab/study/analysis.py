@@ -93,6 +93,7 @@ from ..core.evidence import (
     evidence,
     person_evidence,
 )
+from ..core.feedback import EVALUATION, INSTRUCTION
 from ..core.worlds import paper_world
 
 if TYPE_CHECKING:
@@ -436,10 +437,10 @@ def _step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[di
                 "score": float(ev.score[t]),
                 "setback": int(ev.setback[t]),
                 "next_kind": nxt.kind if has_next else "",
-                "evaluate_next": int(nxt.kind == "evaluation") if has_next else "",
-                "instruct_next": int(nxt.kind == "instruction") if has_next else "",
+                "evaluate_next": int(nxt.kind == EVALUATION.name) if has_next else "",
+                "instruct_next": int(nxt.kind == INSTRUCTION.name) if has_next else "",
                 "in_regressions": int(has_next and keep),
-                "evaluate": int(rec.kind == "evaluation") if feedback else "",
+                "evaluate": int(rec.kind == EVALUATION.name) if feedback else "",
                 "in_course": int(feedback and keep),
                 "goal_success": rec.goal_success,
                 "violations": rec.violations,
@@ -554,11 +555,11 @@ def _session_entry(item: StudySession, ref: Figure2Reference | None) -> tuple[di
     s = item.session
     steps = s.history
     run = s.as_run()
-    n_inst = sum(r.kind == "instruction" for r in steps)
-    n_eval = sum(r.kind == "evaluation" for r in steps)
+    n_inst = sum(r.kind == INSTRUCTION.name for r in steps)
+    n_eval = sum(r.kind == EVALUATION.name for r in steps)
     person = [r for r in steps if r.source == "person"]
-    p_inst = sum(r.kind == "instruction" for r in person)
-    p_eval = sum(r.kind == "evaluation" for r in person)
+    p_inst = sum(r.kind == INSTRUCTION.name for r in person)
+    p_eval = sum(r.kind == EVALUATION.name for r in person)
     condition = figure2_condition(s)
     share_inst = n_inst / (n_inst + n_eval) if n_inst + n_eval else math.nan
     ggs, gpv = s.ground_curves()

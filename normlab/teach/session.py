@@ -61,12 +61,12 @@ from ..base.text import wrap_fields
 from ..core import episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
-from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
+from ..core.feedback import EVALUATION, INSTRUCTION, RATINGS, Evaluation, Feedback, Instruction, kind_named, kind_of
 from ..core.learning import Learner, LearnerConfig, plan_with_kernels
 from ..core.planning import soft_value_iteration
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
-from ..run.training import KINDS, TrainingRun, kernel_metrics_unchecked
+from ..run.training import TrainingRun, kernel_metrics_unchecked
 from .session_format import (
     CROSS_TOLERANCE,
     FORMAT,
@@ -300,11 +300,11 @@ class TeachingSession:
 
     @property
     def n_instructions(self) -> int:
-        return sum(s.kind == "instruction" for s in self._steps)
+        return sum(s.kind == INSTRUCTION.name for s in self._steps)
 
     @property
     def n_evaluations(self) -> int:
-        return sum(s.kind == "evaluation" for s in self._steps)
+        return sum(s.kind == EVALUATION.name for s in self._steps)
 
     @property
     def n_skips(self) -> int:
@@ -387,16 +387,17 @@ class TeachingSession:
             new_w, policy = learner.weights, learner.policy
         moved = episode.advance(self._rules, self._es, prop.action)
         gs, pv, ggs, gpv = self._measure(new_w, policy)
-        kind = "none" if feedback is None else feedback.kind
+        kind = kind_of(feedback)
+        taught, value = kind.record(feedback)
         rec = SessionStep(
             step=len(self._steps) + 1,
             episode=self._es.episode,
             state=prop.state,
             proposal=prop,
-            kind=kind,
-            action=feedback.action if kind == "instruction" else -1,
+            kind=kind.name,
+            action=taught,
             rating=rating,
-            value=feedback.value if kind == "evaluation" else math.nan,
+            value=value,
             source=source,
             weights=new_w.copy(),
             goal_success=gs,
@@ -673,7 +674,7 @@ class TeachingSession:
             goal_success=np.array([gs0] + [r.goal_success for r in s]),
             violations=np.array([pv0] + [r.violations for r in s]),
             weights=np.array([w0] + [r.weights for r in s]),
-            kind=np.array([0] + [KINDS.index(r.kind) if r.kind in KINDS else 0 for r in s], dtype=np.int64),
+            kind=np.array([0] + [kind_named(r.kind).code for r in s], dtype=np.int64),
             value=np.array([math.nan] + [r.value for r in s], dtype=np.float64),
             state=np.array([-1] + [r.state for r in s], dtype=np.int64),
             action=np.array([-1] + [r.proposal.action for r in s], dtype=np.int64),

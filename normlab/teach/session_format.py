@@ -30,7 +30,7 @@ import numpy as np
 from ..base.atomic import atomic_write_text
 from ..base.tolerance import REPLAY_TOLERANCE, close
 from ..core.abstraction import StateAbstraction
-from ..core.feedback import RATINGS, Evaluation, Feedback, Instruction
+from ..core.feedback import FEEDBACK_KINDS, NO_FEEDBACK, RATINGS, Feedback, kind_named
 from ..core.learning import LearnerConfig
 from ..core.worlds import World
 from .session_limits import (
@@ -95,8 +95,9 @@ BROWSER_PRODUCER = "normlab-js"
 #: ``tolerance=0`` asks for bit for bit (a file replayed on the machine that wrote it).
 CROSS_TOLERANCE = REPLAY_TOLERANCE
 
-#: The kinds of a step: an instruction, an evaluation, or no feedback (a skip).
-STEP_KINDS: tuple[str, ...] = ("instruction", "evaluation", "none")
+#: The kinds of a step: an instruction, an evaluation, or no feedback (a skip)
+#: (the table :data:`normlab.core.feedback.FEEDBACK_KINDS`, then ``"none"``).
+STEP_KINDS: tuple[str, ...] = (*(k.name for k in FEEDBACK_KINDS), NO_FEEDBACK.name)
 #: Who gave a step's feedback: the person (instruct/evaluate/skip) or an automated teacher.
 SOURCES: tuple[str, ...] = ("person", "teacher")
 #: The fields of a step's JSON object (all required; no others).
@@ -199,11 +200,7 @@ class SessionStep:
     @property
     def feedback(self) -> Feedback | None:
         """The feedback the learner got (None for a skip)."""
-        if self.kind == "instruction":
-            return Instruction(self.state, self.action)
-        if self.kind == "evaluation":
-            return Evaluation(self.state, self.proposal.action, self.value)
-        return None
+        return kind_named(self.kind).feedback(self.state, self.action, self.proposal.action, self.value)
 
 
 def step_to_dict(r: SessionStep) -> dict:
@@ -269,17 +266,18 @@ def step_from_dict(
     if rating is not None and (isinstance(rating, bool) or not isinstance(rating, int) or rating not in RATINGS):
         raise ValueError(f"session file: step {i} has rating {short(rating)}, not one of {RATINGS}")
     value = math.nan if r["value"] is None else file_number(r["value"], at, "value")
-    if kind == "instruction" and action < 0:
-        raise ValueError(f"session file: instruction at step {i} has no action ('action' is {action})")
-    if kind != "instruction" and action != -1:
+    spec = kind_named(kind)
+    if spec.teaches_action and action < 0:
+        raise ValueError(f"session file: {kind} at step {i} has no action ('action' is {action})")
+    if not spec.teaches_action and action != -1:
         raise ValueError(f"session file: step {i} ({kind}) must have 'action' -1, got {action}")
-    if kind == "evaluation" and math.isnan(value):
-        raise ValueError(f"session file: evaluation at step {i} has no value")
-    if kind != "evaluation" and not math.isnan(value):
+    if spec.has_value and math.isnan(value):
+        raise ValueError(f"session file: {kind} at step {i} has no value")
+    if not spec.has_value and not math.isnan(value):
         raise ValueError(f"session file: step {i} ({kind}) must have 'value' null, got {short(r['value'])}")
-    person_rates = kind == "evaluation" and source == "person"
+    person_rates = spec.rated and source == "person"
     if person_rates and rating is None:
-        raise ValueError(f"session file: evaluation by the person at step {i} has no rating")
+        raise ValueError(f"session file: {kind} by the person at step {i} has no rating")
     if not person_rates and rating is not None:
         raise ValueError(f"session file: step {i} ({kind} by the {source}) must have 'rating' null, got {rating}")
     if person_rates and rating_scale is not None and value != float(rating) * float(rating_scale):

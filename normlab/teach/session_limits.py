@@ -21,6 +21,7 @@ import numpy as np
 
 from ..base.checks import check_int, check_number
 from ..base.text import short
+from ..core.feedback import EVALUATION, INSTRUCTION
 
 __all__ = [
     "Limits",
@@ -104,8 +105,8 @@ def replay_work(kinds: Sequence[str], config, taught: tuple[int, int], ground: t
     if ground is not None:
         gs, ga = ground
         measure += float(config.iterations) * gs * ga + float(gs) * gs * ga
-    n_instr = sum(k == "instruction" for k in kinds)
-    n_eval = sum(k == "evaluation" for k in kinds)
+    n_instr = sum(k == INSTRUCTION.name for k in kinds)
+    n_eval = sum(k == EVALUATION.name for k in kinds)
     return len(kinds) * measure + n_instr * 2 * plan * config.instruction_steps + n_eval * 2 * plan
 
 
