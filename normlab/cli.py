@@ -125,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--mixtures", type=_floats, default=PAPER_MIXTURES, help="P(instruct) values (default the seven of Fig. 2)"
     )
     rp.add_argument("--no-sensitive", action="store_true", help="leave out the learner-sensitive teacher")
+    rp.add_argument(
+        "--teachers",
+        type=_names,
+        default=d.teachers,
+        help="more registered teachers, comma-separated names (normlab/core/teacher_specs.py)",
+    )
     rp.add_argument("--seeds", type=int, default=d.seeds)
     rp.add_argument("--seed", type=int, default=d.seed, help="base seed")
     rp.add_argument("--episodes", type=int, default=d.episodes)

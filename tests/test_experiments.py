@@ -174,16 +174,36 @@ def test_sensitive_parameters_reach_the_teacher_and_config_json_only_when_change
 
     defaults = inspect.signature(nl.LearnerSensitiveTeacher).parameters
     cfg = ex.ExperimentConfig()
-    assert cfg.sensitive_params() == {k: defaults[k].default for k in cfg.sensitive_params()}
+    params = cfg.params_of("sensitive")
+    assert params == {k: defaults[k].default for k in params} and len(params) == 6
     assert not any(k.startswith("sensitive_") for k in cfg.to_dict())  # Figure 2's config.json as before
-    changed = ex.ExperimentConfig(sensitive_w_score=2.0, sensitive_memory=0.5)
+    changed = ex.ExperimentConfig(teacher_params={"sensitive": {"w_score": 2, "memory": 0.5, "bias": 2.0}})
+    assert changed.teacher_params == (("sensitive", (("w_score", 2.0), ("memory", 0.5))),)  # defaults left out
     assert changed.to_dict()["sensitive_w_score"] == 2.0 and "sensitive_bias" not in changed.to_dict()
     path = tmp_path / "config.json"
     path.write_text(json.dumps(changed.to_dict()))
     assert ex.load_config(path) == changed
-    t = ex.make_teacher(nl.paper_world("3x3"), "sensitive", **changed.sensitive_params())
+    t = changed.build_teacher(nl.paper_world("3x3"), "sensitive")
     assert (t.w_score, t.memory, t.bias) == (2.0, 0.5, 2.0)
+    t = ex.make_teacher(nl.paper_world("3x3"), "sensitive", w_score=3.0)
+    assert (t.w_score, t.memory) == (3.0, 0.9)
     with pytest.raises(ValueError, match="sensitive_memory"):
-        ex.ExperimentConfig(sensitive_memory=1.0)
+        ex.ExperimentConfig(teacher_params={"sensitive": {"memory": 1.0}})
     with pytest.raises(ValueError, match="sensitive_rule"):
-        ex.ExperimentConfig(sensitive_rule="mine")
+        ex.ExperimentConfig.from_dict({"sensitive_rule": "mine"})
+    with pytest.raises(ValueError, match="has no parameter 'w_scor' .*w_score"):
+        ex.ExperimentConfig(teacher_params={"sensitive": {"w_scor": 1.0}})
+
+
+def test_a_config_json_written_with_the_flat_sensitive_fields_still_reads(tmp_path):
+    """config.json files of earlier versions held the learner-sensitive teacher's parameters as fields."""
+    old = {**ex.ExperimentConfig().to_dict(), "sensitive_rule": "scripts", "sensitive_w_setback": 7, "seeds": 2}
+    path = tmp_path / "config.json"
+    path.write_text(json.dumps(old))
+    cfg = ex.load_config(path)
+    assert cfg.params_of("sensitive")["rule"] == "scripts" and cfg.params_of("sensitive")["w_setback"] == 7.0
+    assert cfg.setting("sensitive_w_setback") == 7.0 and cfg.setting("sensitive_bias") == 2.0
+    assert json.dumps(cfg.to_dict()) == json.dumps({**old, "sensitive_w_setback": 7.0})  # written as it was read
+    path.write_text(json.dumps({**old, "sensitive_colour": 1}))
+    with pytest.raises(ValueError, match=r"unknown settings \['sensitive_colour'\]"):
+        ex.load_config(path)

@@ -568,7 +568,10 @@ def _edit_csv(text: str, kind: str) -> str:
         ("a step missing", "are not 0, 1, 2"),
         ("a condition missing", "has no rows of"),
         ("only a header", "has no rows"),
-        ("a NUL byte", "line 4: teacher must be 'sensitive' or a P(instruct), got '\\x00"),
+        (
+            "a NUL byte",
+            "line 4: teacher must be a probability of instructing in [0, 1] (a mixture) or one of 'sensitive', got '\\x00",
+        ),
         ("a huge cell", "not a CSV file that normlab wrote (field larger than field limit"),
     ],
 )

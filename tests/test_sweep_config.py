@@ -37,7 +37,7 @@ def test_json_and_yaml_give_the_same_sweep(tmp_path):
     (tmp_path / "s.yml").write_text("base: " + json.dumps(BASE) + "\ngrid: {sensitive_w_score: [2, 4.0]}\n")
     a, b = load_sweep(tmp_path / "s.json"), load_sweep(tmp_path / "s.yml")
     assert a == b and a.digest == b.digest
-    assert [p.sensitive_w_score for p in a.points] == [2.0, 4.0]  # an int of a float setting is a float
+    assert [p.setting("sensitive_w_score") for p in a.points] == [2.0, 4.0]  # an int of a float setting is a float
     assert sweep_from_dict({"base": BASE, "grid": {"beta": [10]}}).digest == sweep_from_dict({"base": BASE}).digest
 
 

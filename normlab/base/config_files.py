@@ -109,7 +109,7 @@ class ConfigLimits:
 
 def experiment_runs(cfg) -> int:
     """Runs of an ExperimentConfig: worlds x teachers x seeds (arithmetic)."""
-    return len(cfg.worlds) * (len(cfg.mixtures) + bool(cfg.sensitive)) * cfg.seeds
+    return len(cfg.worlds) * len(cfg.teacher_labels()) * cfg.seeds
 
 
 def _count(value) -> str:

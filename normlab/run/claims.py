@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.teacher_specs import mixture_p
+
 __all__ = ["CLAIMS", "ClaimCheck", "check_claims", "TIE"]
 
 #: The paper's words for each claim (Sec. V), by number.
@@ -56,12 +58,13 @@ class ClaimCheck:
 
 
 def _mixtures(summary: dict, world: str) -> dict[float, dict]:
-    """The fixed-mixture conditions of a world, by P(instruct)."""
+    """The fixed-mixture conditions of a world, by P(instruct) (other teachers are left out)."""
     out = {}
     for key, s in summary.items():
         w, teacher = key.split("/", 1)
-        if w == world and teacher != "sensitive":
-            out[float(teacher)] = s
+        p = mixture_p(teacher)
+        if w == world and p is not None:
+            out[p] = s
     return dict(sorted(out.items()))
 
 

@@ -10,7 +10,8 @@ with each pure teacher. Then
     CPU seconds ~ sum over tasks of  runs x episodes x max_steps x (p c_I + (1 - p) c_E)
 
 with c_I, c_E the measured seconds of an instruction and an evaluation step and p the teacher's
-probability of instructing (the learner-sensitive teacher: its starting rate sigmoid(bias)). It
+share of instructions (its spec's :meth:`~normlab.core.teacher_specs.TeacherSpec.share`: a
+mixture's P(instruct), the learner-sensitive teacher's starting rate sigmoid(bias)). It
 counts every step an episode may take (one that reaches the goal ends before ``max_steps``), each
 at the cost of a run's first steps (on the 6x6, within 5% of its later steps).
 :func:`project` turns CPU seconds into wall time on N machines.
@@ -25,8 +26,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..core.teacher_specs import mixture_name, teacher_spec
 from ..core.worlds import named_world
-from .experiments import SENSITIVE, ExperimentConfig, make_teacher
+from .experiments import ExperimentConfig
 from .training import TrainingConfig, train
 
 __all__ = ["StepCost", "cost_class", "instruct_share", "calibrate", "task_seconds", "estimate", "project", "proxy_cost"]
@@ -55,17 +57,14 @@ def cost_class(cfg: ExperimentConfig, world: str) -> tuple:
 
 
 def instruct_share(cfg: ExperimentConfig, teacher: str) -> float:
-    """p: a mixture's P(instruct); the learner-sensitive teacher's starting rate (1 for rule='scripts')."""
-    if teacher != SENSITIVE:
-        return float(teacher)
-    if cfg.sensitive_rule == "scripts":
-        return 1.0
-    return 1.0 / (1.0 + math.exp(-cfg.sensitive_bias))
+    """p of ``teacher`` in ``cfg``: a mixture's P(instruct); the learner-sensitive teacher's starting rate
+    (1 for rule='scripts'); another teacher's as its spec says (:meth:`~normlab.core.teacher_specs.TeacherSpec.share`)."""
+    return teacher_spec(teacher).share(cfg.params_of(teacher))
 
 
-def _measure(cfg: ExperimentConfig, world_name: str, label: str, steps: int) -> float:
+def _measure(cfg: ExperimentConfig, world_name: str, p_instruct: float, steps: int) -> float:
     world = named_world(world_name, cfg.violating_features)
-    teacher = make_teacher(world, label, cfg.preset)
+    teacher = teacher_spec(mixture_name(p_instruct)).make(world, preset=cfg.preset)
     tc = TrainingConfig(episodes=1, max_steps=steps, violation_definition=cfg.training_config().violation_definition)
     t0 = time.process_time()
     run = train(world, teacher, np.random.default_rng([cfg.seed, 0]), cfg.learner_config(), tc)
@@ -90,12 +89,12 @@ def calibrate(configs, steps: int = 20) -> dict[tuple, StepCost]:
     if torch is not None:
         torch.set_num_threads(1)
     try:
-        for label in ("1", "0"):  # compile (or load) both update kernels before timing
-            _measure(ExperimentConfig(worlds=("3x3",), seeds=1), "3x3", label, 2)
+        for p in (1.0, 0.0):  # compile (or load) both update kernels before timing
+            _measure(ExperimentConfig(worlds=("3x3",), seeds=1), "3x3", p, 2)
         out = {}
         for key, (cfg, world) in classes.items():
-            c_i = _measure(cfg, world, "1", steps)
-            c_e = _measure(cfg, world, "0", steps)
+            c_i = _measure(cfg, world, 1.0, steps)
+            c_e = _measure(cfg, world, 0.0, steps)
             out[key] = StepCost(world, named_world(world, cfg.violating_features).n_states, c_i, c_e, steps)
         return out
     finally:

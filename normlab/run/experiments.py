@@ -54,14 +54,16 @@ from ..base.config_files import DEFAULT_CONFIG_LIMITS, ConfigLimits, parse_json,
 from ..base.text import short
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.learning import LearnerConfig, fast_plan
-from ..core.teachers import (
-    DemonstrationTeacher,
-    EvaluativeTeacher,
-    LearnerSensitiveTeacher,
-    MixedTeacher,
-    Teacher,
-    check_sensitive_params,
+from ..core.teacher_specs import (
+    LEARNER_SENSITIVE,
+    MIXTURE_FAMILY,
+    mixture_name,
+    mixture_p,
+    registered,
+    teacher_settings,
+    teacher_spec,
 )
+from ..core.teachers import Teacher
 from ..core.worlds import World, named_world
 from .training import KINDS, TrainingConfig, TrainingRun, kernel_metrics, train_batch
 
@@ -82,13 +84,13 @@ __all__ = [
     "load_config",
     "pad_curves",
     "run_runs",
-    "SENSITIVE_FIELDS",
+    "config_settings",
 ]
 
 #: Figure 2's P(instruct) values, from pure demonstration to pure evaluation.
 PAPER_MIXTURES: tuple[float, ...] = (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)
-#: Label of the learner-sensitive teacher (the eighth curve).
-SENSITIVE = "sensitive"
+#: Name of the learner-sensitive teacher (the eighth curve; :data:`~normlab.core.teacher_specs.LEARNER_SENSITIVE`).
+SENSITIVE = LEARNER_SENSITIVE.name
 #: The files an output folder of :func:`write_results` (and ``normlab reproduce``) may hold.
 OUTPUT_FILES: tuple[str, ...] = (
     "curves.csv",
@@ -113,7 +115,10 @@ class ExperimentConfig:
     mixtures: tuple[float, ...] = PAPER_MIXTURES
     """P(instruct) of each fixed-mixture teacher."""
     sensitive: bool = True
-    """Add the learner-sensitive teacher as an eighth curve."""
+    """Add the learner-sensitive teacher (the registered teacher ``"sensitive"``) as an eighth curve."""
+    teachers: tuple[str, ...] = ()
+    """More registered teachers by name (:mod:`normlab.core.teacher_specs`), after the mixtures and the
+    learner-sensitive teacher."""
     seeds: int = 10
     """Seeds per condition (Fig. 2: mean of 10)."""
     seed: int = 0
@@ -134,18 +139,12 @@ class ExperimentConfig:
     """The context V (Fig. 2: {3})."""
     ground: str = "6x6"
     """Ground world on which weights learned on a smaller world are also evaluated."""
-    sensitive_rule: Literal["findings", "scripts"] = "findings"
-    """The learner-sensitive teacher's ``rule`` (:class:`~normlab.core.teachers.LearnerSensitiveTeacher`)."""
-    sensitive_bias: float = 2.0
-    """Its ``bias``: the logit of instructing at the start."""
-    sensitive_w_last: float = 1.0
-    """Its ``w_last``: how much an appropriate last proposal lowers that logit."""
-    sensitive_w_score: float = 4.0
-    """Its ``w_score``: how much the accumulated score lowers it."""
-    sensitive_w_setback: float = 5.0
-    """Its ``w_setback``: how much a setback after accumulated success raises it."""
-    sensitive_memory: float = 0.9
-    """Its ``memory``: the weight of the past in the accumulated score, in [0, 1)."""
+    teacher_params: tuple = ()
+    """Parameters of registered teachers that differ from their defaults, given as ``{teacher:
+    {parameter: value}}`` (e.g. ``{"sensitive": {"w_score": 2.0}}``, the parameters of
+    :class:`~normlab.core.teachers.LearnerSensitiveTeacher`) and kept as pairs ``((teacher,
+    ((parameter, value), ...)), ...)`` in the registry's order, defaults left out. In a config file
+    and a sweep each is a setting ``<teacher>_<parameter>`` (``sensitive_w_score``)."""
 
     def __post_init__(self) -> None:
         check_choice(self.preset, "preset", ("paper", "reference"))
@@ -157,16 +156,31 @@ class ExperimentConfig:
         mixtures = _tuple_of(self.mixtures, "mixtures", "number")
         for p in mixtures:
             check_probability(p, "each of mixtures (a probability of instructing)")
-        labels = [_mix_label(p) for p in mixtures]
+        labels = [mixture_name(p) for p in mixtures]
         if len(set(labels)) != len(labels):
             raise ValueError(f"mixtures must not repeat a value, got {list(mixtures)}")
         check_bool(self.sensitive, "sensitive")
-        if not mixtures and not self.sensitive:
-            raise ValueError("no teachers: give mixtures or sensitive=True")
+        teachers = _tuple_of(self.teachers, "teachers", "name")
+        for name in teachers:
+            spec = teacher_spec(name)
+            if spec.family is not None:
+                raise ValueError(f"teachers names registered teachers; give the mixture {name!r} in mixtures")
+            if spec is LEARNER_SENSITIVE:
+                raise ValueError(f"teachers: give the learner-sensitive teacher {name!r} as sensitive=True")
+        if len(set(teachers)) != len(teachers):
+            raise ValueError(f"teachers must not repeat a teacher, got {list(teachers)}")
+        if not mixtures and not self.sensitive and not teachers:
+            raise ValueError("no teachers: give mixtures, sensitive=True or teachers")
         check_int(self.seeds, "seeds", 1)
         check_int(self.seed, "seed", 0, MAX_SEED)
         context = _tuple_of(self.violating_features, "violating_features", "int")
-        for name, value in (("worlds", worlds), ("mixtures", mixtures), ("violating_features", context)):
+        object.__setattr__(self, "teacher_params", _normal_params(self.teacher_params))
+        for name, value in (
+            ("worlds", worlds),
+            ("mixtures", mixtures),
+            ("teachers", teachers),
+            ("violating_features", context),
+        ):
             object.__setattr__(self, name, value)  # frozen: lists become tuples once, here
         if not isinstance(self.ground, str):
             raise ArgumentTypeError(f"ground must be a world name, got {self.ground!r}")
@@ -174,23 +188,60 @@ class ExperimentConfig:
             named_world(w, context)  # raises on an unknown name or a feature the world lacks
         self.learner_config()
         self.training_config()
-        check_sensitive_params(**self.sensitive_params(), prefix="sensitive_")
 
-    def sensitive_params(self) -> dict:
-        """The learner-sensitive teacher's keyword arguments (``rule``, ``bias``, ... ``memory``)."""
-        return {name[len("sensitive_") :]: getattr(self, name) for name in SENSITIVE_FIELDS}
+    def params_of(self, teacher: str) -> dict:
+        """Every parameter of ``teacher`` (a name of the registry) in this config: its defaults, changed."""
+        spec = teacher_spec(teacher)
+        return spec.params(dict(dict(self.teacher_params).get(spec.name, ())), prefix=f"{spec.name}_")
+
+    def build_teacher(self, world: World, teacher: str) -> Teacher:
+        """A fresh ``teacher`` (a name of :meth:`teacher_labels`) for one run on ``world``."""
+        return teacher_spec(teacher).make(world, self.params_of(teacher), self.preset)
+
+    def setting(self, name: str):
+        """The value of a setting of :func:`config_settings`: a field, or a teacher's parameter (its default too)."""
+        flat = teacher_settings()
+        if name in flat:
+            teacher, param = flat[name]
+            return self.params_of(teacher)[param]
+        if name not in _FIELDS:
+            raise ValueError(f"unknown setting {name!r}")
+        return getattr(self, name)
 
     def to_dict(self) -> dict:
-        """The settings as ``config.json`` holds them (:func:`load_config` reads them back).
+        """The settings as ``config.json`` holds them (:meth:`from_dict` and :func:`load_config` read them back).
 
-        The learner-sensitive teacher's parameters (:data:`SENSITIVE_FIELDS`) are written only where
-        they differ from their defaults, so that a Figure 2 folder reads exactly as before they existed.
+        Teachers' parameters are flat settings ``<teacher>_<parameter>`` after the fields, written
+        only where they differ from their defaults, and ``teachers`` only when it names one: a
+        Figure 2 folder reads exactly as before either existed.
         """
         out = asdict(self)
-        for name in SENSITIVE_FIELDS:
-            if out[name] == _DEFAULTS[name] and type(out[name]) is type(_DEFAULTS[name]):
-                del out[name]
+        del out["teacher_params"]
+        if not self.teachers:
+            del out["teachers"]
+        for teacher, changes in self.teacher_params:
+            out.update({f"{teacher}_{k}": v for k, v in changes})
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> ExperimentConfig:
+        """The config of a :meth:`to_dict` dict (flat ``<teacher>_<parameter>`` settings too); ValueError naming a bad one."""
+        if not isinstance(data, dict):
+            raise ArgumentTypeError(f"settings must be a mapping, got {type(data).__name__}")
+        flat = teacher_settings()
+        unknown = [k for k in data if k not in _FIELDS and k not in flat]
+        if unknown:
+            raise ValueError(f"unknown settings {sorted(unknown, key=str)}")
+        kwargs = {k: v for k, v in data.items() if k in _FIELDS}
+        params: dict[str, dict] = {}
+        if "teacher_params" in kwargs:
+            params = {t: dict(ps) for t, ps in _params_mapping(kwargs.pop("teacher_params")).items()}
+        for key in (k for k in data if k in flat):
+            teacher, param = flat[key]
+            if param in params.setdefault(teacher, {}):
+                raise ValueError(f"setting {key!r} is given twice (also in teacher_params)")
+            params[teacher][param] = data[key]
+        return cls(**kwargs, teacher_params=params)
 
     def learner_config(self) -> LearnerConfig:
         return LearnerConfig(
@@ -211,16 +262,73 @@ class ExperimentConfig:
         )
 
     def teacher_labels(self) -> list[str]:
-        return [_mix_label(p) for p in self.mixtures] + ([SENSITIVE] if self.sensitive else [])
+        """The names of the config's teachers, in the order of its runs: mixtures, learner-sensitive, ``teachers``."""
+        return [mixture_name(p) for p in self.mixtures] + ([SENSITIVE] if self.sensitive else []) + list(self.teachers)
+
+    @staticmethod
+    def teacher_choice(names) -> dict:
+        """The settings ``mixtures``, ``sensitive`` and ``teachers`` that run exactly the teachers ``names``."""
+        out: dict = {"mixtures": [], "sensitive": False, "teachers": []}
+        for name in names:
+            spec = teacher_spec(name)
+            if spec.family == MIXTURE_FAMILY:
+                out["mixtures"].append(spec.p_instruct)
+            elif spec is LEARNER_SENSITIVE:
+                out["sensitive"] = True
+            else:
+                out["teachers"].append(spec.name)
+        return out
 
 
-#: The learner-sensitive teacher's parameters in :class:`ExperimentConfig` (``sensitive_`` + its argument).
-SENSITIVE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(ExperimentConfig) if f.name.startswith("sensitive_"))
-_DEFAULTS = {f.name: f.default for f in fields(ExperimentConfig)}
+_FIELDS = frozenset(f.name for f in fields(ExperimentConfig))
 
 
-def _mix_label(p: float) -> str:
-    return f"{p:g}"
+def config_settings() -> tuple[str, ...]:
+    """The settings a config file or a sweep may give: ExperimentConfig's fields, then the teachers' parameters."""
+    return tuple(f.name for f in fields(ExperimentConfig) if f.name != "teacher_params") + tuple(teacher_settings())
+
+
+def _params_mapping(value) -> dict:
+    """``teacher_params`` as ``{teacher: {parameter: value}}``: from a mapping, or the kept pairs."""
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, (tuple, list)) and all(isinstance(x, (tuple, list)) and len(x) == 2 for x in value):
+        items = value
+    else:
+        raise ArgumentTypeError(f"teacher_params must map teachers to their parameters, got {value!r:.80}")
+    out = {}
+    for teacher, changes in items:
+        if isinstance(changes, (tuple, list)):
+            try:
+                changes = dict(changes)
+            except (TypeError, ValueError):
+                raise ArgumentTypeError(f"teacher_params of {teacher!r} must map parameters to values") from None
+        if not isinstance(changes, dict):
+            raise ArgumentTypeError(f"teacher_params of {teacher!r} must map parameters to values, got {changes!r:.60}")
+        out[teacher] = changes
+    return out
+
+
+def _normal_params(value) -> tuple:
+    """``teacher_params`` checked, in the registry's order, the values at their defaults left out."""
+    given = _params_mapping(value)
+    for teacher in given:
+        spec = teacher_spec(teacher)
+        if spec.family is not None or not spec.parameters:
+            raise ValueError(f"teacher_params: teacher {teacher!r} has no parameters")
+    out = []
+    for spec in registered():
+        if spec.name not in given:
+            continue
+        checked = spec.params(given[spec.name], prefix=f"{spec.name}_")
+        changed = tuple(
+            (p.name, checked[p.name])
+            for p in spec.parameters
+            if not (checked[p.name] == p.default and type(checked[p.name]) is type(p.default))
+        )
+        if changed:
+            out.append((spec.name, changed))
+    return tuple(out)
 
 
 def _tuple_of(values, name: str, kind) -> tuple:
@@ -234,21 +342,14 @@ def _tuple_of(values, name: str, kind) -> tuple:
     return tuple(values)
 
 
-def make_teacher(world: World, label: str, preset: str = "paper", **sensitive) -> Teacher:
-    """A fresh teacher for one run: a mixture ``"0.5"`` or ``"sensitive"``.
+def make_teacher(world: World, label: str, preset: str = "paper", **params) -> Teacher:
+    """A fresh teacher for one run: a mixture ``"0.5"``, ``"sensitive"`` or another registered teacher.
 
-    ``sensitive``: keyword arguments of :class:`~normlab.core.teachers.LearnerSensitiveTeacher`
-    (``rule``, ``bias``, ``w_last``, ``w_score``, ``w_setback``, ``memory``; its defaults otherwise).
+    ``params``: the teacher's parameters that differ from its defaults (for ``"sensitive"``:
+    ``rule``, ``bias``, ``w_last``, ``w_score``, ``w_setback``, ``memory``). The registry's
+    :meth:`~normlab.core.teacher_specs.TeacherSpec.make`.
     """
-    if preset == "reference":
-        demo = DemonstrationTeacher(world, goal="first")
-        ev = EvaluativeTeacher(world, reward="scripts", advantage="scripts", gamma=0.99, sweeps=100)
-    else:
-        demo = DemonstrationTeacher(world)
-        ev = EvaluativeTeacher(world)
-    if label == SENSITIVE:
-        return LearnerSensitiveTeacher(demo, ev, **sensitive)
-    return MixedTeacher(demo, ev, float(label))
+    return teacher_spec(label).make(world, params, preset)
 
 
 @dataclass(frozen=True)
@@ -361,8 +462,7 @@ def run_figure2(
 
 def _train_conditions(cfg, name, world, ground, parts, progress=None) -> list[ConditionResult]:
     """Runs of one world (``name`` in the config), all in one batch: ``parts`` lists (teacher label, seed indices)."""
-    sensitive = cfg.sensitive_params()
-    teachers = [make_teacher(world, lab, cfg.preset, **sensitive) for lab, seeds in parts for _ in seeds]
+    teachers = [cfg.build_teacher(world, lab) for lab, seeds in parts for _ in seeds]
     rngs = [np.random.default_rng([cfg.seed, i]) for _, seeds in parts for i in seeds]
     runs = train_batch(world, teachers, rngs, cfg.learner_config(), cfg.training_config(), progress)
     abst = abstraction_of(ground, world)
@@ -512,7 +612,7 @@ def write_files(result: ExperimentResult, out: Path) -> dict[str, Path]:
             ]
         )
         for c in result.conditions:
-            p = "" if c.teacher == SENSITIVE else c.teacher
+            p = c.teacher if mixture_p(c.teacher) is not None else ""
             for i, r in enumerate(c.runs):
                 ggs = c.ground_goal_success[i] if c.ground_goal_success is not None else None
                 gpv = c.ground_violations[i] if c.ground_violations is not None else None
@@ -585,17 +685,17 @@ def load_config(path: str | Path, limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) 
     data = parse_json(read_config_text(path, where, limits), where)
     if not isinstance(data, dict):
         raise ValueError(f"{where} must hold a JSON object, got {type(data).__name__}")
-    known = {f.name for f in fields(ExperimentConfig)}
+    known = set(config_settings()) | {"teacher_params"}
     unknown = sorted(set(data) - known, key=str)
     if unknown:
         raise ValueError(f"{where} has unknown settings {unknown}")
-    for key in ("worlds", "mixtures", "violating_features"):
+    for key in ("worlds", "mixtures", "teachers", "violating_features"):
         if key in data:
             if not isinstance(data[key], list):
                 raise ValueError(f"{where}: {key!r} must be a list, got {short(data[key])}")
             data[key] = tuple(data[key])
     try:
-        cfg = ExperimentConfig(**data)
+        cfg = ExperimentConfig.from_dict(data)
     except (TypeError, ValueError) as e:
         raise ValueError(f"{where}: {e}") from None
     limits.check_experiment(cfg, where)

@@ -14,9 +14,10 @@ The file holds up to four keys (every one optional)::
     runs_per_task: 10  # runs in one task (the unit that a worker computes and the folder stores)
 
 A setting is any field of :class:`~normlab.run.experiments.ExperimentConfig` (``worlds``, ``seeds``,
-``beta``, ``sensitive_w_score``, ...) or one of two shortcuts: ``world: NAME`` for
-``worlds: [NAME]`` and ``teacher: P`` (a probability of instructing) or ``teacher: sensitive`` for a
-single teacher. Every point is checked as an ExperimentConfig before anything is computed, and a
+``beta``, ...), a registered teacher's parameter ``<teacher>_<parameter>`` (``sensitive_w_score``;
+:func:`~normlab.run.experiments.config_settings`), or one of two shortcuts: ``world: NAME`` for
+``worlds: [NAME]`` and ``teacher: NAME`` for a single teacher, NAME a probability of instructing
+(a mixture) or a registered teacher (``sensitive``; :mod:`normlab.core.teacher_specs`). Every point is checked as an ExperimentConfig before anything is computed, and a
 problem is one ValueError line that names the setting (and the point). The file is bounded first
 (:class:`~normlab.base.config_files.ConfigLimits`: its bytes, its YAML aliases, a key given twice is
 refused), then every count, by arithmetic on the settings.
@@ -29,7 +30,7 @@ import hashlib
 import itertools
 import json
 import typing
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..base.checks import check_int
@@ -41,14 +42,15 @@ from ..base.config_files import (
     parse_yaml,
     read_config_text,
 )
-from ..run.experiments import SENSITIVE, ExperimentConfig
+from ..run.experiments import ExperimentConfig, config_settings
 
 __all__ = ["SweepConfig", "load_sweep", "sweep_from_dict", "SETTINGS", "SHORTCUTS", "FORMAT"]
 
 #: Version of the normalised sweep description (``sweep.json``).
 FORMAT = "normlab-sweep/1"
-#: The settings a sweep may vary: ExperimentConfig's fields.
-SETTINGS: tuple[str, ...] = tuple(f.name for f in fields(ExperimentConfig))
+#: The settings a sweep may vary: ExperimentConfig's fields and the registered teachers' parameters
+#: (those registered when this module was imported; a check asks :func:`config_settings` again).
+SETTINGS: tuple[str, ...] = config_settings()
 #: Shortcuts for one world or one teacher per point.
 SHORTCUTS: tuple[str, ...] = ("world", "teacher")
 _KEYS = ("base", "grid", "points", "runs_per_task")
@@ -92,7 +94,7 @@ class SweepConfig:
 
 
 def _conditions(cfg: ExperimentConfig) -> int:
-    return len(cfg.worlds) * (len(cfg.mixtures) + bool(cfg.sensitive))
+    return len(cfg.worlds) * len(cfg.teacher_labels())
 
 
 def load_sweep(path, limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) -> SweepConfig:
@@ -112,12 +114,13 @@ def load_sweep(path, limits: ConfigLimits = DEFAULT_CONFIG_LIMITS) -> SweepConfi
 
 
 def _setting_names(mapping: dict, where: str) -> None:
+    settings = config_settings()
     for key in mapping:
         if not isinstance(key, str):
             raise ValueError(f"{where}: setting names must be strings, got {key!r}")
-        if key not in SETTINGS and key not in SHORTCUTS:
-            close = difflib.get_close_matches(key, SETTINGS + SHORTCUTS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f" (settings: {', '.join(SHORTCUTS + SETTINGS)})"
+        if key not in settings and key not in SHORTCUTS:
+            close = difflib.get_close_matches(key, settings + SHORTCUTS, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (settings: {', '.join(SHORTCUTS + settings)})"
             raise ValueError(f"{where}: unknown setting {key!r}{hint}")
 
 
@@ -129,17 +132,19 @@ def _normalise(settings: dict, where: str) -> dict:
             raise ValueError(f"{where}: give either 'world' or 'worlds', not both")
         out["worlds"] = [out.pop("world")]
     if "teacher" in out:
-        if "mixtures" in out or "sensitive" in out:
-            raise ValueError(f"{where}: give either 'teacher' or 'mixtures'/'sensitive', not both")
+        if "mixtures" in out or "sensitive" in out or "teachers" in out:
+            raise ValueError(f"{where}: give either 'teacher' or 'mixtures'/'sensitive'/'teachers', not both")
         t = out.pop("teacher")
-        if t == SENSITIVE:
-            out["mixtures"], out["sensitive"] = [], True
-        elif _plain_number(t) and 0 <= t <= 1:
+        if _plain_number(t) and 0 <= t <= 1:
             out["mixtures"], out["sensitive"] = [float(t)], False
         else:
-            raise ValueError(
-                f"{where}: teacher must be a probability of instructing in [0, 1] or 'sensitive', got {t!r}"
-            )
+            try:
+                choice = ExperimentConfig.teacher_choice([t])  # a name of the registry
+            except ValueError as e:
+                raise ValueError(f"{where}: {e}") from None
+            if not choice["teachers"]:
+                del choice["teachers"]  # a point of one mixture or 'sensitive' reads as before 'teachers' existed
+            out.update(choice)
     for key, value in out.items():
         if isinstance(value, list):
             out[key] = tuple(float(v) if key == "mixtures" and _plain_number(v) else v for v in value)
@@ -207,7 +212,7 @@ def sweep_from_dict(data, where: str = "sweep config", limits: ConfigLimits = DE
             label = f"{where}, point {len(configs)} ({_describe(chosen)})"
             settings = {**_normalise(base, f"{where}, base"), **_normalise(chosen, label)}  # a point's own win
             try:
-                cfg = ExperimentConfig(**settings)
+                cfg = ExperimentConfig.from_dict(settings)
             except (TypeError, ValueError) as e:
                 raise ValueError(f"{label}: {e}") from None
             limits.check_experiment(cfg, label)
@@ -217,7 +222,7 @@ def sweep_from_dict(data, where: str = "sweep config", limits: ConfigLimits = DE
             seen[key] = len(configs)
             configs.append(cfg)
     dicts = [c.to_dict() for c in configs]
-    varying = tuple(name for name in SETTINGS if len({json.dumps(d.get(name)) for d in dicts}) > 1)
+    varying = tuple(name for name in config_settings() if len({json.dumps(d.get(name)) for d in dicts}) > 1)
     sweep = SweepConfig(tuple(configs), varying, runs_per_task)
     limits.check("max_runs", sweep.n_runs, "the number of runs (worlds x teachers x seeds, all points)", where)
     limits.check("max_tasks", sweep.n_tasks, "the number of tasks", where, "a larger runs_per_task makes fewer")

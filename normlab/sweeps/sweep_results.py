@@ -35,7 +35,7 @@ METRICS: tuple[str, ...] = (
     "final_ground_goal_success",
     "final_ground_violations",
 )
-_PICTURED = ("worlds", "mixtures", "sensitive")  # shown as the world and teacher columns
+_PICTURED = ("worlds", "mixtures", "sensitive", "teachers")  # shown as the world and teacher columns
 
 
 def confidence_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, float, float]:
@@ -95,7 +95,7 @@ def grid_rows(point: int, sweep, result: ExperimentResult) -> list[dict]:
     rows = []
     for c in result.conditions:
         row = {"point": f"p{point:04d}", "world": c.world, "teacher": c.teacher}
-        row.update({k: _setting(getattr(cfg, k)) for k in sweep.varying if k not in _PICTURED})
+        row.update({k: _setting(cfg.setting(k)) for k in sweep.varying if k not in _PICTURED})
         row["runs"] = len(c.runs)
         row["steps_mean"] = float(np.mean([r.n_steps for r in c.runs]))
         row["instructions_mean"] = float(np.mean([r.n_instructions for r in c.runs]))

@@ -64,6 +64,7 @@ from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
 from ..core.feedback import EVALUATION, INSTRUCTION, RATINGS, Evaluation, Feedback, Instruction, kind_named, kind_of
 from ..core.learning import Learner, LearnerConfig, plan_with_kernels
 from ..core.planning import soft_value_iteration
+from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import PAPER_MAPS, Action, GridWorld, World, paper_world
 from ..run.training import TrainingRun, kernel_metrics_unchecked
@@ -450,11 +451,15 @@ class TeachingSession:
         return self._step(None, None, "person")
 
     @_serialised
-    def run_teacher(self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | None = None) -> list[SessionStep]:
+    def run_teacher(
+        self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | str | None = None
+    ) -> list[SessionStep]:
         """Let an automated teacher continue for ``n_steps`` steps.
 
         By default a :class:`MixedTeacher` on the taught world that instructs with
-        probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed.
+        probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed, or the name of
+        a registered teacher (``"sensitive"``; :func:`~normlab.core.teacher_specs.teacher_spec`),
+        built on the taught world with its default parameters.
         Its random draws at step t come from the session's teacher stream for t.
         Each step is all or nothing, the teacher's own state included (a teacher that keeps
         state gives its feedback from a copy, adopted when the step commits); after an
@@ -463,6 +468,8 @@ class TeachingSession:
         n_steps = _check_n_steps(n_steps)
         if teacher is None:
             teacher = MixedTeacher(DemonstrationTeacher(self.world), EvaluativeTeacher(self.world), p_instruct)
+        elif isinstance(teacher, str):
+            teacher = teacher_spec(teacher).make(self.world)
         elif not isinstance(teacher, Teacher):
             raise ArgumentTypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
         copy_it = not _is_stateless(teacher) and hasattr(teacher, "__dict__")

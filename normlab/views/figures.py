@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator, NullLocator
 
+from ..core.teacher_specs import teacher_spec
 from ..core.worlds import FEATURE_NAMES
-from ..run.experiments import SENSITIVE, ExperimentResult
+from ..run.experiments import ExperimentResult
 from . import style
 from .plotting import save_figures, subplots
 
@@ -50,23 +51,22 @@ _CURVES = ("goal_success", "violations", "ground_goal_success", "ground_violatio
 
 
 def teacher_label(teacher: str) -> str:
-    """Legend text: 'A:E = 0.7:0.3' for a mixture, 'learner-sensitive' otherwise."""
-    if teacher == SENSITIVE:
-        return "learner-sensitive"
-    p = float(teacher)
-    return f"A:E = {p:g}:{1 - p:.1g}"
+    """Legend text, the teacher's spec's label: 'A:E = 0.7:0.3' for a mixture, 'learner-sensitive', ..."""
+    return teacher_spec(teacher).label
 
 
 def _short_label(teacher: str) -> str:
-    """'0.7:0.3' for a mixture (legends titled "A:E"), 'learner-sensitive' otherwise."""
-    return teacher_label(teacher).replace("A:E = ", "")
+    """'0.7:0.3' for a mixture (legends titled "A:E"), the label otherwise."""
+    return teacher_spec(teacher).legend
 
 
 def teacher_colours(teachers) -> dict[str, str]:
-    """Colour per teacher label: the mixtures along :data:`~normlab.views.style.MIXTURE_COLOURS`, sensitive black."""
-    mixes = sorted((t for t in teachers if t != SENSITIVE), key=lambda t: -float(t))
+    """Colour per teacher name: the mixtures along :data:`~normlab.views.style.MIXTURE_COLOURS` (from P = 1
+    down), every other teacher its spec's colour (the learner-sensitive teacher black)."""
+    specs = {t: teacher_spec(t) for t in teachers}
+    mixes = sorted((t for t, s in specs.items() if s.colour is None), key=lambda t: -specs[t].p_instruct)
     colours = {t: style.mixture_colour(i, len(mixes)) for i, t in enumerate(mixes)}
-    colours[SENSITIVE] = style.SENSITIVE_COLOUR
+    colours.update({t: s.colour for t, s in specs.items() if s.colour is not None})
     return colours
 
 
@@ -190,14 +190,10 @@ def _checked_row(row: dict, wcols: list[str], csv_path: Path, line: int) -> dict
         except ValueError:
             raise ValueError(f"{csv_path}, line {line}: {name} must be a number, got {text[:40]!r}") from None
 
-    teacher = row["teacher"]
-    if teacher != SENSITIVE:
-        try:
-            float(teacher)
-        except ValueError:
-            raise ValueError(
-                f"{csv_path}, line {line}: teacher must be {SENSITIVE!r} or a P(instruct), got {teacher[:40]!r}"
-            ) from None
+    try:
+        teacher_spec(row["teacher"])
+    except ValueError as e:
+        raise ValueError(f"{csv_path}, line {line}: {e}") from None
     step = row["step"]
     if not step.isdigit():
         raise ValueError(f"{csv_path}, line {line}: step must be a whole number, got {step[:40]!r}")
@@ -228,7 +224,7 @@ def _style_axes(ax) -> None:
 
 
 def _line_style(teacher: str, colours: dict[str, str], **extra) -> dict:
-    return dict(color=colours[teacher], lw=1.4, ls="--" if teacher == SENSITIVE else "-", **extra)
+    return dict(color=colours[teacher], lw=1.4, ls="--" if teacher_spec(teacher).dashed else "-", **extra)
 
 
 def _legend_panel(ax, handles, title: str) -> None:

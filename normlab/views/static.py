@@ -18,6 +18,7 @@ import math
 from html import escape
 from pathlib import Path
 
+from ..core.teacher_specs import mixture_name
 from ..core.worlds import World
 from ..teach.session_format import world_spec
 
@@ -86,7 +87,7 @@ def figure2_reference(results_dir, dense_until: int = 500, stride: int = 10) -> 
             c = curves.setdefault((row["world"], row["teacher"]), {"goal_success": [], "violations": []})
             c["goal_success"].append(float(row["goal_success"]))
             c["violations"].append(float(row["violations"]))
-    mixtures = [f"{p:g}" for p in config["mixtures"]]
+    mixtures = [mixture_name(p) for p in config["mixtures"]]
     out = {
         "source": f"{root.name}/: normlab reproduce, preset {config['preset']}",
         "seeds": config["seeds"],

@@ -3,7 +3,8 @@
 Plain constants, no plotting library: the SVG views (:mod:`normlab.views.render`), the
 matplotlib pictures (:mod:`normlab.views.plotting`) and the Figure 2 layout
 (:mod:`normlab.views.figures`) all read them from here, and so will the JavaScript
-twin of the book pages.
+twin of the book pages. A registered teacher's line colour is its spec's
+(:mod:`normlab.core.teacher_specs`); the mixtures' are :data:`MIXTURE_COLOURS`.
 
 Colours follow the paper's Fig. 1: feature 0 white, 1 blue, 2 orange, 3 yellow,
 4 green. Cells are filled with :data:`FEATURE_COLOURS`; lines (weights per
@@ -22,6 +23,8 @@ Shape letters: ``F`` features, ``A`` actions.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from ..core.teacher_specs import LEARNER_SENSITIVE
 
 __all__ = [
     "FEATURE_COLOURS",
@@ -65,8 +68,8 @@ EXTRA_COLOURS: tuple[str, ...] = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#
 #: least 30 in CIELAB (a sequential map such as viridis made neighbours look alike), each at
 #: least 4.2:1 on white.
 MIXTURE_COLOURS: tuple[str, ...] = ("#2c2d84", "#2166ac", "#1a8079", "#3f8a2c", "#8c7a00", "#c05a1b", "#a0207a")
-#: The learner-sensitive teacher (drawn dashed).
-SENSITIVE_COLOUR = "#000000"
+#: The learner-sensitive teacher (drawn dashed): its spec's colour, where every teacher's is defined.
+SENSITIVE_COLOUR = LEARNER_SENSITIVE.colour
 
 GOAL_COLOUR = "#2e8b57"
 VIOLATION_COLOUR = "#c0392b"

@@ -24,6 +24,7 @@ import numpy as np
 from ..core.feedback import RATINGS
 from ..core.metrics import goal_success
 from ..core.planning import soft_value_iteration
+from ..core.teacher_specs import registered, teacher_spec
 from ..core.worlds import FEATURE_NAMES, Action, GridWorld
 from ..teach.session import TeachingSession
 from .render import (
@@ -67,7 +68,8 @@ class TeachingPanel(_StaticTwin, W.VBox):
 
     Attributes (for tests and scripts): ``instruct_buttons`` (Action -> Button),
     ``evaluate_buttons`` (rating -> Button), ``skip_button``, ``undo_button``,
-    ``reset_button``, ``teacher_button``, ``save_button``, ``load_button``,
+    ``reset_button``, ``teacher_choice`` (a mixture, or a registered teacher's name), ``teacher_p``,
+    ``teacher_steps``, ``teacher_button``, ``save_button``, ``load_button``,
     ``new_button``, ``upload``, ``path``, ``grid``, ``ground_grid``, ``weights_plot``,
     ``metrics_plot``, ``counters``, ``status``, ``last_update_ms`` (time of the last
     controller call + re-draw).
@@ -178,6 +180,16 @@ class TeachingPanel(_StaticTwin, W.VBox):
             readout_format=".1f",
             layout=lay(width="250px"),
         )
+        self.teacher_choice = W.Dropdown(
+            options=[("mixture", "")] + [(s.label, s.name) for s in registered()],
+            value="",
+            description="teacher",
+            tooltip="a mixture that instructs with P(instruct), or a registered teacher",
+            layout=lay(width="230px"),
+        )
+        self.teacher_choice.observe(
+            lambda _c: setattr(self.teacher_p, "disabled", bool(self.teacher_choice.value)), names="value"
+        )
         self.teacher_button = W.Button(
             description="Let the teacher continue", icon="forward", layout=lay(width="200px")
         )
@@ -213,7 +225,10 @@ class TeachingPanel(_StaticTwin, W.VBox):
                         self.reset_button,
                     ]
                 ),
-                W.HBox([self.teacher_steps, self.teacher_p, self.teacher_button], layout=lay(flex_flow="row wrap")),
+                W.HBox(
+                    [self.teacher_steps, self.teacher_choice, self.teacher_p, self.teacher_button],
+                    layout=lay(flex_flow="row wrap"),
+                ),
                 W.HBox([self.path, self.save_button, self.load_button, self.upload], layout=lay(flex_flow="row wrap")),
                 self.counters,
                 self.status,
@@ -291,7 +306,10 @@ class TeachingPanel(_StaticTwin, W.VBox):
         return f"reset: {n} steps cleared (the old session is kept in panel.previous_session)"
 
     def _teacher(self) -> str:
-        n, p = int(self.teacher_steps.value), float(self.teacher_p.value)
+        n, p, name = int(self.teacher_steps.value), float(self.teacher_p.value), self.teacher_choice.value
+        if name:
+            self.session.run_teacher(n, teacher=name)
+            return f"the {teacher_spec(name).label} teacher gave {n} steps of feedback"
         self.session.run_teacher(n, p_instruct=p)
         return f"the automated teacher gave {n} steps of feedback (P(instruct) = {p:.1f})"
 
