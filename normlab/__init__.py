@@ -10,8 +10,8 @@ The package is layered, bottom to top (a module imports only its own layer or lo
 ``tests/test_layers.py`` checks it):
 
 - :mod:`normlab.base`: argument checks, the numeric tolerance, atomic files, safe text, config files;
-- :mod:`normlab.core`: the paper's model (worlds, feedback, planning, learning, metrics, teachers,
-  abstraction, the episode step);
+- :mod:`normlab.core`: the paper's model (worlds, feedback, planning, learning, metrics, teachers and
+  their registry of specs, abstraction, the episode step);
 - :mod:`normlab.run`: training runs, Figure 2's experiments, claims, diagnostics, cost;
 - :mod:`normlab.teach`: teaching sessions, their file format and limits, scripted people;
 - :mod:`normlab.sweeps` and :mod:`normlab.study`: sweeps of experiments, the class study;

@@ -14,12 +14,13 @@ Shape letters: ``S`` ground states, ``K`` abstract states, ``F`` features.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 
 import numpy as np
 
 from ..base.checks import ArgumentTypeError, check_choice, check_int
-from .feedback import Evaluation, Feedback, Instruction
+from .feedback import Feedback, kind_of
 from .planning import as_weights, as_weights_np
 from .worlds import Action, GridWorld, World, check_world
 
@@ -85,12 +86,11 @@ class StateAbstraction:
         return int(hits[0])
 
     def project_feedback(self, feedback: Feedback) -> Feedback:
-        """Ground feedback as abstract feedback (the value of an evaluation is kept)."""
+        """Ground feedback as abstract feedback of the same kind: its state and action projected, the rest kept."""
+        kind_of(feedback)  # a Feedback of a kind in the table, or a clear error
         k = self.project_state(feedback.state)
         a = self.project_action(feedback.state, feedback.action)
-        if isinstance(feedback, Instruction):
-            return Instruction(k, a)
-        return Evaluation(k, a, feedback.value)
+        return dataclasses.replace(feedback, state=k, action=a)
 
     def lift_weights(self, weights):
         """Abstract weights (..., F) as ground weights (..., F), a torch tensor: the same reward on features."""

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..base.checks import check_int, check_number
 from ..base.text import short
-from ..core.feedback import EVALUATION, INSTRUCTION
+from ..core.feedback import EVALUATION, INSTRUCTION, kind_named
 
 __all__ = [
     "Limits",
@@ -105,8 +105,9 @@ def replay_work(kinds: Sequence[str], config, taught: tuple[int, int], ground: t
     if ground is not None:
         gs, ga = ground
         measure += float(config.iterations) * gs * ga + float(gs) * gs * ga
-    n_instr = sum(k == INSTRUCTION.name for k in kinds)
-    n_eval = sum(k == EVALUATION.name for k in kinds)
+    losses = [kind_named(k).likelihood for k in kinds]  # a step costs what its kind's update costs
+    n_instr = losses.count(INSTRUCTION.likelihood)
+    n_eval = losses.count(EVALUATION.likelihood)
     return len(kinds) * measure + n_instr * 2 * plan * config.instruction_steps + n_eval * 2 * plan
 
 
