@@ -190,7 +190,8 @@ def kind_of(feedback: Feedback | None) -> FeedbackKindSpec:
         return NO_FEEDBACK
     spec = _BY_CLASS.get(type(feedback))
     if spec is None:
-        names = " or ".join(k.cls.__name__ for k in FEEDBACK_KINDS)
+        names = [k.cls.__name__ for k in FEEDBACK_KINDS]
+        names = ", ".join(names[:-1]) + " or " + names[-1]
         raise ArgumentTypeError(f"feedback must be an {names}, got {feedback!r:.80}")
     return spec
 
