@@ -136,6 +136,8 @@ def test_run_teacher_custom_and_bad():
     with pytest.raises(ValueError, match="p_instruct"):
         s.run_teacher(2, p_instruct=1.5)
     with pytest.raises(TypeError, match="Teacher"):
+        s.run_teacher(2, teacher=object())
+    with pytest.raises(ValueError, match="one of 'sensitive', got 'demo'"):  # a name must be registered
         s.run_teacher(2, teacher="demo")
     assert snapshot(s) == before
 
