@@ -27,7 +27,7 @@ from typing import Literal
 import numpy as np
 
 from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability
-from .feedback import Evaluation, Feedback, Instruction, check_rating
+from .feedback import EVALUATION, INSTRUCTION, Evaluation, Feedback, FeedbackKindSpec, Instruction, check_rating
 from .worlds import Action, World, check_world
 
 __all__ = [
@@ -546,13 +546,13 @@ class HumanTeacher(Teacher):
 
     def __init__(self, rating_scale: float = 1.0) -> None:
         self.rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
-        self._queue: deque[tuple[str, int]] = deque()
+        self._queue: deque[tuple[FeedbackKindSpec, int]] = deque()
 
     def instruct(self, action: int) -> None:
-        self._queue.append(("instruction", check_int(action, "action")))
+        self._queue.append((INSTRUCTION, check_int(action, "action")))
 
     def evaluate(self, rating: int) -> None:
-        self._queue.append(("evaluation", check_rating(rating)))
+        self._queue.append((EVALUATION, check_rating(rating)))
 
     @property
     def pending(self) -> int:
@@ -562,7 +562,7 @@ class HumanTeacher(Teacher):
         if not self._queue:
             return None
         kind, x = self._queue.popleft()
-        if kind == "instruction":
+        if kind is INSTRUCTION:
             view.world.check_action(x)
             return Instruction(view.state, x)
         return Evaluation.from_rating(view.state, view.action, x, self.rating_scale)

@@ -61,11 +61,21 @@ from ..base.text import wrap_fields
 from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
-from ..core.feedback import Evaluation, Feedback, Instruction, check_rating
+from ..core.feedback import (
+    EVALUATION,
+    INSTRUCTION,
+    Evaluation,
+    Feedback,
+    Instruction,
+    check_rating,
+    kind_named,
+    kind_of,
+)
 from ..core.learning import Learner, LearnerConfig
+from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
-from ..run.training import KINDS, TrainingRun
+from ..run.training import TrainingRun
 from .session_format import (
     CROSS_TOLERANCE,
     FORMAT,
@@ -292,11 +302,11 @@ class TeachingSession:
 
     @property
     def n_instructions(self) -> int:
-        return sum(s.kind == "instruction" for s in self._steps)
+        return sum(s.kind == INSTRUCTION.name for s in self._steps)
 
     @property
     def n_evaluations(self) -> int:
-        return sum(s.kind == "evaluation" for s in self._steps)
+        return sum(s.kind == EVALUATION.name for s in self._steps)
 
     @property
     def n_skips(self) -> int:
@@ -378,16 +388,17 @@ class TeachingSession:
             new_w, policy = learner.weights, learner.policy
         moved = episode.advance(self._rules, self._es, prop.action)
         gs, pv, ggs, gpv = self._measure(new_w, policy)
-        kind = "none" if feedback is None else feedback.kind
+        kind = kind_of(feedback)
+        taught, value = kind.record(feedback)
         rec = SessionStep(
             step=len(self._steps) + 1,
             episode=self._es.episode,
             state=prop.state,
             proposal=prop,
-            kind=kind,
-            action=feedback.action if kind == "instruction" else -1,
+            kind=kind.name,
+            action=taught,
             rating=rating,
-            value=feedback.value if kind == "evaluation" else math.nan,
+            value=value,
             source=source,
             weights=new_w.copy(),
             goal_success=gs,
@@ -437,11 +448,15 @@ class TeachingSession:
         return self._step(None, None, "person")
 
     @_serialised
-    def run_teacher(self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | None = None) -> list[SessionStep]:
+    def run_teacher(
+        self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | str | None = None
+    ) -> list[SessionStep]:
         """Let an automated teacher continue for ``n_steps`` steps.
 
         By default a :class:`MixedTeacher` on the taught world that instructs with
-        probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed.
+        probability ``p_instruct`` (Sec. IV-B); any :class:`Teacher` can be passed, or the name of
+        a registered teacher (``"sensitive"``; :func:`~normlab.core.teacher_specs.teacher_spec`),
+        built on the taught world with its default parameters.
         Its random draws at step t come from the session's teacher stream for t.
         Each step is all or nothing, the teacher's own state included (a teacher that keeps
         state gives its feedback from a copy, adopted when the step commits); after an
@@ -450,6 +465,8 @@ class TeachingSession:
         n_steps = _check_n_steps(n_steps)
         if teacher is None:
             teacher = MixedTeacher(DemonstrationTeacher(self.world), EvaluativeTeacher(self.world), p_instruct)
+        elif isinstance(teacher, str):
+            teacher = teacher_spec(teacher).make(self.world)
         elif not isinstance(teacher, Teacher):
             raise ArgumentTypeError(f"teacher must be a normlab Teacher, got {type(teacher).__name__}")
         copy_it = not _is_stateless(teacher) and hasattr(teacher, "__dict__")
@@ -661,7 +678,7 @@ class TeachingSession:
             goal_success=np.array([gs0] + [r.goal_success for r in s]),
             violations=np.array([pv0] + [r.violations for r in s]),
             weights=np.array([w0] + [r.weights for r in s]),
-            kind=np.array([0] + [KINDS.index(r.kind) if r.kind in KINDS else 0 for r in s], dtype=np.int64),
+            kind=np.array([0] + [kind_named(r.kind).code for r in s], dtype=np.int64),
             value=np.array([math.nan] + [r.value for r in s], dtype=np.float64),
             state=np.array([-1] + [r.state for r in s], dtype=np.int64),
             action=np.array([-1] + [r.proposal.action for r in s], dtype=np.int64),
