@@ -44,7 +44,7 @@ def small(seed=2, n=6, **kw) -> TeachingSession:
 STEP_INTERNALS = [
     "learner update",
     "normlab.core.learning.Learner.policy_for",
-    "normlab.teach.session.kernel_metrics_unchecked",
+    "normlab.core.backend.measure_unchecked",
     "normlab.core.episode.advance",
     "normlab.core.episode.begin",
     "normlab.core.learning.Learner.commit",
