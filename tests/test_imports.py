@@ -71,3 +71,20 @@ plan = nl.soft_value_iteration(nl.paper_world("3x3"), [0.0, -1.0, -1.0, -5.0, 10
 assert type(plan.policy).__module__.startswith("torch"), type(plan.policy)
 """
     assert loaded_after(code) == {"torch": True, "matplotlib": False}
+
+
+def _in_modules_after(code: str, names: tuple[str, ...]) -> dict:
+    report = f"import json, sys; print(json.dumps({{m: m in sys.modules for m in {names!r}}}))"
+    p = run_python(["-c", code + "\n" + report])
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_numba_and_scipy_load_at_the_first_fast_call_not_at_import():
+    """The kernels (numba, ~0.6 s) are imported by normlab.core.backend when a fast plan or update
+    first runs, so ``import normlab`` and ``normlab --help`` do without them."""
+    assert _in_modules_after("import normlab", ("numba", "scipy")) == {"numba": False, "scipy": False}
+    p = run_python(["-X", "importtime", "-m", "normlab", "--help"])
+    names = {line.rsplit("|", 1)[-1].strip().split(".")[0] for line in p.stderr.splitlines() if "import time:" in line}
+    assert p.returncode == 0 and not names & {"numba", "scipy"}, sorted(names & {"numba", "scipy"})
+    assert _in_modules_after(FAST_PATH, ("numba",)) == {"numba": True}  # the fast path does use them

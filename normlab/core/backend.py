@@ -28,7 +28,6 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from ..base.checks import check_choice, check_int
-from . import kernels
 from .metrics import check_policy_np, goal_success, violation_rate
 from .planning import Plan, as_weights_np, check_finite_plan, check_planner_params, soft_value_iteration
 from .worlds import World, check_world
@@ -56,8 +55,16 @@ Backend = Literal["fast", "torch"]
 #: What a caller may ask for: a backend, or ``"auto"`` (fast where the world allows it).
 BACKENDS: tuple[str, ...] = ("auto", "fast", "torch")
 
+def _kernels():
+    """:mod:`normlab.core.kernels`, imported at the first fast call: numba costs ``import normlab``
+    about 0.6 s, which a session on the torch backend or a command's ``--help`` never needs."""
+    from . import kernels
+
+    return kernels
+
+
 #: The kernels' code of each ``evaluation_scaling`` (:class:`normlab.core.learning.LearnerConfig`).
-_SCALING_MODES = {"paper": kernels.EVAL_PAPER, "clipped_ratio": kernels.EVAL_CLIPPED}
+_SCALING_MODES = {"paper": "EVAL_PAPER", "clipped_ratio": "EVAL_CLIPPED"}
 
 
 def choose(world: World, backend: str = "auto") -> Backend:
@@ -110,9 +117,9 @@ def plan_unchecked(world: World, weights: np.ndarray, beta: float, gamma: float,
     }
     args = (world.features_np, world.next_states, float(beta), float(gamma), int(iterations))
     if n == 1:  # serial: no thread start-up for the single run of an interactive learner
-        kernels.plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
+        _kernels().plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
     else:
-        kernels.plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
+        _kernels().plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
     check_finite_plan(out["q"], out["v"], out["policy"])
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
 
@@ -171,8 +178,8 @@ def measure_unchecked(
     pi = pi.reshape((-1,) + pi.shape[-2:])
     gs, pv = np.empty(len(pi)), np.empty(len(pi))
     h = world.n_states if horizon is None else int(horizon)
-    kernels.goal_success_batch(pi, world.next_states, world.goal_mask(), h, gs)
-    kernels.violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
+    _kernels().goal_success_batch(pi, world.next_states, world.goal_mask(), h, gs)
+    _kernels().violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
     return gs.reshape(lead), pv.reshape(lead)
 
 
@@ -186,7 +193,7 @@ def instruction_update(
     """
     w = np.array(weights, dtype=np.float64)
     s, a = np.asarray(states, dtype=np.int64), np.asarray(actions, dtype=np.int64)
-    kernels.instruction_update_one(w, s, a, *_update_args(world, beta, gamma, iterations, learning_rate), int(steps))
+    _kernels().instruction_update_one(w, s, a, *_update_args(world, beta, gamma, iterations, learning_rate), int(steps))
     return w
 
 
@@ -200,7 +207,7 @@ def evaluation_update(
     """
     w = np.array(weights, dtype=np.float64)
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    kernels.evaluation_update_one(w, int(state), int(action), float(value), *args, _SCALING_MODES[scaling])
+    _kernels().evaluation_update_one(w, int(state), int(action), float(value), *args, getattr(_kernels(), _SCALING_MODES[scaling]))
     return w
 
 
@@ -212,7 +219,7 @@ def instruction_update_batch(
     active (B,) bool; states, actions (B, N): the first counts[b] (B,) entries are run b's batch.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    kernels.instruction_update_batch(weights, active, states, actions, counts, *args, int(steps))
+    _kernels().instruction_update_batch(weights, active, states, actions, counts, *args, int(steps))
 
 
 def evaluation_update_batch(
@@ -223,7 +230,7 @@ def evaluation_update_batch(
     active (B,) bool; states, actions, values (B,): run b's evaluated pair and its f.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    kernels.evaluation_update_batch(weights, active, states, actions, values, *args, _SCALING_MODES[scaling])
+    _kernels().evaluation_update_batch(weights, active, states, actions, values, *args, getattr(_kernels(), _SCALING_MODES[scaling]))
 
 
 def _update_args(world: World, beta, gamma, iterations, learning_rate) -> tuple:
