@@ -716,6 +716,73 @@ def _sessions_family() -> dict:
 
 
 # --------------------------------------------------------------------------------------------
+# Family "teacher_specs": normlab.core.teacher_specs, the registry of teachers, for
+# js/src/core/teacher_specs.js. Every registered spec's data (the page's teacher menu shows them),
+# the mixture family's names and labels, and a short run per teacher: run_teacher(n, teacher=NAME)
+# on a small world, which the JS session must reproduce (a registered teacher that JS cannot build
+# keeps its run here for the day it can; js/test/teacher_specs.test.js checks it is refused clearly).
+
+#: The teacher runs: the session's settings and the number of steps of run_teacher.
+TEACHER_RUN = {"world": "3x3", "seed": 5, "max_steps": 6}
+TEACHER_RUN_STEPS = 14
+#: P(instruct) values whose mixture names and labels are compared (``f"{p:g}"``, ``f"{1 - p:.1g}"``).
+MIXTURE_PS = (0.0, 0.1, 0.25, 0.5, 0.7, 1.0, 1e-05, 0.123456789)
+
+
+def _spec_json(spec) -> dict:
+    return {
+        "name": spec.name,
+        "label": spec.label,
+        "legend": spec.legend,
+        "colour": spec.colour,
+        "dashed": spec.dashed,
+        "p_instruct": spec.p_instruct,
+        "family": spec.family,
+        "doc": spec.doc,
+        "parameters": [{"name": p.name, "default": p.default, "doc": p.doc} for p in spec.parameters],
+        "defaults": spec.defaults(),
+    }
+
+
+def _teacher_run(name: str) -> dict:
+    from normlab.teach.session import TeachingSession
+
+    session = TeachingSession(**TEACHER_RUN)
+    steps = session.run_teacher(TEACHER_RUN_STEPS, teacher=name)
+    return {
+        "teacher": name,
+        "steps": [
+            {
+                "state": st.state,
+                "proposal": st.proposal.action,
+                "kind": st.kind,
+                "action": st.action,
+                "value": None if st.kind != "evaluation" else float(st.value),
+                "weights": _flat_list(st.weights),
+                "goal_success": float(st.goal_success),
+                "violations": float(st.violations),
+            }
+            for st in steps
+        ],
+    }
+
+
+@family("teacher_specs")
+def _teacher_specs_family() -> dict:
+    from normlab.core import teacher_specs as ts
+
+    mixtures = [ts.mixture(p) for p in MIXTURE_PS]
+    names = [s.name for s in ts.registered()] + ["1", "0.5", "0"]
+    return {
+        "mixture_family": ts.MIXTURE_FAMILY,
+        "registered": [_spec_json(s) for s in ts.registered()],
+        "mixtures": [{"p": p, **_spec_json(m)} for p, m in zip(MIXTURE_PS, mixtures, strict=True)],
+        "run": {"settings": TEACHER_RUN, "n_steps": TEACHER_RUN_STEPS},
+        "runs": [_teacher_run(n) for n in names],
+    }
+
+
+# --------------------------------------------------------------------------------------------
 # Family "limits": not a test vector but the page's data. js/src/core/session_limits.js imports it
 # (and so the bundle holds it): the loader's DEFAULT_LIMITS, so that the page's bounds on a file are
 # normlab's. The page's own budgets (maxWork, maxSliceWork) are written in that module.

@@ -2,7 +2,7 @@
 // A controller over the Learner and the episode rules of episode.js; it needs no page.
 // At every step the robot proposes (the masked argmax of its policy); the person instructs,
 // evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
-// proposed action. runTeacher lets the automated MixedTeacher continue; undo replays all but
+// proposed action. runTeacher lets an automated teacher (a registered one, by name) continue; undo replays all but
 // the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
 // Every step is all or nothing (computed first, committed at its end, as normlab's _step). The
 // long work (a step, undo's replay, a file's replay) is also stepwise (stepwise.js): generators
@@ -36,6 +36,7 @@ import {
 import { LIMITS, checkLimit, replayWork, sliceWork } from "./session_limits.js";
 import { drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
+import { mixtureName, teacherSpec } from "./teacher_specs.js";
 import { stripName, worldFromSpec, worldSpec } from "./world_specs.js";
 import { ACTIONS, GridWorld, PAPER_MAPS, paperWorld } from "./worlds.js";
 
@@ -360,14 +361,29 @@ export class TeachingSession {
     );
   }
 
-  /** Let an automated teacher continue for n steps (its draws at step t from the teacher stream of t). */
+  /**
+   * Let an automated teacher continue for n steps (its draws at step t from the teacher stream of
+   * t): by default the mixture of P(instruct) ``pInstruct``; ``teacher`` a teacher object, or the
+   * name of a registered teacher or a mixture (teacher_specs.js), built on the taught world with
+   * its default parameters (normlab's run_teacher).
+   */
   runTeacher(nSteps, pInstruct = 0.5, teacher = null) {
     if (!Number.isInteger(nSteps) || nSteps < 1)
       throw new Error(`n_steps must be an int >= 1, got ${JSON.stringify(nSteps)}`);
-    const t = teacher ?? this.defaultTeacher(pInstruct);
+    const t = this.teacherNamed(teacher ?? mixtureName(pInstruct));
     const out = [];
     for (let i = 0; i < nSteps; i++) out.push(this.teacherStep(t));
     return out;
+  }
+
+  /** A teacher object as it is, or a name's teacher (teacher_specs.js) built on the taught world. */
+  teacherNamed(teacher) {
+    if (typeof teacher === "string") return teacherSpec(teacher).make(this.world);
+    if (teacher === null || typeof teacher !== "object" || typeof teacher.feedback !== "function")
+      throw new Error(
+        `teacher must be a teacher (with feedback(view, rng)) or a teacher's name, got ${String(teacher).slice(0, 60)}`,
+      );
+    return teacher;
   }
 
   /** One step of an automated teacher (runTeacher is n of these). */
