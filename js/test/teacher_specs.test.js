@@ -40,7 +40,10 @@ test("every teacher normlab registers is registered here with the same data, or 
         () => teacherSpec(s.name),
         (e) => e.message.includes(`'${s.name}'`) && e.message.includes("not implemented"),
       );
-      assert.ok(!registered().some((r) => r.name === s.name), `${s.name} is refused and registered`);
+      assert.ok(
+        !registered().some((r) => r.name === s.name),
+        `${s.name} is refused and registered`,
+      );
     } else {
       assert.deepEqual(asJson(teacherSpec(s.name)), s, s.name);
     }
@@ -113,7 +116,8 @@ test("the registry's checks name the bad value", () => {
   assert.throws(() => new TeacherSpec({ name: " x", build, label: "x" }), /got " x"/);
   assert.throws(() => new TeacherSpec({ name: "x", build: 3, label: "x" }), /build must be/);
   assert.throws(
-    () => new TeacherSpec({ name: "x", build, label: "x", parameters: [{ name: "a" }, { name: "a" }] }),
+    () =>
+      new TeacherSpec({ name: "x", build, label: "x", parameters: [{ name: "a" }, { name: "a" }] }),
     /must not repeat a name/,
   );
   assert.throws(() => register(mixture(0.5)), /names a mixture/);

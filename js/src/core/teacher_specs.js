@@ -90,7 +90,9 @@ export class TeacherSpec {
   /** Every parameter, the defaults updated with ``changes``, checked; errors name ``prefix + name``. */
   params(changes = {}, prefix = "") {
     if (changes === null || typeof changes !== "object" || Array.isArray(changes))
-      throw new Error(`${prefix || "parameters"} must be an object of parameters, got ${show(changes)}`);
+      throw new Error(
+        `${prefix || "parameters"} must be an object of parameters, got ${show(changes)}`,
+      );
     const defaults = this.defaults();
     const unknown = Object.keys(changes).filter((k) => !(k in defaults));
     if (unknown.length) {

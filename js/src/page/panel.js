@@ -13,12 +13,15 @@ import { sessionFromDict, sessionLoader, TeachingSession } from "../core/session
 import { parseSession } from "../core/session_format.js";
 import { LIMITS } from "../core/session_limits.js";
 import { STYLE } from "../core/style.js";
+import { mixtureName, registered, teacherSpec } from "../core/teacher_specs.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "../core/worlds.js";
 import { runSliced, SLICE_MS } from "./stepwise.js";
 
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
 /** Most steps one "let the teacher continue" may ask for. */
 export const MAX_TEACHER_STEPS = 5000;
+/** The teacher menu's value for the mixture of P(instruct) (its slider); the others are registered names. */
+export const MIXTURE_CHOICE = "mixture";
 /**
  * Largest file the upload reads: normlab's Limits.max_bytes (64 MiB; a 10,000-step 6x6 session
  * is about 7 MB), from session_limits.js, so that every file normlab loads can be uploaded here.
@@ -278,6 +281,19 @@ export class StaticPanel {
       }),
     });
     this.pReadout = h("span", { class: "nl-p-readout", text: "0.5" });
+    // the teacher menu: the mixture (its P(instruct) from the slider) and every registered teacher
+    this.teacherSelect = h(
+      "select",
+      {
+        class: "nl-teacher-choice",
+        "aria-label": "automated teacher",
+        onchange: this.guard(() => this.syncTeacherChoice()),
+      },
+      h("option", { value: MIXTURE_CHOICE, text: "mixture of demonstration and evaluation" }),
+      ...registered().map((spec) =>
+        h("option", { value: spec.name, text: spec.label, title: spec.doc || null }),
+      ),
+    );
     this.teacherButton = h(
       "button",
       {
@@ -340,7 +356,8 @@ export class StaticPanel {
         { class: "nl-row" },
         this.teacherButton,
         h("label", {}, " for ", this.stepsInput, " steps"),
-        h("label", {}, " with P(instruct) ", this.pSlider, " ", this.pReadout),
+        h("label", {}, " teacher ", this.teacherSelect),
+        h("label", { class: "nl-p-label" }, " with P(instruct) ", this.pSlider, " ", this.pReadout),
         this.stopButton,
       ),
       h(
@@ -383,6 +400,20 @@ export class StaticPanel {
       "keydown",
       this.guard((e) => this.key(e)),
     );
+  }
+
+  /** The P(instruct) slider belongs to the mixture: disabled while a registered teacher is chosen. */
+  syncTeacherChoice(busy = this.root.classList.contains("nl-busy")) {
+    this.teacherSelect.disabled = busy;
+    this.pSlider.disabled = busy || this.teacherSelect.value !== MIXTURE_CHOICE;
+  }
+
+  /** The chosen teacher's name (a registered teacher, or the mixture of the slider's P) and its label. */
+  chosenTeacher() {
+    const choice = this.teacherSelect.value;
+    if (choice !== MIXTURE_CHOICE) return { name: choice, label: teacherSpec(choice).label };
+    const p = Number(this.pSlider.value);
+    return { name: mixtureName(p), label: `P(instruct) = ${p.toFixed(1)}` };
   }
 
   key(e) {
@@ -550,6 +581,7 @@ export class StaticPanel {
     ])
       b.disabled = busy;
     this.uploadInput.disabled = busy;
+    this.syncTeacherChoice(busy);
     this.stopButton.disabled = !busy;
     this.root.classList.toggle("nl-busy", busy);
     // while busy, the polite live region holds its progress messages back until the job's result
@@ -625,9 +657,9 @@ export class StaticPanel {
         `steps must be a whole number from 1 to ${MAX_TEACHER_STEPS}, got '${this.stepsInput.value}'`,
       );
     }
-    const p = Number(this.pSlider.value);
+    const { name, label } = this.chosenTeacher();
     const session = this.session;
-    const teacher = session.defaultTeacher(p);
+    const teacher = session.teacherNamed(name); // the registry's spec, built on the taught world
     let given = 0;
     function* teach() {
       for (let i = 0; i < n; i++) {
@@ -635,7 +667,7 @@ export class StaticPanel {
         given = i + 1;
       }
     }
-    this.say(`the automated teacher teaches ${n} steps (P(instruct) = ${p.toFixed(1)})…`, true);
+    this.say(`the automated teacher teaches ${n} steps (${label})…`, true);
     return this.startJob({
       what: "the automated teacher",
       gen: teach(),
@@ -643,8 +675,7 @@ export class StaticPanel {
         this.refresh();
         return `the automated teacher teaches… ${given} of ${n} steps`;
       },
-      done: () =>
-        `the automated teacher gave ${n} steps of feedback (P(instruct) = ${p.toFixed(1)})`,
+      done: () => `the automated teacher gave ${n} steps of feedback (${label})`,
       stopped: () => `stopped: the teacher gave ${given} steps`,
       failed: (e) => `the teacher stopped after ${given} steps: ${messageOf(e)}`,
     });
