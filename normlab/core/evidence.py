@@ -84,7 +84,9 @@ class LastEvidence:
     setback: bool
 
 
-def person_evidence(world: World, steps, score_rate: float = SCORE_RATE, threshold: float = SETBACK_THRESHOLD) -> LastEvidence | None:
+def person_evidence(
+    world: World, steps, score_rate: float = SCORE_RATE, threshold: float = SETBACK_THRESHOLD
+) -> LastEvidence | None:
     """The evidence after the last person step of ``steps`` (None before the first one)."""
     ev = evidence(world, steps, score_rate, threshold)
     idx = np.flatnonzero(ev.person)
