@@ -23,4 +23,5 @@ parts:
     chapters:
       - file: book/faithful
       - file: book/glossary
+      - file: book/notation
       - file: book/references
