@@ -25,6 +25,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from ..base.checks import ArgumentTypeError, check_choice, check_probability
+from .presets import PRESETS, preset_named
 from .teachers import (
     DemonstrationTeacher,
     EvaluativeTeacher,
@@ -52,8 +53,6 @@ __all__ = [
     "paper_parts",
 ]
 
-#: The experiment presets a teacher is built for (:class:`~normlab.run.experiments.ExperimentConfig`).
-PRESETS: tuple[str, ...] = ("paper", "reference")
 #: The family name of the mixtures (:attr:`TeacherSpec.family`).
 MIXTURE_FAMILY = "mixture"
 
@@ -196,13 +195,8 @@ def mixture_name(p: float) -> str:
 
 def paper_parts(world: World, preset: str = "paper") -> tuple[DemonstrationTeacher, EvaluativeTeacher]:
     """The demonstrator and evaluator of a preset: the paper's, or the authors' scripts' (``"reference"``)."""
-    check_choice(preset, "preset", PRESETS)
-    if preset == "reference":
-        return (
-            DemonstrationTeacher(world, goal="first"),
-            EvaluativeTeacher(world, reward="scripts", advantage="scripts", gamma=0.99, sweeps=100),
-        )
-    return DemonstrationTeacher(world), EvaluativeTeacher(world)
+    row = preset_named(preset)  # the table of normlab.core.presets
+    return DemonstrationTeacher(world, **dict(row.demonstrator)), EvaluativeTeacher(world, **dict(row.evaluator))
 
 
 def mixture(p: float) -> TeacherSpec:
