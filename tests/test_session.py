@@ -367,7 +367,7 @@ def test_save_is_atomic(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise OSError("disk full")
 
-    monkeypatch.setattr("normlab.teach.session.os.replace", boom)
+    monkeypatch.setattr("normlab.base.atomic.os.replace", boom)  # the call save makes, through atomic_write_text
     with pytest.raises(OSError, match="disk full"):
         s.save(path)
     assert path.read_text() == good  # the recorded session is not lost

@@ -45,56 +45,25 @@ Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
 from __future__ import annotations
 
 import copy
-import dataclasses
-import functools
-import json
 import math
-import os
 import threading
-from pathlib import Path
 
 import numpy as np
 
-from ..base.atomic import atomic_write_text, deferred_interrupts
-from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number, check_seed, is_int
-from ..base.text import wrap_fields
+from ..base.atomic import deferred_interrupts
+from ..base.checks import ArgumentTypeError, check_int, check_number, check_seed, is_int
 from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
-from ..core.feedback import (
-    EVALUATION,
-    INSTRUCTION,
-    Evaluation,
-    Feedback,
-    Instruction,
-    check_rating,
-    kind_named,
-    kind_of,
-)
+from ..core.feedback import Evaluation, Feedback, Instruction, check_rating, kind_of
 from ..core.learning import Learner, LearnerConfig
 from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
-from ..run.training import TrainingRun
-from .session_format import (
-    CROSS_TOLERANCE,
-    FORMAT,
-    PRODUCER,
-    VERSION,
-    Proposal,
-    SessionStep,
-    compare_step,
-    config_to_json,
-    parse_session,
-    settings_from_dict,
-    step_from_dict,
-    step_to_dict,
-    strip_name,
-    teach_on_to_json,
-    world_from_spec,
-    world_spec,
-)
-from .session_limits import DEFAULT_LIMITS, Limits, replay_work
+from .session_format import FORMAT, VERSION, Proposal, SessionStep, world_spec
+from .session_limits import DEFAULT_LIMITS, Limits
+from .session_replay import SessionReplay, serialised
+from .session_views import SessionViews
 
 __all__ = [
     "FORMAT",
@@ -106,17 +75,6 @@ __all__ = [
     "TeachingSession",
     "replay",
 ]
-
-
-def _serialised(method):
-    """Run a session method under the session's lock: concurrent calls take turns, each whole."""
-
-    @functools.wraps(method)
-    def locked(self, *args, **kwargs):
-        with self._lock:
-            return method(self, *args, **kwargs)
-
-    return locked
 
 
 def _as_abstraction(teach_on, ground: World) -> StateAbstraction | None:
@@ -149,7 +107,7 @@ def _is_stateless(teacher) -> bool:
     return type(teacher) is MixedTeacher and all(_is_stateless(t) for t in (teacher.demonstrator, teacher.evaluator))
 
 
-class TeachingSession:
+class TeachingSession(SessionViews, SessionReplay):
     """A person (or a script) teaching the robot one step at a time.
 
     Args:
@@ -168,6 +126,11 @@ class TeachingSession:
         world: the world the robot is taught on and moves in (``ground`` or the abstract one).
         abstraction: the :class:`StateAbstraction`, or None.
         learner: the :class:`Learner` (do not give it feedback directly: the session records steps).
+
+    The read-only views (``history``, ``weights``, ``metrics``, :meth:`as_run`, ...) come from
+    :class:`~normlab.teach.session_views.SessionViews`; replay and files (:meth:`undo`'s replay,
+    :meth:`to_json`, :meth:`save`, :meth:`from_json`, :meth:`load`, :meth:`restore`) from
+    :class:`~normlab.teach.session_replay.SessionReplay`.
     """
 
     def __init__(
@@ -230,7 +193,7 @@ class TeachingSession:
         self._lock = threading.RLock()
 
     # -- state -------------------------------------------------------------------------------------
-    @_serialised
+    @serialised
     def reset(self) -> None:
         """Start over: w = 0, no history, a new first episode (same seed, so the same start cell)."""
         streams = KeyedStreams(self.seed)
@@ -252,87 +215,6 @@ class TeachingSession:
         new._lock = threading.RLock()
         new.reset()
         return new
-
-    @property
-    def history(self) -> tuple[SessionStep, ...]:
-        """Every step so far, oldest first."""
-        return tuple(self._steps)
-
-    @property
-    def weights(self) -> np.ndarray:
-        """(F,) the robot's current w."""
-        return self.learner.weights
-
-    @property
-    def ground_weights(self) -> np.ndarray:
-        """(F,) w as a reward on the ground world (lift_weights; = weights without abstraction)."""
-        if self.abstraction is None:
-            return self.learner.weights
-        return self.abstraction.lift_weights_np(self.learner.weights).copy()
-
-    @property
-    def policy(self) -> np.ndarray:
-        """(S, A) the robot's current softmax policy on the world it is taught on."""
-        return self.learner.policy
-
-    def ground_policy(self) -> np.ndarray:
-        """(S, A) the policy of the (lifted) weights on the ground world."""
-        if self.abstraction is None:
-            return self.learner.policy
-        return self._plan(self.ground, self.ground_weights)
-
-    @property
-    def state(self) -> int:
-        """The robot's current state (of the world it is taught on)."""
-        return self._es.state
-
-    @property
-    def episode(self) -> int:
-        """1-based episode of the next step."""
-        return self._es.episode
-
-    @property
-    def proposal(self) -> Proposal | None:
-        """The proposal on display, or None if :meth:`propose` was not called since the last step."""
-        return self._proposal
-
-    @property
-    def n_steps(self) -> int:
-        return len(self._steps)
-
-    @property
-    def n_instructions(self) -> int:
-        return sum(s.kind == INSTRUCTION.name for s in self._steps)
-
-    @property
-    def n_evaluations(self) -> int:
-        return sum(s.kind == EVALUATION.name for s in self._steps)
-
-    @property
-    def n_skips(self) -> int:
-        return sum(s.kind == "none" for s in self._steps)
-
-    @property
-    def metrics(self) -> dict:
-        """Current metrics: goal_success, violations (and ground_* with an abstraction; NaN otherwise)."""
-        s = self._steps[-1] if self._steps else None
-        gs, pv, ggs, gpv = (
-            self._initial if s is None else (s.goal_success, s.violations, s.ground_goal_success, s.ground_violations)
-        )
-        return {"goal_success": gs, "violations": pv, "ground_goal_success": ggs, "ground_violations": gpv}
-
-    def __str__(self) -> str:
-        """The repr, wrapped at its fields to the book's print width."""
-        return wrap_fields(repr(self))
-
-    def __repr__(self) -> str:
-        on = f", taught on {self.world.name!r}" if self.abstraction is not None else ""
-        m = self.metrics
-        return (
-            f"TeachingSession({self.ground.name!r}, V={self.ground.violating_features}{on}, steps={self.n_steps}, "
-            f"instructions={self.n_instructions}, evaluations={self.n_evaluations}, "
-            f"goal_success={m['goal_success']:.3f}, violations={m['violations']:.3f})"
-        )
 
     # -- planning and metrics -------------------------------------------------------------------------
     def _plan(self, world: World, w: np.ndarray) -> np.ndarray:
@@ -363,7 +245,7 @@ class TeachingSession:
         a = episode.propose(self._rules, policy, self._es)
         return Proposal(self._es.state, a, row, len(self._steps) + 1, self._es.episode)
 
-    @_serialised
+    @serialised
     def propose(self) -> Proposal:
         """The robot's current state and planned action (masked argmax of its policy); shows it for evaluation."""
         if self._proposal is None:
@@ -419,7 +301,7 @@ class TeachingSession:
             self._es = after
         return rec
 
-    @_serialised
+    @serialised
     def instruct(self, action) -> SessionStep:
         """Show the robot the right action here (an :class:`Action` or its int 0..4); it then acts."""
         if isinstance(action, str):
@@ -430,7 +312,7 @@ class TeachingSession:
         a = self.world.check_action(action)
         return self._step(Instruction(self.state, a), None, "person")
 
-    @_serialised
+    @serialised
     def evaluate(self, rating) -> SessionStep:
         """Rate the proposed action on the 5-point scale -2..+2 (f = rating * rating_scale); it then acts.
 
@@ -442,12 +324,12 @@ class TeachingSession:
         p = self._proposal
         return self._step(Evaluation.from_rating(p.state, p.action, rating, self.rating_scale), rating, "person")
 
-    @_serialised
+    @serialised
     def skip(self) -> SessionStep:
         """No feedback: the robot just takes its proposed action."""
         return self._step(None, None, "person")
 
-    @_serialised
+    @serialised
     def run_teacher(
         self, n_steps: int, p_instruct: float = 0.5, teacher: Teacher | str | None = None
     ) -> list[SessionStep]:
@@ -485,7 +367,7 @@ class TeachingSession:
             out.append(self._step(fb, None, "teacher", also))
         return out
 
-    @_serialised
+    @serialised
     def undo(self) -> SessionStep:
         """Take back the last step: replay all earlier steps into a fresh learner (exact). Returns the step undone."""
         if not self._steps:
@@ -495,227 +377,6 @@ class TeachingSession:
         again._replay_steps(self._steps[:-1])
         self._adopt(again)
         return last
-
-    # -- replay and persistence -----------------------------------------------------------------------
-    def _adopt(self, other: TeachingSession) -> None:
-        with deferred_interrupts():
-            lock = self._lock
-            self.__dict__.update(other.__dict__)
-            self._lock = lock
-
-    def _replay_steps(self, steps, check=None, tolerance: float = 0.0) -> None:
-        """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step.
-
-        A recorded proposal that is not this machine's argmax is taken if it is a near tie
-        within ``tolerance`` (:func:`normlab.core.episode.is_proposal`); any other is refused.
-        """
-        for rec in steps:
-            prop = self.propose()
-            if (
-                rec.state == prop.state
-                and rec.proposal.action != prop.action
-                and episode.is_proposal(self._rules, self.learner.policy, self._es, rec.proposal.action, tolerance)
-            ):
-                # a near tie recorded on another machine: the file's choice is within the tolerance
-                prop = self._proposal = dataclasses.replace(prop, action=rec.proposal.action)
-            if rec.state != prop.state or rec.proposal.action != prop.action:
-                raise ValueError(
-                    f"step {rec.step} does not replay: recorded state/action {rec.state}/{rec.proposal.action}, "
-                    f"replayed {prop.state}/{prop.action}"
-                )
-            fb = rec.feedback
-            if fb is not None:
-                self.world.check_state(fb.state)
-                self.world.check_action(fb.action)
-            mine = self._step(fb, rec.rating, rec.source)
-            if check is not None:
-                check(rec, mine)
-
-    @_serialised
-    def to_dict(self) -> dict:
-        """The session as a JSON-ready dict (``"format"``, ``"version"``, settings, steps)."""
-        return {
-            "format": FORMAT,
-            "version": VERSION,
-            "producer": PRODUCER,
-            "world": self._world_spec,
-            # a StateAbstraction is written as the session uses it: its abstract world under this context
-            "teach_on": teach_on_to_json(
-                self.abstraction if isinstance(self._teach_on, StateAbstraction) else self._teach_on
-            ),
-            "config": config_to_json(self.config),
-            "seed": self.seed,
-            "rating_scale": self.rating_scale,
-            "max_steps": self.max_steps,
-            "n_steps": self.n_steps,
-            "steps": [step_to_dict(r) for r in self._steps],
-        }
-
-    def to_json(self, indent: int | None = 1) -> str:
-        """The session as versioned JSON text (see :meth:`to_dict`)."""
-        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
-
-    def save(self, path) -> Path:
-        """Write :meth:`to_json` to ``path`` atomically (temp file + os.replace): an old file is never half-written.
-
-        A symlink is followed (its target is replaced), an existing file keeps its mode, and an
-        error names ``path`` (an OSError, or ValueError for a folder).
-        """
-        if not isinstance(path, (str, os.PathLike)):
-            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
-        path = Path(path)
-        if path.is_dir():
-            raise ValueError(f"cannot save the session to {str(path)!r}: it is a directory")
-        atomic_write_text(path, self.to_json())
-        return path
-
-    @classmethod
-    def from_json(
-        cls,
-        source,
-        world: str | World | None = None,
-        strict: bool = True,
-        tolerance: float | None = None,
-        limits: Limits | None = None,
-    ) -> TeachingSession:
-        """Rebuild a session from :meth:`to_json` text (or bytes, or its dict) by replaying it.
-
-        Args:
-            source: the JSON.
-            world: if given, the file must be a session of this world (a name, a World or a
-                session) under the same context V; ValueError saying which differs otherwise.
-            strict: check every recorded field of every step against the replay (the state,
-                proposal and policy, the feedback, the weights, the metrics, the move); else
-                only the recorded feedback is kept and the rest recomputed.
-            tolerance: how far a replayed number (weights, policy, metrics) may be from the
-                recorded one under ``strict``, relative to the larger of 1 and the numbers
-                (:func:`normlab.base.tolerance.close`); a recorded proposal may be any action within it
-                of the argmax (a near tie). None: :data:`~normlab.teach.session_format.CROSS_TOLERANCE`
-                (1e-9) for every file, whichever machine or language made it (another CPU kind,
-                BLAS or browser rounds the last bits differently); 0: bit for bit, for a file
-                replayed on the machine that wrote it.
-            limits: bounds on the work the file may ask for
-                (:data:`~normlab.teach.session_limits.DEFAULT_LIMITS`); pass a larger
-                :class:`~normlab.teach.session_limits.Limits` to load a bigger file on purpose.
-
-        Raises:
-            ValueError: naming the field, for any malformed, inconsistent or oversized file.
-        """
-        check_bool(strict, "strict")
-        if limits is None:
-            limits = DEFAULT_LIMITS
-        elif not isinstance(limits, Limits):
-            raise ArgumentTypeError(f"limits must be None or a normlab Limits, got {limits!r:.80}")
-        d = parse_session(source, limits)
-        tolerance = CROSS_TOLERANCE if tolerance is None else check_number(tolerance, "tolerance", 0, finite=False)
-        settings = settings_from_dict(d, limits)
-        if world is not None:
-            _check_same_world(world_from_spec(d["world"], limits), world)
-        try:
-            session = cls(**settings)
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"session file has bad settings: {e}") from None
-        w = session.world
-        steps = [
-            step_from_dict(r, i, w.n_features, w.n_states, w.n_actions, session.rating_scale)
-            for i, r in enumerate(d["steps"], start=1)
-        ]
-        ground = None if session.abstraction is None else (session.ground.n_states, session.ground.n_actions)
-        work = replay_work([r.kind for r in steps], session.config, (w.n_states, w.n_actions), ground)
-        limits.check("max_work", work, "the work of its replay (cell sweeps)")
-        check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
-        try:
-            session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE)
-        except (TypeError, ValueError, FloatingPointError) as e:
-            if str(e).startswith("session file"):
-                raise
-            raise ValueError(f"session file does not replay: {e}") from None
-        return session
-
-    @classmethod
-    def load(
-        cls,
-        path,
-        world: str | World | None = None,
-        strict: bool = True,
-        tolerance: float | None = None,
-        limits: Limits | None = None,
-    ) -> TeachingSession:
-        """Read a session saved with :meth:`save` or downloaded from the book (see :meth:`from_json`)."""
-        if not isinstance(path, (str, os.PathLike)):
-            raise ArgumentTypeError(f"path must be a file path (str or os.PathLike), got {path!r:.80}")
-        path = Path(path)
-        if not path.is_file():
-            raise ValueError(f"no session file at {str(path)!r}")
-        lim = limits if isinstance(limits, Limits) else DEFAULT_LIMITS
-        try:
-            lim.check("max_bytes", path.stat().st_size, "its size in bytes")
-            with open(path, "rb") as f:
-                data = f.read(lim.max_bytes + 1)  # a file that grows meanwhile is still bounded
-        except OSError as e:
-            raise type(e)(e.errno, f"cannot read {str(path)!r}: {e.strerror}") from None
-        return cls.from_json(data, world=world, strict=strict, tolerance=tolerance, limits=limits)
-
-    @_serialised
-    def restore(self, source, limits: Limits | None = None) -> None:
-        """Replace this session by a saved one of the *same* world and context (a path, or JSON text/bytes).
-
-        Everything is checked (and replayed) first; on any error this session is unchanged.
-        """
-        if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and source.lstrip().startswith("{")):
-            other = type(self).load(source, world=self, limits=limits)
-        else:
-            other = type(self).from_json(source, world=self, limits=limits)
-        self._adopt(other)
-
-    # -- views -----------------------------------------------------------------------------------------
-    def as_run(self) -> TrainingRun:
-        """The session as a :class:`TrainingRun` (index 0: before any feedback) to compare with :func:`train`."""
-        gs0, pv0, _, _ = self._initial
-        s = self._steps
-        w0 = np.zeros(self.world.n_features)
-        return TrainingRun(
-            goal_success=np.array([gs0] + [r.goal_success for r in s]),
-            violations=np.array([pv0] + [r.violations for r in s]),
-            weights=np.array([w0] + [r.weights for r in s]),
-            kind=np.array([0] + [kind_named(r.kind).code for r in s], dtype=np.int64),
-            value=np.array([math.nan] + [r.value for r in s], dtype=np.float64),
-            state=np.array([-1] + [r.state for r in s], dtype=np.int64),
-            action=np.array([-1] + [r.proposal.action for r in s], dtype=np.int64),
-            taught_action=np.array([-1] + [r.action for r in s], dtype=np.int64),
-            episode=np.array([0] + [r.episode for r in s], dtype=np.int64),
-        )
-
-    def ground_curves(self) -> tuple[np.ndarray, np.ndarray]:
-        """(T+1,) goal success and (T+1,) violations on the ground world (the taught world's without abstraction)."""
-        if self.abstraction is None:
-            run = self.as_run()
-            return run.goal_success, run.violations
-        _, _, g0, v0 = self._initial
-        return (
-            np.array([g0] + [r.ground_goal_success for r in self._steps]),
-            np.array([v0] + [r.ground_violations for r in self._steps]),
-        )
-
-
-def _check_same_world(theirs: World, world) -> None:
-    """ValueError unless the file's ground world ``theirs`` is ``world`` (a name, World or session), context included."""
-    if isinstance(world, TeachingSession):
-        ground = world.ground
-    elif isinstance(world, str):
-        ground = paper_world(world)
-    elif isinstance(world, World):
-        ground = world
-    else:
-        raise ArgumentTypeError(f"world must be None, a paper world name, a World or a session, got {world!r:.80}")
-    if strip_name(world_spec(theirs, None)) != strip_name(world_spec(ground, None)):
-        raise ValueError(f"the file is a session of world {theirs.name!r}, not of {ground.name!r}")
-    mine, other = sorted(set(ground.violating_features)), sorted(set(theirs.violating_features))
-    if mine != other:
-        raise ValueError(
-            f"the file is a session of {theirs.name!r} under another context: prohibited features V = {other}, "
-            f"not V = {mine}"
-        )
 
 
 def replay(session_json, strict: bool = True, limits: Limits | None = None) -> TeachingSession:
