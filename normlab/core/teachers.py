@@ -8,7 +8,8 @@ robot's state, its proposed action and its current policy).
   nearest goal (cost 1 a step, 100 for entering V; ties by action order).
 - :class:`EvaluativeTeacher` returns the advantage A^pi(s, a) of the robot's
   proposal under the teacher's ground-truth reward R* (the paper's, or the
-  authors' scripts' policy evaluation exactly: :func:`scripts_advantage`).
+  authors' scripts' policy evaluation exactly: :func:`scripts_advantage`; R* and f are
+  :mod:`normlab.core.advantage`).
 - :class:`MixedTeacher` instructs with a constant probability P, else evaluates
   (the seven mixtures of Fig. 2).
 - :class:`HumanTeacher` passes on feedback that a person queued, to drive :func:`~normlab.run.training.train`
@@ -27,6 +28,17 @@ from typing import Literal
 import numpy as np
 
 from ..base.checks import ArgumentTypeError, check_choice, check_int, check_number, check_probability
+from .advantage import (
+    SCRIPTS_REWARD,
+    advantage,
+    advantage_unchecked,
+    context_reward,
+    policy_evaluation,
+    reward_weights_of,
+    scripts_advantage,
+    scripts_advantage_f32,
+    shortest_decimal,
+)
 from .feedback import EVALUATION, INSTRUCTION, Evaluation, Feedback, FeedbackKindSpec, Instruction, check_rating
 from .worlds import Action, World, check_world
 
@@ -183,169 +195,6 @@ class DemonstrationTeacher(Teacher):
 
 
 # -- evaluation -----------------------------------------------------------------------------------
-#: The scripts' fixed R* over features 0..4: [0, -1, -1, -10, 100] shifted by (first - 0.01), unit norm.
-SCRIPTS_REWARD: np.ndarray = (lambda r: r / np.linalg.norm(r))(np.array([0.0, -1, -1, -10, 100]) - 0.01)
-
-
-def context_reward(
-    world: World,
-    violating_features: Sequence[int] | int | None = None,
-    goal_reward: float = 100.0,
-    violation_reward: float = -10.0,
-    step_reward: float = -0.01,
-) -> np.ndarray:
-    """The teacher's ground truth R* (F,) derived from the goal and the context V.
-
-    Every feature gets ``step_reward``; goal features add ``goal_reward``,
-    violating features add ``violation_reward``; the vector is scaled to unit L2
-    norm. With V = {3} this is the scripts' vector except that blue and orange,
-    which the context does not prohibit, are not penalised.
-    """
-    check_world(world)
-    goal_reward = check_number(goal_reward, "goal_reward")
-    violation_reward = check_number(violation_reward, "violation_reward")
-    step_reward = check_number(step_reward, "step_reward")
-    feats = (
-        world.violating_features
-        if violating_features is None
-        else world.with_context(violating_features).violating_features
-    )
-    r = np.full(world.n_features, float(step_reward))
-    r[list(world.goal_features)] += goal_reward
-    r[list(feats)] += violation_reward
-    norm = np.linalg.norm(r)
-    return r / norm if norm > 0 else r
-
-
-def policy_evaluation(
-    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Q^pi and V^pi under R*(s) = w* . phi(s): policy (..., S, A) -> (..., S, A), (..., S).
-
-    Q^pi(s, a) = R*(s) + gamma sum_s' T(s'|s, a) V^pi(s'), V^pi(s) = sum_a pi(a|s) Q^pi(s, a).
-    ``sweeps=None`` solves (I - gamma P_pi) V = R* exactly (gamma < 1);
-    an int runs that many sweeps from V = R*. R* is paid in the current state, as
-    the paper's reward model R(s, a, s') = R'(s) says, and V is recomputed from the
-    final Q, so E_pi[A] = 0 and an optimal action has advantage 0 (Sec. III-B a).
-    The scripts' own evaluation (reward on arrival, the last swept V) is
-    :func:`scripts_advantage`.
-    """
-    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 0)
-    return _policy_evaluation(pi, world, r, gamma, sweeps)
-
-
-def _evaluation_args(policy, world: World, reward_weights, gamma, sweeps, min_sweeps: int):
-    """The checked arguments of a policy evaluation: policy (..., S, A), w* (F,), gamma, sweeps."""
-    from .metrics import check_policy_np
-
-    pi = check_policy_np(policy, world).astype(np.float64, copy=False)
-    r = _reward_weights(reward_weights, world)
-    gamma = check_number(gamma, "gamma", 0.0, 1.0)
-    if sweeps is not None:
-        sweeps = check_int(sweeps, "sweeps", min_sweeps)
-    return pi, r, gamma, sweeps
-
-
-def _reward_weights(
-    reward_weights, world: World, name: str = "reward_weights", expected: str | None = None
-) -> np.ndarray:
-    """``reward_weights`` as a finite (F,) float64 vector, or a clear error naming ``name``."""
-    expected = expected or f"{world.n_features} numbers"
-    try:
-        r = np.asarray(reward_weights, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ArgumentTypeError(f"{name} must be {expected}, got {reward_weights!r:.80}") from None
-    if r.shape != (world.n_features,) or not np.all(np.isfinite(r)):
-        raise ValueError(f"{name} must be finite with shape ({world.n_features},), got {r!r}")
-    return r
-
-
-def _policy_evaluation(pi: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float, sweeps: int | None):
-    """:func:`policy_evaluation` without the checks (the teacher's hot path)."""
-    r = world.features_np @ np.asarray(reward_weights, dtype=np.float64)  # (S,)
-    trans = world.transitions_np
-    chain = np.einsum("...sa,saz->...sz", pi, trans)
-    if sweeps is None:
-        if not gamma < 1:
-            raise ValueError(f"exact policy evaluation needs gamma < 1, got {gamma}; pass sweeps")
-        eye = np.eye(world.n_states)
-        v = np.linalg.solve(eye - gamma * chain, np.broadcast_to(r, pi.shape[:-1])[..., None])[..., 0]
-    else:
-        v = np.broadcast_to(r, pi.shape[:-1]).copy()
-        for _ in range(int(sweeps)):
-            v = r + gamma * np.einsum("...sz,...z->...s", chain, v)
-    q = r[:, None] + gamma * np.einsum("saz,...z->...sa", trans, v)
-    v = (pi * q).sum(-1)
-    return q, v
-
-
-def advantage(policy, world: World, reward_weights, gamma: float, sweeps: int | None = None) -> np.ndarray:
-    """A^pi(s, a) = Q^pi(s, a) - V^pi(s): policy (..., S, A) -> (..., S, A)."""
-    q, v = policy_evaluation(policy, world, reward_weights, gamma, sweeps)
-    return q - v[..., None]
-
-
-def _advantage(pi: np.ndarray, world: World, reward_weights, gamma: float, sweeps: int | None) -> np.ndarray:
-    q, v = _policy_evaluation(np.asarray(pi, dtype=np.float64), world, reward_weights, gamma, sweeps)
-    return q - v[..., None]
-
-
-def _shortest_decimal(x: np.ndarray) -> np.ndarray:
-    """Each float32 of x (...) printed as its shortest round-trip decimal and parsed back: float64 (...)."""
-    x = np.asarray(x, dtype=np.float32)
-    return np.array([float(str(v)) for v in x.ravel()], dtype=np.float64).reshape(x.shape)
-
-
-def scripts_advantage(
-    policy: np.ndarray, world: World, reward_weights: np.ndarray, gamma: float = 0.99, sweeps: int = 100
-) -> np.ndarray:
-    """The authors' scripts' advantage, exactly (reference notes, "Teachers", the evaluative teacher).
-
-    policy (..., S, A), the agent's current unmasked softmax policy; reward_weights (F,) w*;
-    returns f (..., S, A) float64.
-
-    The reward R*(s) = w* . phi(s) is paid on arrival, r(s, a) = sum_s' T(s'|s, a) R*(s');
-    V starts at R*(s) and takes ``sweeps`` sweeps of
-    V(s) <- sum_a pi(a|s) [r(s, a) + gamma sum_s' T(s'|s, a) V(s')];
-    then Q = r + gamma T V with that last V, and f = Q(s, a) - V(s) with the same
-    last V (not sum_a pi Q, which differs while the sweeps have not converged).
-    Everything is computed in float32, as the scripts do, and every f comes back
-    as the float32's shortest decimal parsed as a Python float (the scripts print
-    f and read it back). On the 3x3 at w = 0 from the bottom-left cell, with
-    :data:`SCRIPTS_REWARD`, f = [0.19508, 0.08879, -0.04460, -0.04460, -0.04460]
-    for UP, RIGHT, DOWN, LEFT, STAY. :func:`advantage` is the paper's
-    A^pi = Q^pi - V^pi with R* paid in the current state.
-    """
-    pi, r, gamma, sweeps = _evaluation_args(policy, world, reward_weights, gamma, sweeps, 1)
-    return _shortest_decimal(_scripts_advantage_f32(pi, world, r, gamma, sweeps))
-
-
-def _scripts_advantage_f32(policy, world: World, reward_weights, gamma: float, sweeps: int) -> np.ndarray:
-    """:func:`scripts_advantage` before the decimal round trip: float32 (..., S, A)."""
-    pi = np.asarray(policy, dtype=np.float32)
-    if pi.ndim < 2 or pi.shape[-2:] != (world.n_states, world.n_actions):
-        raise ValueError(f"policy must have shape (..., {world.n_states}, {world.n_actions}), got {pi.shape}")
-    check_int(sweeps, "sweeps", 1)
-    g = np.float32(gamma)
-    w = np.asarray(reward_weights, dtype=np.float32)
-    rs = world.features_np.astype(np.float32) @ w  # (S,) R*(s)
-    if world.is_deterministic:  # T V is a gather, equal to the dense sum bit for bit (T is one-hot)
-        nxt = world.next_states
-
-        def expect(v):  # (..., S) -> (..., S, A)
-            return v[..., nxt]
-    else:
-        trans = world.transitions_np.astype(np.float32)
-
-        def expect(v):
-            return np.einsum("saz,...z->...sa", trans, v)
-
-    r = expect(rs)  # (S, A) reward on arrival
-    v = np.broadcast_to(rs, pi.shape[:-1]).copy()
-    for _ in range(int(sweeps)):
-        v = (pi * (r + g * expect(v))).sum(-1)
-    q = r + g * expect(v)
-    return q - v[..., None]
 
 
 class EvaluativeTeacher(Teacher):
@@ -388,7 +237,7 @@ class EvaluativeTeacher(Teacher):
             else:
                 raise ValueError(f"reward must be 'context', 'scripts' or an array, got {reward!r}")
         else:
-            r = _reward_weights(reward, world, "reward", "'context', 'scripts' or an array")
+            r = reward_weights_of(reward, world, "reward", "'context', 'scripts' or an array")
         if gamma is None:
             gamma = 0.99 if advantage == "scripts" else 0.9
         gamma = check_number(gamma, "gamma", 0.0, 1.0)
@@ -413,11 +262,10 @@ class EvaluativeTeacher(Teacher):
     def value(self, view: LearnerView) -> float:
         """f of the view's proposal (its policy is the learner's own, so it is not checked again)."""
         if self.advantage == "scripts":  # the round trip for the one value handed out
-            f = _scripts_advantage_f32(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
-            return float(_shortest_decimal(f[view.state, view.action]))
-        return float(
-            _advantage(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)[view.state, view.action]
-        )
+            f = scripts_advantage_f32(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+            return float(shortest_decimal(f[view.state, view.action]))
+        f = advantage_unchecked(view.policy, self.world, self.reward_weights, self.gamma, self.sweeps)
+        return float(f[view.state, view.action])
 
     def feedback(self, view: LearnerView, rng: np.random.Generator | None = None) -> Evaluation:
         return Evaluation(view.state, view.action, self.value(view))
