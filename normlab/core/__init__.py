@@ -1,1 +1,1 @@
-"""The paper's model: worlds and features, feedback, planning (Algorithm 1), learning, metrics, teachers, abstraction, the episode step."""
+"""The paper's model: worlds and features, feedback, planning (Algorithm 1), learning, metrics, teachers (their R* and advantage), abstraction, the episode step, the experiment presets."""

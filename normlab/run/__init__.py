@@ -1,1 +1,1 @@
-"""Running experiments: training runs, Figure 2's experiments, the paper's claims, diagnostics, cost and progress."""
+"""Running experiments: training runs, Figure 2's config, runs and result files, the paper's claims, diagnostics, cost and progress."""

@@ -1,1 +1,1 @@
-"""Teaching sessions: the controller, its file format and limits, world descriptions, scripted people."""
+"""Teaching sessions: the controller, its views, replay and file format, limits, world descriptions, scripted people."""
