@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator, NullLocator
 
+from ..core.presets import preset_named
 from ..core.teacher_specs import teacher_spec
 from ..core.worlds import FEATURE_NAMES
 from ..run.experiments import ExperimentResult
@@ -253,7 +254,8 @@ def violation_floors_of(world: str, preset: str | None = None) -> dict[str, floa
     of the world named ``world`` (a paper world or a sweep's ``rooms-RxC``; the scripts' violation
     definition under the reference preset). Computed once per (world, preset) in a process: they
     depend on nothing else, and planning them costs as much as drawing a small figure."""
-    return dict(_floors(world, "scripts" if preset == "reference" else "paper"))
+    definition = "paper" if preset is None else preset_named(preset).violation_definition
+    return dict(_floors(world, definition))
 
 
 @lru_cache(maxsize=64)
