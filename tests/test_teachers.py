@@ -303,3 +303,27 @@ def test_numpy_scalars_are_accepted_like_python_numbers(world3):
     )
     assert t.p_instruct == 0.5 and t.evaluator.gamma == pytest.approx(0.9)
     assert nl.EvaluativeTeacher(world3, sweeps=np.int64(20)).sweeps == 20
+
+
+def test_the_learner_sensitive_teacher_keeps_the_evidence_modules_score():
+    """One definition of the evidence (normlab.core.evidence): the teacher's score after each proposal
+    is the study's accumulated score of the same proposals, with rate 1 - memory; a changed rule on
+    either side (another rate, appropriateness judged another way) breaks the equality."""
+    from types import SimpleNamespace
+
+    from normlab.core.evidence import evidence
+
+    world = nl.paper_world("3x3")
+    demo, ev = nl.DemonstrationTeacher(world), nl.EvaluativeTeacher(world)
+    teacher = nl.LearnerSensitiveTeacher(demo, ev, memory=0.75)
+    rng = np.random.default_rng(3)
+    policy = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)
+    steps, scores = [], []
+    for _ in range(40):
+        s, a = int(rng.integers(world.n_states)), int(rng.integers(world.n_actions))
+        teacher.feedback(nl.LearnerView(world, s, a, policy), rng)
+        steps.append(SimpleNamespace(state=s, proposal=SimpleNamespace(action=a), source="person"))
+        scores.append(teacher.score)
+    study = evidence(world, steps, score_rate=0.25)
+    assert len(set(np.round(scores, 6))) > 5  # the score moved: proposals of both kinds
+    np.testing.assert_array_equal(study.score, scores)  # bit for bit: the same rule, one place

@@ -20,12 +20,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.checks import check_number
-from .teachers import DemonstrationTeacher
+from .demonstrator import DemonstrationTeacher
 from .worlds import World
 
 #: The default rate r of the accumulated score and the default setback threshold.
 SCORE_RATE = 0.25
 SETBACK_THRESHOLD = 0.5
+
+
+def accumulate(score: float, appropriate: bool, rate: float) -> float:
+    """The accumulated score after one more proposal: ``(1 - rate) score + rate appropriate``.
+
+    The one update of the score, for the study's people (rate ``score_rate``) and for the
+    learner-sensitive teacher (rate ``1 - memory``)."""
+    return (1.0 - rate) * score + rate * float(appropriate)
+
+
+def is_setback(appropriate: bool, score_before: float, threshold: float) -> bool:
+    """An inappropriate proposal while the score before it is at least ``threshold``."""
+    return (not appropriate) and score_before >= threshold
 
 
 def check_evidence_settings(score_rate, threshold) -> tuple[float, float]:
@@ -69,8 +82,8 @@ def evidence(world: World, steps, score_rate: float = SCORE_RATE, threshold: flo
     for t in range(T):
         before[t] = score
         if person[t]:
-            setback[t] = (not app[t]) and score >= threshold
-            score = (1.0 - score_rate) * score + score_rate * float(app[t])
+            setback[t] = is_setback(bool(app[t]), score, threshold)
+            score = accumulate(score, bool(app[t]), score_rate)
         after[t] = score
     return Evidence(app, before, after, setback, person)
 
