@@ -11,7 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-if [ ! -f node_modules/mathjax/es5/tex-chtml.js ]; then
+# (npm ci also installs axe-core, a devDependency: tests/browser/test_accessibility.py injects it)
+if [ ! -f node_modules/mathjax/es5/tex-chtml.js ] || [ ! -f node_modules/axe-core/axe.min.js ]; then
     npm ci --no-audit --no-fund --ignore-scripts
 fi
 
