@@ -173,6 +173,40 @@ def test_figures_show_whatever_the_backend(path):
     assert not blank, f"{path.name}: cells {blank} call plt.show() but were saved without a figure (make execute)"
 
 
+#: An alt text that is only a file name, what myst-nb writes for a picture whose cell sets no alt.
+FILE_NAME_ALT = re.compile(r"^[\w.-]*\.(png|jpe?g|gif|svg|webp)$", re.I)
+
+
+def figure_alt(cell: dict) -> str:
+    """The text alternative a code cell gives its picture (``mystnb: image: alt`` metadata), or ''."""
+    image = cell.get("metadata", {}).get("mystnb", {}).get("image", {})
+    return str(image.get("alt", "")).strip()
+
+
+def test_figure_alt_reads_the_mystnb_metadata():
+    assert figure_alt({"metadata": {"mystnb": {"image": {"alt": " A map. "}}}}) == "A map."
+    assert figure_alt({"metadata": {"tags": ["hide-input"]}}) == ""
+    assert FILE_NAME_ALT.match("0f3a.png") and not FILE_NAME_ALT.match("The 3x3 world, robot in state 6.")
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_every_figure_says_what_it_shows(path):
+    """A cell that shows a picture gives it a text alternative: one or two sentences of what it shows.
+
+    Without ``mystnb: image: alt`` the built page's alt is the picture's file name (a hash), which
+    a screen reader reads out. tests/browser/test_accessibility.py checks the built pages too.
+    """
+    nb = _load(path)
+    bad = []
+    for i, _, cell in _code_cells(nb):
+        if not any(k.startswith("image/") for o in cell.get("outputs", []) for k in o.get("data", {})):
+            continue
+        alt = figure_alt(cell)
+        if len(alt.split()) < 5 or FILE_NAME_ALT.match(alt):
+            bad.append((i, alt))
+    assert not bad, f"{path.name}: figure cells without a real alt text (cell, alt): {bad}"
+
+
 #: The most significant digits a chapter prints of a float; more shows another machine's last bits.
 MAX_DIGITS = 12
 FLOAT = re.compile(r"(?<![\w.])[-+]?(\d+\.\d*|\.\d+)(?:[eE][-+]?\d+)?|(?<![\w.])[-+]?\d+[eE][-+]?\d+")
