@@ -89,6 +89,9 @@ sphinx:
       - book/_assets
     html_css_files:
       - normlab-book.css
+    # What the theme gets wrong for assistive technology, repaired (tests/browser/test_accessibility.py)
+    html_js_files:
+      - normlab-book.js
     mathjax_path: mathjax/tex-chtml.js
     # No ipywidgets html-manager on the static pages (see book/_ext/book_static.py).
     nb_ipywidgets_js: {}

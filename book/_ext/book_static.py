@@ -17,11 +17,29 @@ widgets in JupyterLab are untouched: they use the lab's own widget manager.
 Enabled in ``_config.yml`` (``sphinx.local_extensions``); tested by
 ``tests/browser/test_book_offline.py`` (no page holds widget state or loads the
 html-manager).
+
+It also repairs, once a page's body is written (``html-page-context``), two pieces of markup
+that an axe-core audit fails (``tests/browser/test_accessibility.py``; the theme's own controls,
+which its templates and scripts draw, are repaired by ``book/_assets/normlab-book.js``):
+
+- myst-nb's ``hide-input`` summaries read "Toggle hidden content" to a screen reader while they
+  show "Show code cell source" (``label-content-name-mismatch``): the aria-label goes, so their
+  name is the text they show;
+- docutils writes the references as ``<div role="list">`` of ``<div role="doc-biblioentry">``, a
+  role deprecated in DPUB-ARIA 1.1 and not a list item (``aria-required-children``, critical):
+  each entry becomes a ``listitem``.
 """
 
 from __future__ import annotations
 
+import re
+
 WIDGET_KEYS_PREFIX = "ipywidgets"
+#: (pattern, replacement) applied to every page's body HTML, in order.
+BODY_FIXES = [
+    (re.compile(r'<summary aria-label="Toggle hidden content">'), "<summary>"),
+    (re.compile(r'(<div class="citation"[^>]*?) role="doc-biblioentry"'), r'\1 role="listitem"'),
+]
 
 
 def drop_widget_state(app, doctree) -> None:
@@ -34,6 +52,26 @@ def drop_widget_state(app, doctree) -> None:
         del js_files[key]
 
 
+def repair_body(body: str) -> str:
+    """The page body with :data:`BODY_FIXES` applied.
+
+    >>> repair_body('<summary aria-label="Toggle hidden content">')
+    '<summary>'
+    >>> repair_body('<div class="citation" id="id6" role="doc-biblioentry">')
+    '<div class="citation" id="id6" role="listitem">'
+    """
+    for pattern, replacement in BODY_FIXES:
+        body = pattern.sub(replacement, body)
+    return body
+
+
+def repair_page(app, pagename, templatename, context, doctree) -> None:
+    """Apply :func:`repair_body` to the body Sphinx is about to write for ``pagename``."""
+    if "body" in context:
+        context["body"] = repair_body(context["body"])
+
+
 def setup(app):
     app.connect("doctree-read", drop_widget_state)
+    app.connect("html-page-context", repair_page)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -16,7 +16,10 @@ elements. Minor and moderate findings are printed, not failed.
 Every fix is in the book's own assets (book/_assets/normlab-book.css, normlab-book.js) and its
 Sphinx extension (book/_ext/book_static.py), not in the rules.
 
-A second check: every picture in a page's article has a text alternative that says what it shows:
+At 390 px, every figure or table that does not fit the column must say so: the box that scrolls
+sideways is followed by a visible cue ("Scroll the figure sideways to see all of it").
+
+A last check: every picture in a page's article has a text alternative that says what it shows:
 an ``alt`` that is not empty and not a file name (myst-nb writes the file name when a cell has no
 ``mystnb: image: alt`` metadata).
 """
@@ -116,12 +119,30 @@ def test_file_name_alts_are_recognised():
     assert not FILE_NAME.match("")
 
 
+def scroll_boxes_without_cue(page) -> list[dict]:
+    """Figures and tables of the article inside a box that scrolls sideways with no visible cue after it."""
+    return page.evaluate(
+        """() => {
+          const scroller = e => { for (let p = e.parentElement; p && p.tagName !== 'MAIN'; p = p.parentElement) {
+              const o = getComputedStyle(p).overflowX;
+              if ((o === 'auto' || o === 'scroll') && p.scrollWidth > p.clientWidth + 1) return p; } return null; };
+          const boxes = new Set([...document.querySelectorAll('main article img, main article table')]
+            .map(scroller).filter(Boolean));
+          return [...boxes].filter(b => { const c = b.nextElementSibling;
+              return !(c && c.classList.contains('nl-scroll-cue') && c.offsetHeight > 0); })
+            .map(b => ({tag: b.tagName.toLowerCase(), cls: String(b.className).slice(0, 60),
+                        text: (b.getAttribute('aria-label') || b.innerText || '').slice(0, 60)}));
+        }"""
+    )
+
+
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("path", PAGES)
 def test_no_serious_accessibility_violation(base, browser, axe_source, path, width):
     report = open_page(browser, f"{base}/{path}", width=width)
     try:
         violations = run_axe(report.page, axe_source)
+        missing_cues = scroll_boxes_without_cue(report.page) if width < 768 else []
     finally:
         report.close()
     failing = serious(violations)
@@ -133,6 +154,7 @@ def test_no_serious_accessibility_violation(base, browser, axe_source, path, wid
         + "; ".join(f"[{n['impact']}] {', '.join(n['target'])}" for n in v["nodes"])
         for v in failing
     ]
+    assert not missing_cues, f"{path} at {width} px: boxes that scroll sideways with no visible cue: {missing_cues}"
     assert not lines, f"{sum(len(v['nodes']) for v in failing)} serious or critical elements:\n" + "\n".join(lines)
 
 
