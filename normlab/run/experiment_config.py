@@ -76,12 +76,13 @@ class ExperimentConfig:
     preset: Literal["paper", "reference"] = "paper"
     """``"paper"`` or ``"reference"`` (every choice of the authors' scripts): a row of
     :data:`~normlab.core.presets.PRESET_TABLE`."""
-    beta: float = 10.0
-    gamma: float = 0.9
-    iterations: int = 50
-    learning_rate: float = 1e-3
-    instruction_batch: int = 100
-    instruction_steps: int = 100
+    # the learner's settings, with LearnerConfig's defaults (one definition: core.learning)
+    beta: float = LearnerConfig.beta
+    gamma: float = LearnerConfig.gamma
+    iterations: int = LearnerConfig.iterations
+    learning_rate: float = LearnerConfig.learning_rate
+    instruction_batch: int = LearnerConfig.instruction_batch
+    instruction_steps: int = LearnerConfig.instruction_steps
     violating_features: tuple[int, ...] = (3,)
     """The context V (Fig. 2: {3})."""
     ground: str = "6x6"

@@ -42,7 +42,8 @@ import { ACTIONS, GridWorld, PAPER_MAPS, paperWorld } from "./worlds.js";
 
 /**
  * The name of a paper world if ``world`` is exactly one (its description, context aside, is the
- * paper world's of that name), else null: TeachingSession's test in normlab.teach.session.
+ * paper world's of that name), else null: the JS twin's one test of it, mirroring
+ * normlab.core.worlds.paper_name (here, not in worlds.js, because it compares world descriptions).
  */
 function paperNameOf(world) {
   if (!(world instanceof GridWorld) || !(world.name in PAPER_MAPS)) return null;
