@@ -81,8 +81,9 @@ def _shot(report, path: str, width: int) -> None:
 
 
 def test_the_toc_pages_were_built():
-    chapters = len(re.findall(r"file: book/\d\d_", (ROOT / "_toc.yml").read_text()))
-    assert len(PAGES) == chapters + 5  # index, intro, the chapters, the two presets, glossary, references
+    toc = (ROOT / "_toc.yml").read_text()
+    entries = len(re.findall(r"^\s*(?:root|- file):", toc, re.M))  # intro, the chapters, the reference pages
+    assert entries >= 16 and len(PAGES) == entries + 1  # and index.html
     missing = [p for p in PAGES if not (HTML / p).exists()]
     assert not missing, f"not built: {missing}"
 
