@@ -323,8 +323,9 @@ def test_not_a_session(tmp_path, text, match):
 
 def test_wrong_version_and_missing_fields():
     d = mixed(n=1).to_dict()
-    with pytest.raises(ValueError, match="version 2"):
-        replay({**d, "version": 2})
+    for bad in (3, 0, 1.5, "2", True):
+        with pytest.raises(ValueError, match="unsupported session version"):
+            replay({**d, "version": bad})
     with pytest.raises(ValueError, match="steps"):
         replay({k: v for k, v in d.items() if k != "steps"})
     broken = json.loads(json.dumps(d))

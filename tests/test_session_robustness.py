@@ -73,6 +73,7 @@ def test_an_interrupt_inside_a_step_leaves_the_session_as_before(monkeypatch, tm
     again = TeachingSession.load(s.save(tmp_path / "s.json"))
     assert again.to_json() == s.to_json()
     ref = small()
+    ref.propose()  # s showed its proposal before the interrupted step: so does the reference
     s.instruct(nl.Action.RIGHT)
     ref.instruct(nl.Action.RIGHT)
     assert s.to_json() == ref.to_json()

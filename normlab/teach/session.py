@@ -51,7 +51,7 @@ import threading
 import numpy as np
 
 from ..base.atomic import deferred_interrupts
-from ..base.checks import ArgumentTypeError, check_int, check_number, check_seed, is_int
+from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number, check_seed, is_int
 from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
@@ -60,7 +60,7 @@ from ..core.learning import Learner, LearnerConfig
 from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
-from .session_format import FORMAT, VERSION, Proposal, SessionStep, world_spec
+from .session_format import FORMAT, PROTOCOLS, RATING_SOURCES, VERSION, Proposal, SessionStep, world_spec
 from .session_limits import DEFAULT_LIMITS, Limits
 from .session_replay import SessionReplay, serialised
 from .session_views import SessionViews
@@ -120,6 +120,11 @@ class TeachingSession(SessionViews, SessionReplay):
         seed: the one seed of the session (an int >= 0).
         rating_scale: f = rating * rating_scale for a rating on the 5-point scale -2..+2.
         max_steps: step limit of an episode (100, as in Fig. 2).
+        protocol: ``"free"`` (default, for exploring: the proposal is shown before every choice)
+            or ``"study"``, the paper's study (Sec. III-A): the person first chooses; to evaluate
+            they ask for the proposal (:meth:`propose`) and rate it, to instruct they give the
+            action without having seen it (:meth:`instruct` refuses once the proposal was shown).
+            Every step records what its giver saw (``saw_proposal``, ``saw_move``) in either.
 
     Attributes:
         ground: the world as given (with the context).
@@ -142,6 +147,7 @@ class TeachingSession(SessionViews, SessionReplay):
         seed: int = 0,
         rating_scale: float = 1.0,
         max_steps: int = 100,
+        protocol: str = "free",
     ) -> None:
         if isinstance(world, str):
             ground = paper_world(world)
@@ -159,6 +165,8 @@ class TeachingSession(SessionViews, SessionReplay):
         seed = check_seed(seed)
         rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
         max_steps = check_int(max_steps, "max_steps", 1)
+        if not isinstance(protocol, str) or protocol not in PROTOCOLS:
+            raise ValueError(f"protocol must be one of {list(PROTOCOLS)}, got {protocol!r:.80}")
         abstraction = _as_abstraction(teach_on, ground)
         taught = abstraction.abstract if abstraction is not None else ground
         self.ground = ground
@@ -168,6 +176,7 @@ class TeachingSession(SessionViews, SessionReplay):
         self.seed = int(seed)
         self.rating_scale = float(rating_scale)
         self.max_steps = int(max_steps)
+        self.protocol = protocol
         self._teach_on = teach_on
         self._world_spec = world_spec(ground, paper_name(ground))
         self._rules = EpisodeRules.of(taught, self.max_steps)
@@ -205,7 +214,7 @@ class TeachingSession(SessionViews, SessionReplay):
             self.learner = learner
             self._steps: list[SessionStep] = []
             self._es: EpisodeState = es
-            self._proposal: Proposal | None = None
+            self._proposal: Proposal | None = None  # set when the proposal was shown (propose())
             self._initial = initial
 
     def fresh(self) -> TeachingSession:
@@ -252,13 +261,18 @@ class TeachingSession(SessionViews, SessionReplay):
             self._proposal = self._make_proposal()
         return self._proposal
 
-    def _step(self, feedback: Feedback | None, rating: int | None, source: str, also=None) -> SessionStep:
+    def _step(
+        self, feedback: Feedback | None, rating: int | None, source: str, also=None, saw: tuple[bool, bool] | None = None
+    ) -> SessionStep:
         """Apply validated feedback on the current proposal, then let the robot act: all or nothing.
 
-        Everything is computed first without changing the session (the learner's update on a
-        copy of its generator, the new plan, the metrics, the move, the next episode state); then
-        one block commits it with interrupts held back, together with ``also()`` if given.
+        ``saw`` is what the giver saw (before, after): by default, the proposal if it was shown
+        (:meth:`propose`) and the move. Everything is computed first without changing the session
+        (the learner's update on a copy of its generator, the new plan, the metrics, the move, the
+        next episode state); then one block commits it with interrupts held back, together with
+        ``also()`` if given.
         """
+        saw_proposal, saw_move = (self._proposal is not None, True) if saw is None else saw
         prop = self._proposal if self._proposal is not None else self._make_proposal()
         learner = self.learner
         pending = None
@@ -289,6 +303,8 @@ class TeachingSession(SessionViews, SessionReplay):
             ground_violations=gpv,
             next_state=moved.next_state,
             episode_done=moved.episode_done,
+            saw_proposal=bool(saw_proposal),
+            saw_move=bool(saw_move),
         )
         after = episode.begin(self._rules, moved.after, self._streams)
         with deferred_interrupts():
@@ -302,32 +318,51 @@ class TeachingSession(SessionViews, SessionReplay):
         return rec
 
     @serialised
-    def instruct(self, action) -> SessionStep:
-        """Show the robot the right action here (an :class:`Action` or its int 0..4); it then acts."""
+    def instruct(self, action, source: str = "person", saw_move: bool = True) -> SessionStep:
+        """Show the robot the right action here (an :class:`Action`, its name or its int 0..4); it then acts.
+
+        Under the study protocol the person instructs *instead of* asking for the proposal: once
+        :meth:`propose` has shown it, they evaluate (or skip), and this raises.
+
+        Args:
+            action: the right action in the robot's current state (:attr:`state`).
+            source: who gives it: ``"person"`` or ``"scripted"`` (a scripted person).
+            saw_move: the giver is shown the robot's move afterwards (recorded; every normlab panel does).
+        """
+        source, saw_move = _check_giver(source, saw_move)
         if isinstance(action, str):
             names = {a.name.lower(): a for a in Action}
             if action.lower() not in names:
                 raise ValueError(f"unknown action {action!r}: expected one of {sorted(names)}")
             action = names[action.lower()]
         a = self.world.check_action(action)
-        return self._step(Instruction(self.state, a), None, "person")
+        if self.protocol == "study" and self._proposal is not None:
+            raise ValueError(
+                "the study protocol instructs without seeing the proposal, and it has been shown: "
+                "evaluate() it (or skip()); to instruct, do not call propose() first"
+            )
+        return self._step(Instruction(self.state, a), None, source, saw=(self._proposal is not None, saw_move))
 
     @serialised
-    def evaluate(self, rating) -> SessionStep:
+    def evaluate(self, rating, source: str = "person", saw_move: bool = True) -> SessionStep:
         """Rate the proposed action on the 5-point scale -2..+2 (f = rating * rating_scale); it then acts.
 
-        Call :meth:`propose` first: a person rates what the robot showed them.
+        Call :meth:`propose` first: a person rates what the robot showed them. ``source`` and
+        ``saw_move`` as in :meth:`instruct`.
         """
+        source, saw_move = _check_giver(source, saw_move)
         rating = check_rating(rating)
         if self._proposal is None:
             raise ValueError("nothing to evaluate: call propose() to see the robot's planned action first")
         p = self._proposal
-        return self._step(Evaluation.from_rating(p.state, p.action, rating, self.rating_scale), rating, "person")
+        fb = Evaluation.from_rating(p.state, p.action, rating, self.rating_scale)
+        return self._step(fb, rating, source, saw=(True, saw_move))
 
     @serialised
-    def skip(self) -> SessionStep:
-        """No feedback: the robot just takes its proposed action."""
-        return self._step(None, None, "person")
+    def skip(self, source: str = "person", saw_move: bool = True) -> SessionStep:
+        """No feedback: the robot just takes its proposed action (seen or not). ``source``, ``saw_move`` as in :meth:`instruct`."""
+        source, saw_move = _check_giver(source, saw_move)
+        return self._step(None, None, source, saw=(self._proposal is not None, saw_move))
 
     @serialised
     def run_teacher(
@@ -377,6 +412,16 @@ class TeachingSession(SessionViews, SessionReplay):
         again._replay_steps(self._steps[:-1])
         self._adopt(again)
         return last
+
+
+def _check_giver(source, saw_move) -> tuple[str, bool]:
+    """(source, saw_move) of a person's or a scripted person's step, checked."""
+    if not isinstance(source, str) or source not in RATING_SOURCES:
+        raise ValueError(
+            f"source must be one of {list(RATING_SOURCES)} (an automated teacher teaches through run_teacher), "
+            f"got {source!r:.80}"
+        )
+    return source, check_bool(saw_move, "saw_move")
 
 
 def replay(session_json, strict: bool = True, limits: Limits | None = None) -> TeachingSession:

@@ -1,7 +1,8 @@
 """The teaching-session file format: its records and their versioned JSON, never pickle.
 
-A session file is a JSON object with ``"format": FORMAT`` and ``"version": VERSION``,
-the world (a paper world by name, a grid by its feature map, or a general
+A session file is a JSON object with ``"format": FORMAT`` and ``"version": VERSION``
+(this module also reads version 1 files: see :data:`VERSION`), the teaching protocol
+(:data:`PROTOCOLS`), the world (a paper world by name, a grid by its feature map, or a general
 deterministic world by its features and next-state table), the learner's
 settings and every recorded step (:class:`SessionStep`, one JSON object each:
 :func:`step_to_dict` / :func:`step_from_dict`). This module holds what does not
@@ -60,8 +61,11 @@ __all__ = [
     "PRODUCER",
     "BROWSER_PRODUCER",
     "CROSS_TOLERANCE",
+    "READ_VERSIONS",
     "STEP_KINDS",
     "SOURCES",
+    "RATING_SOURCES",
+    "PROTOCOLS",
     "STEP_KEYS",
     "SESSION_KEYS",
     "MAX_SEED",
@@ -87,8 +91,13 @@ __all__ = [
 
 #: The ``"format"`` field of a saved session.
 FORMAT = "normlab.teaching-session"
-#: The ``"version"`` of the session format this module writes and reads.
-VERSION = 1
+#: The ``"version"`` of the session format this module writes. Version 2 added the protocol
+#: (``"protocol"``), who gave each step (``"source"`` may be ``"scripted"``) and what the person saw
+#: (``"saw_proposal"``, ``"saw_move"``). A version 1 file is read as the free protocol, every step
+#: seen before and after (the only interface version 1 had: the proposal on screen, then the move).
+VERSION = 2
+#: The versions this module reads.
+READ_VERSIONS: tuple[int, ...] = (1, 2)
 #: Written into every session file, so that a reader knows whose arithmetic made the weights.
 PRODUCER = "normlab 0.1.0"
 #: The prefix of files written by the JavaScript twin of the book's static pages (js/src/core/session_format.js).
@@ -106,8 +115,16 @@ CROSS_TOLERANCE = REPLAY_TOLERANCE
 #: The kinds of a step: an instruction, an evaluation, or no feedback (a skip)
 #: (the table :data:`normlab.core.feedback.FEEDBACK_KINDS`, then ``"none"``).
 STEP_KINDS: tuple[str, ...] = (*(k.name for k in FEEDBACK_KINDS), NO_FEEDBACK.name)
-#: Who gave a step's feedback: the person (instruct/evaluate/skip) or an automated teacher.
-SOURCES: tuple[str, ...] = ("person", "teacher")
+#: Who gave a step's feedback: the person (instruct/evaluate/skip), an automated teacher, or a
+#: scripted person (:mod:`normlab.teach.scripted`: a demonstration, or a synthetic class's stand-in).
+SOURCES: tuple[str, ...] = ("person", "teacher", "scripted")
+#: The sources whose evaluations are ratings on the 5-point scale (an automated teacher gives f itself).
+RATING_SOURCES: tuple[str, ...] = ("person", "scripted")
+#: How a session is taught (:class:`~normlab.teach.session.TeachingSession`'s ``protocol``):
+#: ``"free"``, the proposal is on screen before every choice (for exploring); ``"study"``, the
+#: paper's study (Sec. III-A): the person first chooses to instruct or to evaluate, and only an
+#: evaluation shows the proposal, which is then rated; an instruction is given without seeing it.
+PROTOCOLS: tuple[str, ...] = ("free", "study")
 #: The fields of a step's JSON object (all required; no others).
 STEP_KEYS: tuple[str, ...] = (
     "step",
@@ -127,7 +144,11 @@ STEP_KEYS: tuple[str, ...] = (
     "ground_violations",
     "next_state",
     "episode_done",
+    "saw_proposal",
+    "saw_move",
 )
+#: The step fields that version 2 added, with what a version 1 step means by them.
+V1_STEP_DEFAULTS: dict[str, object] = {"saw_proposal": True, "saw_move": True}
 #: The fields of a session file: required, and optional (with their defaults when absent).
 SESSION_KEYS: dict[str, object] = {
     "format": ...,
@@ -141,6 +162,7 @@ SESSION_KEYS: dict[str, object] = {
     "rating_scale": 1.0,
     "max_steps": 100,
     "n_steps": None,
+    "protocol": "free",
 }
 
 
@@ -176,7 +198,8 @@ class SessionStep:
         action: the instructed action (-1 unless an instruction).
         rating: the person's rating -2..+2 (None unless a rated evaluation).
         value: f given to the learner (NaN unless an evaluation).
-        source: ``"person"`` (instruct/evaluate/skip) or ``"teacher"`` (an automated teacher).
+        source: who gave it: ``"person"`` (instruct/evaluate/skip), ``"teacher"`` (an automated
+            teacher) or ``"scripted"`` (a scripted person, :mod:`normlab.teach.scripted`).
         weights: (F,) w after the step.
         goal_success: stochastic goal success after the step (taught world).
         violations: stochastic violations after the step (taught world).
@@ -184,6 +207,9 @@ class SessionStep:
         ground_violations: likewise.
         next_state: where the robot went (its own proposed action).
         episode_done: True if the episode ended with this step (goal or step limit).
+        saw_proposal: the giver saw the proposal before choosing the feedback (the study
+            protocol's instructions are given without it).
+        saw_move: the giver was shown the robot's move after the step.
     """
 
     step: int
@@ -202,6 +228,8 @@ class SessionStep:
     ground_violations: float
     next_state: int
     episode_done: bool
+    saw_proposal: bool = True
+    saw_move: bool = True
 
     @property
     def feedback(self) -> Feedback | None:
@@ -229,6 +257,8 @@ def step_to_dict(r: SessionStep) -> dict:
         "ground_violations": num(r.ground_violations),
         "next_state": r.next_state,
         "episode_done": r.episode_done,
+        "saw_proposal": r.saw_proposal,
+        "saw_move": r.saw_move,
     }
 
 
@@ -239,16 +269,23 @@ def step_from_dict(
     n_states: int | None = None,
     n_actions: int | None = None,
     rating_scale: float | None = None,
+    version: int = VERSION,
 ) -> SessionStep:
     """The ``i``-th (1-based) step of a file, checked; ValueError naming the step and the field.
 
     Every field of :data:`STEP_KEYS` must be there with its type and range (states and actions
     in the taught world when its sizes are given), and the feedback fields must agree with the
     kind: an instruction has an action and no value, an evaluation a finite value (and, from a
-    person, the rating it came from: value = rating * ``rating_scale``), a skip neither.
+    person or a scripted person, the rating it came from: value = rating * ``rating_scale``), a skip
+    neither. A step of a ``version`` 1 file has no ``saw_*`` fields (:data:`V1_STEP_DEFAULTS`).
     """
     if not isinstance(r, dict):
         raise ValueError(f"session file: step {i} must be an object, got {type(r).__name__}")
+    if version == 1:
+        for key in V1_STEP_DEFAULTS:
+            if key in r:
+                raise ValueError(f"session file: step {i} has '{key}', a field of version 2 files, in a version 1 file")
+        r = {**r, **V1_STEP_DEFAULTS}
     for key in STEP_KEYS:
         if key not in r:
             raise ValueError(f"session file: step {i} lacks '{key}'")
@@ -281,9 +318,9 @@ def step_from_dict(
         raise ValueError(f"session file: {kind} at step {i} has no value")
     if not spec.has_value and not math.isnan(value):
         raise ValueError(f"session file: step {i} ({kind}) must have 'value' null, got {short(r['value'])}")
-    person_rates = spec.rated and source == "person"
+    person_rates = spec.rated and source in RATING_SOURCES
     if person_rates and rating is None:
-        raise ValueError(f"session file: {kind} by the person at step {i} has no rating")
+        raise ValueError(f"session file: {kind} by the {source} at step {i} has no rating")
     if not person_rates and rating is not None:
         raise ValueError(f"session file: step {i} ({kind} by the {source}) must have 'rating' null, got {rating}")
     if person_rates and rating_scale is not None and value != float(rating) * float(rating_scale):
@@ -316,6 +353,8 @@ def step_from_dict(
         ground_violations=metric("ground_violations"),
         next_state=file_int(r["next_state"], at, "next_state", 0, top_s),
         episode_done=file_bool(r["episode_done"], at, "episode_done"),
+        saw_proposal=file_bool(r["saw_proposal"], at, "saw_proposal"),
+        saw_move=file_bool(r["saw_move"], at, "saw_move"),
     )
 
 
@@ -351,6 +390,8 @@ def compare_step(recorded: SessionStep, replayed: SessionStep, tolerance: float 
         ("source", replayed.source, recorded.source),
         ("next_state", replayed.next_state, recorded.next_state),
         ("episode_done", replayed.episode_done, recorded.episode_done),
+        ("saw_proposal", replayed.saw_proposal, recorded.saw_proposal),
+        ("saw_move", replayed.saw_move, recorded.saw_move),
     )
     for key, mine, theirs in exact:
         if mine != theirs:
@@ -402,6 +443,7 @@ def settings_from_dict(d: dict, limits: Limits = DEFAULT_LIMITS) -> dict:
         seed=file_int(d["seed"], "", "seed", 0, MAX_SEED),
         rating_scale=_rating_scale(d.get("rating_scale", 1.0)),
         max_steps=file_int(d.get("max_steps", 100), "", "max_steps", 1),
+        protocol=file_str(d.get("protocol", "free"), "", "protocol", PROTOCOLS),
     )
 
 
@@ -524,10 +566,13 @@ def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
         raise ValueError(f"not a normlab session: expected a JSON object, got {type(d).__name__}")
     if d.get("format") != FORMAT:
         raise ValueError(f"not a normlab session: format is {short(d.get('format'))}, expected {FORMAT!r}")
-    if not (is_number(d.get("version")) and d.get("version") == VERSION):
+    if not (is_number(d.get("version")) and d.get("version") in READ_VERSIONS and float(d["version"]).is_integer()):
         raise ValueError(
-            f"unsupported session version {short(d.get('version'))}: this normlab reads version {VERSION} only"
+            f"unsupported session version {short(d.get('version'))}: this normlab reads versions "
+            f"{', '.join(map(str, READ_VERSIONS))}"
         )
+    if d["version"] == 1 and "protocol" in d:
+        raise ValueError("session file: 'protocol' is a field of version 2 files, not of version 1")
     for key in ("world", "config", "seed", "steps"):
         if key not in d:
             raise ValueError(f"session file lacks the field {key!r}")

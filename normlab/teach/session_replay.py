@@ -37,7 +37,7 @@ from .session_format import (
 )
 from .session_limits import DEFAULT_LIMITS, Limits, replay_work
 
-__all__ = ["SessionReplay", "serialised", "check_same_world"]
+__all__ = ["SessionReplay", "serialised", "check_same_world", "check_seen"]
 
 
 def serialised(method):
@@ -84,7 +84,7 @@ class SessionReplay:
             if fb is not None:
                 self.world.check_state(fb.state)
                 self.world.check_action(fb.action)
-            mine = self._step(fb, rec.rating, rec.source)
+            mine = self._step(fb, rec.rating, rec.source, saw=(rec.saw_proposal, rec.saw_move))
             if check is not None:
                 check(rec, mine)
 
@@ -104,6 +104,7 @@ class SessionReplay:
             "seed": self.seed,
             "rating_scale": self.rating_scale,
             "max_steps": self.max_steps,
+            "protocol": self.protocol,
             "n_steps": self.n_steps,
             "steps": [step_to_dict(r) for r in self._steps],
         }
@@ -172,7 +173,7 @@ class SessionReplay:
             session = cls(**settings)
         except (TypeError, ValueError) as e:
             raise ValueError(f"session file has bad settings: {e}") from None
-        steps = session._recorded_steps(d["steps"], limits)
+        steps = session._recorded_steps(d["steps"], limits, int(d["version"]))
         check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
         try:
             session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE)
@@ -182,13 +183,15 @@ class SessionReplay:
             raise ValueError(f"session file does not replay: {e}") from None
         return session
 
-    def _recorded_steps(self, records: list, limits: Limits) -> list:
+    def _recorded_steps(self, records: list, limits: Limits, version: int = VERSION) -> list:
         """The steps of a file's ``records`` (checked against this session's world), if their replay's work is within ``limits``."""
         w = self.world
         steps = [
-            step_from_dict(r, i, w.n_features, w.n_states, w.n_actions, self.rating_scale)
+            step_from_dict(r, i, w.n_features, w.n_states, w.n_actions, self.rating_scale, version)
             for i, r in enumerate(records, start=1)
         ]
+        for r in steps:
+            check_seen(r, self.protocol)
         ground = None if self.abstraction is None else (self.ground.n_states, self.ground.n_actions)
         work = replay_work([r.kind for r in steps], self.config, (w.n_states, w.n_actions), ground)
         limits.check("max_work", work, "the work of its replay (cell sweeps)")
@@ -229,6 +232,22 @@ class SessionReplay:
         else:
             other = type(self).from_json(source, world=self, limits=limits)
         self._adopt(other)
+
+
+def check_seen(r, protocol: str) -> None:
+    """ValueError unless what step ``r`` says its giver saw is possible under ``protocol``.
+
+    An evaluation rates a proposal that was shown, an automated teacher sees every proposal, and
+    under the study protocol a person (or a scripted person) instructs without having seen it.
+    """
+    if r.source == "teacher" and not r.saw_proposal:
+        raise ValueError(f"session file: step {r.step} is the automated teacher's, which sees the proposal")
+    if r.kind == "evaluation" and not r.saw_proposal:
+        raise ValueError(f"session file: step {r.step} evaluates a proposal its giver did not see ('saw_proposal' false)")
+    if protocol == "study" and r.kind == "instruction" and r.source != "teacher" and r.saw_proposal:
+        raise ValueError(
+            f"session file: step {r.step} instructs after seeing the proposal, which the study protocol does not allow"
+        )
 
 
 def check_same_world(theirs: World, world) -> None:
