@@ -38,6 +38,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "book" / "data" / "class_study"
 #: A small world with many start cells: proposals in new places, so setbacks, are common (and it is fast).
 CORRIDOR = nl.GridWorld("00104\n03300\n00000", name="corridor")
+#: The scripted people's steps are theirs ("scripted"); ScriptedPerson's too, and a person's.
+SCRIPTED = StudyConfig(people=("person", "scripted"))
 EFFECTS = {"last_appropriate": "last_appropriate", "score": "score", "setback": "setback"}
 
 
@@ -69,7 +71,7 @@ def no_rule():
 def test_evidence_by_hand():
     world = nl.paper_world("3x3")  # in the centre (state 4) UP and RIGHT tie for the least cost; DOWN does not
     steps = [
-        SimpleNamespace(state=4, proposal=SimpleNamespace(action=a), source=src)
+        SimpleNamespace(state=4, proposal=SimpleNamespace(action=a), source=src, saw_proposal=True, saw_move=True)
         for a, src in [(0, "person"), (1, "person"), (1, "teacher"), (2, "person"), (0, "person")]
     ]
     ev = evidence(world, steps, score_rate=0.5, threshold=0.5)
@@ -81,13 +83,13 @@ def test_evidence_by_hand():
 
 def test_rows_pair_a_person_step_with_the_next_person_feedback():
     s = TeachingSession("3x3", seed=1)
-    s.instruct(s.world.check_action(0))
+    s.propose(), s.instruct(s.world.check_action(0))  # the free protocol: every proposal on screen
     s.propose(), s.evaluate(1)
-    s.skip()
+    s.propose(), s.skip()
     s.propose(), s.evaluate(-1)
     s.run_teacher(2, p_instruct=0.5)
     s.propose(), s.evaluate(2)
-    s.instruct(0)
+    s.propose(), s.instruct(0)
     rows = analyse([s], figure2=None).steps
     assert [r["source"] for r in rows] == ["person"] * 4 + ["teacher"] * 2 + ["person"] * 2
     # step 1 -> 2 (evaluation); 2 -> a skip: no outcome; the skip -> 4 (its proposal was seen); 4 -> a teacher step;
@@ -127,7 +129,7 @@ def test_figure2_reference_reads_the_curves_at_the_sessions_steps(tmp_path):
 def test_sessions_are_placed_against_the_matched_mixture():
     s = TeachingSession("3x3", seed=0)
     ScriptedPerson(warmup=3).teach(s, 30)
-    result = analyse([s])
+    result = analyse([s], SCRIPTED)
     row = result.session_table[0]
     share = row["instructions"] / (row["instructions"] + row["evaluations"])
     assert row["condition"] == "3x3" and row["settings_match"] == 1
@@ -140,7 +142,7 @@ def test_sessions_are_placed_against_the_matched_mixture():
 
 # -- the analysis recovers what the scripted people do ----------------------------------------------------
 def test_known_rule_is_recovered(study_like):
-    result = analyse(study_like, figure2=None)
+    result = analyse(study_like, SCRIPTED, figure2=None)
     assert result.share == {"share": 1.0, "used_both": 12, "only_instruction": 0, "only_evaluation": 0, "sessions": 12}
     for model, term in EFFECTS.items():
         c = coef(result, model, term)
@@ -151,14 +153,14 @@ def test_known_rule_is_recovered(study_like):
 
 
 def test_no_rule_gives_no_significant_effect(no_rule):
-    result = analyse(no_rule, figure2=None)
+    result = analyse(no_rule, SCRIPTED, figure2=None)
     for model, term in EFFECTS.items():
         c = coef(result, model, term)
         assert c["p"] > 0.05, (model, c)
 
 
 def test_gee_agrees_in_sign(study_like, no_rule):
-    gee = analyse(study_like, StudyConfig(method="gee"), figure2=None)
+    gee = analyse(study_like, StudyConfig(method="gee", people=SCRIPTED.people), figure2=None)
     for model, term in EFFECTS.items():
         assert coef(gee, model, term)["coef"] > 0 and coef(gee, model, term)["p"] < 0.01
         assert gee.regressions[model]["cov_type"] == "robust" and "working_correlation" in gee.regressions[model]
@@ -170,17 +172,17 @@ def test_share_is_exact_and_single_strategy_sessions_stay_out_of_the_regressions
     auto = TeachingSession("3x3", seed=0)
     auto.run_teacher(10)
     sessions = study_like[:3] + [only_i, only_e, auto]
-    result = analyse(sessions, figure2=None)
+    result = analyse(sessions, SCRIPTED, figure2=None)
     assert result.share == {"share": 0.6, "used_both": 3, "only_instruction": 1, "only_evaluation": 1, "sessions": 5}
     assert result.regressions["score"]["n"] == sum(r["in_regressions"] for r in result.steps) == 3 * 49
     assert any("without person feedback" in n for n in result.notes)
     assert any("one strategy only" in n for n in result.notes)
-    wider = analyse(sessions, StudyConfig(include_single=True), figure2=None)
+    wider = analyse(sessions, StudyConfig(include_single=True, people=SCRIPTED.people), figure2=None)
     assert wider.regressions["score"]["n"] == 3 * 49 + 2 * 19
 
 
 def test_few_sessions_fall_back_to_model_based_errors_and_say_so(study_like):
-    result = analyse(study_like[:3], figure2=None)
+    result = analyse(study_like[:3], SCRIPTED, figure2=None)
     reg = result.regressions["last_appropriate"]
     assert reg["cov_type"] == "nonrobust" and reg["p_reference"] == "normal" and "only 3 session(s)" in reg["note"]
     assert any(n.startswith("last_appropriate: model-based") for n in result.notes)
@@ -276,7 +278,7 @@ def test_cli_writes_json_csv_and_figures(tmp_path, study_like, capsys):
     pytest.importorskip("matplotlib")
     folder = _bad_folder(tmp_path, study_like)
     out = tmp_path / "out"
-    assert main(["study", str(folder), "--out", str(out), "--figure2", "none"]) == 0
+    assert main(["study", "--people", "person,scripted", str(folder), "--out", str(out), "--figure2", "none"]) == 0
     cap = capsys.readouterr()
     summary = json.loads(cap.out)
     assert summary["sessions"] == 2 and summary["skipped"] == 10 and summary["share_both"] == 1.0
@@ -292,7 +294,7 @@ def test_cli_writes_json_csv_and_figures(tmp_path, study_like, capsys):
     assert {"coef", "se", "z", "p"} <= set(reg["terms"][1]) and reg["cov_type"] == "nonrobust" and reg["clusters"] == 2
     lines = (out / "study.csv").read_text().splitlines()
     assert len(lines) == 1 + study_like[0].n_steps + study_like[1].n_steps
-    assert lines[0].startswith("session,group,step,episode,source,kind")
+    assert lines[0].startswith("session,group,step,episode,source,person,kind")
     assert len((out / "sessions.csv").read_text().splitlines()) == 3
 
 
@@ -306,7 +308,7 @@ def test_cli_draws_the_tradeoff_and_skips_its_own_output(tmp_path, capsys):
         s.save(folder / f"s{i}.json")
     out = folder / "analysis"  # inside the folder: never read back as sessions
     for _ in range(2):
-        assert main(["study", str(folder), "--out", str(out)]) == 0
+        assert main(["study", "--people", "person,scripted", str(folder), "--out", str(out)]) == 0
     assert json.loads(capsys.readouterr().out.splitlines()[-1])["skipped"] == 0
     assert (out / "tradeoff.png").is_file()
 
@@ -339,7 +341,7 @@ def test_tables_and_plots(study_like):
     matplotlib.use("Agg")
     from normlab.study.plots import plot_p_evaluate, plot_tradeoff
 
-    result = analyse(study_like[:4], figure2=None)
+    result = analyse(study_like[:4], SCRIPTED, figure2=None)
     reg = result.table("regressions")
     assert list(reg.columns[:3]) == ["model", "outcome", "term"]
     assert len(reg) == sum(max(1, len(r["terms"])) for r in result.regressions.values())
@@ -356,7 +358,7 @@ def test_scripted_people_are_deterministic_and_check_their_input():
     assert a == teach(StudyLikePerson(), 15, 0, 5, world="3x3").to_json()
     assert teach(StudyLikePerson(), 15, 0, 6, world="3x3").n_steps == 15
     first = teach(StudyLikePerson(warmup=3), 3, 0, 5, world="3x3")
-    assert [r.kind for r in first.history] == ["instruction"] * 3 and all(r.source == "person" for r in first.history)
+    assert [r.kind for r in first.history] == ["instruction"] * 3 and all(r.source == "scripted" for r in first.history)
     with pytest.raises(ValueError, match="p_instruct"):
         NoRulePerson(1.5)
     with pytest.raises(ValueError, match="setback_threshold"):
@@ -396,13 +398,13 @@ def test_the_shipped_class_is_what_the_tool_writes():
     browser = (SHIPPED / tool.BROWSER).with_suffix(".json")
     assert json.loads(browser.read_text())["producer"].startswith("normlab-js")
     assert TeachingSession.load(browser).n_steps > 40  # within the cross-language tolerance
-    assert run_study(SHIPPED / "single", figure2=None).share["share"] == 0.0
+    assert run_study(SHIPPED / "single", SCRIPTED, figure2=None).share["share"] == 0.0
 
 
 def test_write_study_refuses_a_file(tmp_path, study_like):
     (tmp_path / "f").write_text("")
     with pytest.raises(ValueError, match="is a file"):
-        write_study(analyse(study_like[:1], figure2=None), tmp_path / "f")
+        write_study(analyse(study_like[:1], SCRIPTED, figure2=None), tmp_path / "f")
 
 
 def test_an_output_folder_under_a_file_is_refused_before_the_study_runs(tmp_path, study_like, capsys):
@@ -442,7 +444,7 @@ def small_class(tmp_path_factory):
 
 
 def _study(capsys, folder, out, *extra):
-    code = main(["study", str(folder), "--out", str(out), "--figure2", "none", *extra])
+    code = main(["study", "--people", "person,scripted", str(folder), "--out", str(out), "--figure2", "none", *extra])
     cap = capsys.readouterr()
     return code, cap.err
 
@@ -529,7 +531,7 @@ def test_group_names_that_look_like_maths_are_drawn_as_plain_text(tmp_path, caps
     rows = [f"3x3,{p},{t},{0.2 * t},{0.1}" for p in ("1", "0.5", "0") for t in range(3)]
     (fig2 / "mean_curves.csv").write_text("world,teacher,step,goal_success,violations\n" + "\n".join(rows) + "\n")
     out = tmp_path / "out"
-    code = main(["study", str(folder), "--out", str(out), "--figure2", str(fig2)])
+    code = main(["study", "--people", "person,scripted", str(folder), "--out", str(out), "--figure2", str(fig2)])
     err = capsys.readouterr().err
     assert code == 0, err
     assert sorted(os.listdir(out)) == ["p_evaluate.png", "sessions.csv", "study.csv", "study.json", "tradeoff.png"]
@@ -537,7 +539,7 @@ def test_group_names_that_look_like_maths_are_drawn_as_plain_text(tmp_path, caps
 
     from normlab.study.plots import plot_p_evaluate, plot_tradeoff
 
-    result = run_study(folder, figure2=fig2)
+    result = run_study(folder, SCRIPTED, figure2=fig2)
     for plot in (plot_p_evaluate, lambda r, ax: plot_tradeoff(r, "3x3", ax=ax)):
         fig = Figure()
         ax = plot(result, ax=fig.add_subplot())

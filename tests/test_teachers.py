@@ -322,7 +322,9 @@ def test_the_learner_sensitive_teacher_keeps_the_evidence_modules_score():
     for _ in range(40):
         s, a = int(rng.integers(world.n_states)), int(rng.integers(world.n_actions))
         teacher.feedback(nl.LearnerView(world, s, a, policy), rng)
-        steps.append(SimpleNamespace(state=s, proposal=SimpleNamespace(action=a), source="person"))
+        steps.append(
+            SimpleNamespace(state=s, proposal=SimpleNamespace(action=a), source="person", saw_proposal=True, saw_move=True)
+        )
         scores.append(teacher.score)
     study = evidence(world, steps, score_rate=0.25)
     assert len(set(np.round(scores, 6))) > 5  # the score moved: proposals of both kinds

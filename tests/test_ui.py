@@ -268,3 +268,46 @@ def test_after_an_interrupted_teacher_run_the_view_shows_the_session(panel, monk
     assert panel.session.n_steps == 2  # the two finished steps are kept, whole
     assert step_shown(panel) == 2
     assert "interrupted: the session keeps its 2 whole steps" in panel.status.value
+
+
+# -- the study protocol ------------------------------------------------------------------------------
+def test_the_study_protocol_panel_asks_first_and_hides_the_proposal_until_evaluate():
+    p = TeachingPanel(TeachingSession("6x6", config=FAST, protocol="study"))
+    s = p.session
+    assert s.proposal is None and "proposal is hidden" in p.proposal_label.value
+    assert "proposes" not in p.proposal_label.value and "&pi;" not in p.proposal_label.value
+    assert all(b.disabled for b in p.instruct_buttons.values()) and all(b.disabled for b in p.evaluate_buttons.values())
+    # acting before choosing is refused, and changes nothing
+    p.instruct_buttons[nl.Action.UP].click()
+    assert is_error(p) and s.n_steps == 0
+    # Instruct: the actions, still without the proposal
+    p.choose_instruct.click()
+    assert s.proposal is None and not p.instruct_buttons[nl.Action.UP].disabled
+    p.choose_evaluate.click()  # changing one's mind after choosing is refused
+    assert is_error(p) and s.proposal is None
+    p.instruct_buttons[nl.Action.UP].click()
+    first = s.history[-1]
+    assert (first.kind, first.saw_proposal, first.source) == ("instruction", False, "person")
+    # Evaluate: the proposal is shown, then rated
+    p.choose_evaluate.click()
+    assert s.proposal is not None and "proposes" in p.proposal_label.value
+    assert p.choose_instruct.disabled and not p.evaluate_buttons[2].disabled
+    p.evaluate_buttons[2].click()
+    second = s.history[-1]
+    assert (second.kind, second.saw_proposal, second.rating) == ("evaluation", True, 2)
+    assert "choose: instruct or evaluate?" in p.proposal_label.value  # the next step starts with a choice
+    assert TeachingSession.from_json(s.to_json()).protocol == "study"
+
+
+def test_the_counters_are_the_readers_own_steps(panel):
+    panel.instruct_buttons[nl.Action.UP].click()
+    panel.teacher_steps.value = 3
+    panel.teacher_button.click()
+    assert "your instructions 1" in panel.counters.value and "not yours: 3 by the teacher" in panel.counters.value
+
+
+def test_a_new_session_takes_the_chosen_protocol(panel):
+    panel.protocol_choice.value = "study"
+    panel.new_button.click()
+    assert panel.session.protocol == "study" and "study protocol" in panel.status.value
+    assert panel.choice_row.layout.display is None

@@ -124,5 +124,17 @@ def _study_parser(sub):
     st.add_argument("--score-rate", type=float, default=d.score_rate, help="r of the accumulated score (0.25)")
     st.add_argument("--setback-threshold", type=float, default=d.setback_threshold, help="score of a setback (0.5)")
     st.add_argument("--include-single", action="store_true", help="keep one-strategy sessions in the regressions")
+    st.add_argument(
+        "--people",
+        default=",".join(d.people),
+        help="whose steps are the person's, by source: person (default), scripted, teacher; comma-separated "
+        "(--people scripted studies a synthetic class of scripted people, as the book's)",
+    )
+    st.add_argument(
+        "--evidence-from",
+        choices=("shown", "shown_or_moved"),
+        default=d.evidence_from,
+        help="which proposals are evidence: shown before the choice (default, the paper's), or also a move seen after",
+    )
     st.add_argument("--no-figures", action="store_true", help="skip p_evaluate.png and tradeoff.png")
     return st

@@ -37,6 +37,8 @@ def study(args) -> int:
             setback_threshold=args.setback_threshold,
             method=args.method,
             include_single=args.include_single,
+            people=tuple(p.strip() for p in args.people.split(",") if p.strip()),
+            evidence_from=args.evidence_from,
         )
         sessions, skipped = collect_sessions(folder, exclude=out)
         for s in skipped:

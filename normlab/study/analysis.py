@@ -68,6 +68,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..core.evidence import Evidence, evidence, person_evidence
+from ..teach.session_format import SOURCES
 from .config import StudyConfig
 from .models import MODELS, fit_logit, fit_models
 from .reference import DEFAULT_FIGURE2, MIXTURES, Figure2Reference, figure2_condition
@@ -134,7 +135,7 @@ class StudyResult:
                 "sessions": len(self.sessions),
                 "skipped": len(self.skipped),
                 "steps": len(self.steps),
-                "person_steps": sum(r["source"] == "person" for r in self.steps),
+                "person_steps": sum(r["person"] for r in self.steps),
                 "regression_rows": sum(r["in_regressions"] for r in self.steps),
             },
             "share_both": self.share,
@@ -186,7 +187,7 @@ def analyse(sessions, config: StudyConfig | None = None, figure2=DEFAULT_FIGURE2
     ref = _figure2_reference(figure2, notes)
     rows, table, refs = [], [], {}
     for item in items:
-        entry, r = session_entry(item, ref)
+        entry, r = session_entry(item, ref, cfg)
         table.append(entry)
         if r:
             refs[item.id] = r
@@ -252,6 +253,22 @@ def _share(with_person: list[dict]) -> dict:
 def _sample_notes(table: list[dict], with_person: list[dict], refs: dict, cfg: StudyConfig) -> list[str]:
     """What the reader must know about the sessions: some left out, no or an inexact Figure 2 reference."""
     notes = []
+    who = " or ".join(repr(p) for p in cfg.people)
+    other = [e for e in table if e["other_steps"]]
+    if other:
+        listed = ", ".join(
+            f"{e['session']} ("
+            + ", ".join(f"{e['by_' + src]} by the {src}" for src in SOURCES if src not in cfg.people and e["by_" + src])
+            + f" of {e['steps']})"
+            for e in other[:8]
+        )
+        more = f" and {len(other) - 8} more" if len(other) > 8 else ""
+        notes.append(
+            f"{len(other)} session(s) hold steps that are not the person's (source {who}): {listed}{more}; "
+            "those steps count for the session's performance, not as the person's choices or evidence"
+        )
+    if set(cfg.people) != {"person"}:
+        notes.append(f"the person's steps are those with source {who} (people = {list(cfg.people)}), on purpose")
     if len(with_person) < len(table):
         notes.append(f"{len(table) - len(with_person)} session(s) without person feedback: left out of the share")
     single = [e["session"] for e in with_person if not e["used_both"]]

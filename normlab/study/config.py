@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.evidence import SCORE_RATE, SETBACK_THRESHOLD, check_evidence_settings
+from ..core.evidence import PEOPLE, SCORE_RATE, SETBACK_THRESHOLD, check_evidence_settings, check_people
 
 __all__ = ["StudyConfig"]
 
@@ -31,9 +31,17 @@ class StudyConfig:
     """Keep sessions that used only one strategy in the regressions (default: only in the share)."""
     bin_size: int = 5
     """Steps per bin of the P(evaluate) curve over the course of a session."""
+    people: tuple[str, ...] = PEOPLE
+    """Whose steps are the person's (``source`` of a step): ``("person",)`` for a class's own
+    sessions; ``("scripted",)`` to study a synthetic class of scripted stand-ins, on purpose."""
+    evidence_from: str = "shown"
+    """Which of the person's proposals are evidence: ``"shown"`` before the choice (the study
+    protocol's evaluation trials, the paper's), or ``"shown_or_moved"`` (also a move seen after)."""
 
     def __post_init__(self) -> None:
         check_evidence_settings(self.score_rate, self.setback_threshold)
+        people, _ = check_people(self.people, self.evidence_from)
+        object.__setattr__(self, "people", people)
         for name in ("min_clusters", "min_event_sessions", "bin_size"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:

@@ -39,7 +39,7 @@ MODELS: dict[str, tuple[str, tuple[str, ...], str]] = {
 }
 
 #: predictor of :data:`MODELS` -> the column of a step row (:func:`normlab.study.rows.step_rows`) it reads.
-_COLUMNS = {"last_appropriate": "appropriate", "score": "score", "setback": "setback"}
+_COLUMNS = {"last_appropriate": "last_appropriate", "score": "score", "setback": "setback"}
 
 
 def fit_models(rows: list[dict], cfg: StudyConfig) -> dict[str, dict]:

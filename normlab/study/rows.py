@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core.evidence import evidence
 from ..core.feedback import EVALUATION, INSTRUCTION
+from ..teach.session_format import SOURCES
 from .config import StudyConfig
 from .reference import MIXTURES, Figure2Reference, figure2_condition
 from .sessions import StudySession
@@ -30,15 +31,21 @@ _MATCH_COLUMNS = (
 
 
 def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dict]:
-    """One row per step of the session: its evidence, the next step's kind, and which analyses use it."""
+    """One row per step of the session: its evidence, the next step's kind, and which analyses use it.
+
+    Only the person's steps (``cfg.people``) are outcomes; a row enters the regressions if the
+    person has seen a proposal by then (``last_appropriate`` is defined).
+    """
     s = item.session
     steps = s.history
-    ev = evidence(s.world, steps, cfg.score_rate, cfg.setback_threshold)
+    ev = evidence(s.world, steps, cfg.score_rate, cfg.setback_threshold, cfg.people, cfg.evidence_from)
     rows = []
     for t, rec in enumerate(steps):
         nxt = steps[t + 1] if t + 1 < len(steps) else None
-        has_next = rec.source == "person" and nxt is not None and nxt.source == "person" and nxt.kind != "none"
-        feedback = rec.source == "person" and rec.kind != "none"
+        mine = bool(ev.person[t])
+        has_next = mine and nxt is not None and bool(ev.person[t + 1]) and nxt.kind != "none"
+        has_evidence = not math.isnan(ev.last_appropriate[t])
+        feedback = mine and rec.kind != "none"
         keep = used_both or cfg.include_single
         rows.append(
             {
@@ -47,18 +54,23 @@ def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dic
                 "step": rec.step,
                 "episode": rec.episode,
                 "source": rec.source,
+                "person": int(mine),
                 "kind": rec.kind,
                 "rating": "" if rec.rating is None else rec.rating,
                 "state": rec.state,
                 "proposed_action": rec.proposal.action,
+                "saw_proposal": int(rec.saw_proposal),
+                "saw_move": int(rec.saw_move),
+                "seen": int(ev.seen[t]),
                 "appropriate": int(ev.appropriate[t]),
+                "last_appropriate": "" if not has_evidence else int(ev.last_appropriate[t]),
                 "score_before": float(ev.score_before[t]),
                 "score": float(ev.score[t]),
                 "setback": int(ev.setback[t]),
                 "next_kind": nxt.kind if has_next else "",
                 "evaluate_next": int(nxt.kind == EVALUATION.name) if has_next else "",
                 "instruct_next": int(nxt.kind == INSTRUCTION.name) if has_next else "",
-                "in_regressions": int(has_next and keep),
+                "in_regressions": int(has_next and has_evidence and keep),
                 "evaluate": int(rec.kind == EVALUATION.name) if feedback else "",
                 "in_course": int(feedback and keep),
                 "goal_success": rec.goal_success,
@@ -68,14 +80,14 @@ def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dic
     return rows
 
 
-def session_entry(item: StudySession, ref: Figure2Reference | None) -> tuple[dict, dict | None]:
-    """The session's row (effort, performance, nearest mixture) and its Figure 2 curves at its steps, or None."""
+def session_entry(item: StudySession, ref: Figure2Reference | None, cfg: StudyConfig) -> tuple[dict, dict | None]:
+    """The session's row (effort, provenance, performance, nearest mixture) and its Figure 2 curves at its steps, or None."""
     s = item.session
     steps = s.history
     run = s.as_run()
     n_inst = sum(r.kind == INSTRUCTION.name for r in steps)
     n_eval = sum(r.kind == EVALUATION.name for r in steps)
-    person = [r for r in steps if r.source == "person"]
+    person = [r for r in steps if r.source in cfg.people]
     p_inst = sum(r.kind == INSTRUCTION.name for r in person)
     p_eval = sum(r.kind == EVALUATION.name for r in person)
     condition = figure2_condition(s)
@@ -89,9 +101,11 @@ def session_entry(item: StudySession, ref: Figure2Reference | None) -> tuple[dic
         "context": "{" + ",".join(map(str, s.ground.violating_features)) + "}",
         "taught_on": s.world.name,
         "condition": condition or "",
+        "protocol": s.protocol,
         "steps": s.n_steps,
         "person_steps": len(person),
-        "teacher_steps": s.n_steps - len(person),
+        "other_steps": s.n_steps - len(person),
+        **{f"by_{src}": sum(r.source == src for r in steps) for src in SOURCES},
         "instructions": n_inst,
         "evaluations": n_eval,
         "skips": s.n_skips,

@@ -327,18 +327,32 @@ def metrics_svg(
 
 
 def counters_html(
-    step: int, episode: int, instructions: int, evaluations: int, skips: int, weights, metrics: dict | None = None
+    step: int,
+    episode: int,
+    instructions: int,
+    evaluations: int,
+    skips: int,
+    weights,
+    metrics: dict | None = None,
+    others: dict | None = None,
 ) -> str:
-    """The panel's counter line: step, episode, feedback counts, current w (and metrics)."""
+    """The panel's counter line: step, episode, feedback counts, current w (and metrics).
+
+    ``others``: source -> number of steps that were not the reader's (e.g. ``{"teacher": 20}``);
+    then the feedback counts are the reader's own, and the line says so.
+    """
     w = np.asarray(weights, dtype=np.float64).ravel()
     ws = ", ".join(f"{x:+.3f}" for x in w)
+    mine = "your " if others else ""
     parts = [
         f'<span class="normlab-step">step {int(step)}</span>',
         f"episode {int(episode)}",
-        f"instructions {int(instructions)}",
-        f"evaluations {int(evaluations)}",
-        f"skips {int(skips)}",
+        f"{mine}instructions {int(instructions)}",
+        f"{mine}evaluations {int(evaluations)}",
+        f"{mine}skips {int(skips)}",
     ]
+    if others:
+        parts.append("not yours: " + ", ".join(f"{int(n)} by the {escape(str(k))}" for k, n in others.items()))
     html = " &middot; ".join(parts) + f'<br><span class="normlab-w">w = [{ws}]</span>'
     if metrics:
         m = " &middot; ".join(

@@ -37,8 +37,16 @@ _RATING_STYLES = {-2: "danger", -1: "warning", 0: "", 1: "info", 2: "success"}
 class TeachingPanel(StaticTwin, W.VBox):
     """A teaching panel over ``session`` (a new 6x6 session by default).
 
+    Under the session's *study* protocol (:data:`~normlab.teach.session_format.PROTOCOLS`) the
+    reader first chooses (``choose_instruct``, ``choose_evaluate``): "Evaluate" shows the robot's
+    proposal and enables the ratings; "Instruct" enables the actions while the proposal and the
+    policy stay hidden. Under the free protocol the proposal is always on screen. The counters
+    count the reader's own steps and name the others (the automated teacher's, a scripted
+    person's).
+
     Attributes (for tests and scripts): ``instruct_buttons`` (Action -> Button),
-    ``evaluate_buttons`` (rating -> Button), ``skip_button``, ``undo_button``,
+    ``evaluate_buttons`` (rating -> Button), ``choose_instruct``, ``choose_evaluate``,
+    ``protocol_choice``, ``skip_button``, ``undo_button``,
     ``reset_button``, ``teacher_choice`` (a mixture, or a registered teacher's name), ``teacher_p``,
     ``teacher_steps``, ``teacher_button``, ``save_button``, ``load_button``,
     ``new_button``, ``upload``, ``path``, ``grid``, ``ground_grid``, ``weights_plot``,
@@ -52,6 +60,7 @@ class TeachingPanel(StaticTwin, W.VBox):
         if not isinstance(session, TeachingSession):
             raise TypeError(f"session must be a TeachingSession, got {type(session).__name__}")
         self.session = session
+        self._choice: str | None = None  # the study protocol's choice for this step: None, "instruct", "evaluate"
         self.previous_session: TeachingSession | None = None
         self.last_update_ms = float("nan")
         setup = self._setup_row()
@@ -95,8 +104,15 @@ class TeachingPanel(StaticTwin, W.VBox):
             indent=False,
             layout=lay(width="auto", margin="0 8px 0 4px"),
         )
+        self.protocol_choice = W.Dropdown(
+            options=[("free (explore)", "free"), ("study (choose first)", "study")],
+            value=session.protocol,
+            description="protocol",
+            tooltip="study: choose instruct or evaluate before you see the robot's proposal, as in the paper's study",
+            layout=lay(width="240px"),
+        )
         self.new_button = W.Button(
-            description="New session", tooltip="start a session with this world and context", icon="file"
+            description="New session", tooltip="start a session with this world, context and protocol", icon="file"
         )
         return W.HBox(
             [
@@ -104,6 +120,7 @@ class TeachingPanel(StaticTwin, W.VBox):
                 W.Label("prohibited:"),
                 *self.context_toggles.values(),
                 self.rooms_choice,
+                self.protocol_choice,
                 self.new_button,
             ],
             layout=lay(flex_flow="row wrap"),
@@ -149,6 +166,19 @@ class TeachingPanel(StaticTwin, W.VBox):
             )
             for r in RATINGS
         }
+        self.choose_instruct = W.Button(
+            description="Instruct",
+            tooltip="study protocol: show the right action, without seeing the robot's proposal",
+            layout=lay(width="100px"),
+        )
+        self.choose_evaluate = W.Button(
+            description="Evaluate",
+            tooltip="study protocol: see the robot's proposal, then rate it",
+            layout=lay(width="100px"),
+        )
+        self.choice_row = W.HBox(
+            [W.Label("Choose:", layout=lay(width="70px")), self.choose_instruct, self.choose_evaluate]
+        )
         self.skip_button = W.Button(
             description="skip", tooltip="no feedback: the robot just acts", layout=lay(width="70px")
         )
@@ -189,7 +219,9 @@ class TeachingPanel(StaticTwin, W.VBox):
     def _wire(self) -> None:
         """Every control to one controller call through :meth:`_run`."""
         for a, b in self.instruct_buttons.items():
-            b.on_click(lambda _b, a=a: self._run(lambda: self.session.instruct(a), f"instructed {a.name.lower()}"))
+            b.on_click(lambda _b, a=a: self._run(lambda: self._instruct(a), f"instructed {a.name.lower()}"))
+        self.choose_instruct.on_click(lambda _b: self._run(self._choose_instruct, None))
+        self.choose_evaluate.on_click(lambda _b: self._run(self._choose_evaluate, None))
         for r, b in self.evaluate_buttons.items():
             b.on_click(lambda _b, r=r: self._run(lambda: self._evaluate(r), f"rated the proposal {r:+d}"))
         self.skip_button.on_click(lambda _b: self._run(self.session.skip, "skipped: the robot acted alone"))
@@ -207,6 +239,7 @@ class TeachingPanel(StaticTwin, W.VBox):
         return W.VBox(
             [
                 self.proposal_label,
+                self.choice_row,
                 W.HBox([W.Label("Instruct:", layout=lay(width="70px")), *self.instruct_buttons.values()]),
                 W.HBox(
                     [
@@ -239,7 +272,9 @@ class TeachingPanel(StaticTwin, W.VBox):
     def _describe(self) -> str:
         s = self.session
         on = f", taught on {s.world.name}" if s.abstraction is not None else ""
-        return f"{s.ground.name} world, prohibited features {list(s.ground.violating_features)}{on}"
+        return (
+            f"{s.ground.name} world, prohibited features {list(s.ground.violating_features)}{on}, {s.protocol} protocol"
+        )
 
     def _say(self, message: str, ok: bool) -> None:
         colour = "#2d6a2d" if ok else "#b00020"
@@ -248,6 +283,7 @@ class TeachingPanel(StaticTwin, W.VBox):
     def _run(self, action, message: str | None, redraw: bool = True) -> bool:
         """Call the controller; on failure say why (the session is unchanged). Never raises."""
         t0 = time.perf_counter()
+        steps = self.session.n_steps
         try:
             result = action()
         except KeyboardInterrupt:
@@ -263,6 +299,8 @@ class TeachingPanel(StaticTwin, W.VBox):
         except Exception as e:  # noqa: BLE001 - the panel must never show a traceback
             self._say(f"not done ({type(e).__name__}): {escape(str(e))}", ok=False)
             return False
+        if self.session.n_steps != steps or getattr(self, "_shown_session", None) is not self.session:
+            self._choice = None  # a step was taken (or undone), or another session: the next one starts with a choice
         try:
             if redraw:
                 self.refresh()
@@ -275,8 +313,36 @@ class TeachingPanel(StaticTwin, W.VBox):
             self._say(escape(text), ok=True)
         return True
 
+    def _study(self) -> bool:
+        return self.session.protocol == "study"
+
+    def _choose_instruct(self) -> str:
+        if not self._study():
+            raise ValueError("choosing first is the study protocol's: this session is free (start a new one)")
+        if self.session.proposal is not None:
+            raise ValueError("the proposal is already shown: rate it (you chose to evaluate)")
+        self._choice = "instruct"
+        return "you chose to instruct: show the robot the right action (its proposal stays hidden)"
+
+    def _choose_evaluate(self) -> str:
+        if not self._study():
+            raise ValueError("choosing first is the study protocol's: this session is free (start a new one)")
+        if self._choice == "instruct":
+            raise ValueError("you chose to instruct: give the action (the proposal stays hidden until then)")
+        self._choice = "evaluate"
+        p = self.session.propose()
+        return f"you chose to evaluate: the robot proposes {Action(p.action).name.lower()}; rate it -2..+2"
+
+    def _instruct(self, action) -> None:
+        if self._study() and self._choice != "instruct":
+            raise ValueError("study protocol: choose Instruct first (or Evaluate to see the proposal)")
+        self.session.instruct(action)
+
     def _evaluate(self, rating: int) -> None:
-        if self.session.proposal is None:  # the panel always shows a proposal; a script may not
+        if self._study():
+            if self._choice != "evaluate" or self.session.proposal is None:
+                raise ValueError("study protocol: choose Evaluate first, to see the proposal you rate")
+        elif self.session.proposal is None:  # the free panel always shows a proposal; a script may not
             self.session.propose()
         self.session.evaluate(rating)
 
@@ -310,6 +376,7 @@ class TeachingPanel(StaticTwin, W.VBox):
         for f, t in self.context_toggles.items():
             t.value = f in session.ground.violating_features
         self.rooms_choice.value = session.abstraction is not None
+        self.protocol_choice.value = session.protocol
         return f"loaded {session.n_steps} steps from {origin}: {self._describe()}"
 
     def _load_path(self) -> str:
@@ -340,23 +407,32 @@ class TeachingPanel(StaticTwin, W.VBox):
             seed=s.seed,
             rating_scale=s.rating_scale,
             max_steps=s.max_steps,
+            protocol=self.protocol_choice.value,
         )
         self.previous_session, self.session = self.session, new
         return f"new session: {self._describe()} (the old one is kept in panel.previous_session)"
 
     # -- the view -----------------------------------------------------------------------------------
     def refresh(self) -> None:
-        """Re-draw everything from the session."""
+        """Re-draw everything from the session (under the study protocol, the proposal only once chosen)."""
         s = self.session
-        prop = s.propose()
-        policy = s.policy if self.show_policy.value else None
+        self._shown_session = s
+        shown = not self._study() or s.proposal is not None
+        prop = s.propose() if shown else None
+        state = prop.state if shown else s.state
+        policy = s.policy if self.show_policy.value and shown else None
         title = (
             f"taught on the {s.world.shape[0]}x{s.world.shape[1]} rooms" if s.abstraction is not None else s.world.name
         )
-        self.grid.value = grid_svg(s.world, prop.state, prop.action, policy, title=title)
+        self.grid.value = grid_svg(s.world, state, prop.action if shown else None, policy, title=title)
         if s.abstraction is not None:
             self.ground_grid.value = grid_svg(
-                s.ground, None, None, s.ground_policy(), cell=30, title=f"result on {s.ground.name} (lifted w)"
+                s.ground,
+                None,
+                None,
+                s.ground_policy() if shown else None,
+                cell=30,
+                title=f"result on {s.ground.name} (lifted w)",
             )
             self.ground_grid.layout.display = None
         else:
@@ -367,19 +443,50 @@ class TeachingPanel(StaticTwin, W.VBox):
         ground = s.ground_curves() if s.abstraction is not None else (None, None)
         self.metrics_plot.value = metrics_svg(run.goal_success, run.violations, *ground)
         m = {k: v for k, v in s.metrics.items() if s.abstraction is not None or not k.startswith("ground")}
+        mine = [r for r in s.history if r.source == "person"]
+        others = {src: n for src in ("teacher", "scripted") if (n := sum(r.source == src for r in s.history))}
         self.counters.value = counters_html(
-            s.n_steps, prop.episode, s.n_instructions, s.n_evaluations, s.n_skips, s.weights, m
+            s.n_steps,
+            s.episode,
+            sum(r.kind == "instruction" for r in mine),
+            sum(r.kind == "evaluation" for r in mine),
+            sum(r.kind == "none" for r in mine),
+            s.weights,
+            m,
+            others=others,
         )
+        self._enable(shown)
+        where = f"state {state}"
+        if hasattr(s.world, "cell"):
+            r, c = s.world.cell(state)
+            where += f" (row {r}, col {c})"
+        step = s.n_steps + 1
+        if not shown:
+            verb = (
+                "instruct: show it the right action" if self._choice == "instruct" else "choose: instruct or evaluate?"
+            )
+            self.proposal_label.value = (
+                f'<span style="font-family:sans-serif">Step {step}: the robot is in {where}; its proposal is hidden '
+                f"(study protocol). <b>{verb}</b></span>"
+            )
+            return
         a = Action(prop.action)
         probs = " ".join(f"{ACTION_ARROWS[i]}{p:.2f}" for i, p in enumerate(prop.policy))
-        where = f"state {prop.state}"
-        if hasattr(s.world, "cell"):
-            r, c = s.world.cell(prop.state)
-            where += f" (row {r}, col {c})"
         self.proposal_label.value = (
             f'<span style="font-family:sans-serif">Step {prop.step}: the robot in {where} proposes '
             f"<b>{ACTION_ARROWS[a]} {a.name.lower()}</b> &nbsp; <small>&pi;: {probs}</small></span>"
         )
+
+    def _enable(self, shown: bool) -> None:
+        """Which buttons a step allows now: all (free), else by the study protocol's choice."""
+        study = self._study()
+        self.choice_row.layout.display = None if study else "none"
+        self.choose_instruct.disabled = not study or shown or self._choice is not None
+        self.choose_evaluate.disabled = not study or shown or self._choice is not None
+        for b in self.instruct_buttons.values():
+            b.disabled = study and self._choice != "instruct"
+        for b in self.evaluate_buttons.values():
+            b.disabled = study and not shown
 
 
 def teach(world="6x6", context=None, teach_on=None, seed: int = 0, **session_kwargs) -> TeachingPanel:

@@ -50,7 +50,7 @@ BROWSER = "study_like/person-05"
 
 
 def teach(person, world, teach_on, seed: int, rng: np.random.Generator) -> TeachingSession:
-    session = TeachingSession(world, teach_on=teach_on, seed=seed)
+    session = TeachingSession(world, teach_on=teach_on, seed=seed, protocol="study")
     person.teach(session, int(rng.integers(40, 61)), rng)
     return session
 
