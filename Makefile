@@ -108,6 +108,7 @@ browser: setup
 bench: setup
 	$(BIN)/python benchmarks/bench_updates.py
 	$(BIN)/python benchmarks/bench_click.py
+	$(BIN)/python benchmarks/bench_undo.py --out results/bench/undo.json
 	$(BIN)/python benchmarks/bench_static_click.py --out results/bench/static_click.json
 	$(BIN)/python benchmarks/bench_scaling.py
 	$(BIN)/python benchmarks/bench_figure2.py

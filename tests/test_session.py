@@ -7,6 +7,7 @@ import pytest
 import normlab as nl
 from normlab.teach.scripted import ScriptedPerson
 from normlab.teach.session import FORMAT, VERSION, Proposal, TeachingSession, replay
+from normlab.teach.session_format import step_to_dict
 
 FAST = nl.LearnerConfig(instruction_steps=10)
 
@@ -156,6 +157,37 @@ def test_undo_is_exact():
         ref_replay = replay({**ref.to_dict(), "steps": ref.to_dict()["steps"][:k], "n_steps": k})
         assert s.to_json() == ref_replay.to_json()
         assert s.learner.rng.bit_generator.state == ref_replay.learner.rng.bit_generator.state
+
+
+def _whole_state(s: TeachingSession) -> tuple:
+    """Everything a session holds that a later step could depend on."""
+    L = s.learner
+    return (
+        s.to_json(),
+        s.weights.tobytes(),
+        L.policy.tobytes(),
+        L.rng.bit_generator.state,
+        [(b.state, b.action) for b in L.buffer],
+        [(h.index, h.feedback, h.weights.tobytes()) for h in L.history],
+        s._es,
+        s.proposal is None,
+    )
+
+
+@pytest.mark.parametrize("world, teach_on", [("6x6", None), ("6x6", "rooms"), ("3x3", None)])
+def test_undo_by_snapshot_is_undo_by_replay_bit_for_bit(world, teach_on):
+    a = mixed(seed=4, n=9, world=world, teach_on=teach_on)
+    b = mixed(seed=4, n=9, world=world, teach_on=teach_on)
+    for _ in range(5):
+        assert step_to_dict(a.undo()) == step_to_dict(b._undo_by_replay())
+        assert _whole_state(a) == _whole_state(b)
+    # and both go on alike: the snapshot left nothing stale behind (caches, the episode, the generator)
+    a.instruct(nl.Action.DOWN), b.instruct(nl.Action.DOWN)
+    a.run_teacher(4), b.run_teacher(4)
+    assert _whole_state(a) == _whole_state(b)
+    while a.n_steps:
+        a.undo()
+    assert _whole_state(a) == _whole_state(a.fresh()) and a.weights.tolist() == [0.0] * 5
 
 
 def test_undo_then_continue_equals_never_given():

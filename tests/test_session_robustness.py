@@ -112,8 +112,8 @@ def test_run_teacher_keeps_the_finished_steps_and_a_stateful_teacher_stays_in_st
     assert s.to_json() == ref.to_json() and teacher.score == ref_teacher.score
 
 
-@pytest.mark.parametrize("op", ["undo", "reset", "restore"])
-def test_undo_reset_restore_are_all_or_nothing(monkeypatch, tmp_path, op):
+@pytest.mark.parametrize("op", ["reset", "restore"])
+def test_reset_restore_are_all_or_nothing(monkeypatch, tmp_path, op):
     s = small()
     other = small(n=9).save(tmp_path / "other.json")
     before = state_of(s)
@@ -131,6 +131,23 @@ def test_undo_reset_restore_are_all_or_nothing(monkeypatch, tmp_path, op):
         {"undo": s.undo, "reset": s.reset, "restore": lambda: s.restore(other)}[op]()
     monkeypatch.undo()
     assert state_of(s) == before
+
+
+def test_an_interrupt_inside_undo_leaves_the_session_as_before(monkeypatch):
+    """Undo plans once (before changing anything), then restores the snapshot with interrupts held back."""
+    s = small()
+    before = state_of(s)
+    calls = []
+
+    def interrupt(*a, **k):
+        calls.append(1)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("normlab.core.learning.Learner.policy_for", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        s.undo()
+    monkeypatch.undo()
+    assert calls and state_of(s) == before
 
 
 # -- files from elsewhere ---------------------------------------------------------------------------

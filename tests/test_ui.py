@@ -82,6 +82,14 @@ def test_skip_undo_reset_teacher(panel):
     old = panel.session
     panel.reset_button.click()
     assert step_shown(panel) == 0 and panel.previous_session is old and old.n_steps == 5
+    assert "undo brings them back" in panel.status.value
+    panel.undo_button.click()  # a reset is undoable
+    assert panel.session is old and step_shown(panel) == 5 and "undid the reset" in panel.status.value
+    panel.reset_button.click()
+    panel.skip_button.click()  # teaching after a reset makes it final: undo takes back the new step only
+    panel.undo_button.click()
+    panel.undo_button.click()
+    assert panel.session is not old and panel.session.n_steps == 0 and "nothing to undo" in panel.status.value
 
 
 def test_misuse_shows_message_and_keeps_session(panel, tmp_path):

@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LearnerConfig",
     "LearnerStep",
+    "LearnerSnapshot",
     "PendingUpdate",
     "Learner",
     "instruction_nll",
@@ -190,6 +191,24 @@ class PendingUpdate:
         return isinstance(self.feedback, Instruction)
 
 
+@dataclass(frozen=True)
+class LearnerSnapshot:
+    """What :meth:`Learner.restore` needs to put a learner back as it was, in O(F) memory.
+
+    Attributes:
+        weights: (F,) w then (a copy).
+        buffer_length: how many instructions its buffer held (the buffer only grows, so the
+            learner's later buffer starts with that one).
+        history_length: how many updates it had made.
+        rng_state: its generator's state then.
+    """
+
+    weights: np.ndarray
+    buffer_length: int
+    history_length: int
+    rng_state: dict
+
+
 class Learner:
     """The robot's reward learner: one object for both kinds of feedback.
 
@@ -239,6 +258,36 @@ class Learner:
         self._history: list[LearnerStep] = []
         self._plan_cache = None
         self._policy_cache = None
+
+    def snapshot(self) -> LearnerSnapshot:
+        """The learner's state now, for :meth:`restore` (constant time: w, a reference, a count, the rng state)."""
+        return LearnerSnapshot(self._w.copy(), len(self._buffer), len(self._history), self.rng.bit_generator.state)
+
+    def restore(self, snap: LearnerSnapshot, policy: np.ndarray | None = None) -> None:
+        """Back to ``snap`` (taken from this learner, at most as many updates ago as it has made).
+
+        ``policy`` (:meth:`policy_for` of the snapshot's weights), if given, is kept. All at once,
+        interrupts held back; its later history is dropped.
+        """
+        if not isinstance(snap, LearnerSnapshot):
+            raise ArgumentTypeError(f"snap must be a LearnerSnapshot, got {type(snap).__name__}")
+        if (
+            snap.history_length > len(self._history)
+            or snap.buffer_length > len(self._buffer)
+            or snap.weights.shape != self._w.shape
+        ):
+            raise ValueError(
+                f"this snapshot (after {snap.history_length} updates, {snap.buffer_length} instructions, weights "
+                f"{snap.weights.shape}) is not of this learner's past ({len(self._history)} updates, "
+                f"{len(self._buffer)} instructions, weights {self._w.shape})"
+            )
+        with deferred_interrupts():
+            self._w = snap.weights.copy()
+            self._buffer = self._buffer[: snap.buffer_length]
+            self._history = self._history[: snap.history_length]
+            self.rng.bit_generator.state = snap.rng_state
+            self._plan_cache = None
+            self._policy_cache = policy
 
     @property
     def weights(self) -> np.ndarray:

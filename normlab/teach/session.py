@@ -56,7 +56,7 @@ from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
 from ..core.feedback import Evaluation, Feedback, Instruction, check_rating, kind_of
-from ..core.learning import Learner, LearnerConfig
+from ..core.learning import Learner, LearnerConfig, LearnerSnapshot
 from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
@@ -213,6 +213,7 @@ class TeachingSession(SessionViews, SessionReplay):
             self._streams = streams
             self.learner = learner
             self._steps: list[SessionStep] = []
+            self._undo_log: list[tuple[LearnerSnapshot, EpisodeState]] = []  # the state before each step
             self._es: EpisodeState = es
             self._proposal: Proposal | None = None  # set when the proposal was shown (propose())
             self._initial = initial
@@ -262,7 +263,12 @@ class TeachingSession(SessionViews, SessionReplay):
         return self._proposal
 
     def _step(
-        self, feedback: Feedback | None, rating: int | None, source: str, also=None, saw: tuple[bool, bool] | None = None
+        self,
+        feedback: Feedback | None,
+        rating: int | None,
+        source: str,
+        also=None,
+        saw: tuple[bool, bool] | None = None,
     ) -> SessionStep:
         """Apply validated feedback on the current proposal, then let the robot act: all or nothing.
 
@@ -307,7 +313,9 @@ class TeachingSession(SessionViews, SessionReplay):
             saw_move=bool(saw_move),
         )
         after = episode.begin(self._rules, moved.after, self._streams)
+        before = (learner.snapshot(), self._es)
         with deferred_interrupts():
+            self._undo_log.append(before)
             if pending is not None:
                 learner.commit(pending, new_w, policy=policy)
             if also is not None:
@@ -404,9 +412,28 @@ class TeachingSession(SessionViews, SessionReplay):
 
     @serialised
     def undo(self) -> SessionStep:
-        """Take back the last step: replay all earlier steps into a fresh learner (exact). Returns the step undone."""
+        """Take back the last step exactly, in constant time (a snapshot, not a replay). Returns the step undone.
+
+        Every step keeps the learner's state before it (:meth:`Learner.snapshot`: w, the buffer,
+        the generator's state) and the episode's; undo puts them back and plans once. The result
+        is bit for bit the session that never had the step (the same as replaying every earlier
+        step into a fresh learner: ``tests/test_session.py``).
+        """
         if not self._steps:
             raise ValueError("nothing to undo: the session has no steps")
+        last = self._steps[-1]
+        snap, es = self._undo_log[-1]
+        policy = self.learner.policy_for(snap.weights)  # the one computation; it changes nothing
+        with deferred_interrupts():
+            self.learner.restore(snap, policy=policy)
+            self._es = es
+            self._proposal = None
+            self._steps = self._steps[:-1]
+            self._undo_log = self._undo_log[:-1]
+        return last
+
+    def _undo_by_replay(self) -> SessionStep:
+        """The old undo, kept as the reference of the tests: replay every earlier step into a fresh learner."""
         last = self._steps[-1]
         again = self.fresh()
         again._replay_steps(self._steps[:-1])

@@ -61,6 +61,7 @@ class TeachingPanel(StaticTwin, W.VBox):
             raise TypeError(f"session must be a TeachingSession, got {type(session).__name__}")
         self.session = session
         self._choice: str | None = None  # the study protocol's choice for this step: None, "instruct", "evaluate"
+        self._before_reset: TeachingSession | None = None  # what the last reset cleared, until a new step
         self.previous_session: TeachingSession | None = None
         self.last_update_ms = float("nan")
         setup = self._setup_row()
@@ -186,7 +187,9 @@ class TeachingPanel(StaticTwin, W.VBox):
             description="undo", icon="undo", tooltip="take back the last step", layout=lay(width="80px")
         )
         self.reset_button = W.Button(
-            description="reset", tooltip="start this session over (w = 0)", layout=lay(width="70px")
+            description="reset",
+            tooltip="start this session over (w = 0); undo brings it back",
+            layout=lay(width="70px"),
         )
         self.teacher_steps = W.BoundedIntText(value=20, min=1, max=5000, description="steps", layout=lay(width="140px"))
         self.teacher_p = W.FloatSlider(
@@ -299,6 +302,8 @@ class TeachingPanel(StaticTwin, W.VBox):
         except Exception as e:  # noqa: BLE001 - the panel must never show a traceback
             self._say(f"not done ({type(e).__name__}): {escape(str(e))}", ok=False)
             return False
+        if self.session.n_steps > steps:
+            self._before_reset = None  # teaching after a reset: the reset is final
         if self.session.n_steps != steps or getattr(self, "_shown_session", None) is not self.session:
             self._choice = None  # a step was taken (or undone), or another session: the next one starts with a choice
         try:
@@ -347,13 +352,20 @@ class TeachingPanel(StaticTwin, W.VBox):
         self.session.evaluate(rating)
 
     def _undo(self) -> str:
+        if self.session.n_steps == 0 and self._before_reset is not None:
+            old, self._before_reset = self._before_reset, None
+            self.previous_session, self.session = self.session, old
+            return f"undid the reset: the {old.n_steps} steps are back"
         step = self.session.undo()
         return f"undid step {step.step} ({step.kind})"
 
     def _reset(self) -> str:
         n = self.session.n_steps
+        if n == 0:
+            return "nothing to reset: the session has no steps"
+        self._before_reset = self.session
         self.previous_session, self.session = self.session, self.session.fresh()
-        return f"reset: {n} steps cleared (the old session is kept in panel.previous_session)"
+        return f"reset: {n} steps cleared; undo brings them back"
 
     def _teacher(self) -> str:
         n, p, name = int(self.teacher_steps.value), float(self.teacher_p.value), self.teacher_choice.value
