@@ -1,0 +1,229 @@
+"""normlab.study.mixed: the random-intercept logistic regression by ML, checked against brute-force integration."""
+
+import numpy as np
+import pytest
+from scipy import integrate, optimize, stats
+
+from normlab.study import mixed
+from normlab.study.mixed import fit_random_intercept, marginal_loglik, marginal_loglik_grad
+
+
+def simulate(rng, J, n, beta, sigma):
+    """J clusters of n rows: x ~ N(0, 1), y ~ Bernoulli(sigmoid(beta0 + beta1 x + b_j)), b_j ~ N(0, sigma^2)."""
+    g = np.repeat(np.arange(J), n)
+    x = rng.normal(size=J * n)
+    b = rng.normal(0, sigma, J)
+    eta = beta[0] + beta[1] * x + b[g]
+    y = (rng.random(J * n) < 1 / (1 + np.exp(-eta))).astype(float)
+    return y, x[:, None], g
+
+
+@pytest.fixture(scope="module")
+def small():
+    """6 clusters x 8 rows, seeded, with clusters that differ (sigma = 1; every cluster has both outcomes)."""
+    return simulate(np.random.default_rng(1), 6, 8, (-0.3, 0.9), 1.0)
+
+
+def brute_loglik(theta, y, X, g):
+    """The marginal log-likelihood by scipy.integrate.quad per cluster over b in [-12 sigma, 12 sigma]."""
+    beta, sigma = np.asarray(theta[:-1]), float(np.exp(theta[-1]))
+    eta = beta[0] + X @ beta[1:]
+    total = 0.0
+    for j in np.unique(g):
+        yj, ej = y[g == j], eta[g == j]
+
+        def f(b, yj=yj, ej=ej):
+            z = ej + b
+            return np.exp(np.sum(yj * z - np.logaddexp(0, z))) * stats.norm.pdf(b, 0, sigma)
+
+        val, _ = integrate.quad(f, -12 * sigma, 12 * sigma, points=[0.0], epsabs=0, epsrel=1e-13, limit=400)
+        total += np.log(val)
+    return total
+
+
+def grid_loglik(theta, y, X, g, points=4001):
+    """The same integral on a dense grid of b (Simpson's rule on [-12 sigma, 12 sigma]): fast enough to optimise."""
+    beta, sigma = np.asarray(theta[:-1]), float(np.exp(theta[-1]))
+    eta = beta[0] + X @ beta[1:]
+    b = np.linspace(-12 * sigma, 12 * sigma, points)
+    total = 0.0
+    for j in np.unique(g):
+        z = eta[g == j][:, None] + b[None, :]
+        logf = np.sum(y[g == j][:, None] * z - np.logaddexp(0, z), axis=0) + stats.norm.logpdf(b, 0, sigma)
+        top = logf.max()
+        total += top + np.log(integrate.simpson(np.exp(logf - top), x=b))
+    return total
+
+
+def sorted_design(y, X, g):
+    cl = mixed.clusters(g)
+    return y[cl.order], np.column_stack([np.ones(len(y)), X])[cl.order], cl
+
+
+def test_quadrature_matches_brute_force_integration(small):
+    y, X, g = small
+    ys, D, cl = sorted_design(y, X, g)
+    worst = grid_worst = 0.0
+    for theta in ([-0.3, 0.9, np.log(2.0)], [0.5, -1.0, np.log(0.05)], [0.0, 0.0, np.log(1.5)], [1.0, 2.0, 0.0]):
+        brute = brute_loglik(np.array(theta), y, X, g)
+        worst = max(worst, abs(marginal_loglik(np.array(theta), ys, D, cl) - brute))
+        grid_worst = max(grid_worst, abs(grid_loglik(np.array(theta), y, X, g) - brute))
+    assert worst < 1e-6, worst
+    assert grid_worst < 1e-9, grid_worst  # the grid (used to optimise below) is the same integral
+
+
+def test_gradient_is_the_derivative_of_the_likelihood(small):
+    ys, D, cl = sorted_design(*small)
+    theta = np.array([-0.2, 0.7, np.log(1.5)])
+    h = 1e-6
+    for q in (2, 20):  # exact, nodes' movement included: even a poor rule's value has this gradient
+        _, grad = marginal_loglik_grad(theta, ys, D, cl, q)
+        fd = [
+            (marginal_loglik(theta + e, ys, D, cl, q) - marginal_loglik(theta - e, ys, D, cl, q)) / (2 * h)
+            for e in np.eye(3) * h
+        ]
+        np.testing.assert_allclose(grad, fd, atol=1e-7)
+
+
+def test_the_maximum_is_the_brute_force_maximum(small):
+    y, X, g = small
+    fit = fit_random_intercept(y, X, g, ("x",))
+    assert fit["estimable"] and fit["converged"] and not fit["boundary"], fit["note"]
+    ours = np.r_[[t["coef"] for t in fit["terms"]], np.log(fit["sigma"])]
+    start = np.r_[np.zeros(2), 0.0]  # not our optimum: Nelder-Mead on the brute-force likelihood from scratch
+    brute = optimize.minimize(
+        lambda th: -grid_loglik(th, y, X, g),
+        start,
+        method="Nelder-Mead",
+        options={"xatol": 1e-8, "fatol": 1e-12, "maxiter": 4000, "maxfev": 8000},
+    )
+    assert brute.success, brute.message
+    np.testing.assert_allclose(ours, brute.x, atol=1e-4)
+    assert fit["loglik"] == pytest.approx(-brute.fun, abs=1e-6)
+    assert fit["loglik"] == pytest.approx(brute_loglik(brute.x, y, X, g), abs=1e-6)
+    # the standard errors: the inverse of a finite-difference Hessian of the brute-force likelihood
+    h = 1e-3
+    H = np.empty((3, 3))
+    for i, ei in enumerate(np.eye(3) * h):
+        for j, ej in enumerate(np.eye(3) * h):
+            H[i, j] = (
+                grid_loglik(brute.x + ei + ej, y, X, g)
+                - grid_loglik(brute.x + ei - ej, y, X, g)
+                - grid_loglik(brute.x - ei + ej, y, X, g)
+                + grid_loglik(brute.x - ei - ej, y, X, g)
+            ) / (4 * h * h)
+    se = np.sqrt(np.diag(np.linalg.inv(-H)))
+    np.testing.assert_allclose([t["se"] for t in fit["terms"]], se[:2], rtol=1e-3)
+    assert fit["sigma_se"] == pytest.approx(fit["sigma"] * se[2], rel=1e-3)
+
+
+def test_more_nodes_do_not_move_the_optimum(small):
+    y, X, g = small
+    fits = [fit_random_intercept(y, X, g, ("x",), n_nodes=q) for q in (15, 20, 30, 50)]
+    thetas = np.array([[t["coef"] for t in f["terms"]] + [f["sigma"]] for f in fits])
+    assert np.max(np.abs(thetas - thetas[-1])) < 1e-6, thetas
+    assert [f["n_nodes"] for f in fits] == [15, 20, 30, 50]
+
+
+def test_known_beta_and_sigma_are_recovered():
+    """150 sessions of 20 rows with beta = (-0.5, 1.0), sigma = 1: every estimate within 3 standard errors."""
+    beta, sigma = (-0.5, 1.0), 1.0
+    y, X, g = simulate(np.random.default_rng(18), 150, 20, beta, sigma)
+    fit = fit_random_intercept(y, X, g, ("x",))
+    assert fit["estimable"] and not fit["boundary"]
+    for t, true in zip(fit["terms"], beta):
+        assert abs(t["coef"] - true) < 3 * t["se"], (t, true)
+        assert t["z"] == pytest.approx(t["coef"] / t["se"]) and t["p"] == pytest.approx(2 * stats.norm.sf(abs(t["z"])))
+    assert abs(fit["sigma"] - sigma) < 3 * fit["sigma_se"], fit
+    assert fit["sigma_ci"][0] < fit["sigma"] < fit["sigma_ci"][1]
+    # the test of sigma = 0: the likelihood ratio against the ML logistic regression, half the chi2(1) tail
+    import statsmodels.api as sm
+
+    glm = sm.GLM(y, sm.add_constant(X), family=sm.families.Binomial()).fit()
+    lr = 2 * (fit["loglik"] - glm.llf)
+    assert fit["loglik_sigma0"] == pytest.approx(glm.llf, abs=1e-8)
+    assert fit["lr_sigma0"]["statistic"] == pytest.approx(lr, abs=1e-8) and lr > 10
+    assert fit["lr_sigma0"]["p"] == pytest.approx(0.5 * stats.chi2.sf(lr, 1))
+
+
+def test_without_between_session_spread_the_fit_is_the_logistic_regression():
+    import statsmodels.api as sm
+
+    y, X, g = simulate(np.random.default_rng(7), 40, 15, (0.2, 0.8), 0.0)
+    glm = sm.GLM(y, sm.add_constant(X), family=sm.families.Binomial()).fit()
+    fit = fit_random_intercept(y, X, g, ("x",))
+    assert fit["estimable"] and fit["boundary"] and fit["sigma"] == 0.0 and "boundary" in fit["note"]
+    np.testing.assert_allclose([t["coef"] for t in fit["terms"]], glm.params, atol=1e-7)
+    np.testing.assert_allclose([t["se"] for t in fit["terms"]], glm.bse, rtol=1e-6)
+    assert fit["lr_sigma0"] == {"statistic": 0.0, "p": 1.0, "reference": "0.5 chi2(0) + 0.5 chi2(1)"}
+    # and the likelihood is continuous there: a tiny sigma gives the logistic regression's likelihood
+    ys, D, cl = sorted_design(y, X, g)
+    assert marginal_loglik(np.r_[glm.params, np.log(1e-6)], ys, D, cl) == pytest.approx(glm.llf, abs=1e-9)
+    # a small spread: sigma small and positive, the coefficients near the logistic regression's
+    y, X, g = simulate(np.random.default_rng(6), 200, 15, (0.2, 0.8), 0.3)
+    glm = sm.GLM(y, sm.add_constant(X), family=sm.families.Binomial()).fit()
+    fit = fit_random_intercept(y, X, g, ("x",))
+    assert 0 < fit["sigma"] < 0.6 and not fit["boundary"]
+    # subject-specific slopes exceed population-averaged ones by about sqrt(1 + 0.346 sigma^2) (Zeger et al. 1988)
+    ratio = fit["terms"][1]["coef"] / glm.params[1]
+    assert ratio == pytest.approx(np.sqrt(1 + 0.346 * fit["sigma"] ** 2), abs=0.02)
+
+
+def test_the_boundary_is_where_the_score_for_sigma_squared_is_negative():
+    """At sigma = 0 the derivative of the log-likelihood in sigma^2 is 1/2 sum_j [(sum_i (y - p))^2 - sum_i p (1 - p)]
+    at the logistic regression's fit: negative, the maximum is at the boundary; positive, inside."""
+    import statsmodels.api as sm
+
+    seen = set()
+    for seed in range(5, 12):  # null data: about half the fits land on the boundary
+        y, X, g = simulate(np.random.default_rng(seed), 40, 15, (0.2, 0.8), 0.0)
+        p = sm.GLM(y, sm.add_constant(X), family=sm.families.Binomial()).fit().fittedvalues
+        score = sum((np.sum((y - p)[g == j])) ** 2 - np.sum((p * (1 - p))[g == j]) for j in range(40))
+        fit = fit_random_intercept(y, X, g, ("x",))
+        assert fit["boundary"] == (score < 0), (seed, score, fit["sigma"])
+        seen.add(fit["boundary"])
+    assert seen == {True, False}
+
+
+def test_too_few_nodes_are_flagged(small):
+    y, X, g = small
+    y, X, g = np.r_[y, np.ones(8)], np.r_[X, X[:8]], np.r_[g, np.full(8, 6)]  # a session that always says 1
+    fit = fit_random_intercept(y, X, g, ("x",), n_nodes=2)
+    assert fit["estimable"] and fit["quadrature_check"]["n_nodes"] == 4
+    assert abs(fit["quadrature_check"]["loglik_change"]) > 1e-4 and "raise n_nodes" in fit["note"]
+    assert abs(fit_random_intercept(y, X, g, ("x",))["quadrature_check"]["loglik_change"]) < 1e-6
+
+
+def test_what_cannot_be_estimated_is_a_table_never_an_error():
+    g = np.repeat(np.arange(6), 10)
+    x = np.tile([0.0, 1.0], 30)[:, None]
+    assert fit_random_intercept(np.ones(60), x, g, ("x",))["note"] == "the outcome is always 1"
+    sep = fit_random_intercept(x[:, 0].copy(), x, g, ("x",))
+    assert not sep["estimable"] and sep["terms"] == [] and "separation" in sep["note"]
+    one = fit_random_intercept(np.tile([0.0, 1.0, 1.0], 20), x, np.zeros(60), ("x",))
+    assert not one["estimable"] and "only 1 session" in one["note"]
+    # every session all 0 or all 1: sigma grows without bound
+    y = (g % 2).astype(float)
+    noise = np.random.default_rng(0).normal(size=(60, 1))
+    apart = fit_random_intercept(y, noise, g, ("x",))
+    assert not apart["estimable"] and apart["terms"] == [] and "separation by session" in apart["note"], apart
+    assert fit_random_intercept(np.zeros(0), np.zeros((0, 1)), np.zeros(0), ("x",))["note"] == "no rows"
+
+
+def test_bad_input_is_named():
+    g = np.repeat(np.arange(3), 4)
+    x = np.zeros((12, 1))
+    y = np.tile([0.0, 1.0], 6)
+    with pytest.raises(ValueError, match=r"y must be 0/1, got 0.5 at row 2"):
+        fit_random_intercept(np.r_[0, 1, 0.5, y[3:]], x, g, ("x",))
+    with pytest.raises(ValueError, match=r"X must be 2-D .* got shape \(12,\)"):
+        fit_random_intercept(y, x[:, 0], g, ("x",))
+    with pytest.raises(ValueError, match="X must be finite, got nan at row 4"):
+        fit_random_intercept(y, np.where(np.arange(12)[:, None] == 4, np.nan, x), g, ("x",))
+    with pytest.raises(ValueError, match=r"groups must be 1-D .* got shape \(11,\)"):
+        fit_random_intercept(y, x, g[:11], ("x",))
+    with pytest.raises(ValueError, match=r"names must be 1 strings"):
+        fit_random_intercept(y, x, g, ("x", "z"))
+    for bad in (0, 101, 2.5, True):
+        with pytest.raises(ValueError, match=f"n_nodes must be an int from 1 to 100, got {bad!r}"):
+            fit_random_intercept(y, x, g, ("x",), n_nodes=bad)
