@@ -34,6 +34,7 @@ def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dic
     s = item.session
     steps = s.history
     ev = evidence(s.world, steps, cfg.score_rate, cfg.setback_threshold)
+    first_visit, seen_before = _visits(steps)
     rows = []
     for t, rec in enumerate(steps):
         nxt = steps[t + 1] if t + 1 < len(steps) else None
@@ -61,11 +62,31 @@ def step_rows(item: StudySession, cfg: StudyConfig, used_both: bool) -> list[dic
                 "in_regressions": int(has_next and keep),
                 "evaluate": int(rec.kind == EVALUATION.name) if feedback else "",
                 "in_course": int(feedback and keep),
+                "first_visit_in_episode": int(first_visit[t]),
+                "reoccurs": int(seen_before[t]) if feedback and first_visit[t] else "",
                 "goal_success": rec.goal_success,
                 "violations": rec.violations,
             }
         )
     return rows
+
+
+def _visits(steps) -> tuple[list[bool], list[bool]]:
+    """Per step (T,): is it the episode's first visit to its state; did the robot stand in that state
+    (at any step, any source) in an earlier episode of the session. The subtask "what to do in
+    state s" (:mod:`normlab.study.analysis`: reoccurrence)."""
+    first, before = [], []
+    in_episode: set = set()
+    earlier: set = set()  # states of the episodes before the current one
+    episode = None
+    for rec in steps:
+        if rec.episode != episode:
+            earlier |= in_episode
+            in_episode, episode = set(), rec.episode
+        first.append(rec.state not in in_episode)
+        before.append(rec.state in earlier)
+        in_episode.add(rec.state)
+    return first, before
 
 
 def session_entry(item: StudySession, ref: Figure2Reference | None) -> tuple[dict, dict | None]:
