@@ -1,11 +1,19 @@
 """normlab.study.mixed: the random-intercept logistic regression by ML, checked against brute-force integration."""
 
+import json
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from scipy import integrate, optimize, stats
 
-from normlab.study import mixed
+import normlab as nl
+from normlab.study import MODELS, StudyConfig, StudySession, analyse, mixed
 from normlab.study.mixed import fit_random_intercept, marginal_loglik, marginal_loglik_grad
+from normlab.study.models import disagreements, fit_models
+from normlab.study.rows import step_rows
+from normlab.teach.scripted import StudyLikePerson
+from normlab.teach.session import TeachingSession
 
 
 def simulate(rng, J, n, beta, sigma):
@@ -152,7 +160,7 @@ def test_without_between_session_spread_the_fit_is_the_logistic_regression():
     y, X, g = simulate(np.random.default_rng(7), 40, 15, (0.2, 0.8), 0.0)
     glm = sm.GLM(y, sm.add_constant(X), family=sm.families.Binomial()).fit()
     fit = fit_random_intercept(y, X, g, ("x",))
-    assert fit["estimable"] and fit["boundary"] and fit["sigma"] == 0.0 and "boundary" in fit["note"]
+    assert fit["estimable"] and fit["boundary"] and fit["sigma"] == 0.0 and "the boundary" in fit["note"]
     np.testing.assert_allclose([t["coef"] for t in fit["terms"]], glm.params, atol=1e-7)
     np.testing.assert_allclose([t["se"] for t in fit["terms"]], glm.bse, rtol=1e-6)
     assert fit["lr_sigma0"] == {"statistic": 0.0, "p": 1.0, "reference": "0.5 chi2(0) + 0.5 chi2(1)"}
@@ -227,3 +235,149 @@ def test_bad_input_is_named():
     for bad in (0, 101, 2.5, True):
         with pytest.raises(ValueError, match=f"n_nodes must be an int from 1 to 100, got {bad!r}"):
             fit_random_intercept(y, x, g, ("x",), n_nodes=bad)
+
+
+# -- the study: the reoccurrence columns and models, both estimators, the disagreements ----------------------
+def _step(step, episode, state, source, kind):
+    return SimpleNamespace(
+        step=step,
+        episode=episode,
+        state=state,
+        source=source,
+        kind=kind,
+        rating=None,
+        proposal=SimpleNamespace(action=0),
+        goal_success=0.0,
+        violations=0.0,
+    )
+
+
+#: (episode, state, source, kind) of a hand-made session on the 3x3 rooms, with what the columns must be.
+HAND = [
+    # episode 0: nothing earlier, so no instance reoccurs; the robot loops back to 4 (a revisit: no instance)
+    (0, 4, "person", "instruction", 1, 0),
+    (0, 5, "person", "evaluation", 1, 0),
+    (0, 4, "person", "evaluation", 0, ""),
+    (0, 2, "teacher", "instruction", 1, ""),  # a teacher's step: no instance, but the robot stood in 2
+    # episode 1: 4 and 2 were visited in episode 0 (2 by the teacher's step): reoccurrences; 7 is new
+    (1, 4, "person", "evaluation", 1, 1),
+    (1, 2, "person", "instruction", 1, 1),
+    (1, 7, "person", "evaluation", 1, 0),
+    (1, 7, "person", "none", 0, ""),  # a skip is no feedback
+    # episode 2: a skip at the first visit to 7 (no instance), 8 new, 5 first seen by a teacher step here
+    (2, 7, "person", "none", 1, ""),
+    (2, 8, "person", "instruction", 1, 0),
+    (2, 5, "teacher", "evaluation", 1, ""),
+    (2, 5, "person", "evaluation", 0, ""),  # 5 was seen in episode 0, but this is a revisit within episode 2
+]
+
+
+def hand_rows():
+    steps = [_step(i + 1, e, s, src, k) for i, (e, s, src, k, _, _) in enumerate(HAND)]
+    session = SimpleNamespace(world=nl.paper_world("3x3"), history=steps)
+    return step_rows(StudySession("hand", "", "python", session), StudyConfig(), used_both=True)
+
+
+def test_reoccurrence_columns_by_hand():
+    rows = hand_rows()
+    assert [r["first_visit_in_episode"] for r in rows] == [h[4] for h in HAND]
+    assert [r["reoccurs"] for r in rows] == [h[5] for h in HAND]
+
+
+def test_the_reoccurrence_models_use_the_instances_only():
+    rows = hand_rows()
+    regs = fit_models(rows, StudyConfig())
+    instances = [i for i, h in enumerate(HAND) if h[5] != ""]
+    assert len(instances) == 6
+    for name in ("reoccurrence", "reoccurrence_adjusted"):
+        assert regs[name]["n"] == regs[name]["random_intercept"]["n"] == len(instances)
+    assert regs["reoccurrence"]["formula"] == "evaluate ~ 1 + reoccurs"
+    assert regs["reoccurrence_adjusted"]["formula"] == "evaluate ~ 1 + reoccurs + steps_per_10"
+    assert regs["course"]["n"] == 8  # every person feedback step, revisits included
+    # one session: the random-intercept model needs two, and says so without raising
+    assert not regs["reoccurrence"]["random_intercept"]["estimable"]
+    assert "only 1 session" in regs["reoccurrence"]["random_intercept"]["note"]
+
+
+@pytest.fixture(scope="module")
+def taught():
+    """Six sessions of a scripted person on the 3x3 rooms, long enough for several episodes."""
+    out = []
+    for i in range(6):
+        s = TeachingSession("3x3", seed=i)
+        StudyLikePerson().teach(s, 40, np.random.default_rng([18, i]))
+        out.append(s)
+    return out
+
+
+def test_reoccurrence_on_real_sessions_is_the_definition(taught):
+    result = analyse(taught, figure2=None)
+    rows = result.steps
+    assert max(r["episode"] for r in rows) >= 2  # several episodes, so reoccurrences are possible
+    n_instances = 0
+    for k, r in enumerate(rows):  # the definition, applied step by step to the rows themselves
+        same = [q for q in rows[:k] if q["session"] == r["session"]]
+        first = all(q["state"] != r["state"] for q in same if q["episode"] == r["episode"])
+        before = any(q["state"] == r["state"] for q in same if q["episode"] < r["episode"])
+        instance = r["source"] == "person" and r["kind"] != "none" and first
+        assert r["first_visit_in_episode"] == int(first), (k, r)
+        assert r["reoccurs"] == (int(before) if instance else ""), (k, r)
+        n_instances += instance and r["in_course"] == 1
+    assert 0 < sum(r["reoccurs"] == 1 for r in rows) < n_instances
+    for name in ("reoccurrence", "reoccurrence_adjusted"):
+        assert result.regressions[name]["n"] == n_instances
+
+
+def test_every_model_gets_both_estimators_and_the_output_is_deterministic(taught):
+    result = analyse(taught, figure2=None)
+    assert set(result.regressions) == set(MODELS)
+    for name, reg in result.regressions.items():
+        ri = reg["random_intercept"]
+        assert ri["n"] == reg["n"] and ri["clusters"] == reg["clusters"], name
+        assert "subject-specific" in ri["estimand"] and isinstance(reg["disagreement"], str)
+        if ri["estimable"]:
+            assert [t["term"] for t in ri["terms"]] == [t["term"] for t in reg["terms"]]
+            assert ri["sigma"] >= 0 and ri["loglik"] >= ri["loglik_sigma0"] - 1e-9
+    d = result.to_dict()
+    assert d["disagreements"] == disagreements(result.regressions)
+    assert [x["why"] for x in d["disagreements"]] == [
+        w for reg in result.regressions.values() if reg["disagreement"] for w in reg["disagreement"].split("; ")
+    ]
+    again = analyse(taught, figure2=None).to_dict()
+    assert json.dumps(again, sort_keys=True, default=str) == json.dumps(d, sort_keys=True, default=str)
+
+
+def _reg(glm_terms, ri_terms, note=""):
+    def terms(ts):
+        return [{"term": "Intercept", "coef": 0.1, "se": 1.0, "z": 0.1, "p": 0.9}] + [
+            {"term": t, "coef": c, "se": 1.0, "z": c, "p": p} for t, c, p in ts
+        ]
+
+    return {
+        "terms": terms(glm_terms) if glm_terms is not None else [],
+        "note": note,
+        "random_intercept": {"terms": terms(ri_terms) if ri_terms is not None else [], "note": "not estimable here"},
+    }
+
+
+def test_disagreements_are_a_sign_or_a_side_of_0_05():
+    regs = {
+        "agree": _reg([("x", 1.0, 0.01)], [("x", 1.3, 0.001)]),
+        "both_null": _reg([("x", 0.2, 0.40)], [("x", 0.3, 0.30)]),
+        "sign": _reg([("x", 0.2, 0.40)], [("x", -0.1, 0.70)]),
+        "side": _reg([("x", 1.0, 0.049), ("z", 1.0, 0.01)], [("x", 1.1, 0.051), ("z", 1.0, 0.01)]),
+        "one_only": _reg([("x", 1.0, 0.01)], None),
+    }
+    out = disagreements(regs)
+    assert [(d["model"], d["term"]) for d in out] == [("sign", "x"), ("side", "x"), ("one_only", "x")]
+    assert "different signs" in out[0]["why"] and "p = 0.4" in out[0]["why"] and "p = 0.7" in out[0]["why"]
+    assert "p < 0.05 under one estimator only" in out[1]["why"]
+    assert (out[1]["glm_p"], out[1]["random_intercept_p"]) == (0.049, 0.051)
+    assert "estimable by the GLM only" in out[2]["why"] and out[2]["random_intercept_coef"] is None
+
+
+def test_the_study_config_checks_n_nodes():
+    assert StudyConfig(n_nodes=5).n_nodes == 5
+    for bad in (0, 101, 2.0, True):
+        with pytest.raises(ValueError, match="n_nodes must be"):
+            StudyConfig(n_nodes=bad)

@@ -42,10 +42,32 @@ The regressions (:data:`MODELS`), each a logistic regression with an intercept, 
   is the *extra* instruction after a failure that followed success: the paper's claim that people
   were the more "sensitive to an inappropriate action proposal" the more success they had seen;
 - ``course``: evaluate ~ (t - 1) / 10 over every person feedback step t: P(evaluate) over the
-  course of a session (also shown per bin of steps, :attr:`StudyResult.course`).
+  course of a session (also shown per bin of steps, :attr:`StudyResult.course`);
+- ``reoccurrence``: evaluate ~ reoccurs, over the *instances of a subtask*, and
+  ``reoccurrence_adjusted``: evaluate ~ reoccurs + (t - 1) / 10 (below).
 
-How they are estimated (population-averaged log-odds ratios, errors clustered by session, and
-when the errors fall back to model-based ones) is :mod:`normlab.study.models`'s docstring.
+**Reoccurrence** (the paper: "when the same subtask reoccurred later in training, probability of
+evaluation significantly increased from the initial instance to the reoccurring instance"). In
+the study a subtask was a scripted situation (a room, a context, a goal) that some trials
+repeated. In a grid world the situation is the state: a subtask is "what to do in state s". An
+*instance* of it is a person feedback step at an episode's **first** visit to s
+(``first_visit_in_episode``); a later visit within the same episode is the robot looping back,
+not a new occasion to teach, and is left out of these two models (it stays in ``course``). The
+instance **reoccurs** (``reoccurs`` = 1) if the robot stood in s, at any step and whoever gave
+the feedback, in an earlier episode of the same session; else it is a first instance (0);
+``reoccurs`` is empty on the rows that are no instance. Reoccurrences come later in a session,
+and P(evaluate) may rise over a session anyway (``course``), so ``reoccurrence_adjusted`` adds
+the step: its ``reoccurs`` coefficient is the reoccurrence effect at the same point of the
+session. Where this departs from the paper: the study's subtasks reoccurred by design, normlab's
+states reoccur as the robot wanders, so reoccurrence goes with where the robot (and its learning)
+is; and the paper's numbers cannot both be right: z = 0.8 gives a two-sided p of 0.42, not
+0.001 (p = 0.001 needs |z| of about 3.3), so its z is probably a typo or a coefficient.
+
+How they are estimated is :mod:`normlab.study.models`'s docstring: each model twice, as
+population-averaged log-odds ratios with errors clustered by session (falling back to
+model-based errors with few sessions) and as subject-specific ones from a random-intercept model
+fitted by maximum likelihood (:mod:`normlab.study.mixed`), with every disagreement between the
+two listed (``study.json``'s ``"disagreements"``).
 Sessions that used only one strategy count for the share but are left out of the regressions (``include_single=False``): their
 outcome never varies, so they say nothing about *when* a person switches, and pooled they would
 add between-person differences (a pure instructor's robot learns differently) that look like
@@ -69,7 +91,7 @@ from pathlib import Path
 
 from ..core.evidence import Evidence, evidence, person_evidence
 from .config import StudyConfig
-from .models import MODELS, fit_logit, fit_models
+from .models import MODELS, disagreements, fit_logit, fit_models
 from .reference import DEFAULT_FIGURE2, MIXTURES, Figure2Reference, figure2_condition
 from .rows import course, session_entry, step_rows
 from .sessions import SkippedFile, StudySession, collect_sessions
@@ -107,7 +129,8 @@ class StudyResult:
         share: the share of sessions (with person feedback) that used both strategies.
         course: P(evaluate) among person feedback steps per bin of steps, per group and for all
             (group ""), over every session (also those left out of the regressions).
-        regressions: model name -> table (terms with coef, se, z, p; n, clusters, method, note).
+        regressions: model name -> table (terms with coef, se, z, p; n, clusters, method, note; the
+            random-intercept fit under "random_intercept", and "disagreement").
         references: session id -> {P: the mixture at the session's steps} (Figure 2 condition only).
         notes: what the reader must know about this run (fallbacks, sessions left out, ...).
     """
@@ -140,6 +163,7 @@ class StudyResult:
             "share_both": self.share,
             "p_evaluate_by_step": list(self.course),
             "regressions": self.regressions,
+            "disagreements": disagreements(self.regressions),
             "sessions": [dict(r, figure2_at_steps=self.references.get(r["session"])) for r in self.session_table],
             "skipped": [asdict(s) for s in self.skipped],
             "notes": list(self.notes),
@@ -197,6 +221,11 @@ def analyse(sessions, config: StudyConfig | None = None, figure2=DEFAULT_FIGURE2
     for name, reg in regressions.items():
         if reg["note"]:
             notes.append(f"{name}: {reg['note']}")
+        ri = reg["random_intercept"]
+        if ri["note"] and ri["note"] != reg["note"]:
+            notes.append(f"{name} (random intercept): {ri['note']}")
+        if reg["disagreement"]:
+            notes.append(f"the estimators disagree: {reg['disagreement']}")
     return StudyResult(
         cfg,
         tuple(items),

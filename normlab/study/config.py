@@ -31,12 +31,16 @@ class StudyConfig:
     """Keep sessions that used only one strategy in the regressions (default: only in the share)."""
     bin_size: int = 5
     """Steps per bin of the P(evaluate) curve over the course of a session."""
+    n_nodes: int = 20
+    """Adaptive Gauss-Hermite nodes per session of the random-intercept model (:mod:`normlab.study.mixed`)."""
 
     def __post_init__(self) -> None:
         check_evidence_settings(self.score_rate, self.setback_threshold)
-        for name in ("min_clusters", "min_event_sessions", "bin_size"):
+        for name in ("min_clusters", "min_event_sessions", "bin_size", "n_nodes"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"{name} must be an int >= 1, got {v!r}")
+        if self.n_nodes > 100:
+            raise ValueError(f"n_nodes must be at most 100, got {self.n_nodes!r}")
         if self.method not in _METHODS:
             raise ValueError(f"method must be one of {_METHODS}, got {self.method!r}")

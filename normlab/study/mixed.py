@@ -420,8 +420,8 @@ def _table(reg, names, theta, cov, ll, ll0, boundary):
         reg.update(
             sigma=0.0,
             note=(
-                "sigma at the boundary 0: the likelihood is largest without a random intercept, so the model "
-                "is the logistic regression (its ML coefficients and model-based errors, conditional on sigma = 0)"
+                "sigma = 0 (the boundary): the likelihood is largest without a random intercept, so the model is "
+                "the logistic regression (its ML coefficients, model-based errors given sigma = 0)"
             ),
         )
         return reg

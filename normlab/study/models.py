@@ -1,17 +1,35 @@
-"""The class study's regressions: the models (:data:`MODELS`), their rows as arrays, and :func:`fit_logit`.
+"""The class study's regressions: the models (:data:`MODELS`), their rows as arrays, :func:`fit_logit`,
+and beside it the random-intercept model (:mod:`normlab.study.mixed`).
 
-What is estimated: the default ``method="glm-cluster"`` fits the plain logistic
-regression (working independence) and gives cluster-robust (sandwich) standard errors by session,
-small-sample corrected: the coefficients are *population-averaged* log-odds ratios (how the
-class's choices shift with the predictor), and the standard errors allow every session's steps
-to be correlated. ``method="gee"`` fits GEE with an exchangeable working correlation (also
-population-averaged, robust errors). We do not fit a random-intercept model: its coefficients are
-*subject-specific* (one person's odds), and statsmodels offers it only as a variational-Bayes fit
-without z and p. z = coef / se (the Wald statistic, the paper's z); with clustered errors p comes
-from the t distribution with (sessions - 1) degrees of freedom, because a sandwich from a dozen
-sessions is a little optimistic. With fewer than ``min_clusters`` sessions, or a 0/1 predictor
-(a setback) seen in fewer than ``min_event_sessions`` sessions, the errors are model-based (every
-step independent, p from the normal), and ``study.json`` says so.
+Every model is fitted twice, because the two answer different questions and a reader should see
+where they part:
+
+- **Population-averaged** (the table itself, :func:`fit_logit`): the default
+  ``method="glm-cluster"`` fits the plain logistic regression (working independence) and gives
+  cluster-robust (sandwich) standard errors by session, small-sample corrected: the coefficients
+  are log-odds ratios of the class's *average* choice (how the class's choices shift with the
+  predictor), and the errors allow a session's steps to be correlated in any way. ``method="gee"``
+  fits GEE with an exchangeable working correlation (also population-averaged, robust errors).
+  z = coef / se (the Wald statistic, the paper's z); with clustered errors p comes from the t
+  distribution with (sessions - 1) degrees of freedom, because a sandwich from a dozen sessions
+  is a little optimistic. With fewer than ``min_clusters`` sessions, or a 0/1 predictor (a
+  setback) seen in fewer than ``min_event_sessions`` sessions, the errors are model-based (every
+  step independent, p from the normal), and ``study.json`` says so.
+- **Subject-specific** (the table's ``"random_intercept"``,
+  :func:`normlab.study.mixed.fit_random_intercept`): a logistic regression with a random
+  intercept per session, b ~ N(0, sigma^2), fitted by maximum likelihood (adaptive Gauss-Hermite
+  quadrature, ``StudyConfig.n_nodes`` nodes): the coefficients are one person's log-odds ratios,
+  their own baseline held fixed, as in the usual analysis of a human study with repeated trials
+  (lme4's glmer), which the paper's z values probably come from; z = coef / se from the inverse
+  Hessian, p from the normal; sigma, the log-likelihood and the likelihood-ratio test of sigma = 0
+  are reported. When people differ (sigma > 0) the subject-specific coefficients are larger in
+  size than the population-averaged ones (by about sqrt(1 + 0.346 sigma^2)); their errors trust
+  the model (one normal intercept, steps independent given it), where the sandwich trusts nothing
+  but the sessions' independence.
+
+Where the two disagree (a different sign, or p < 0.05 under one and not the other) the model's
+``"disagreement"`` says so with both p-values, and ``study.json`` lists every disagreement
+(:func:`disagreements`).
 
 statsmodels and scipy are imported when a model is fitted, not with the module.
 
@@ -27,7 +45,7 @@ import numpy as np
 from .config import StudyConfig
 from .sessions import one_line
 
-__all__ = ["MODELS", "fit_logit", "fit_models"]
+__all__ = ["MODELS", "fit_logit", "fit_models", "disagreements"]
 
 #: model name -> (outcome column, predictor columns, row set); the models are described in
 #: :mod:`normlab.study.analysis`'s docstring, the evidence columns in :mod:`normlab.core.evidence`.
@@ -36,24 +54,42 @@ MODELS: dict[str, tuple[str, tuple[str, ...], str]] = {
     "score": ("evaluate_next", ("score",), "next"),
     "setback": ("instruct_next", ("setback", "last_appropriate", "score"), "next"),
     "course": ("evaluate", ("steps_per_10",), "feedback"),
+    "reoccurrence": ("evaluate", ("reoccurs",), "instances"),
+    "reoccurrence_adjusted": ("evaluate", ("reoccurs", "steps_per_10"), "instances"),
 }
 
-#: predictor of :data:`MODELS` -> the column of a step row (:func:`normlab.study.rows.step_rows`) it reads.
-_COLUMNS = {"last_appropriate": "appropriate", "score": "score", "setback": "setback"}
+#: predictor of :data:`MODELS` -> the column of a step row (:func:`normlab.study.rows.step_rows`) it reads
+#: (``steps_per_10`` is (step - 1) / 10).
+_COLUMNS = {"last_appropriate": "appropriate", "score": "score", "setback": "setback", "reoccurs": "reoccurs"}
+
+#: row set of :data:`MODELS` -> which step rows it uses: (step t, next step) pairs; person feedback
+#: steps; person feedback steps that are an instance of a subtask (an episode's first visit to a state).
+_ROWSETS = {
+    "next": lambda r: bool(r["in_regressions"]),
+    "feedback": lambda r: bool(r["in_course"]),
+    "instances": lambda r: bool(r["in_course"]) and r["reoccurs"] != "",
+}
+
+_SUBJECT_SPECIFIC = (
+    "subject-specific log-odds ratios: logistic regression with a random intercept per session, "
+    "maximum likelihood by adaptive Gauss-Hermite quadrature; z = coef / se (inverse Hessian), p from the normal"
+)
 
 
 def fit_models(rows: list[dict], cfg: StudyConfig) -> dict[str, dict]:
-    """Every model of :data:`MODELS` fitted to the step rows: name -> table (``study.json``'s "regressions")."""
+    """Every model of :data:`MODELS` fitted to the step rows: name -> table (``study.json``'s "regressions").
+
+    The table is the population-averaged fit (:func:`fit_logit`); its ``"random_intercept"`` the
+    subject-specific one (:func:`normlab.study.mixed.fit_random_intercept`), and its
+    ``"disagreement"`` where the two part (empty when they do not).
+    """
+    from .mixed import fit_random_intercept
+
     regressions = {}
     for name, (outcome, preds, rowset) in MODELS.items():
-        flag = "in_regressions" if rowset == "next" else "in_course"
-        use = [r for r in rows if r[flag]]
+        use = [r for r in rows if _ROWSETS[rowset](r)]
         y = np.array([r[outcome] for r in use], dtype=float)
-        if name == "course":
-            X = np.array([[(r["step"] - 1) / 10.0] for r in use], dtype=float).reshape(len(use), 1)
-        else:
-            X = np.array([[float(r[_COLUMNS[p]]) for p in preds] for r in use], dtype=float)
-            X = X.reshape(len(use), len(preds))
+        X = np.array([[_value(r, p) for p in preds] for r in use], dtype=float).reshape(len(use), len(preds))
         groups = np.array([r["session"] for r in use], dtype=object)
         reg = {"outcome": outcome, "formula": f"{outcome} ~ 1 + {' + '.join(preds)}"}
         reg.update(fit_logit(y, X, preds, groups, cfg))
@@ -64,8 +100,64 @@ def fit_models(rows: list[dict], cfg: StudyConfig) -> dict[str, dict]:
                 "log-odds ratios of a logistic regression with model-based standard errors (steps treated as independent)"
             )
         )
+        ri = fit_random_intercept(y, X, groups.astype(str), preds, cfg.n_nodes)
+        ri["estimand"] = _SUBJECT_SPECIFIC
+        reg["random_intercept"] = ri
+        reg["disagreement"] = "; ".join(d["why"] for d in _disagreements(name, reg))
         regressions[name] = reg
     return regressions
+
+
+def _value(r: dict, predictor: str) -> float:
+    """The value of ``predictor`` (a name in :data:`MODELS`) in step row ``r``."""
+    if predictor == "steps_per_10":
+        return (r["step"] - 1) / 10.0
+    return float(r[_COLUMNS[predictor]])
+
+
+def disagreements(regressions: dict[str, dict]) -> list[dict]:
+    """Every predictor on which the two estimators of :func:`fit_models` part, in :data:`MODELS`'s order.
+
+    A disagreement: a different sign, p < 0.05 under one and not the other, or a model estimable
+    under one only. Each is a dict: model, term, why, and both coef and p (None where not estimable).
+    """
+    return [d for name, reg in regressions.items() for d in _disagreements(name, reg)]
+
+
+def _disagreements(name: str, reg: dict) -> list[dict]:
+    ri = reg.get("random_intercept")
+    if ri is None:
+        return []
+    glm = {t["term"]: t for t in reg["terms"]}
+    sub = {t["term"]: t for t in ri["terms"]}
+    if bool(glm) != bool(sub):
+        which, other = ("the GLM", ri) if glm else ("the random-intercept model", reg)
+        why = f"{name}: estimable by {which} only (the other: {other['note']})"
+        terms = [t for t in (glm or sub) if t != "Intercept"]
+        return [_entry(name, term, why, glm.get(term), sub.get(term)) for term in terms]
+    out = []
+    for term in glm:
+        if term == "Intercept" or term not in sub:
+            continue
+        a, b = glm[term], sub[term]
+        both = f"GLM coef {a['coef']:+.3g}, p = {a['p']:.3g}; random intercept coef {b['coef']:+.3g}, p = {b['p']:.3g}"
+        if np.sign(a["coef"]) != np.sign(b["coef"]):
+            out.append(_entry(name, term, f"{name}, {term}: different signs ({both})", a, b))
+        elif (a["p"] < 0.05) != (b["p"] < 0.05):
+            out.append(_entry(name, term, f"{name}, {term}: p < 0.05 under one estimator only ({both})", a, b))
+    return out
+
+
+def _entry(model: str, term: str, why: str, glm: dict | None, ri: dict | None) -> dict:
+    return {
+        "model": model,
+        "term": term,
+        "why": why,
+        "glm_coef": glm["coef"] if glm else None,
+        "glm_p": glm["p"] if glm else None,
+        "random_intercept_coef": ri["coef"] if ri else None,
+        "random_intercept_p": ri["p"] if ri else None,
+    }
 
 
 def _not_estimable(reg: dict, why: str) -> dict:
