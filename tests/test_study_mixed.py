@@ -381,3 +381,35 @@ def test_the_study_config_checks_n_nodes():
     for bad in (0, 101, 2.0, True):
         with pytest.raises(ValueError, match="n_nodes must be"):
             StudyConfig(n_nodes=bad)
+
+
+def _has_lme4() -> bool:
+    import shutil
+    import subprocess
+
+    if shutil.which("Rscript") is None:
+        return False
+    done = subprocess.run(["Rscript", "-e", "library(lme4)"], capture_output=True, timeout=120)
+    return done.returncode == 0
+
+
+@pytest.mark.skipif(not _has_lme4(), reason="R's lme4 is not installed (it is no dependency of normlab)")
+def test_agrees_with_lme4_glmer(tmp_path):
+    """The reference implementation: glmer(nAGQ = 20) on 30 sessions of 12 rows, coefficients and sigma to 1e-4."""
+    import subprocess
+
+    y, X, g = simulate(np.random.default_rng(11), 30, 12, (-0.4, 0.7), 1.2)
+    data = tmp_path / "d.csv"
+    np.savetxt(data, np.column_stack([y, X[:, 0], g]), delimiter=",", header="y,x,g", comments="", fmt="%.17g")
+    script = (
+        f"suppressMessages(library(lme4)); d <- read.csv('{data}'); "
+        "m <- glmer(y ~ x + (1 | g), data = d, family = binomial, nAGQ = 20, "
+        "control = glmerControl(optimizer = 'bobyqa', tolPwrss = 1e-10)); cf <- summary(m)$coefficients; "
+        "cat(cf[, 1], cf[, 2], sqrt(VarCorr(m)$g[1]), as.numeric(logLik(m)))"
+    )
+    out = subprocess.run(["Rscript", "-e", script], capture_output=True, text=True, timeout=300, check=True)
+    b0, b1, se0, se1, sigma, ll = map(float, out.stdout.split())
+    fit = fit_random_intercept(y, X, g, ("x",), n_nodes=20)
+    np.testing.assert_allclose([t["coef"] for t in fit["terms"]] + [fit["sigma"]], [b0, b1, sigma], atol=1e-4)
+    np.testing.assert_allclose([t["se"] for t in fit["terms"]], [se0, se1], rtol=1e-3)
+    assert fit["loglik"] >= ll - 1e-6

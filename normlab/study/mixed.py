@@ -9,10 +9,10 @@ sigma is the spread of people's baseline log-odds. The marginal log-likelihood i
 b_j out; each cluster's integral is taken by adaptive Gauss-Hermite quadrature
 (:func:`marginal_loglik`): Newton finds the mode b_hat_j of the integrand in b, its curvature
 gives the scale tau_j, and the Q nodes are placed at b_hat_j + sqrt(2) tau_j x_k (Q = 20 by
-default; exact for a Gaussian integrand, and the check against brute-force quadrature in
-``tests/test_study_mixed.py`` agrees to 1e-10 on small data). The gradient
-(:func:`marginal_loglik_grad`) is the quadrature of the exact score, the expected complete-data
-score under each cluster's quadrature posterior. :func:`fit_random_intercept` maximises over
+default; exact for a Gaussian integrand; against brute-force integration with scipy's quad, on 6
+sessions of 8 rows, it agrees to 1e-6 or better, see ``tests/test_study_mixed.py``). The gradient
+(:func:`marginal_loglik_grad`) is the exact derivative of that quadrature value, the nodes'
+movement with the parameters included. :func:`fit_random_intercept` maximises over
 (beta, log sigma) with BFGS from the ML logistic regression (sigma = 1), polishes with Newton
 steps on the numerical Hessian of the analytic gradient, and takes standard errors from that
 Hessian's inverse: z = coef / se, p from the normal (the Wald test of ML theory, as lme4's glmer).
@@ -25,11 +25,16 @@ chi2(1), because sigma = 0 is on the edge of the parameter space (Self & Liang 1
 
 Libraries compared: statsmodels (0.15) has no maximum-likelihood GLMM: ``MixedLM`` is linear,
 ``BinomialBayesMixedGLM`` is variational Bayes or a posterior mode under a prior (no likelihood,
-no p), GEE is population-averaged. Of the Python packages none well kept does ML for a logistic
-GLMM without R (pymer4 wraps R's lme4). R's lme4 ``glmer(y ~ x + (1 | session), family = binomial,
-nAGQ = 20)`` (version 1.1-31) is the reference; on the shipped class (``book/data/class_study``)
-it was compared by hand, not in the tests (R is no dependency of normlab): see the report of
-issue #18.
+no p), GEE is population-averaged. No well-kept Python package fits a logistic GLMM by ML without
+R (pymer4 wraps R's lme4). The reference is R's lme4: ``glmer(y ~ x + (1 | session), family =
+binomial, nAGQ = 20)`` (lme4 1.1-31, R 4.2, Debian's r-cran-lme4), the same adaptive quadrature.
+On the six models of the shipped class (``book/data/class_study``, 514 to 1122 rows, 22 sessions)
+it agreed with this module to 4e-6 in every coefficient and sigma, 1.2e-6 (relative) in every
+standard error and 3e-6 in the log-likelihood (ours the higher where they differ);
+``tests/test_study_mixed.py`` repeats the comparison on a small data set when ``Rscript`` with
+lme4 is installed (R is no dependency of normlab). Where AGHQ is weak: a short session whose
+outcomes are all alike, under a large sigma, has a skewed integrand; :func:`fit_random_intercept`
+recomputes the likelihood with twice the nodes at the optimum and says when it moves.
 
 Shape letters: ``N`` rows, ``K`` regression terms (the intercept and K - 1 predictors), ``J``
 clusters, ``Q`` quadrature nodes. Pure numpy and scipy (scipy imported when a model is fitted).

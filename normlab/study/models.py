@@ -24,8 +24,11 @@ where they part:
   Hessian, p from the normal; sigma, the log-likelihood and the likelihood-ratio test of sigma = 0
   are reported. When people differ (sigma > 0) the subject-specific coefficients are larger in
   size than the population-averaged ones (by about sqrt(1 + 0.346 sigma^2)); their errors trust
-  the model (one normal intercept, steps independent given it), where the sandwich trusts nothing
-  but the sessions' independence.
+  the model (one normal intercept, steps independent given it, the same effect for everyone),
+  where the sandwich trusts nothing but the sessions' independence. So when people differ in the
+  effect itself (the shipped class: half follow a rule, half toss a coin) the random-intercept
+  errors are much the smaller, and a p < 0.05 there alone is weak evidence: there is no random
+  slope in the model.
 
 Where the two disagree (a different sign, or p < 0.05 under one and not the other) the model's
 ``"disagreement"`` says so with both p-values, and ``study.json`` lists every disagreement
@@ -132,7 +135,7 @@ def _disagreements(name: str, reg: dict) -> list[dict]:
     sub = {t["term"]: t for t in ri["terms"]}
     if bool(glm) != bool(sub):
         which, other = ("the GLM", ri) if glm else ("the random-intercept model", reg)
-        why = f"{name}: estimable by {which} only (the other: {other['note']})"
+        why = f"{name} model: estimable by {which} only (the other: {other['note']})"
         terms = [t for t in (glm or sub) if t != "Intercept"]
         return [_entry(name, term, why, glm.get(term), sub.get(term)) for term in terms]
     out = []
@@ -142,9 +145,9 @@ def _disagreements(name: str, reg: dict) -> list[dict]:
         a, b = glm[term], sub[term]
         both = f"GLM coef {a['coef']:+.3g}, p = {a['p']:.3g}; random intercept coef {b['coef']:+.3g}, p = {b['p']:.3g}"
         if np.sign(a["coef"]) != np.sign(b["coef"]):
-            out.append(_entry(name, term, f"{name}, {term}: different signs ({both})", a, b))
+            out.append(_entry(name, term, f"{name} model, {term}: different signs ({both})", a, b))
         elif (a["p"] < 0.05) != (b["p"] < 0.05):
-            out.append(_entry(name, term, f"{name}, {term}: p < 0.05 under one estimator only ({both})", a, b))
+            out.append(_entry(name, term, f"{name} model, {term}: p < 0.05 under one estimator only ({both})", a, b))
     return out
 
 
