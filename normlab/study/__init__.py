@@ -2,7 +2,7 @@
 
 :mod:`normlab.study.sessions` reads a folder of sessions, :mod:`normlab.study.reference` Figure 2's
 curves, :mod:`normlab.study.rows` makes the tables' rows and :mod:`normlab.study.models` fits the
-regressions; :mod:`normlab.study.analysis` puts them together (:func:`analyse`, with the definitions
+regressions (the random-intercept model by maximum likelihood in :mod:`normlab.study.mixed`); :mod:`normlab.study.analysis` puts them together (:func:`analyse`, with the definitions
 in its docstring, and :class:`StudyConfig` from :mod:`normlab.study.config`);
 :mod:`normlab.study.output` writes a study's folder; :mod:`normlab.study.plots` draws its figures;
 the evidence a person has seen is defined once, in :mod:`normlab.core.evidence`. The names below
