@@ -14,30 +14,49 @@ sessions of different worlds, contexts and abstractions mix):
 - **appropriate**: the robot's proposal starts a least-cost path of the demonstrator
   (:meth:`DemonstrationTeacher.is_optimal`: cost 1 a step, 100 for entering V, nearest goal;
   ties count). In a state with no path to a goal nothing is appropriate.
-- **accumulated performance score**: an exponentially weighted mean of the appropriateness of the
-  proposals the person has seen, starting at 0: ``score <- (1 - r) score + r appropriate`` with
-  ``r = score_rate`` (0.25) after every *person* step, evaluated, instructed or skipped. Starting at
-  0 makes it grow with the *amount* of good evidence as well as its *quality* (three appropriate
-  proposals in a row: 0.58); the weighting favours recent evidence. Where this departs from the
-  paper's score ("the quality and amount of learning evidence ... observed in previous evaluation
-  trials"): in the study the robot showed its plan only when asked to be evaluated; in normlab it
-  shows and then *takes* its proposed action at every step, so every proposal is evidence; and
-  quality is judged by the demonstrator, not by the person's own rating (which only evaluations have).
-- **setback**: an inappropriate proposal while the score before it was at least
+- **the person's steps**: those whose ``source`` is one of ``people`` (``("person",)``: what
+  the reader clicked; an automated teacher's steps and a scripted person's, e.g. a demonstration,
+  are not the person's, count only for the session's performance, and every session holding
+  such steps is listed in the notes). A synthetic class of scripted stand-ins is studied with
+  ``people=("scripted",)``, on purpose and said so.
+- **evidence**: a proposal of the person's step that the person *saw* before choosing
+  (``saw_proposal``): under the **study protocol** (Sec. III-A; the session file's
+  ``"protocol"``) the person chose first and only an evaluation showed the proposal, so the
+  evidence is the evaluation trials, as in the paper ("the learning evidence the participant had
+  observed in previous evaluation trials"); under the **free protocol** the proposal is on
+  screen before every choice, so every person step is evidence. ``evidence_from="shown_or_moved"``
+  also counts the proposal an instruction's move revealed afterwards (``saw_move``; normlab's
+  panels show the robot's move after every step, and the robot takes its proposed action).
+- **accumulated performance score**: an exponentially weighted mean of the appropriateness of
+  the evidence, starting at 0: ``score <- (1 - r) score + r appropriate`` with ``r =
+  score_rate`` (0.25) after every seen proposal. Starting at 0 makes it grow with the *amount*
+  of good evidence as well as its *quality* (three appropriate proposals in a row: 0.58); the
+  weighting favours recent evidence. Where this departs from the paper: the paper does not give
+  its formula; quality is judged by the demonstrator, not by the person's own rating; and in
+  normlab the robot really learns (the study's proposals were scripted to show progress).
+- **last appropriate**: the appropriateness of the latest proposal the person saw, up to and
+  including step t (under the study protocol: of the last evaluation trial); rows before the
+  first seen proposal are not in the regressions.
+- **setback**: a seen inappropriate proposal while the score *before* it was at least
   ``setback_threshold`` (0.5): a surprising failure after accumulated success.
 - **evaluate next / instruct next**: for a person step t followed by a person step t+1 that is an
-  instruction or an evaluation, 1 if step t+1 is an evaluation (resp. instruction). Skips are not
-  outcomes (a row whose next step is a skip is left out, though the skipped proposal counts as
-  evidence); steps of an automated teacher (``source == "teacher"``) are left out of the behaviour
-  analysis, and neither their proposals nor their feedback enter the score, but they count for
-  the session's performance.
+  instruction or an evaluation, 1 if step t+1 is an evaluation (resp. instruction), predicted by
+  the evidence up to step t (the score after t is the score before t+1's proposal). Skips are
+  not outcomes (a row whose next step is a skip is left out, though a skipped proposal that was
+  seen counts as evidence).
+
+Why the protocol matters: under the free protocol a person who only *reacts* to the proposal on
+screen (:class:`~normlab.teach.scripted.ReactivePerson`: no memory at all) makes (a) and (b)
+strongly positive, because consecutive proposals are alike; under the study protocol nothing is
+on screen before the choice and the effect vanishes (``tests/test_study_protocol.py``). Only the
+study protocol can tell selective teaching from reacting.
 
 The regressions (:data:`MODELS`), each a logistic regression with an intercept, one row per
 (step t, next step) pair pooled over sessions:
 
-- (a) ``last_appropriate``: evaluate next ~ appropriate (step t's proposal);
+- (a) ``last_appropriate``: evaluate next ~ last appropriate (the latest seen proposal);
 - (b) ``score``: evaluate next ~ score (after step t);
-- (c) ``setback``: instruct next ~ setback + appropriate + score. A setback is itself an
+- (c) ``setback``: instruct next ~ setback + last appropriate + score. A setback is itself an
   inappropriate proposal, so alone it would mostly repeat (a); beside (a) and (b) its coefficient
   is the *extra* instruction after a failure that followed success: the paper's claim that people
   were the more "sensitive to an inappropriate action proposal" the more success they had seen;
