@@ -6,7 +6,10 @@
 Deterministic: the same files, byte for byte, at every run on one machine (another kind of CPU
 may differ in the last bits: tools/generate/check_generated.py, make check-generated, compares the
 whole class within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 sessions of 40 to 60
-steps, each with the learner's default settings (those of Figure 2) and ``rating_scale`` 1:
+steps, each with the learner's default settings (those of Figure 2), taught under the paper's
+*study protocol* (each person chooses to instruct or to evaluate before seeing the robot's
+proposal; only an evaluation shows it), every step recorded as ``source="scripted"`` (analyse it
+with ``normlab study ... --people scripted``):
 
 - ``study_like/`` 12 :class:`~normlab.teach.scripted.StudyLikePerson` (instruct while starting out and
   after a setback; evaluate more after an appropriate proposal and as the score grows);
@@ -59,8 +62,20 @@ def browser_copy(session: TeachingSession, node: str) -> str:
     """The file the static page writes for the same clicks (the JavaScript twin's arithmetic)."""
     ops = []
     for r in session.history:
-        ops.append(["instruct", r.action] if r.kind == "instruction" else ["evaluate", r.rating])
-    settings = {"world": session.ground.name, "seed": session.seed, "teach_on": session._teach_on}
+        if r.saw_proposal and r.kind != "evaluation":
+            ops.append(["propose"])
+        if r.kind == "instruction":
+            ops.append(["instruct", r.action, r.source, r.saw_move])
+        elif r.kind == "evaluation":
+            ops.append(["evaluate", r.rating, r.source, r.saw_move])
+        else:
+            ops.append(["skip", r.source, r.saw_move])
+    settings = {
+        "world": session.ground.name,
+        "seed": session.seed,
+        "teach_on": session._teach_on,
+        "protocol": session.protocol,
+    }
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "script.json"
         script.write_text(json.dumps({"settings": settings, "ops": ops}))
@@ -73,8 +88,8 @@ def browser_copy(session: TeachingSession, node: str) -> str:
         )
     text = json.dumps(json.loads(out.stdout), indent=1) + "\n"
     again = TeachingSession.from_json(text)  # loads within the cross-language tolerance
-    same = [(r.kind, r.state, r.proposal.action, r.rating) for r in again.history]
-    if same != [(r.kind, r.state, r.proposal.action, r.rating) for r in session.history]:
+    same = [(r.kind, r.state, r.proposal.action, r.rating, r.source, r.saw_proposal) for r in again.history]
+    if same != [(r.kind, r.state, r.proposal.action, r.rating, r.source, r.saw_proposal) for r in session.history]:
         raise RuntimeError("the JavaScript twin did not replay the same session")
     return text
 
