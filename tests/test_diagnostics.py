@@ -83,3 +83,18 @@ def test_the_6x6_stall_is_aliasing(world6):
     up = world6.next_states[top.state, nl.Action.UP]
     assert world6.state_features[up] == world6.state_features[top.state]
     assert run.goal_success[-1] < run.goal_success[0]
+
+
+def test_reference_policies_by_name(world3):
+    """``names`` plans only those policies (the figures draw two floors), the same as all of them."""
+    every = dg.reference_policies(world3)
+    assert tuple(every) == dg.REFERENCE_POLICIES
+    some = dg.reference_policies(world3, names=["R* optimum (hard)", "demonstrator"])
+    assert list(some) == ["demonstrator", "R* optimum (hard)"]  # in REFERENCE_POLICIES' order
+    for name, pi in some.items():
+        np.testing.assert_array_equal(pi, every[name])
+    assert dg.violation_floors(world3, names=["demonstrator"]) == {
+        "demonstrator": dg.violation_floors(world3)["demonstrator"]
+    }
+    with pytest.raises(ValueError, match="names must be one of .* got 'soft'"):
+        dg.reference_policies(world3, names=["soft"])

@@ -88,3 +88,17 @@ def test_numba_and_scipy_load_at_the_first_fast_call_not_at_import():
     names = {line.rsplit("|", 1)[-1].strip().split(".")[0] for line in p.stderr.splitlines() if "import time:" in line}
     assert p.returncode == 0 and not names & {"numba", "scipy"}, sorted(names & {"numba", "scipy"})
     assert _in_modules_after(FAST_PATH, ("numba",)) == {"numba": True}  # the fast path does use them
+
+
+def test_redrawing_a_folder_loads_neither_torch_nor_the_kernels(tmp_path):
+    """``normlab figure DIR`` draws the violation floors in numpy: no torch, no numba (issue 20, item 2)."""
+    code = f"""
+from normlab.views.figures import redraw
+redraw({str(ROOT / "results" / "fig2")!r}, {str(tmp_path)!r})
+"""
+    assert _in_modules_after(code, ("torch", "numba", "matplotlib")) == {
+        "torch": False,
+        "numba": False,
+        "matplotlib": True,
+    }
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["abstraction.png", "figure2.pdf", "figure2.png"]

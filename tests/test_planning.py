@@ -143,11 +143,13 @@ def test_bad_weights(world3):
 @pytest.mark.parametrize("big", [1e308, -1e308, 1.7e308])
 def test_weights_too_large_to_plan_are_an_error_in_both_backends(big):
     from normlab.core.learning import fast_plan
+    from normlab.core.planning import hard_value_iteration_np
 
     w = nl.paper_world("3x3")
     for plan in (
         lambda: nl.soft_value_iteration(w, np.full(5, big)),
         lambda: nl.hard_value_iteration(w, np.full(5, big)),
+        lambda: hard_value_iteration_np(w, np.full(5, big)),
         lambda: fast_plan(w, np.full((1, 5), big), 10.0, 0.9, 50),
     ):
         with pytest.raises(ValueError, match="too large to plan with: Q is not finite"):
@@ -164,3 +166,28 @@ def test_very_large_weights_still_plan_the_same_in_both_backends():
     fast_pi = fast_plan(w, weights[None], 10.0, 0.9, 50)["policy"][0]
     assert np.isfinite(torch_pi).all()
     np.testing.assert_allclose(torch_pi, fast_pi, atol=1e-12)
+
+
+def test_hard_value_iteration_in_numpy_is_the_torch_one(world3, world6):
+    """The numpy hard plan (the figures' floors, without torch) gives the torch function's numbers:
+    the same policy exactly on the paper's (deterministic) worlds, for the teacher's R* and for a
+    batch of random weights, and on a stochastic world; the same errors for bad arguments."""
+    from normlab.core.planning import hard_value_iteration_np
+
+    coin = nl.World(np.eye(2), np.full((2, 1, 2), 0.5), goal_features=(1,), violating_features=(), name="coin")
+    rng = np.random.default_rng(3)
+    cases = [(w, nl.EvaluativeTeacher(w).reward_weights) for w in (world3, world6)]
+    cases += [(world6, rng.normal(size=(4, 5))), (coin, np.array([0.5, -1.0]))]
+    for world, weights in cases:
+        ours = hard_value_iteration_np(world, weights, gamma=0.9, iterations=60)
+        ref = nl.hard_value_iteration(world, weights, gamma=0.9, iterations=60)
+        assert ours["policy"].shape == tuple(ref.policy.shape)
+        if world.is_deterministic:
+            np.testing.assert_array_equal(ours["policy"], ref.policy.numpy())
+        np.testing.assert_allclose(ours["policy"], ref.policy.numpy(), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ours["q"], ref.q.numpy(), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(ours["v"], ref.v.numpy(), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="gamma"):
+        hard_value_iteration_np(world3, np.zeros(5), gamma=1.5)
+    with pytest.raises(ValueError, match=r"shape \(\.\.\., F\) with F = 5"):
+        hard_value_iteration_np(world3, np.zeros(4))

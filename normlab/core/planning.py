@@ -38,6 +38,7 @@ __all__ = [
     "soft_value_iteration",
     "softmax_value_iteration_tensors",
     "hard_value_iteration",
+    "hard_value_iteration_np",
     "as_weights",
     "as_weights_np",
     "check_planner_params",
@@ -234,3 +235,27 @@ def hard_value_iteration(world: World, weights, gamma: float = 0.9, iterations: 
     best = q >= q.max(-1, keepdim=True).values - 1e-12
     pi = best.to(q.dtype) / best.sum(-1, keepdim=True)
     return Plan(q=q, v=v, policy=pi, log_policy=pi.log(), reward=reward)
+
+
+def hard_value_iteration_np(world: World, weights, gamma: float = 0.9, iterations: int = 50) -> dict[str, np.ndarray]:
+    """:func:`hard_value_iteration` in numpy, without importing torch: weights (..., F) -> dict of
+    ``q`` (..., S, A), ``v`` (..., S) and ``policy`` (..., S, A), uniform over the maximising actions.
+
+    The same sweeps, checks and tie tolerance as the torch function, so the same policy (the
+    tests compare them); for a picture's reference lines (the violation floors), where importing
+    torch would cost more than the rest of the picture.
+    """
+    check_world(world)
+    check_planner_params(1.0, gamma, iterations)
+    w = as_weights_np(weights, world.n_features)
+    reward = np.einsum("sf,...f->...s", world.features_np.astype(w.dtype), w)
+    trans = world.transitions_np.astype(w.dtype)
+    v = reward
+    q = None
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is the error check_finite_plan raises
+        for _ in range(iterations):
+            q = np.einsum("saz,...z->...sa", trans, v)
+            v = reward + gamma * q.max(-1)
+    check_finite_plan(q, v, q)
+    best = q >= q.max(-1, keepdims=True) - 1e-12
+    return {"q": q, "v": v, "policy": best.astype(q.dtype) / best.sum(-1, keepdims=True)}

@@ -28,7 +28,7 @@ from ..base.checks import check_choice, check_int
 from ..core import backend
 from ..core.learning import LearnerConfig
 from ..core.metrics import check_policy_np
-from ..core.planning import hard_value_iteration
+from ..core.planning import hard_value_iteration_np
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher
 from ..core.worlds import World
 from .training import TrainingRun
@@ -38,6 +38,7 @@ __all__ = [
     "Stall",
     "stalls",
     "per_state_violations",
+    "REFERENCE_POLICIES",
     "reference_policies",
     "violation_floors",
     "action_ties",
@@ -98,33 +99,51 @@ def per_state_violations(policy, world: World, violating_features=None, definiti
     return np.einsum("...sa,sa->...s", pi, viol) / world.n_states
 
 
-def reference_policies(world: World, config: LearnerConfig | None = None, reward=None) -> dict[str, np.ndarray]:
+#: The names of :func:`reference_policies`, in order.
+REFERENCE_POLICIES: tuple[str, ...] = ("demonstrator", "R* optimum (Algorithm 1)", "R* optimum (hard)")
+
+
+def reference_policies(
+    world: World, config: LearnerConfig | None = None, reward=None, names=None
+) -> dict[str, np.ndarray]:
     """The policies a learner can be judged against, each (S, A).
 
     - ``"demonstrator"``: the demonstration teacher's action in every state (one-hot; STAY on goals;
       uniform where no goal can be reached),
     - ``"R* optimum (Algorithm 1)"``: Algorithm 1 under the teacher's R* at the learner's beta, gamma
       and sweeps (``config``),
-    - ``"R* optimum (hard)"``: its beta -> infinity limit (uniform over the maximising actions).
+    - ``"R* optimum (hard)"``: its beta -> infinity limit (uniform over the maximising actions;
+      planned in numpy, :func:`~normlab.core.planning.hard_value_iteration_np`).
 
     ``reward``: the R* weights (F,); the evaluative teacher's (:func:`normlab.context_reward`) by default.
+    ``names``: some of :data:`REFERENCE_POLICIES` (all by default), to plan only those: a figure
+    that draws the demonstrator's and the hard optimum's floors needs neither Algorithm 1 nor torch.
     """
+    names = REFERENCE_POLICIES if names is None else tuple(check_choice(n, "names", REFERENCE_POLICIES) for n in names)
     config = config if config is not None else LearnerConfig()
     r = EvaluativeTeacher(world).reward_weights if reward is None else np.asarray(reward, dtype=np.float64)
-    demo = DemonstrationTeacher(world)
-    shown = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)
-    has = demo.actions >= 0
-    shown[has] = np.eye(world.n_actions)[demo.actions[has]]
-    soft = backend.plan(world, r, config.beta, config.gamma, config.iterations)["policy"]
-    hard = hard_value_iteration(world, r, config.gamma, config.iterations).policy.detach().numpy()
-    return {"demonstrator": shown, "R* optimum (Algorithm 1)": soft, "R* optimum (hard)": hard}
+    out = {}
+    if "demonstrator" in names:
+        demo = DemonstrationTeacher(world)
+        shown = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)
+        has = demo.actions >= 0
+        shown[has] = np.eye(world.n_actions)[demo.actions[has]]
+        out["demonstrator"] = shown
+    if "R* optimum (Algorithm 1)" in names:
+        out["R* optimum (Algorithm 1)"] = backend.plan(world, r, config.beta, config.gamma, config.iterations)["policy"]
+    if "R* optimum (hard)" in names:
+        out["R* optimum (hard)"] = hard_value_iteration_np(world, r, config.gamma, config.iterations)["policy"]
+    return {n: out[n] for n in REFERENCE_POLICIES if n in out}
 
 
-def violation_floors(world: World, config: LearnerConfig | None = None, definition: str = "paper") -> dict[str, float]:
-    """The stochastic violation rate of each :func:`reference_policies` policy (the floors to draw)."""
+def violation_floors(
+    world: World, config: LearnerConfig | None = None, definition: str = "paper", names=None
+) -> dict[str, float]:
+    """The stochastic violation rate of each :func:`reference_policies` policy (the floors to draw);
+    ``names`` as there (all by default)."""
     return {
         name: float(per_state_violations(pi, world, definition=definition).sum())
-        for name, pi in reference_policies(world, config).items()
+        for name, pi in reference_policies(world, config, names=names).items()
     }
 
 

@@ -253,7 +253,8 @@ def violation_floors_of(world: str, preset: str | None = None) -> dict[str, floa
     """The floors drawn in a world's violation panel: :func:`normlab.run.diagnostics.violation_floors`
     of the world named ``world`` (a paper world or a sweep's ``rooms-RxC``; the scripts' violation
     definition under the reference preset). Computed once per (world, preset) in a process: they
-    depend on nothing else, and planning them costs as much as drawing a small figure."""
+    depend on nothing else. Only the :data:`FLOORS` are planned (in numpy: no torch, no Algorithm 1),
+    so that a fresh ``normlab figure`` process does not import torch or compile the kernels for them."""
     definition = "paper" if preset is None else preset_named(preset).violation_definition
     return dict(_floors(world, definition))
 
@@ -263,7 +264,7 @@ def _floors(world: str, definition: str) -> dict[str, float]:
     from ..core.worlds import named_world
     from ..run.diagnostics import violation_floors
 
-    return violation_floors(named_world(world), definition=definition)
+    return violation_floors(named_world(world), definition=definition, names=[key for key, _, _ in FLOORS])
 
 
 def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
