@@ -224,6 +224,30 @@ def _style_axes(ax) -> None:
     ax.tick_params(labelsize=_FS["tick"])
 
 
+def _pin_titles(fig) -> None:
+    """Fix each panel's title at the top of its axes (``y=1.0``) where matplotlib would put it anyway.
+
+    A title left to matplotlib is placed anew at every layout pass and draw: it looks for what
+    sits above the axes, measuring the y axis again for each title (a fifth of a layout pass).
+    Nothing can sit there when the x ticks and label are at the bottom, there are no inset axes,
+    and the y axis has no offset text ("1e-5", "+0.5"): its MaxNLocator's ticks (:func:`_style_axes`)
+    do not depend on the figure's size, so the offset is known before any draw. Those titles are
+    set again with the same text, size and rcParams and ``y=1.0``: the same picture, pixel for pixel.
+    """
+    for ax in fig.axes:
+        label = ax.get_title()
+        xaxis, yaxis = ax.xaxis, ax.yaxis
+        if not label or not ax.axison or ax.child_axes or not isinstance(yaxis.get_major_locator(), MaxNLocator):
+            continue
+        if xaxis.get_ticks_position() in ("top", "unknown") or xaxis.get_label_position() == "top":
+            continue
+        formatter = yaxis.get_major_formatter()
+        formatter.set_locs(yaxis.get_major_locator()())  # what the next draw does first
+        if formatter.get_offset():
+            continue
+        ax.set_title(label, fontsize=ax.title.get_fontsize(), y=1.0)
+
+
 def _line_style(teacher: str, colours: dict[str, str], **extra) -> dict:
     return dict(color=colours[teacher], lw=1.4, ls="--" if teacher_spec(teacher).dashed else "-", **extra)
 
@@ -347,6 +371,7 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
     runs = f", mean of {mc.seeds} seeds" if mc.seeds else ""
     preset = f"preset {mc.preset!r}" if mc.preset else "Figure 2"
     fig.suptitle(f"Figure 2 reproduced ({preset}{runs})", fontsize=_FS["suptitle"])
+    _pin_titles(fig)
     return fig
 
 
@@ -388,6 +413,7 @@ def plot_abstraction(data):
         ax.set_xlabel("teaching step (log)", fontsize=_FS["label"])
     _legend_panel(ax_leg, handles[: len(mc.teachers)], "teacher, A:E")
     fig.suptitle("taught on the rooms (bold) or on the cells (faint)", fontsize=_FS["suptitle"])
+    _pin_titles(fig)
     return fig
 
 
