@@ -213,3 +213,82 @@ def test_saving_leaves_the_figure_as_it_was(tmp_path):
     assert fig.get_layout_engine() is engine and fig.dpi == dpi
     assert Image.open(tmp_path / "a.png").text["normlab:dpi"] == "150"
     assert (tmp_path / "a.pdf").read_bytes().startswith(b"%PDF")
+
+
+# -- the layout, machine-independent: sizes, extents, one layout for PNG and PDF -------------------
+def _media_box(pdf: bytes) -> tuple[float, float]:
+    import re
+
+    x0, y0, x1, y1 = map(float, re.search(rb"/MediaBox\s*\[\s*([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)", pdf).groups())
+    return x1 - x0, y1 - y0
+
+
+@pytest.mark.parametrize("plot", [figures.plot_figure2, figures.plot_abstraction])
+def test_png_and_pdf_share_one_layout_inside_the_figure(plot, tmp_path, monkeypatch):
+    """Both files are drawn from one layout: the axes sit at the same figure coordinates in the PNG's
+    draw and the PDF's, the pages are one box (PDF points = PNG pixels x 72 / dpi), and nothing the
+    layout placed (axes, their labels and titles, legends, the suptitle) reaches outside the figure,
+    so the picture is the column's width plus the padding, at most."""
+    from matplotlib.figure import Figure
+
+    fig = plot(SHIPPED)
+    seen = []
+    draw = Figure.draw
+
+    def spy(self, renderer):
+        seen.append((type(renderer).__name__, [tuple(ax.get_position().bounds) for ax in self.axes]))
+        return draw(self, renderer)
+
+    monkeypatch.setattr(Figure, "draw", spy)
+    png, pdf = plotting.save_figures(fig, {tmp_path / "f.png": 150, tmp_path / "f.pdf": None})
+    monkeypatch.undo()
+    assert [kind for kind, _ in seen] == ["RendererAgg", "MixedModeRenderer"]  # the PDF's
+    assert seen[0][1] == seen[1][1]  # the same axes positions, exactly
+    width, height = Image.open(png).size
+    page = _media_box(pdf.read_bytes())
+    assert page == pytest.approx((width * 72 / 150, height * 72 / 150), abs=72 / 150)  # within a pixel
+    assert width <= round((style.COLUMN_WIDTH + 2 * style.PAD) * 150) + 1
+    # after the saves the figure is as it was (its layout engine back): lay it out and measure it
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    for ax in fig.axes:
+        extent = ax.get_tightbbox(renderer)
+        assert box.x0 - 0.5 <= extent.x0 and extent.x1 <= box.x1 + 0.5, ax.get_title()
+        assert box.y0 - 0.5 <= extent.y0 and extent.y1 <= box.y1 + 0.5, ax.get_title()
+    assert fig.texts  # the suptitle
+    for text in fig.texts:
+        extent = text.get_window_extent(renderer)
+        assert box.x0 <= extent.x0 and extent.x1 <= box.x1 and extent.y1 <= box.y1 + 0.5, text.get_text()
+
+
+@pytest.mark.parametrize("plot", [figures.plot_figure2, figures.plot_abstraction])
+def test_pinned_titles_draw_the_same_pixels(plot, monkeypatch):
+    """Titles fixed at their axes' top (figures._pin_titles, a speed-up) give the picture of titles that
+    matplotlib places itself, pixel for pixel."""
+    pinned = _pixels(plotting.figure_png(plot(SHIPPED), dpi=2 * style.DPI))
+    monkeypatch.setattr(figures, "_pin_titles", lambda fig: None)
+    free = _pixels(plotting.figure_png(plot(SHIPPED), dpi=2 * style.DPI))
+    assert pinned.shape == free.shape
+    assert np.array_equal(pinned, free)
+
+
+def test_a_title_is_left_free_where_an_offset_text_sits_above_the_axes(tmp_path):
+    """Weights near 1e7 get an offset text above the y axis ("1e7"); a long title there must be moved
+    above it (matplotlib's placement), not pinned over it."""
+    steps = 6
+    ramp = np.linspace(0.0, 1.0, steps)
+    weights = 1e7 + np.outer(ramp, np.arange(1, 6))  # (T, F): values 1e7 .. 1e7 + 5, an offset axis
+    curves = {
+        ("a-world-with-a-rather-long-name", t): {"goal_success": ramp, "violations": 0.5 * ramp, "weights": weights}
+        for t in ("1", "0")
+    }
+    mc = figures.MeanCurves(("a-world-with-a-rather-long-name",), ("1", "0"), curves)
+    fig = figures.plot_figure2(mc, weight_teachers=("1",), floors=False)
+    plotting.save_figure(fig, tmp_path / "f.png", dpi=100)
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    ax = next(ax for ax in fig.axes if ax.get_title().endswith(": w, 1:0"))
+    offset = ax.yaxis.offsetText
+    assert offset.get_visible() and offset.get_text()  # the case under test
+    assert ax.title.get_window_extent(renderer).y0 >= offset.get_window_extent(renderer).y1 - 0.5
