@@ -6,7 +6,13 @@ Prints JSON (and writes it to --out), for the run of
 
 - ``draw_and_write_in_process``: the run trained once in a fresh process, then the seconds of
   drawing and writing its pictures (``normlab.views.figures.redraw`` of its folder: figure2.png,
-  figure2.pdf, abstraction.png), the first call and the median of --repeats more;
+  figure2.pdf, abstraction.png), the first call and the median of --repeats more, wall and CPU;
+  and per phase (``phases_*``, CPU seconds of each call summed over one redraw, the first and the
+  median): ``import`` (matplotlib.pyplot and normlab.views.figures, in that fresh process),
+  ``floors`` (the violation floors, planned on the first call only), ``figure`` (plot_figure2 and
+  plot_abstraction, the floors' share taken out), ``layout`` (the constrained-layout passes),
+  ``measure`` (the tight bounding box and the smallest text), ``png`` and ``pdf`` (one draw and
+  write each), ``other`` (the rest: reading mean_curves.csv, moving the files into place);
 - ``whole_process``: the wall (and CPU) seconds of that command as a whole process, --repeats
   fresh subprocesses (median), and of the same with ``--no-figure`` (alternating): their
   difference is what the pictures cost a user. On a loaded machine the CPU seconds vary less.
@@ -37,33 +43,127 @@ ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ["reproduce", "--preset", "reference", "--worlds", "3x3", "--mixtures", "1", "--seeds", "1"]
 
 
+def _phase_clock(acc: dict):
+    """Wrap the calls that make up a redraw so that each adds its CPU seconds to ``acc[phase]``.
+
+    Only the outermost timed call of a phase counts (a layout pass inside a measurement is the
+    measurement's); returns a function that undoes the wrapping.
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    from normlab.views import figure_io, figures
+
+    active = []
+    undo = []
+
+    def wrap(owner, name, phase_of):
+        original = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            phase = phase_of(args, kwargs)
+            if active:
+                return original(*args, **kwargs)
+            active.append(phase)
+            t0 = time.process_time()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                acc[phase] = acc.get(phase, 0.0) + time.process_time() - t0
+                active.pop()
+
+        setattr(owner, name, timed)
+        undo.append((owner, name, original))
+
+    def save_format(args, kwargs):
+        fmt = kwargs.get("format") or Path(str(args[1])).suffix.lstrip(".")
+        return "png" if fmt == "png" else "pdf"
+
+    wrap(figures, "_floors", lambda a, k: "floors")
+    wrap(ConstrainedLayoutEngine, "execute", lambda a, k: "layout")
+    wrap(Figure, "get_tightbbox", lambda a, k: "measure")
+    wrap(figure_io, "_drawn_font_size", lambda a, k: "measure")
+    wrap(Figure, "savefig", save_format)
+
+    def restore():
+        for owner, name, original in reversed(undo):
+            setattr(owner, name, original)
+
+    return restore
+
+
+def _timed_figures(acc: dict):
+    """plot_figure2 and plot_abstraction timed as ``figure`` (less the floors planned inside)."""
+    from normlab.views import figures
+
+    originals = {name: getattr(figures, name) for name in ("plot_figure2", "plot_abstraction")}
+
+    def wrapped(original):
+        def timed(*args, **kwargs):
+            floors0 = acc.get("floors", 0.0)
+            t0 = time.process_time()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent = time.process_time() - t0 - (acc.get("floors", 0.0) - floors0)
+                acc["figure"] = acc.get("figure", 0.0) + spent
+
+        return timed
+
+    for name, original in originals.items():
+        setattr(figures, name, wrapped(original))
+    return lambda: [setattr(figures, name, original) for name, original in originals.items()]
+
+
+PHASES = ("floors", "figure", "layout", "measure", "png", "pdf", "other")
+
+
 def draw_in_process(repeats: int, tmp: Path) -> dict:
-    """Seconds of ``redraw`` of a small run's folder (the run trained once, its files written once)."""
+    """Seconds of ``redraw`` of a small run's folder (the run trained once, its files written once), per phase."""
+    c0 = time.process_time()
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    import_cpu = time.process_time() - c0
+    c0 = time.process_time()
+    from normlab.views.figures import redraw
+
+    import_cpu = {
+        "matplotlib.pyplot": round(import_cpu, 3),
+        "normlab.views.figures": round(time.process_time() - c0, 3),
+    }
+
     import normlab
     from normlab.run.experiments import ExperimentConfig, run_figure2, write_results
-    from normlab.views.figures import redraw
 
     cfg = ExperimentConfig(preset="reference", worlds=("3x3",), mixtures=(1.0,), seeds=1)
     folder = tmp / "run"
     write_results(run_figure2(cfg), folder)
-    times, cpu = [], []
+    times, cpu, phases = [], [], []
     for i in range(repeats + 1):
+        acc: dict = {}
+        restore = [_phase_clock(acc), _timed_figures(acc)]
         t0, c0 = time.perf_counter(), time.process_time()
         redraw(folder, tmp / f"redraw{i}")
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
+        for undo in reversed(restore):
+            undo()
+        acc["other"] = cpu[-1] - sum(acc.values())
+        phases.append({k: acc.get(k, 0.0) for k in PHASES})
         plt.close("all")
     return {
         "normlab": str(Path(normlab.__file__).parent),
         "first_seconds": round(times[0], 3),
+        "first_cpu_seconds": round(cpu[0], 3),
         "median_seconds": round(statistics.median(times[1:]), 3),
         "seconds": [round(t, 3) for t in times[1:]],
         "median_cpu_seconds": round(statistics.median(cpu[1:]), 3),
+        "import_cpu_seconds": import_cpu,
+        "phases_first_cpu_seconds": {k: round(v, 3) for k, v in phases[0].items()},
+        "phases_median_cpu_seconds": {k: round(statistics.median(p[k] for p in phases[1:]), 3) for k in PHASES},
         "pictures": sorted(p.name for p in (tmp / "redraw0").iterdir()),
     }
 
@@ -150,6 +250,7 @@ def main() -> None:
             for part, key in (
                 ("draw_and_write_in_process", "median_seconds"),
                 ("draw_and_write_in_process", "median_cpu_seconds"),
+                ("draw_and_write_in_process", "first_cpu_seconds"),
                 ("whole_process", "median_seconds"),
                 ("whole_process", "median_cpu_seconds"),
             )
