@@ -185,11 +185,22 @@ def _children_cpu() -> float:
     return use.ru_utime + use.ru_stime
 
 
+def _imported_normlab(checkout: Path, cwd: Path) -> str:
+    """The folder of the normlab that ``python -m normlab`` imports with ``checkout``'s environment in ``cwd``."""
+    code = "import normlab, pathlib; print(pathlib.Path(normlab.__file__).parent)"
+    done = subprocess.run([sys.executable, "-c", code], env=_env(checkout), cwd=cwd, capture_output=True, text=True)
+    return done.stdout.strip()
+
+
 def _command_once(checkout: Path, out: Path, extra: list[str]) -> tuple[float, float, float]:
-    """(wall seconds, CPU seconds, training seconds it printed) of one run of the command."""
+    """(wall seconds, CPU seconds, training seconds it printed) of one run of the command.
+
+    It runs in the output's parent folder: ``python -m`` puts the working folder first on the
+    path, so started in a checkout it would run that checkout's normlab, whatever PYTHONPATH says.
+    """
     cmd = [sys.executable, "-m", "normlab", *COMMAND, *extra, "--out", str(out)]
     t0, c0 = time.perf_counter(), _children_cpu()
-    done = subprocess.run(cmd, env=_env(checkout), capture_output=True, text=True, timeout=1200)
+    done = subprocess.run(cmd, env=_env(checkout), cwd=out.parent, capture_output=True, text=True, timeout=1200)
     wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
@@ -213,6 +224,7 @@ def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
         with_fig, no_fig = statistics.median(w["with_figures"]), statistics.median(w["no_figure"])
         res[name]["whole_process"] = {
             "command": "normlab " + " ".join(COMMAND) + " --out DIR",
+            "normlab": _imported_normlab(checkouts[name], tmp),
             "median_seconds": round(with_fig, 3),
             "median_seconds_no_figure": round(no_fig, 3),
             "figures_share_seconds": round(with_fig - no_fig, 3),
