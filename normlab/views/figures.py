@@ -224,6 +224,30 @@ def _style_axes(ax) -> None:
     ax.tick_params(labelsize=_FS["tick"])
 
 
+def _pin_titles(fig) -> None:
+    """Fix each panel's title at the top of its axes (``y=1.0``) where matplotlib would put it anyway.
+
+    A title left to matplotlib is placed anew at every layout pass and draw: it looks for what
+    sits above the axes, measuring the y axis again for each title (a fifth of a layout pass).
+    Nothing can sit there when the x ticks and label are at the bottom, there are no inset axes,
+    and the y axis has no offset text ("1e-5", "+0.5"): its MaxNLocator's ticks (:func:`_style_axes`)
+    do not depend on the figure's size, so the offset is known before any draw. Those titles are
+    set again with the same text, size and rcParams and ``y=1.0``: the same picture, pixel for pixel.
+    """
+    for ax in fig.axes:
+        label = ax.get_title()
+        xaxis, yaxis = ax.xaxis, ax.yaxis
+        if not label or not ax.axison or ax.child_axes or not isinstance(yaxis.get_major_locator(), MaxNLocator):
+            continue
+        if xaxis.get_ticks_position() in ("top", "unknown") or xaxis.get_label_position() == "top":
+            continue
+        formatter = yaxis.get_major_formatter()
+        formatter.set_locs(yaxis.get_major_locator()())  # what the next draw does first
+        if formatter.get_offset():
+            continue
+        ax.set_title(label, fontsize=ax.title.get_fontsize(), y=1.0)
+
+
 def _line_style(teacher: str, colours: dict[str, str], **extra) -> dict:
     return dict(color=colours[teacher], lw=1.4, ls="--" if teacher_spec(teacher).dashed else "-", **extra)
 
@@ -253,7 +277,8 @@ def violation_floors_of(world: str, preset: str | None = None) -> dict[str, floa
     """The floors drawn in a world's violation panel: :func:`normlab.run.diagnostics.violation_floors`
     of the world named ``world`` (a paper world or a sweep's ``rooms-RxC``; the scripts' violation
     definition under the reference preset). Computed once per (world, preset) in a process: they
-    depend on nothing else, and planning them costs as much as drawing a small figure."""
+    depend on nothing else. Only the :data:`FLOORS` are planned (in numpy: no torch, no Algorithm 1),
+    so that a fresh ``normlab figure`` process does not import torch or compile the kernels for them."""
     definition = "paper" if preset is None else preset_named(preset).violation_definition
     return dict(_floors(world, definition))
 
@@ -263,7 +288,7 @@ def _floors(world: str, definition: str) -> dict[str, float]:
     from ..core.worlds import named_world
     from ..run.diagnostics import violation_floors
 
-    return violation_floors(named_world(world), definition=definition)
+    return violation_floors(named_world(world), definition=definition, names=[key for key, _, _ in FLOORS])
 
 
 def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
@@ -346,6 +371,7 @@ def plot_figure2(data, weight_teachers=("0", "0.5", "1"), floors: bool = True):
     runs = f", mean of {mc.seeds} seeds" if mc.seeds else ""
     preset = f"preset {mc.preset!r}" if mc.preset else "Figure 2"
     fig.suptitle(f"Figure 2 reproduced ({preset}{runs})", fontsize=_FS["suptitle"])
+    _pin_titles(fig)
     return fig
 
 
@@ -387,6 +413,7 @@ def plot_abstraction(data):
         ax.set_xlabel("teaching step (log)", fontsize=_FS["label"])
     _legend_panel(ax_leg, handles[: len(mc.teachers)], "teacher, A:E")
     fig.suptitle("taught on the rooms (bold) or on the cells (faint)", fontsize=_FS["suptitle"])
+    _pin_titles(fig)
     return fig
 
 
