@@ -19,6 +19,8 @@ const EXACT = [
   "source",
   "next_state",
   "episode_done",
+  "saw_proposal",
+  "saw_move",
 ];
 const FLOATS = ["value", "goal_success", "violations", "ground_goal_success", "ground_violations"];
 
@@ -42,7 +44,16 @@ for (const [name, { script, session: py }] of Object.entries(V)) {
     const js = runScript(script);
     const mine = js.toDict();
     assert.ok(js.nInstructions > 100, "more than 100 instructions: the batch is a real subsample");
-    for (const k of ["format", "version", "world", "teach_on", "seed", "max_steps", "n_steps"])
+    for (const k of [
+      "format",
+      "version",
+      "world",
+      "teach_on",
+      "seed",
+      "max_steps",
+      "protocol",
+      "n_steps",
+    ])
       assert.deepEqual(mine[k], py[k], k);
     assert.deepEqual(mine.config, py.config);
     compareSteps(mine.steps, py.steps, name, worst);
@@ -119,7 +130,7 @@ test("tampered and foreign files are refused with the reason", () => {
   assert.throws(() => sessionFromDict(tampered), /weights differ at step 6/);
   assert.throws(() => sessionFromDict("{not json"), /not JSON/);
   assert.throws(() => sessionFromDict({ format: "x" }), /format is "x"/);
-  assert.throws(() => sessionFromDict({ ...py, version: 2 }), /unsupported session version 2/);
+  assert.throws(() => sessionFromDict({ ...py, version: 3 }), /unsupported session version 3/);
   const noKind = JSON.parse(JSON.stringify(py));
   delete noKind.steps[0].kind;
   assert.throws(() => sessionFromDict(noKind), /step 1 lacks 'kind'/);
@@ -318,7 +329,9 @@ test("a step that fails after the update leaves the session unchanged (all or no
   const before = snapshot(huge);
   assert.throws(() => huge.evaluate(2), /non-finite weights/);
   assert.equal(snapshot(huge), before);
-  // nothing of the failed steps is left: the session goes on as one that never failed
+  // nothing of the failed steps is left: the session goes on as one that never failed (the last
+  // one left its proposal shown, so the twin shows it too: the instruction records saw_proposal)
+  twin.propose();
   s.instruct(2);
   twin.instruct(2);
   s.runTeacher(3, 0.5);
@@ -344,4 +357,44 @@ test("the session-script interpreter names what it cannot run", () => {
     [s.nSteps, s.maxSteps, s.config.instruction_steps, s.history[1].kind],
     [2, 4, 5, "instruction"],
   );
+});
+
+// Python partner: tests/test_protocol.py (the same calls and messages; the "3x3 study" vectors
+// above check the numbers of a study session against normlab's).
+test("the study protocol instructs without seeing the proposal and records what each giver saw", () => {
+  const s = new TeachingSession({
+    world: "3x3",
+    protocol: "study",
+    config: { instruction_steps: 5 },
+  });
+  const a = s.instruct("up");
+  assert.deepEqual([a.sawProposal, a.sawMove, a.source], [false, true, "person"]);
+  const p = s.propose();
+  assert.throws(() => s.instruct("up"), /study protocol instructs without seeing the proposal/);
+  const b = s.evaluate(1);
+  assert.deepEqual([b.sawProposal, b.kind, b.proposal], [true, "evaluation", p]);
+  const c = s.skip();
+  assert.deepEqual([c.kind, c.sawProposal], ["none", false]);
+  const d = s.toDict();
+  assert.equal(d.protocol, "study");
+  assert.equal(d.version, 2);
+  assert.deepEqual(sessionFromDict(JSON.stringify(d)).toDict(), d);
+});
+
+test("the free protocol records whether the proposal was on screen; scripted steps rate like a person", () => {
+  const s = new TeachingSession({ world: "3x3", config: { instruction_steps: 5 } });
+  assert.equal(s.instruct("up").sawProposal, false); // a script that never looked
+  s.propose();
+  assert.equal(s.instruct("up").sawProposal, true); // the free protocol allows it
+  assert.ok(s.runTeacher(3).every((st) => st.source === "teacher" && st.sawProposal));
+  s.propose();
+  const e = s.evaluate(-2, "scripted", false);
+  assert.deepEqual(
+    [e.source, e.rating, e.value, e.sawMove],
+    ["scripted", -2, -2.0 * s.ratingScale, false],
+  );
+  assert.throws(() => s.instruct("up", "teacher"), /source must be one of \["person","scripted"\]/);
+  assert.throws(() => s.skip("person", "yes"), /saw_move must be true or false/);
+  for (const protocol of ["Study", null, 1])
+    assert.throws(() => new TeachingSession({ world: "3x3", protocol }), /protocol must be one of/);
 });

@@ -5,9 +5,11 @@
 // writes what it did into the vectors.
 //
 // A script is {"settings": {...}, "ops": [...]}: settings are TeachingSession's keyword arguments
-// (world, context, teach_on, config, seed, rating_scale, max_steps; snake_case as in Python), and
-// each op one call: ["instruct", action], ["evaluate", rating] (after propose()), ["skip"],
-// ["teacher", n, p_instruct] (run_teacher) or ["undo"].
+// (world, context, teach_on, config, seed, rating_scale, max_steps, protocol; snake_case as in
+// Python), and each op one call: ["instruct", action, source?, saw_move?], ["evaluate", rating,
+// source?, saw_move?] (after propose()), ["skip", source?, saw_move?], ["propose"] (show the
+// proposal), ["teacher", n, p_instruct] (run_teacher) or ["undo"]; source defaults to "person",
+// saw_move to true.
 
 import { TeachingSession } from "../src/core/session.js";
 
@@ -20,6 +22,7 @@ const SETTINGS = Object.freeze({
   seed: "seed",
   rating_scale: "ratingScale",
   max_steps: "maxSteps",
+  protocol: "protocol",
 });
 
 /** A TeachingSession with a script's settings; unknown settings are refused, naming them. */
@@ -41,16 +44,17 @@ export function apply(session, op) {
     throw new Error(`a script operation must be a list [name, ...args], got ${JSON.stringify(op)}`);
   }
   const [name, ...args] = op;
-  if (name === "instruct") return session.instruct(args[0]);
+  if (name === "instruct") return session.instruct(args[0], args[1], args[2]);
   if (name === "evaluate") {
     session.propose();
-    return session.evaluate(args[0]);
+    return session.evaluate(args[0], args[1], args[2]);
   }
-  if (name === "skip") return session.skip();
+  if (name === "skip") return session.skip(args[0], args[1]);
+  if (name === "propose") return session.propose();
   if (name === "teacher") return session.runTeacher(args[0], args[1]);
   if (name === "undo") return session.undo();
   throw new Error(
-    `unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, teacher or undo`,
+    `unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, propose, teacher or undo`,
   );
 }
 

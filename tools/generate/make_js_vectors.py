@@ -675,11 +675,33 @@ SESSION_SCRIPTS = {
         "settings": {"world": "6x6", "seed": 1, "teach_on": "rooms", "context": [1, 3]},
         "ops": [["instruct", 0], ["teacher", 105, 1.0], ["evaluate", 1], ["teacher", 15, 0.5]],
     },
+    # the study protocol: instructions without the proposal, evaluations of a shown one, a skip
+    # after seeing it, scripted steps (a scripted person's rating), a move not shown, an undo
+    "3x3 study": {
+        "settings": {"world": "3x3", "seed": 7, "protocol": "study", "config": {"instruction_steps": 10}},
+        "ops": [
+            ["instruct", "up"],
+            ["evaluate", -1],
+            ["propose"],
+            ["skip"],
+            ["instruct", 1, "scripted"],
+            ["evaluate", 2, "scripted", False],
+            ["teacher", 104, 1.0],
+            ["skip", "person", False],
+            ["instruct", "left", "person", False],
+            ["undo"],
+            ["evaluate", 0],
+        ],
+    },
 }
 
 
 def run_script(script: dict):
-    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, teacher, undo)."""
+    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, propose, teacher, undo).
+
+    ``["instruct", action, source, saw_move]``, ``["evaluate", rating, source, saw_move]`` and
+    ``["skip", source, saw_move]`` take the giver's optional ``source`` and ``saw_move``.
+    """
     nl = _nl()
     from normlab.teach.session import TeachingSession
 
@@ -690,13 +712,16 @@ def run_script(script: dict):
         st["context"] = tuple(st["context"])
     session = TeachingSession(**st)
     for op in script["ops"]:
+        giver = dict(zip(("source", "saw_move"), op[2:] if op[0] != "skip" else op[1:]))
         if op[0] == "instruct":
-            session.instruct(op[1])
+            session.instruct(op[1], **giver)
         elif op[0] == "evaluate":
             session.propose()
-            session.evaluate(op[1])
+            session.evaluate(op[1], **giver)
         elif op[0] == "skip":
-            session.skip()
+            session.skip(**giver)
+        elif op[0] == "propose":
+            session.propose()
         elif op[0] == "teacher":
             session.run_teacher(op[1], p_instruct=op[2])
         elif op[0] == "undo":
@@ -1065,23 +1090,58 @@ def _world_specs_family() -> dict:
     return {"specs": specs, "edits": refused}
 
 
-def _format_session():
+def _format_session(protocol: str = "free"):
     nl = _nl()
     from normlab.teach import session as session_mod
 
-    s = session_mod.TeachingSession("3x3", seed=1, config=nl.LearnerConfig(instruction_steps=5))
+    s = session_mod.TeachingSession("3x3", seed=1, config=nl.LearnerConfig(instruction_steps=5), protocol=protocol)
     s.instruct(nl.Action.UP)
     s.propose()
     s.evaluate(2)
     s.skip()
     s.run_teacher(8, p_instruct=0.5)
+    if protocol == "study":  # a scripted person's steps, and a move its giver was not shown
+        s.instruct(nl.Action.RIGHT, source="scripted")
+        s.propose()
+        s.evaluate(-1, source="scripted", saw_move=False)
     return s
+
+
+def _edit(base: dict, path, op, value) -> dict:
+    """A deep copy of ``base`` with one edit: ``op`` (set, add, mul, delete) at ``path`` (keys; None ends it)."""
+    import copy
+
+    d = copy.deepcopy(base)
+    keys = [k for k in path if k is not None]
+    parent = d
+    for k in keys[:-1]:
+        parent = parent[k]
+    last = keys[-1]
+    if op == "set":
+        parent[last] = value
+    elif op == "add":
+        parent[last] += value
+    elif op == "mul":
+        parent[last] *= value
+    else:
+        del parent[last]
+    return d
+
+
+def _version_1(d: dict) -> dict:
+    """A version 2 session file of the free protocol as version 1 wrote it (no protocol, no saw_* fields)."""
+    import copy
+
+    old = copy.deepcopy(d)
+    old["version"] = 1
+    old.pop("protocol")
+    for st in old["steps"]:
+        del st["saw_proposal"], st["saw_move"]
+    return old
 
 
 @family("session_format")
 def _session_format_family() -> dict:
-    import copy
-
     from normlab.teach import session as session_mod
     from normlab.teach import session_format as sf
 
@@ -1120,7 +1180,16 @@ def _session_format_family() -> dict:
         ("weights of 4 entries", ["steps", 2, "weights", None], "set", [0.0, 0.0, 0.0, 0.0]),
         ("n_steps wrong", ["n_steps", None, None, None], "set", 3),
         ("an unknown field", ["extra", None, None, None], "set", 1),
-        ("version 2", ["version", None, None, None], "set", 2),
+        ("version 3", ["version", None, None, None], "set", 3),
+        ("version 1.5", ["version", None, None, None], "set", 1.5),
+        ("an unknown protocol", ["protocol", None, None, None], "set", "exam"),
+        ("no saw_move", ["steps", 1, "saw_move", None], "delete", None),
+        ("saw_proposal not a flag", ["steps", 1, "saw_proposal", None], "set", 1),
+        ("an evaluation not seen", ["steps", i_eval_person, "saw_proposal", None], "set", False),
+        ("a teacher's step not seen", ["steps", i_eval_teacher, "saw_proposal", None], "set", False),
+        ("a move not shown", ["steps", 2, "saw_move", None], "set", False),
+        ("an instruction after seeing, free", ["steps", 0, "saw_proposal", None], "set", True),
+        ("the person's evaluation as a scripted person's", ["steps", i_eval_person, "source", None], "set", "scripted"),
         ("another format", ["format", None, None, None], "set", "x"),
         ("steps not a list", ["steps", None, None, None], "set", {}),
         ("no seed", ["seed", None, None, None], "delete", None),
@@ -1129,30 +1198,63 @@ def _session_format_family() -> dict:
         ("a negative seed", ["seed", None, None, None], "set", -1),
         ("another world", ["world", "paper", None, None], "set", "6x6"),
     ]
+    def loads(d):
+        return _refusal(lambda text: session_mod.TeachingSession.from_json(text).n_steps, json.dumps(d))
+
     out = []
     for what, path, op, value in edits:
-        d = copy.deepcopy(base)
-        keys = [k for k in path if k is not None]
-        parent = d
-        for k in keys[:-1]:
-            parent = parent[k]
-        last = keys[-1]
-        if op == "set":
-            parent[last] = value
-        elif op == "add":
-            parent[last] += value
-        elif op == "mul":
-            parent[last] *= value
-        else:
-            del parent[last]
-        r = _refusal(lambda text: session_mod.TeachingSession.from_json(text).n_steps, json.dumps(d))
-        out.append({"what": what, "path": keys, "op": op, "value": value, **r})
+        d = _edit(base, path, op, value)
+        out.append({"what": what, "path": [k for k in path if k is not None], "op": op, "value": value, **loads(d)})
+    # the study protocol: a session, and the records session_replay.check_seen refuses in it
+    study = _format_session("study").to_dict()
+    st = study["steps"]
+    i_instruct = next(i for i, r in enumerate(st) if r["kind"] == "instruction" and r["source"] == "person")
+    i_scripted = next(i for i, r in enumerate(st) if r["kind"] == "instruction" and r["source"] == "scripted")
+    i_eval = next(i for i, r in enumerate(st) if r["kind"] == "evaluation" and r["source"] == "person")
+    i_teacher = next(i for i, r in enumerate(st) if r["source"] == "teacher")
+    i_teacher_instruct = next(i for i, r in enumerate(st) if r["source"] == "teacher" and r["kind"] == "instruction")
+    # each edit: the fields it sets, [path, value] (the first field names it)
+    study_edits = [
+        ("a person's instruction after seeing", [(["steps", i_instruct, "saw_proposal"], True)]),
+        ("a scripted instruction after seeing", [(["steps", i_scripted, "saw_proposal"], True)]),
+        ("an evaluation not seen", [(["steps", i_eval, "saw_proposal"], False)]),
+        ("a teacher's step not seen", [(["steps", i_teacher, "saw_proposal"], False)]),
+        ("a teacher's instruction (it sees)", [(["steps", i_teacher_instruct, "saw_proposal"], True)]),
+        (
+            "the free protocol allows an instruction after seeing",
+            [(["protocol"], "free"), (["steps", i_instruct, "saw_proposal"], True)],
+        ),
+        (
+            "a scripted person's evaluation with no rating",
+            [(["steps", i_eval, "source"], "scripted"), (["steps", i_eval, "rating"], None)],
+        ),
+    ]
+    study_out = []
+    for what, sets in study_edits:
+        d = study
+        for path, value in sets:
+            d = _edit(d, path, "set", value)
+        study_out.append({"what": what, "sets": [[path, value] for path, value in sets], **loads(d)})
+    # a version 1 file (the free session as version 1 wrote it) and what normlab reads it as (version 2)
+    v1 = _version_1(base)
+    v2 = session_mod.TeachingSession.from_json(json.dumps(v1)).to_dict()
+    v1_refusals = []
+    for what, d in (
+        ("a version 1 file with a protocol", {**v1, "protocol": "free"}),
+        ("a version 1 file with saw_move", _edit(v1, ["steps", 2, "saw_move"], "set", True)),
+        ("a version 1 file with saw_proposal", _edit(v1, ["steps", 0, "saw_proposal"], "set", False)),
+    ):
+        v1_refusals.append({"what": what, "file": d, **loads(d)})
     return {
         "format": sf.FORMAT,
         "version": sf.VERSION,
+        "read_versions": list(sf.READ_VERSIONS),
         "browser_producer": sf.BROWSER_PRODUCER,
         "step_kinds": list(sf.STEP_KINDS),
         "sources": list(sf.SOURCES),
+        "rating_sources": list(sf.RATING_SOURCES),
+        "protocols": list(sf.PROTOCOLS),
+        "v1_step_defaults": dict(sf.V1_STEP_DEFAULTS),
         "step_keys": list(sf.STEP_KEYS),
         "session_keys": list(sf.SESSION_KEYS),
         "cross_tolerance": sf.CROSS_TOLERANCE,
@@ -1160,6 +1262,9 @@ def _session_format_family() -> dict:
         "kinds": kinds,
         "sources_of_steps": sources,
         "edits": out,
+        "study_session": study,
+        "study_edits": study_out,
+        "version_1": {"file": v1, "read_as": v2, "refusals": v1_refusals},
     }
 
 

@@ -2,7 +2,8 @@
 // A controller over the Learner and the episode rules of episode.js; it needs no page.
 // At every step the robot proposes (the masked argmax of its policy); the person instructs,
 // evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
-// proposed action. runTeacher lets an automated teacher (a registered one, by name) continue; undo replays all but
+// proposed action. Under the "study" protocol (the paper's study) the person chooses first and
+// instructs without having seen the proposal; every step records who gave it and what they saw. runTeacher lets an automated teacher (a registered one, by name) continue; undo replays all but
 // the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
 // Every step is all or nothing (computed first, committed at its end, as normlab's _step). The
 // long work (a step, undo's replay, a file's replay) is also stepwise (stepwise.js): generators
@@ -27,13 +28,15 @@ import {
   CROSS_TOLERANCE,
   FORMAT,
   PRODUCER,
+  PROTOCOLS,
+  RATING_SOURCES,
   VERSION,
   compareStep,
   parseSession,
   stepFromDict,
   stepToDict,
 } from "./session_format.js";
-import { LIMITS, checkLimit, replayWork, sliceWork } from "./session_limits.js";
+import { LIMITS, checkLimit, fileStr, replayWork, sliceWork } from "./session_limits.js";
 import { drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
 import { mixtureName, teacherSpec } from "./teacher_specs.js";
@@ -55,7 +58,10 @@ function paperNameOf(world) {
 export class TeachingSession {
   /**
    * @param {{world?: string|import("./worlds.js").World, context?: number[]|null, teachOn?: null|"rooms"|number,
-   *   config?: object, seed?: number, ratingScale?: number, maxSteps?: number}} options
+   *   config?: object, seed?: number, ratingScale?: number, maxSteps?: number, protocol?: "free"|"study"}} options
+   *   ``protocol``: "free" (default: the proposal is shown before every choice) or "study", the
+   *   paper's study (Sec. III-A): to evaluate, propose() shows the proposal and it is rated; to
+   *   instruct, the action is given without it (instruct() refuses once it was shown).
    */
   constructor({
     world = "6x6",
@@ -65,6 +71,7 @@ export class TeachingSession {
     seed = 0,
     ratingScale = 1.0,
     maxSteps = 100,
+    protocol = "free",
   } = {}) {
     let ground, paperName;
     if (typeof world === "string") {
@@ -88,6 +95,10 @@ export class TeachingSession {
     }
     if (!Number.isInteger(maxSteps) || maxSteps < 1)
       throw new Error(`max_steps must be an int >= 1, got ${JSON.stringify(maxSteps)}`);
+    if (typeof protocol !== "string" || !PROTOCOLS.includes(protocol))
+      throw new Error(
+        `protocol must be one of ${JSON.stringify(PROTOCOLS)}, got ${JSON.stringify(protocol)}`,
+      );
     let abstraction = null;
     if (teachOn !== null && teachOn !== undefined) {
       const block = teachOn === "rooms" ? 2 : teachOn;
@@ -102,6 +113,7 @@ export class TeachingSession {
     this.seed = seed;
     this.ratingScale = ratingScale;
     this.maxSteps = maxSteps;
+    this.protocol = protocol;
     this.teachOn = teachOn === "rooms" ? "rooms" : (teachOn ?? null);
     this._paperName = paperName;
     this._rules = episodeRules(this.world, maxSteps);
@@ -241,7 +253,7 @@ export class TeachingSession {
     });
   }
 
-  /** The robot's current state and planned action; shown for evaluation. */
+  /** The robot's current state and planned action; shown for evaluation (a step after it records saw_proposal). */
   propose() {
     if (this._proposal === null) this._proposal = this._makeProposal();
     return this._proposal;
@@ -253,9 +265,11 @@ export class TeachingSession {
    * (the update on a copy of w with the batch drawn from a copy of the generator, its plan, the
    * metrics, the move, the next episode state); then, after the last yield, the learner's commit
    * (which checks before it changes anything) and the session's record are made at once. An
-   * error anywhere, or closing the generator early, leaves the session as it was.
+   * error anywhere, or closing the generator early, leaves the session as it was. ``saw``: what
+   * the giver saw [before, after]; by default the proposal if it was shown (propose()), and the move.
    */
-  *_stepping(feedback, rating, source) {
+  *_stepping(feedback, rating, source, saw = null) {
+    const [sawProposal, sawMove] = saw ?? [this._proposal !== null, true];
     const prop = this._proposal ?? this._makeProposal();
     const learner = this.learner;
     const pending = feedback === null ? null : learner.prepare(feedback); // validates first; changes nothing
@@ -291,6 +305,8 @@ export class TeachingSession {
       groundViolations: gpv,
       nextState: moved.nextState,
       episodeDone: moved.episodeDone,
+      sawProposal: Boolean(sawProposal),
+      sawMove: Boolean(sawMove),
     });
     const after = begin(this._rules, moved.after, this._streams);
     if (pending !== null) learner.commit(pending, w, planned); // raises before changing anything
@@ -300,13 +316,19 @@ export class TeachingSession {
     return rec;
   }
 
-  /** Show the robot the right action here (0..4 or a name: "up", "right", "down", "left", "stay"); it then acts. */
-  instruct(action) {
-    return drain(this.instructing(action));
+  /**
+   * Show the robot the right action here (0..4 or a name: "up", "right", "down", "left", "stay"); it
+   * then acts. ``source``: "person" or "scripted" (a scripted person); ``sawMove``: the giver is
+   * shown the robot's move afterwards. Under the study protocol the person instructs instead of
+   * asking for the proposal: once propose() has shown it, this raises.
+   */
+  instruct(action, source = "person", sawMove = true) {
+    return drain(this.instructing(action, source, sawMove));
   }
 
   /** instruct, stepwise: the action is checked now (a bad one raises here), the step is the generator returned. */
-  instructing(action) {
+  instructing(action, source = "person", sawMove = true) {
+    checkGiver(source, sawMove);
     let a = action;
     if (typeof action === "string") {
       a = ACTIONS.indexOf(action.toLowerCase());
@@ -316,16 +338,25 @@ export class TeachingSession {
         );
     }
     this.world.checkAction(a);
-    return this._stepping(instruction(this.state, a), null, "person");
+    if (this.protocol === "study" && this._proposal !== null)
+      throw new Error(
+        "the study protocol instructs without seeing the proposal, and it has been shown: " +
+          "evaluate() it (or skip()); to instruct, do not call propose() first",
+      );
+    return this._stepping(instruction(this.state, a), null, source, [
+      this._proposal !== null,
+      sawMove,
+    ]);
   }
 
-  /** Rate the proposed action on the 5-point scale -2..+2; call propose() first. */
-  evaluate(rating) {
-    return drain(this.evaluating(rating));
+  /** Rate the proposed action on the 5-point scale -2..+2; call propose() first. ``source``, ``sawMove`` as in instruct. */
+  evaluate(rating, source = "person", sawMove = true) {
+    return drain(this.evaluating(rating, source, sawMove));
   }
 
   /** evaluate, stepwise: the rating is checked now, the step is the generator returned. */
-  evaluating(rating) {
+  evaluating(rating, source = "person", sawMove = true) {
+    checkGiver(source, sawMove);
     if (!RATINGS.includes(rating)) {
       throw new Error(
         `rating must be one of [-2, -1, 0, 1, 2] (the study's 5-point scale), got ${JSON.stringify(rating)}`,
@@ -336,21 +367,21 @@ export class TeachingSession {
         "nothing to evaluate: call propose() to see the robot's planned action first",
       );
     const p = this._proposal;
-    return this._stepping(
-      fromRating(p.state, p.action, rating, this.ratingScale),
-      rating,
-      "person",
-    );
+    return this._stepping(fromRating(p.state, p.action, rating, this.ratingScale), rating, source, [
+      true,
+      sawMove,
+    ]);
   }
 
-  /** No feedback: the robot just takes its proposed action. */
-  skip() {
-    return drain(this.skipping());
+  /** No feedback: the robot just takes its proposed action (seen or not). ``source``, ``sawMove`` as in instruct. */
+  skip(source = "person", sawMove = true) {
+    return drain(this.skipping(source, sawMove));
   }
 
   /** skip, stepwise. */
-  skipping() {
-    return this._stepping(null, null, "person");
+  skipping(source = "person", sawMove = true) {
+    checkGiver(source, sawMove);
+    return this._stepping(null, null, source, [this._proposal !== null, sawMove]);
   }
 
   /** The automated teacher of run_teacher: a MixedTeacher on the taught world (Sec. IV-B). */
@@ -445,10 +476,10 @@ export class TeachingSession {
     let fb = null;
     if (rec.kind === "instruction") fb = instruction(rec.state, this.world.checkAction(rec.action));
     else if (rec.kind === "evaluation") fb = evaluation(rec.state, rec.proposal.action, rec.value);
-    return yield* this._stepping(fb, rec.rating, rec.source);
+    return yield* this._stepping(fb, rec.rating, rec.source, [rec.sawProposal, rec.sawMove]);
   }
 
-  /** The session as a JSON-ready object of the session format (version 1). */
+  /** The session as a JSON-ready object of the session format (VERSION). */
   toDict() {
     return {
       format: FORMAT,
@@ -460,6 +491,7 @@ export class TeachingSession {
       seed: this.seed,
       rating_scale: this.ratingScale,
       max_steps: this.maxSteps,
+      protocol: this.protocol,
       n_steps: this.nSteps,
       steps: this._steps.map(stepToDict),
     };
@@ -482,6 +514,40 @@ export class TeachingSession {
       kind: [null, ...s.map((r) => r.kind)],
     };
   }
+}
+
+/** Raise unless (source, sawMove) are those of a person's or a scripted person's step (_check_giver). */
+function checkGiver(source, sawMove) {
+  if (typeof source !== "string" || !RATING_SOURCES.includes(source)) {
+    throw new Error(
+      `source must be one of ${JSON.stringify(RATING_SOURCES)} (an automated teacher teaches ` +
+        `through runTeacher), got ${JSON.stringify(source)}`,
+    );
+  }
+  if (typeof sawMove !== "boolean")
+    throw new TypeError(`saw_move must be true or false, got ${JSON.stringify(sawMove)}`);
+}
+
+/**
+ * Raise unless what step ``r`` says its giver saw is possible under ``protocol``
+ * (normlab.teach.session_replay.check_seen): an evaluation rates a proposal that was shown, an
+ * automated teacher sees every proposal, and under the study protocol a person (or a scripted
+ * person) instructs without having seen it.
+ */
+export function checkSeen(r, protocol) {
+  if (r.source === "teacher" && !r.sawProposal)
+    throw new Error(
+      `session file: step ${r.step} is the automated teacher's, which sees the proposal`,
+    );
+  if (r.kind === "evaluation" && !r.sawProposal)
+    throw new Error(
+      `session file: step ${r.step} evaluates a proposal its giver did not see ('saw_proposal' false)`,
+    );
+  if (protocol === "study" && r.kind === "instruction" && r.source !== "teacher" && r.sawProposal)
+    throw new Error(
+      `session file: step ${r.step} instructs after seeing the proposal, which the study ` +
+        `protocol does not allow`,
+    );
 }
 
 /**
@@ -542,13 +608,20 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
       seed: d.seed,
       ratingScale: d.rating_scale ?? 1.0,
       maxSteps: d.max_steps ?? 100,
+      protocol: fileStr(d.protocol ?? "free", "", "protocol", PROTOCOLS),
     });
   } catch (e) {
     throw new Error(`session file has bad settings: ${e.message}`, { cause: e });
   }
   const w = session.world;
-  const sizes = { nStates: w.nStates, nActions: w.nActions, ratingScale: session.ratingScale };
+  const sizes = {
+    nStates: w.nStates,
+    nActions: w.nActions,
+    ratingScale: session.ratingScale,
+    version: d.version,
+  };
   const steps = d.steps.map((r, i) => stepFromDict(r, i + 1, w.nFeatures, sizes));
+  for (const r of steps) checkSeen(r, session.protocol);
   const work = session.replayWork(steps);
   checkLimit("maxWork", work, "cell sweeps of replay work", limits);
   const tol = tolerance ?? CROSS_TOLERANCE;

@@ -1,7 +1,7 @@
-// The teaching-session file format, version 1: the mirror of normlab.teach.session_format.
-// A session file is a JSON object {format, version, world, teach_on, config, seed,
-// rating_scale, max_steps, n_steps, steps: [...]} whose steps record the proposal, the
-// feedback and the result of every step. Files written here load in Python
+// The teaching-session file format, version 2 (version 1 files still read): the mirror of
+// normlab.teach.session_format. A session file is a JSON object {format, version, world, teach_on,
+// config, seed, rating_scale, max_steps, protocol, n_steps, steps: [...]} whose steps record the
+// proposal, the feedback, who gave it and what they saw, and the result of every step. Files written here load in Python
 // (TeachingSession.load) and files written by Python load here (sessionFromDict). The world's
 // description is world_specs.js's; the bounds on what a file may ask for, session_limits.js's.
 
@@ -20,9 +20,27 @@ import {
 import { close, REPLAY_TOLERANCE } from "./tolerance.js";
 
 export const FORMAT = "normlab.teaching-session";
-export const VERSION = 1;
+/**
+ * The version written here (VERSION). Version 2 added the protocol ("protocol"), who gave each step
+ * ("source" may be "scripted") and what the giver saw ("saw_proposal", "saw_move"). A version 1
+ * file reads as the free protocol, every step seen before and after.
+ */
+export const VERSION = 2;
+/** The versions read here (READ_VERSIONS). */
+export const READ_VERSIONS = Object.freeze([1, 2]);
 export const STEP_KINDS = Object.freeze(["instruction", "evaluation", "none"]);
-export const SOURCES = Object.freeze(["person", "teacher"]);
+/** Who gave a step's feedback: the person, an automated teacher, or a scripted person (a demonstration). */
+export const SOURCES = Object.freeze(["person", "teacher", "scripted"]);
+/** The sources whose evaluations are ratings on the 5-point scale (an automated teacher gives f itself). */
+export const RATING_SOURCES = Object.freeze(["person", "scripted"]);
+/**
+ * How a session is taught (PROTOCOLS): "free", the proposal is on screen before every choice;
+ * "study", the paper's study (Sec. III-A): the person first chooses to instruct or to evaluate, and
+ * only an evaluation shows the proposal; an instruction is given without seeing it.
+ */
+export const PROTOCOLS = Object.freeze(["free", "study"]);
+/** The step fields that version 2 added, with what a version 1 step means by them (V1_STEP_DEFAULTS). */
+export const V1_STEP_DEFAULTS = Object.freeze({ saw_proposal: true, saw_move: true });
 /** Written into files made here, so that a reader knows whose arithmetic made the weights. */
 export const PRODUCER = "normlab-js 0.1.0";
 /**
@@ -55,6 +73,8 @@ export function stepToDict(r) {
     ground_violations: num(r.groundViolations),
     next_state: r.nextState,
     episode_done: r.episodeDone,
+    saw_proposal: r.sawProposal,
+    saw_move: r.sawMove,
   };
 }
 
@@ -77,6 +97,8 @@ export const STEP_KEYS = Object.freeze([
   "ground_violations",
   "next_state",
   "episode_done",
+  "saw_proposal",
+  "saw_move",
 ]);
 /** The fields of a session file (SESSION_KEYS): no others are accepted. */
 export const SESSION_KEYS = Object.freeze([
@@ -91,6 +113,7 @@ export const SESSION_KEYS = Object.freeze([
   "rating_scale",
   "max_steps",
   "n_steps",
+  "protocol",
 ]);
 
 const KEYS = STEP_KEYS;
@@ -99,17 +122,27 @@ const KEYS = STEP_KEYS;
  * The i-th (1-based) step of a file, checked (step_from_dict); an error names the step and the
  * field. Every field of STEP_KEYS must be there with its type and range (states and actions in the
  * taught world when its sizes are given), and the feedback fields must agree with the kind: an
- * instruction has an action and no value, an evaluation a finite value (and, from a person, the
- * rating it came from: value = rating * ratingScale), a skip neither.
+ * instruction has an action and no value, an evaluation a finite value (and, from a person or a
+ * scripted person, the rating it came from: value = rating * ratingScale), a skip neither. A step
+ * of a ``version`` 1 file has no saw_* fields (V1_STEP_DEFAULTS).
  */
 export function stepFromDict(
   r,
   i,
   nFeatures,
-  { nStates = null, nActions = null, ratingScale = null } = {},
+  { nStates = null, nActions = null, ratingScale = null, version = VERSION } = {},
 ) {
   if (!r || typeof r !== "object" || Array.isArray(r)) {
     throw new Error(`session file: step ${i} must be an object, got ${short(r)}`);
+  }
+  if (version === 1) {
+    for (const key of Object.keys(V1_STEP_DEFAULTS)) {
+      if (key in r)
+        throw new Error(
+          `session file: step ${i} has '${key}', a field of version 2 files, in a version 1 file`,
+        );
+    }
+    r = { ...r, ...V1_STEP_DEFAULTS };
   }
   for (const k of KEYS) if (!(k in r)) throw new Error(`session file: step ${i} lacks '${k}'`);
   const unknown = Object.keys(r)
@@ -149,9 +182,9 @@ export function stepFromDict(
       `session file: step ${i} (${kind}) must have 'value' null, got ${short(r.value)}`,
     );
   }
-  const personRates = kind === "evaluation" && source === "person";
+  const personRates = kind === "evaluation" && RATING_SOURCES.includes(source);
   if (personRates && rating === null)
-    throw new Error(`session file: evaluation by the person at step ${i} has no rating`);
+    throw new Error(`session file: evaluation by the ${source} at step ${i} has no rating`);
   if (!personRates && rating !== null) {
     throw new Error(
       `session file: step ${i} (${kind} by the ${source}) must have 'rating' null, got ${rating}`,
@@ -184,6 +217,8 @@ export function stepFromDict(
     groundViolations: metric("ground_violations"),
     nextState: fileInt(r.next_state, at, "next_state", 0, topS),
     episodeDone: fileBool(r.episode_done, at, "episode_done"),
+    sawProposal: fileBool(r.saw_proposal, at, "saw_proposal"),
+    sawMove: fileBool(r.saw_move, at, "saw_move"),
   };
 }
 
@@ -204,10 +239,13 @@ export function parseSession(source, limits = LIMITS) {
     throw new Error(
       `not a normlab session: format is ${JSON.stringify(d.format)}, expected '${FORMAT}'`,
     );
-  if (d.version !== VERSION)
+  if (!READ_VERSIONS.includes(d.version))
     throw new Error(
-      `unsupported session version ${JSON.stringify(d.version)}: this reader reads version ${VERSION} only`,
+      `unsupported session version ${JSON.stringify(d.version)}: this reader reads versions ` +
+        READ_VERSIONS.join(", "),
     );
+  if (d.version === 1 && "protocol" in d)
+    throw new Error("session file: 'protocol' is a field of version 2 files, not of version 1");
   for (const k of ["world", "config", "seed", "steps"])
     if (!(k in d)) throw new Error(`session file lacks the field '${k}'`);
   const unknown = Object.keys(d)
@@ -258,6 +296,8 @@ export function compareStep(recorded, replayed, tol) {
     ["source", replayed.source, recorded.source],
     ["next_state", replayed.nextState, recorded.nextState],
     ["episode_done", replayed.episodeDone, recorded.episodeDone],
+    ["saw_proposal", replayed.sawProposal, recorded.sawProposal],
+    ["saw_move", replayed.sawMove, recorded.sawMove],
   ]) {
     if (mine !== theirs) differ(key, mine, theirs);
   }
