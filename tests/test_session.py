@@ -393,7 +393,7 @@ def test_scripted_person_follows_the_study():
     person.teach(s, 40)
     kinds = [r.kind for r in s.history]
     assert kinds[:3] == ["instruction"] * 3  # instructs while starting out
-    assert all(r.source == "person" for r in s.history)
+    assert all(r.source == "scripted" for r in s.history)  # a scripted person, never "the person"
     for prev, cur in zip(s.history, s.history[1:]):
         if prev.kind == "evaluation" and prev.rating < 0:
             assert cur.kind == "instruction"  # a setback is followed by an instruction

@@ -71,9 +71,9 @@ class ScriptedPerson:
             last = session.history[-1] if session.history else None
             setback = self.instruct_after_setback and last is not None and last.rating is not None and last.rating < 0
             if (session.n_instructions < self.warmup or setback) and demo.has_path(prop.state):
-                out.append(session.instruct(demo.preferred_action(prop.state)))
+                out.append(session.instruct(demo.preferred_action(prop.state), source="scripted"))
             else:
-                out.append(session.evaluate(self.rating(session, prop.state, prop.action)))
+                out.append(session.evaluate(self.rating(session, prop.state, prop.action), source="scripted"))
         return out
 
 

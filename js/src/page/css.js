@@ -16,6 +16,8 @@ export const CSS = `
 .nl-panel:focus { outline: 2px solid #0969da; }
 .nl-row { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; margin: 6px 0; }
 .nl-label { min-width: 5.5em; font-weight: 600; }
+.nl-ratings { display: contents; } .nl-ratings[hidden], .nl-row[hidden] { display: none; }
+.nl-panel select { font: inherit; min-height: 34px; }
 .nl-check { display: inline-flex; align-items: center; gap: 4px; white-space: nowrap; }
 .nl-swatch {
   display: inline-block;

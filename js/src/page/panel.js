@@ -6,11 +6,16 @@
 // Long work (the automated teacher, an upload's replay, undo's replay) runs as the panel's one
 // job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
 // The bounds on an upload are session_limits.js's LIMITS: normlab's, with the page's budgets.
+// Two protocols (session_format.js's PROTOCOLS): "free", the proposal always on screen; "study", the
+// paper's study (Sec. III-A): the reader first chooses Instruct or Evaluate; Evaluate shows the
+// proposal (arrow and policy) to rate, Instruct asks for the move with the proposal hidden; then
+// the robot's move is shown. A page may bring a demonstration (a scripted person's session), which
+// the reader loads with "Show a demonstration"; what the page counts as "you" is the person's steps.
 
 import { RATINGS } from "../core/feedback.js";
 import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from "../core/render.js";
 import { sessionFromDict, sessionLoader, TeachingSession } from "../core/session.js";
-import { parseSession } from "../core/session_format.js";
+import { parseSession, PROTOCOLS } from "../core/session_format.js";
 import { LIMITS } from "../core/session_limits.js";
 import { STYLE } from "../core/style.js";
 import { mixtureName, registered, teacherSpec } from "../core/teacher_specs.js";
@@ -22,6 +27,13 @@ export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
 export const MAX_TEACHER_STEPS = 5000;
 /** The teacher menu's value for the mixture of P(instruct) (its slider); the others are registered names. */
 export const MIXTURE_CHOICE = "mixture";
+/** The protocol menu's labels (the ipywidgets panel uses the same words). */
+export const PROTOCOL_LABELS = Object.freeze({
+  free: "Free (explore)",
+  study: "Study (as the paper's study)",
+});
+/** Who gave a step, as the counters and the compare table say it. */
+const GIVERS = Object.freeze({ person: "you", scripted: "demonstration", teacher: "teacher" });
 /**
  * Largest file the upload reads: normlab's Limits.max_bytes (64 MiB; a 10,000-step 6x6 session
  * is about 7 MB), from session_limits.js, so that every file normlab loads can be uploaded here.
@@ -35,6 +47,35 @@ const splitsIntoRooms = (name) =>
 const messageOf = (e) => (e && typeof e.message === "string" ? e.message : String(e));
 const steps = (n) => `${n} step${n === 1 ? "" : "s"}`;
 const percent = (work, total) => `${Math.min(99, Math.floor((100 * work) / Math.max(total, 1)))}%`;
+const protocolLabel = (p) => PROTOCOL_LABELS[p] ?? String(p);
+const move = (a) => `${STYLE.actionArrows[a]} ${ACTIONS[a]}`;
+
+/** The steps of ``history`` by who gave them: {person, scripted, teacher} -> {steps, instruction, evaluation, none}. */
+export function countByGiver(history) {
+  const out = {};
+  for (const g of Object.keys(GIVERS))
+    out[g] = { steps: 0, instruction: 0, evaluation: 0, none: 0 };
+  for (const st of history) {
+    const c = out[st.source];
+    c.steps += 1;
+    c[st.kind] += 1;
+  }
+  return out;
+}
+
+/**
+ * Raise unless ``d`` (a parsed session file) is a demonstration: every step a scripted person's
+ * (source "scripted"), so that nothing of it is ever counted as the reader's.
+ */
+export function checkDemonstration(d) {
+  const bad = d.steps.findIndex((st) => !st || st.source !== "scripted");
+  if (bad >= 0)
+    throw new Error(
+      `the demonstration's step ${bad + 1} is not a scripted person's (source ` +
+        `${JSON.stringify(d.steps[bad] && d.steps[bad].source)}): a demonstration holds only ` +
+        `scripted steps`,
+    );
+}
 
 /**
  * Raise unless the panel can draw the world of a session file (grids only: the view is a grid of
@@ -71,11 +112,15 @@ export class StaticPanel {
   /**
    * @param {HTMLElement} root the element to fill
    * @param {{world?: string, context?: number[], teachOn?: string|null, seed?: number, session?: object,
-   *   figure2?: object|null, maxSteps?: number}} options ``session``: a session file to start from (replayed)
+   *   figure2?: object|null, maxSteps?: number, protocol?: string, demonstration?: object|null}} options
+   *   ``session``: a session file to start from (replayed); ``demonstration``: a session file of a
+   *   scripted person's steps that "Show a demonstration" loads (checked when it is loaded)
    */
   constructor(root, options = {}) {
     this.root = root;
     this.figure2 = options.figure2 ?? null;
+    this.demonstration = options.demonstration ?? null;
+    this.instructChosen = false; // the study protocol: the reader chose Instruct for this step
     this.lastUpdateMs = NaN;
     this.job = null; // the long computation running in slices (runSliced), while it lasts
     try {
@@ -88,6 +133,7 @@ export class StaticPanel {
             teachOn: options.teachOn ?? null,
             seed: options.seed ?? 0,
             maxSteps: options.maxSteps ?? 100,
+            protocol: options.protocol ?? "free",
           });
     } catch (e) {
       this.session = new TeachingSession({ world: "6x6" });
@@ -101,7 +147,7 @@ export class StaticPanel {
         `could not start from the saved session (${this.startError}); a new 6x6 session instead`,
         false,
       );
-    else this.say(`ready: ${this.describe()}. Instruct the robot or rate its proposal.`, true);
+    else this.say(`ready: ${this.describe()}. ${this.nextHint()}`, true);
   }
 
   // -- layout -----------------------------------------------------------------------------------
@@ -140,6 +186,31 @@ export class StaticPanel {
       );
     });
     this.roomsBox = h("input", { type: "checkbox", class: "nl-rooms" });
+    this.protocolSelect = h(
+      "select",
+      {
+        class: "nl-protocol",
+        "aria-label": "protocol",
+        title:
+          "Free: the robot's proposal is always shown. Study: as in the paper's study, first " +
+          "choose Instruct or Evaluate; only Evaluate shows the proposal",
+        onchange: () => this.act(() => this.chooseProtocol()),
+      },
+      ...PROTOCOLS.map((p) => h("option", { value: p, text: PROTOCOL_LABELS[p] })),
+    );
+    this.demoButton = this.demonstration
+      ? h(
+          "button",
+          {
+            type: "button",
+            class: "nl-demo",
+            title:
+              "load a scripted person's teaching to watch or continue (never counted as yours)",
+            onclick: () => this.act(() => this.startDemonstration(), false),
+          },
+          "Show a demonstration",
+        )
+      : null;
     this.newButton = h(
       "button",
       { class: "nl-new", type: "button", onclick: () => this.act(() => this.newSession()) },
@@ -160,7 +231,9 @@ export class StaticPanel {
         this.roomsBox,
         " teach on 2x2 rooms",
       ),
+      h("label", {}, "protocol ", this.protocolSelect),
       this.newButton,
+      this.demoButton,
     );
 
     this.gridView = h("div", { class: "nl-grid-view" });
@@ -182,16 +255,15 @@ export class StaticPanel {
           class: `nl-instruct nl-instruct-${name}`,
           title: `instruct: ${name} (key ${["↑", "→", "↓", "←", "space"][a]})`,
           onclick: () =>
-            this.act(
-              () =>
-                this.startStep(
-                  `instructing ${name}`,
-                  "instruction",
-                  this.session.instructing(a),
-                  `instructed ${name}`,
-                ),
-              false,
-            ),
+            this.act(() => {
+              this.checkPhase("instruct");
+              return this.startStep(
+                `instructing ${name}`,
+                "instruction",
+                this.session.instructing(a),
+                `instructed ${name}`,
+              );
+            }, false),
         },
         `${STYLE.actionArrows[a]} ${name}`,
       ),
@@ -207,6 +279,7 @@ export class StaticPanel {
           onclick: () =>
             this.act(() => {
               const said = `${rating > 0 ? "+" : ""}${rating}`;
+              this.checkPhase("evaluate");
               this.session.propose();
               return this.startStep(
                 `rating the proposal ${said}`,
@@ -238,6 +311,27 @@ export class StaticPanel {
           ),
       },
       "skip",
+    );
+    // the study protocol's first choice of every step (the paper's two options)
+    this.chooseInstructButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-choose-instruct",
+        title: "instruct: show the robot the right move, without seeing its proposal (key i)",
+        onclick: () => this.act(() => this.choose("instruct")),
+      },
+      "Instruct",
+    );
+    this.chooseEvaluateButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-choose-evaluate",
+        title: "evaluate: see the robot's proposal and rate it from -2 to +2 (key e)",
+        onclick: () => this.act(() => this.choose("evaluate")),
+      },
+      "Evaluate",
     );
     this.undoButton = h(
       "button",
@@ -332,21 +426,35 @@ export class StaticPanel {
     });
     this.counters = h("div", { class: "nl-counters" });
     this.status = h("div", { class: "nl-status", role: "status", "aria-live": "polite" });
+    this.chooseRow = h(
+      "div",
+      { class: "nl-row nl-choose-row" },
+      h("span", { class: "nl-label" }, "Choose:"),
+      this.chooseInstructButton,
+      this.chooseEvaluateButton,
+    );
+    this.instructRow = h(
+      "div",
+      { class: "nl-row nl-instruct-row" },
+      h("span", { class: "nl-label" }, "Instruct:"),
+      ...this.instructButtons,
+    );
+    this.ratingGroup = h(
+      "span",
+      { class: "nl-ratings" },
+      h("span", { class: "nl-label" }, "Evaluate:"),
+      ...this.evaluateButtons,
+    );
     const teach = h(
       "div",
       { class: "nl-teach" },
       this.proposalLine,
+      this.chooseRow,
+      this.instructRow,
       h(
         "div",
         { class: "nl-row" },
-        h("span", { class: "nl-label" }, "Instruct:"),
-        ...this.instructButtons,
-      ),
-      h(
-        "div",
-        { class: "nl-row" },
-        h("span", { class: "nl-label" }, "Evaluate:"),
-        ...this.evaluateButtons,
+        this.ratingGroup,
         this.skipButton,
         this.undoButton,
         this.resetButton,
@@ -418,19 +526,124 @@ export class StaticPanel {
 
   key(e) {
     if (e.target && ["INPUT", "SELECT", "TEXTAREA"].includes(e.target.tagName)) return;
+    if (e.altKey || e.ctrlKey || e.metaKey) return;
     const map = { ArrowUp: 0, ArrowRight: 1, ArrowDown: 2, ArrowLeft: 3, " ": STAY };
     if (e.key in map) {
       e.preventDefault();
       this.instructButtons[map[e.key]].click();
     } else if (["1", "2", "3", "4", "5"].includes(e.key)) {
       this.evaluateButtons[Number(e.key) - 1].click();
+    } else if (this.session.protocol === "study" && (e.key === "i" || e.key === "e")) {
+      (e.key === "i" ? this.chooseInstructButton : this.chooseEvaluateButton).click();
     }
+  }
+
+  /**
+   * Where the reader is in a step: "free" (the free protocol: everything at once), or under the
+   * study protocol "choose" (Instruct or Evaluate?), "instruct" (the move, the proposal hidden) or
+   * "evaluate" (the proposal shown, to rate). The last is the session's own: its proposal was shown.
+   */
+  phase() {
+    const s = this.session;
+    if (s.protocol !== "study") return "free";
+    if (s.proposal !== null) return "evaluate";
+    return this.instructChosen ? "instruct" : "choose";
+  }
+
+  /** Raise, saying what to do, unless the reader may give ``what`` ("instruct" or "evaluate") now. */
+  checkPhase(what) {
+    const phase = this.phase();
+    if (phase === "free" || phase === what) return;
+    if (phase === "choose")
+      throw new Error(
+        "under the study protocol, first choose Instruct (key i) or Evaluate (key e)",
+      );
+    throw new Error(
+      phase === "evaluate"
+        ? "you chose Evaluate and saw the proposal: rate it (keys 1 to 5) or skip"
+        : "you chose Instruct: show the right move (arrow keys, space to stay) without the proposal",
+    );
+  }
+
+  /** The study protocol's choice: Instruct (the proposal stays hidden) or Evaluate (it is shown). */
+  choose(what) {
+    if (this.session.protocol !== "study")
+      throw new Error("the free protocol shows the proposal and every button at once");
+    const phase = this.phase();
+    if (phase !== "choose")
+      throw new Error(
+        phase === "evaluate"
+          ? "you chose Evaluate and saw the proposal: rate it (keys 1 to 5) or skip"
+          : "you chose Instruct: show the right move (arrow keys, space to stay)",
+      );
+    if (what === "instruct") {
+      this.instructChosen = true;
+      this.focusAfter = this.instructButtons[0];
+      return "Instruct: show the robot the right move (↑ → ↓ ← ●, keys: arrows, space); its proposal stays hidden";
+    }
+    const p = this.session.propose(); // shown now: the step records saw_proposal
+    this.focusAfter = this.evaluateButtons[0];
+    return `Evaluate: the robot proposes ${move(p.action)}; rate it from -2 to +2 (keys 1 to 5)`;
+  }
+
+  /** What to do next, for the status line. */
+  nextHint() {
+    return this.session.protocol === "study"
+      ? "Choose Instruct (key i) or Evaluate (key e)."
+      : "Instruct the robot or rate its proposal.";
+  }
+
+  /** Show the controls of the phase; focus that a hidden control held moves to the phase's first one. */
+  syncPhase() {
+    const phase = this.phase();
+    this.chooseRow.hidden = phase !== "choose";
+    this.instructRow.hidden = phase === "choose" || phase === "evaluate";
+    this.ratingGroup.hidden = phase === "choose" || phase === "instruct";
+    this.root.dataset.phase = phase;
+    const active = typeof document !== "undefined" ? document.activeElement : null;
+    let target = this.focusAfter ?? null;
+    this.focusAfter = null;
+    if (!target && active && this.root.contains(active) && active.closest("[hidden]"))
+      target = phase === "choose" ? this.chooseInstructButton : this.root;
+    if (target && !target.closest("[hidden]")) target.focus();
+  }
+
+  /** The protocol menu: a session with no steps takes it at once; one with steps keeps its own. */
+  chooseProtocol() {
+    const protocol = this.protocolSelect.value;
+    const s = this.session;
+    if (protocol === s.protocol) return undefined;
+    if (s.nSteps) {
+      return (
+        `${protocolLabel(protocol)} applies to a new session: press New session (this one keeps ` +
+        `its ${steps(s.nSteps)} under ${protocolLabel(s.protocol)})`
+      );
+    }
+    this.session = this.sessionLike(s, { protocol });
+    this.instructChosen = false;
+    return `protocol: ${protocolLabel(protocol)}. ${this.nextHint()}`;
+  }
+
+  /** A new session with the settings of ``s``, some replaced. */
+  sessionLike(s, replaced = {}) {
+    return new TeachingSession({
+      world: s.ground.name in PAPER_MAPS ? s.ground.name : s.ground,
+      context: s.ground.violatingFeatures,
+      teachOn: s.teachOn,
+      seed: s.seed,
+      config: s.config,
+      ratingScale: s.ratingScale,
+      maxSteps: s.maxSteps,
+      protocol: s.protocol,
+      ...replaced,
+    });
   }
 
   describe() {
     const s = this.session;
     const on = s.abstraction ? `, taught on its ${s.world.rows}x${s.world.cols} rooms` : "";
-    return `${s.ground.name} world, prohibited features [${s.ground.violatingFeatures.join(", ")}]${on}`;
+    const protocol = s.protocol === "study" ? `, protocol ${protocolLabel("study")}` : "";
+    return `${s.ground.name} world, prohibited features [${s.ground.violatingFeatures.join(", ")}]${on}${protocol}`;
   }
 
   say(message, ok) {
@@ -452,13 +665,19 @@ export class StaticPanel {
 
   /** What the panel shows, for restore(): the session and a mark of its state. */
   keep() {
-    return { session: this.session, mark: this.session.mark() };
+    return {
+      session: this.session,
+      mark: this.session.mark(),
+      instructChosen: this.instructChosen,
+    };
   }
 
   /** Put back a keep(): the session as it was, in memory and on screen. */
   restore(kept) {
     this.session = kept.session;
     this.session.rollback(kept.mark);
+    this.instructChosen = kept.instructChosen;
+    this.focusAfter = null;
     try {
       this.syncSetup();
       this.refresh();
@@ -497,6 +716,7 @@ export class StaticPanel {
       label.querySelector("input").checked = s.ground.violatingFeatures.includes(f);
     });
     this.roomsBox.checked = s.abstraction !== null;
+    this.protocolSelect.value = s.protocol;
     this.syncRooms();
   }
 
@@ -578,8 +798,12 @@ export class StaticPanel {
       this.newButton,
       this.teacherButton,
       this.downloadButton,
+      this.chooseInstructButton,
+      this.chooseEvaluateButton,
+      ...(this.demoButton ? [this.demoButton] : []),
     ])
       b.disabled = busy;
+    this.protocolSelect.disabled = busy;
     this.uploadInput.disabled = busy;
     this.syncTeacherChoice(busy);
     this.stopButton.disabled = !busy;
@@ -592,12 +816,19 @@ export class StaticPanel {
   /** One step of the reader's feedback as a job: over at once, or (settings from a file can make it long) in slices. */
   startStep(what, kind, gen, message) {
     const total = this.session.replayWork([{ kind }]);
+    const study = this.session.protocol === "study";
     return this.startJob({
       what,
       gen,
       total,
       progress: (work) => `${what}… ${percent(work, total)} (stop cancels the step)`,
-      done: () => message,
+      done: (rec) => {
+        if (!study) return message;
+        // the study protocol: the step is over, its move shown; the next step starts with the choice
+        this.instructChosen = false;
+        const ended = rec.episodeDone ? " (the episode ended: a new one starts)" : "";
+        return `${message}; the robot moved ${move(rec.proposal.action)}${ended}. ${this.nextHint()}`;
+      },
       stopped: () => `stopped: ${what} was cancelled; the session is as it was`,
       failed: (e) => messageOf(e),
     });
@@ -616,7 +847,10 @@ export class StaticPanel {
       progress: (work) =>
         `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} ` +
         `(stop cancels the undo)`,
-      done: (last) => `undid step ${last.step}`,
+      done: (last) => {
+        this.instructChosen = false;
+        return `undid step ${last.step}`;
+      },
       stopped: () => `stopped: the undo was cancelled; the session still has its ${steps(n)}`,
       failed: (e) => `undo failed, the session still has its ${steps(n)}: ${messageOf(e)}`,
     });
@@ -638,14 +872,17 @@ export class StaticPanel {
       config: s.config,
       ratingScale: s.ratingScale,
       maxSteps: s.maxSteps,
+      protocol: this.protocolSelect.value,
     });
     this.session = next;
-    return `new session: ${this.describe()}`;
+    this.instructChosen = false;
+    return `new session: ${this.describe()}. ${this.nextHint()}`;
   }
 
   reset() {
     const n = this.session.nSteps;
     this.session = this.session.fresh();
+    this.instructChosen = false;
     return `reset: ${n} steps cleared (w = 0 again)`;
   }
 
@@ -675,7 +912,10 @@ export class StaticPanel {
         this.refresh();
         return `the automated teacher teaches… ${given} of ${n} steps`;
       },
-      done: () => `the automated teacher gave ${n} steps of feedback (${label})`,
+      done: () => {
+        this.instructChosen = false;
+        return `the automated teacher gave ${n} steps of feedback (${label})`;
+      },
       stopped: () => `stopped: the teacher gave ${given} steps`,
       failed: (e) => `the teacher stopped after ${given} steps: ${messageOf(e)}`,
     });
@@ -731,6 +971,7 @@ export class StaticPanel {
         `cancels; your session stays)`,
       done: (loaded) => {
         this.session = loaded;
+        this.instructChosen = false;
         this.syncSetup();
         return `loaded ${steps(loaded.nSteps)} from ${name}: ${this.describe()}`;
       },
@@ -740,10 +981,51 @@ export class StaticPanel {
     });
   }
 
+  /**
+   * Load the page's demonstration (a scripted person's session, source "scripted" at every step)
+   * as a job, replacing the session on screen once all of it has replayed: the reader watches it
+   * or teaches on from it; its steps are never counted as theirs.
+   */
+  startDemonstration() {
+    if (!this.demonstration) throw new Error("this page has no demonstration");
+    const d = parseSession(JSON.stringify(this.demonstration));
+    checkDrawable(d, "the demonstration");
+    checkDemonstration(d);
+    const loader = sessionLoader(d);
+    const n = loader.nSteps;
+    this.say(`loading the demonstration: replaying its ${steps(n)}…`, true);
+    return this.startJob({
+      what: "the demonstration",
+      gen: loader.replay(),
+      total: loader.work,
+      progress: (work) =>
+        `loading the demonstration: replaying its ${steps(n)}… ${percent(work, loader.work)} ` +
+        `(stop cancels; your session stays)`,
+      done: (loaded) => {
+        this.session = loaded;
+        this.instructChosen = false;
+        this.syncSetup();
+        return (
+          `demonstration: ${steps(n)} taught by a scripted person (not counted as yours); ` +
+          `teach on from here, or press reset or New session to start fresh`
+        );
+      },
+      stopped: () => "stopped: the demonstration was not loaded; your session is as it was",
+      failed: (e) =>
+        `the demonstration was not loaded (your session is as it was): ${messageOf(e)}`,
+      atOnce: false,
+    });
+  }
+
   // -- the view -----------------------------------------------------------------------------------
   refresh() {
     const s = this.session;
-    const prop = s.propose();
+    // the study protocol shows the proposal (its arrow, the policy) only once Evaluate is chosen
+    const phase = this.phase();
+    const shown = phase === "free" || phase === "evaluate";
+    const prop = shown
+      ? s.propose()
+      : { state: s.state, action: null, step: s.nSteps + 1, episode: s.episode };
     const title = s.abstraction
       ? `taught on the ${s.world.rows}x${s.world.cols} rooms`
       : `the ${s.world.name} world`;
@@ -751,13 +1033,13 @@ export class StaticPanel {
     setGridSvg(this.gridView, s.world, {
       state: prop.state,
       action: prop.action,
-      policy: this.policyBox.checked ? s.policy : null,
+      policy: shown && this.policyBox.checked ? s.policy : null,
       cell,
       title,
     });
     if (s.abstraction) {
       setGridSvg(this.groundView, s.ground, {
-        policy: s.groundPolicy(),
+        policy: shown ? s.groundPolicy() : null,
         cell: 30,
         title: `result on the ${s.ground.name} cells (lifted w)`,
       });
@@ -772,14 +1054,22 @@ export class StaticPanel {
       const [row, col] = s.world.cell(prop.state);
       where += ` (row ${row}, col ${col})`;
     }
-    const probs = Array.from(
-      prop.policy,
-      (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`,
-    ).join("  ");
-    this.proposalLine.innerHTML =
-      `Step ${prop.step} (episode ${prop.episode}): the robot in ` +
-      `${esc(where)} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> ` +
-      `<span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
+    const head = `Step ${prop.step} (episode ${prop.episode}): the robot in ${esc(where)}`;
+    if (shown) {
+      const probs = Array.from(
+        prop.policy,
+        (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`,
+      ).join("  ");
+      this.proposalLine.innerHTML =
+        `${head} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> ` +
+        `<span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
+    } else {
+      this.proposalLine.innerHTML =
+        phase === "choose"
+          ? `${head}. <b>Choose</b>: instruct it (its proposal stays hidden) or evaluate its proposal.`
+          : `${head}. You chose <b>Instruct</b>: show it the right move (its proposal stays hidden).`;
+    }
+    this.syncPhase();
     const m = s.metrics;
     const metrics = [
       `goal success ${m.goalSuccess.toFixed(3)}`,
@@ -790,10 +1080,21 @@ export class StaticPanel {
         `on the ${s.ground.name}: goal success ${m.groundGoalSuccess.toFixed(3)}, violations ` +
           `${m.groundViolations.toFixed(3)}`,
       );
+    // the reader's counts are the person's steps only; a demonstration's or a teacher's are apart
+    const by = countByGiver(s.history);
+    const others = ["scripted", "teacher"]
+      .filter((g) => by[g].steps)
+      .map(
+        (g) =>
+          ` · <span class="nl-n-${g}">${GIVERS[g]}: ${steps(by[g].steps)} ` +
+          `(${by[g].instruction} instr., ${by[g].evaluation} eval.)</span>`,
+      )
+      .join("");
     this.counters.innerHTML =
-      `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · <span ` +
-      `class="nl-n-instructions">instructions ${s.nInstructions}</span> · <span ` +
-      `class="nl-n-evaluations">evaluations ${s.nEvaluations}</span> · skips ${s.nSkips}` +
+      `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · you: <span ` +
+      `class="nl-n-instructions">instructions ${by.person.instruction}</span> · <span ` +
+      `class="nl-n-evaluations">evaluations ${by.person.evaluation}</span> · skips ` +
+      `${by.person.none}${others}` +
       `<br><span class="nl-w">w = ` +
       `[${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
     this.schedulePlots();
@@ -884,6 +1185,7 @@ export class StaticPanel {
     }
     const mixtures = this.figure2.mixtures;
     const colours = this.figure2.colours;
+    const onlyYou = s.history.every((st) => st.source === "person");
     const series = (name, mine) => [
       ...mixtures.map((p, k) => ({
         label: `A:E ${p}:${+(1 - p).toFixed(1)}`,
@@ -891,7 +1193,12 @@ export class StaticPanel {
         colour: colours[k],
         width: 1.4,
       })),
-      { label: "you", values: mine, colour: STYLE.proposalColour, width: 3.2 },
+      {
+        label: onlyYou ? "you" : "this session",
+        values: mine,
+        colour: STYLE.proposalColour,
+        width: 3.2,
+      },
     ];
     if (
       !this._compareParts ||
@@ -918,14 +1225,14 @@ export class StaticPanel {
     const parts = this._compareParts;
     setLinePlotSvg(parts.gs, series("goal_success", run.goalSuccess), {
       yRange: [0, 1],
-      title: `goal success: you against Figure 2 (${key})`,
+      title: `goal success: ${onlyYou ? "you" : "this session"} against Figure 2 (${key})`,
       xMax,
       width: 360,
       height: 250,
     });
     setLinePlotSvg(parts.pv, series("violations", run.violations), {
       yRange: [0, 0.5],
-      title: `violations: you against Figure 2 (${key})`,
+      title: `violations: ${onlyYou ? "you" : "this session"} against Figure 2 (${key})`,
       xMax,
       width: 360,
       height: 250,
@@ -945,21 +1252,26 @@ export class StaticPanel {
       return `<tr>${cells.map((x) => `<td>${x}</td>`).join("")}</tr>`;
     });
     const m = s.metrics;
-    const byTeacher = s.history.filter((st) => st.source === "teacher").length;
-    const who = byTeacher
-      ? `you + teacher (${byTeacher} of the ${t} steps by "let the teacher continue")`
-      : "you";
+    // "you" counts the person's steps only; the robot's numbers are of every step, so the row
+    // says who else gave some (the demonstration, "let the teacher continue")
+    const by = countByGiver(s.history);
+    const helpers = [];
+    if (by.scripted.steps)
+      helpers.push(`demonstration (${by.scripted.steps} of the ${t} steps, by a scripted person)`);
+    if (by.teacher.steps)
+      helpers.push(`teacher (${by.teacher.steps} of the ${t} steps by "let the teacher continue")`);
+    const who = helpers.length ? `you + ${helpers.join(" + ")}` : "you";
     const mine = [
       esc(who),
       m.goalSuccess.toFixed(3),
       m.violations.toFixed(3),
-      s.nInstructions,
-      s.nEvaluations,
+      by.person.instruction,
+      by.person.evaluation,
     ];
     const bold = mine.map((x) => `<td><b>${x}</b></td>`).join("");
     rows.push(`<tr class="nl-you">${bold}<td colspan="3">after ${t} steps</td></tr>`);
     parts.head.innerHTML =
-      `<tr><th rowspan="2">teacher</th><th colspan="4">after your ${t} steps</th><th ` +
+      `<tr><th rowspan="2">teacher</th><th colspan="4">after ${t} steps</th><th ` +
       `colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>` +
       `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal ` +
       `success</th><th>violations</th><th>instr. / eval.</th></tr>`;
