@@ -22,7 +22,17 @@ from ..core.teacher_specs import mixture_name
 from ..core.worlds import World, paper_name
 from ..teach.session_format import world_spec
 
-__all__ = ["STATIC_BASE", "BUNDLE", "FIGURE2_DATA", "mount_html", "figure2_reference", "figure2_script"]
+__all__ = [
+    "STATIC_BASE",
+    "BUNDLE",
+    "FIGURE2_DATA",
+    "mount_html",
+    "panel_config",
+    "panel_html",
+    "WithDemonstration",
+    "figure2_reference",
+    "figure2_script",
+]
 
 #: Where a book page (in book/) finds the bundle and its data files.
 STATIC_BASE = "../_static/explorables/"  # not ".../normlab/": Sphinx skips static files that match exclude_patterns
@@ -50,6 +60,66 @@ def mount_html(kind: str, config: dict, fallback: str = "", base: str = STATIC_B
         f"<noscript>This interactive view needs JavaScript.</noscript></div>"
         f'<script src="{escape(base + BUNDLE, quote=True)}"></script>'
     )
+
+
+def panel_config(session, demonstration=None) -> dict:
+    """The static teaching panel's settings (js/src/page/panel.js): it starts from ``session``.
+
+    Args:
+        session: the :class:`~normlab.teach.session.TeachingSession` the panel starts from (its file,
+            replayed by the page; a fresh session for a panel that starts from a fresh robot).
+        demonstration: None, or a session every step of which a scripted person gave (source
+            ``"scripted"``: :class:`~normlab.teach.scripted.ScriptedPerson`): the page's
+            "Show a demonstration" loads it, to watch or teach on from, and never counts it as the
+            reader's. Its world and settings are its own.
+
+    Raises:
+        ValueError: a demonstration with a step that is not a scripted person's (naming the step).
+    """
+    config = {"session": session.to_dict(), "figure2": FIGURE2_DATA}
+    if demonstration is not None:
+        d = demonstration.to_dict()
+        for st in d["steps"]:
+            if st["source"] != "scripted":
+                raise ValueError(
+                    f"a demonstration holds only a scripted person's steps (source 'scripted'): step {st['step']} "
+                    f"is the {st['source']}'s"
+                )
+        config["demonstration"] = d
+    return config
+
+
+def panel_html(session, demonstration=None, base: str = STATIC_BASE) -> str:
+    """The static teaching panel's ``text/html``: :func:`mount_html` of :func:`panel_config`."""
+    return mount_html("panel", panel_config(session, demonstration), base=base)
+
+
+class WithDemonstration:
+    """A teaching panel shown with a demonstration: the widget in JupyterLab, on the static page the
+    JavaScript panel that starts from the widget's session and offers "Show a demonstration".
+
+        WithDemonstration(TeachingPanel(TeachingSession("6x6", teach_on="rooms")), demo)
+
+    Args:
+        panel: a :class:`~normlab.views.teaching_panel.TeachingPanel` (anything with ``session`` and
+            ``_repr_mimebundle_``).
+        demonstration: a session of a scripted person's steps only (see :func:`panel_config`).
+    """
+
+    def __init__(self, panel, demonstration) -> None:
+        if not hasattr(panel, "session") or not hasattr(panel, "_repr_mimebundle_"):
+            raise TypeError(f"panel must be a TeachingPanel, got {type(panel).__name__}")
+        panel_config(panel.session, demonstration)  # checks the demonstration now
+        self.panel = panel
+        self.demonstration = demonstration
+
+    def static_html(self) -> str:
+        return panel_html(self.panel.session, self.demonstration)
+
+    def _repr_mimebundle_(self, **kwargs):
+        data = dict(self.panel._repr_mimebundle_(**kwargs) or {})
+        data["text/html"] = self.static_html()
+        return data
 
 
 def world_config(world: World) -> dict:

@@ -1198,6 +1198,7 @@ def _session_format_family() -> dict:
         ("a negative seed", ["seed", None, None, None], "set", -1),
         ("another world", ["world", "paper", None, None], "set", "6x6"),
     ]
+
     def loads(d):
         return _refusal(lambda text: session_mod.TeachingSession.from_json(text).n_steps, json.dumps(d))
 
