@@ -619,24 +619,11 @@ export class StaticPanel {
         `its ${steps(s.nSteps)} under ${protocolLabel(s.protocol)})`
       );
     }
-    this.session = this.sessionLike(s, { protocol });
+    const next = s.fresh(); // the same settings, no steps: only the protocol differs
+    next.protocol = protocol;
+    this.session = next;
     this.instructChosen = false;
     return `protocol: ${protocolLabel(protocol)}. ${this.nextHint()}`;
-  }
-
-  /** A new session with the settings of ``s``, some replaced. */
-  sessionLike(s, replaced = {}) {
-    return new TeachingSession({
-      world: s.ground.name in PAPER_MAPS ? s.ground.name : s.ground,
-      context: s.ground.violatingFeatures,
-      teachOn: s.teachOn,
-      seed: s.seed,
-      config: s.config,
-      ratingScale: s.ratingScale,
-      maxSteps: s.maxSteps,
-      protocol: s.protocol,
-      ...replaced,
-    });
   }
 
   describe() {
