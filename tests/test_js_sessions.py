@@ -100,3 +100,40 @@ def test_the_browser_refuses_a_tampered_python_file(tmp_path):
     path.write_text(json.dumps(d))
     out = node("replay", path)
     assert out.returncode == 2 and "weights differ at step 8" in out.stderr
+
+
+def test_a_study_protocol_session_crosses_both_ways(tmp_path):
+    """Format 2 both ways: the protocol, scripted steps and what each giver saw survive the crossing."""
+    script = {
+        "settings": {"world": "3x3", "seed": 2, "protocol": "study", "config": {"instruction_steps": 5}},
+        "ops": [["instruct", "up"], ["evaluate", 1], ["propose"], ["skip"], ["instruct", 1, "scripted"],
+                ["evaluate", -2, "scripted", False], ["teacher", 4, 0.5]],
+    }  # fmt: skip
+    path = tmp_path / "script.json"
+    path.write_text(json.dumps(script))
+    out = node("run", path)
+    assert out.returncode == 0, out.stderr
+    browser = json.loads(out.stdout)
+    session = TeachingSession.from_json(out.stdout)  # check_seen included
+    assert session.protocol == browser["protocol"] == "study"
+    seen = [(r.source, r.kind, r.saw_proposal, r.saw_move) for r in session.history]
+    assert seen[:5] == [
+        ("person", "instruction", False, True),
+        ("person", "evaluation", True, True),
+        ("person", "none", True, True),
+        ("scripted", "instruction", False, True),
+        ("scripted", "evaluation", True, False),
+    ]
+    # and back: the Python session uploads into the JS twin; an impossible record is refused there
+    py = tmp_path / "python.json"
+    session.save(py)
+    back = node("replay", py)
+    assert back.returncode == 0, back.stderr
+    assert json.loads(back.stdout)["n_steps"] == session.n_steps
+    d = session.to_dict()
+    d["steps"][0]["saw_proposal"] = True
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(d))
+    refused = node("replay", bad)
+    assert refused.returncode == 2
+    assert "step 1 instructs after seeing the proposal, which the study protocol does not allow" in refused.stderr
