@@ -140,23 +140,23 @@ def _teach(page, base: str) -> None:
         except Exception:
             if attempt == 2:
                 raise
-    _wait_step(page, 62, 120_000)  # the scripted session of the chapter is on display
+    _wait_step(page, 0, 120_000)  # the chapter's panel starts from a fresh robot
     panel = page.locator(".normlab-teaching-panel").last
     panel.scroll_into_view_if_needed()
     step0, w0 = _counter(panel)
     plot0 = panel.locator(".normlab-weights").inner_html()
-    assert step0 == 62
+    assert step0 == 0
 
     panel.locator("button", has_text="\u2191 up").click()
-    _wait_step(page, 63, 30_000)
+    _wait_step(page, 1, 30_000)
     step1, w1 = _counter(panel)
-    assert step1 == 63 and w1 != w0
+    assert step1 == 1 and w1 != w0
     assert "instructed up" in panel.locator(".normlab-status").inner_text()
 
     panel.locator("button", has_text=re.compile(r"^\+1$")).click()
-    _wait_step(page, 64, 30_000)
+    _wait_step(page, 2, 30_000)
     step2, w2 = _counter(panel)
-    assert step2 == 64 and w2 != w1
+    assert step2 == 2 and w2 != w1
     assert "rated the proposal +1" in panel.locator(".normlab-status").inner_text()
     assert panel.locator(".normlab-weights").inner_html() != plot0
     assert panel.locator(".normlab-grid-view svg").count() == 1

@@ -2,7 +2,8 @@
 
 Needs ``make book`` first. Debian's Chromium through Playwright, every request to another host
 blocked. Chapter 9's panel is driven over http and from ``file://``; its downloaded session
-loads in Python and a Python session uploads into it; chapters 2 and 3's explorables respond;
+loads in Python and a Python session uploads into it; it starts from a fresh robot, its
+demonstration loads apart from the reader's steps, and the study protocol works by keyboard alone; chapters 2 and 3's explorables respond;
 and no page of the book holds a control that is not part of a mounted explorable.
 Screenshots go to artifacts/.
 """
@@ -122,7 +123,7 @@ def test_the_panel_teaches_on_the_static_page(server, browser, scheme):
     url = f"{server}/{PANEL_PAGE}" if scheme == "http" else (HTML / PANEL_PAGE).resolve().as_uri()
     p = Page(browser, url)
     start = counters(p)
-    assert start["step"] > 0  # the page opens on the chapter's scripted session, replayed
+    assert start["step"] == 0 and start["w"] == "+0.000, +0.000, +0.000, +0.000, +0.000"  # a fresh robot
     weights_plot = p.page.inner_html(".nl-panel .nl-weights")
     metrics_plot = p.page.inner_html(".nl-panel .nl-metrics")
     p.click_and_wait_plots(".nl-panel .nl-instruct-up")
@@ -176,6 +177,93 @@ def test_a_downloaded_session_loads_in_python_and_back(server, browser, tmp_path
     assert "not a normlab session" in p.text(".nl-panel .nl-status") and counters(p)["step"] == 9
     p.clean()
     p.page.close()
+
+
+def test_the_demonstration_loads_apart_and_is_never_counted_as_the_readers(server, browser, tmp_path):
+    p = Page(browser, f"{server}/{PANEL_PAGE}")
+    pg = p.page
+    pg.click(".nl-panel .nl-demo")
+    pg.wait_for_function(
+        "() => document.querySelector('.nl-panel .nl-status').textContent.includes('taught by a scripted person')",
+        timeout=60000,
+    )
+    shown = counters(p)
+    assert shown["step"] == 62 and (shown["instructions"], shown["evaluations"]) == (0, 0)  # yours: none
+    assert "demonstration: 62 steps" in p.text(".nl-panel .nl-counters")
+    you = p.text(".nl-panel .nl-compare tr.nl-you")
+    assert you.startswith("you + demonstration (62 of the 62 steps"), you
+    p.click_and_wait_plots(".nl-panel .nl-instruct-up")  # the reader teaches on from the demonstration
+    assert (counters(p)["step"], counters(p)["instructions"]) == (63, 1)
+    cells = p.text(".nl-panel .nl-compare tr.nl-you").split("\t")
+    assert cells[3:5] == ["1", "0"], cells  # your instructions and evaluations only
+    with pg.expect_download() as info:
+        pg.click(".nl-panel .nl-download")
+    path = tmp_path / "after-the-demonstration.json"
+    info.value.save_as(path)
+    session = TeachingSession.load(path)
+    assert [r.source for r in session.history] == ["scripted"] * 62 + ["person"]
+    p.clean()
+    pg.close()
+
+
+def test_the_study_protocol_by_keyboard_alone(server, browser, tmp_path):
+    p = Page(browser, f"{server}/{PANEL_PAGE}")
+    pg = p.page
+    grid = ".nl-panel .nl-grid-view"
+    pg.focus(".nl-panel .nl-protocol")
+    pg.keyboard.press("ArrowDown")  # Free (explore) -> Study (as the paper's study): a fresh session takes it
+    assert pg.eval_on_selector(".nl-panel .nl-protocol", "e => e.value") == "study"
+    assert "Study (as the paper's study)" in p.text(".nl-panel .nl-status")
+    height = pg.locator(".nl-panel .nl-new").bounding_box()["height"]
+    pg.focus(".nl-panel")
+    # first the choice: no proposal, no policy, no action or rating buttons yet
+    assert pg.get_attribute(".nl-panel", "data-phase") == "choose"
+    assert pg.locator(f"{grid} .nl-proposal").count() == 0 and pg.locator(f"{grid} .nl-policy-arrow").count() == 0
+    assert not pg.is_visible(".nl-panel .nl-instruct-up")
+    assert not pg.is_visible(".nl-panel .nl-evaluate[data-rating='2']")
+    for sel in (".nl-choose-instruct", ".nl-choose-evaluate"):  # touch targets as large as the others
+        assert pg.locator(f".nl-panel {sel}").bounding_box()["height"] >= height
+    pg.keyboard.press("ArrowUp")  # instructing before choosing is refused, saying what to do
+    assert "first choose Instruct (key i) or Evaluate (key e)" in p.text(".nl-panel .nl-status")
+    assert counters(p)["step"] == 0
+    # Instruct: the move, the proposal still hidden; focus on the first move
+    pg.keyboard.press("i")
+    assert pg.get_attribute(".nl-panel", "data-phase") == "instruct"
+    assert pg.evaluate("document.activeElement.classList.contains('nl-instruct-up')")
+    assert pg.locator(f"{grid} .nl-proposal").count() == 0 and pg.locator(f"{grid} .nl-policy-arrow").count() == 0
+    assert "proposes" not in p.text(".nl-panel .nl-proposal-line")
+    before = p.text(".nl-panel .nl-step")
+    pg.keyboard.press("Enter")  # the focused ↑ up
+    pg.wait_for_function("b => document.querySelector('.nl-panel .nl-step').textContent !== b", arg=before)
+    assert "instructed up; the robot moved" in p.text(".nl-panel .nl-status")
+    assert pg.get_attribute(".nl-panel", "data-phase") == "choose"
+    assert pg.evaluate("document.activeElement.classList.contains('nl-choose-instruct')")  # focus not lost
+    # Evaluate: the proposal (its arrow and the policy) is shown, then rated
+    pg.keyboard.press("e")
+    assert pg.get_attribute(".nl-panel", "data-phase") == "evaluate"
+    assert pg.locator(f"{grid} .nl-proposal").count() == 1 and pg.locator(f"{grid} .nl-policy-arrow").count() > 0
+    assert "proposes" in p.text(".nl-panel .nl-proposal-line")
+    pg.keyboard.press("ArrowUp")  # no instructing once the proposal was seen
+    assert "rate it (keys 1 to 5) or skip" in p.text(".nl-panel .nl-status")
+    before = p.text(".nl-panel .nl-step")
+    pg.keyboard.press("5")
+    pg.wait_for_function("b => document.querySelector('.nl-panel .nl-step').textContent !== b", arg=before)
+    assert "rated the proposal +2; the robot moved" in p.text(".nl-panel .nl-status")
+    assert p.page.get_attribute(".nl-panel .nl-status", "aria-live") == "polite"
+    with pg.expect_download() as info:
+        pg.click(".nl-panel .nl-download")
+    path = tmp_path / "study.json"
+    info.value.save_as(path)
+    d = json.loads(path.read_text())
+    assert d["protocol"] == "study" and d["version"] == 2
+    assert [(r["kind"], r["saw_proposal"], r["saw_move"]) for r in d["steps"]] == [
+        ("instruction", False, True),
+        ("evaluation", True, True),
+    ]
+    session = TeachingSession.load(path)  # checked in Python, check_seen included
+    assert session.protocol == "study" and session.n_steps == 2
+    p.clean()
+    pg.close()
 
 
 def test_every_panel_control_responds(server, browser):
