@@ -5,6 +5,7 @@ import { parseSession, stepToDict } from "../src/core/session_format.js";
 import { LIMITS } from "../src/core/session_limits.js";
 import { runScript } from "../tools/session_script.js";
 import { assertClose, vectors, Worst } from "./_vectors.js";
+import { drain } from "../src/page/stepwise.js";
 
 const V = vectors("sessions");
 
@@ -100,6 +101,47 @@ test("undo is exact and reset starts over", () => {
   assert.equal(b.nSteps, 0);
   assert.equal(b.propose().state, first);
   assert.throws(() => b.undo(), /nothing to undo/);
+});
+
+test("undo restores a snapshot: the same session as the replay, and rollback across it works", () => {
+  const make = () => {
+    const s = new TeachingSession({
+      world: "6x6",
+      teachOn: "rooms",
+      seed: 4,
+      config: { instruction_steps: 5 },
+    });
+    s.instruct(0);
+    s.propose();
+    s.evaluate(2);
+    s.runTeacher(6);
+    s.skip();
+    return s;
+  };
+  const a = make();
+  const b = make();
+  for (let k = 0; k < 4; k++) {
+    assert.deepEqual(stepToDict(a.undo()), stepToDict(drain(b.undoingByReplay())));
+    assert.deepEqual(a.toDict(), b.toDict());
+    assert.deepEqual(a.learner.rng.getState(), b.learner.rng.getState());
+    assert.deepEqual(Array.from(a.learner.policy), Array.from(b.learner.policy));
+    assert.equal(a.learner.buffer.length, b.learner.buffer.length);
+  }
+  a.instruct(2);
+  b.instruct(2);
+  a.runTeacher(3);
+  b.runTeacher(3);
+  assert.deepEqual(a.toDict(), b.toDict());
+  // a mark taken before undos still rolls back to the longer session
+  const m = a.mark();
+  const before = JSON.stringify(a.toDict());
+  a.undo();
+  a.undo();
+  a.rollback(m);
+  assert.equal(JSON.stringify(a.toDict()), before);
+  a.instruct(1);
+  b.instruct(1);
+  assert.deepEqual(a.toDict(), b.toDict());
 });
 
 test("every misuse is refused with a message and changes nothing", () => {

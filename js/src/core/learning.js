@@ -145,6 +145,7 @@ export class Learner {
     return {
       w: this.w,
       buffer: this.buffer,
+      history: this.history,
       historyLength: this.history.length,
       rngState: this.rng.getState(),
       plan: this._plan,
@@ -155,6 +156,7 @@ export class Learner {
   restore(m) {
     this.w = m.w;
     this.buffer = m.buffer;
+    this.history = m.history; // the array then (an undo since may have replaced it by a shorter copy)
     this.history.length = m.historyLength;
     this.rng.setState(m.rngState);
     this._plan = m.plan;

@@ -3,10 +3,10 @@
 // At every step the robot proposes (the masked argmax of its policy); the person instructs,
 // evaluates (-2..+2, f = rating * ratingScale) or skips; the robot learns and takes its own
 // proposed action. Under the "study" protocol (the paper's study) the person chooses first and
-// instructs without having seen the proposal; every step records who gave it and what they saw. runTeacher lets an automated teacher (a registered one, by name) continue; undo replays all but
-// the last step into a fresh session (exact); toDict/sessionFromDict use the session format.
+// instructs without having seen the proposal; every step records who gave it and what they saw. runTeacher lets an automated teacher (a registered one, by name) continue; undo restores the
+// snapshot the last step kept (exact, constant time); toDict/sessionFromDict use the session format.
 // Every step is all or nothing (computed first, committed at its end, as normlab's _step). The
-// long work (a step, undo's replay, a file's replay) is also stepwise (stepwise.js): generators
+// long work (a step, a file's replay) is also stepwise (stepwise.js): generators
 // (_stepping, undoing, sessionLoader's replay) that the synchronous methods drain and that a page
 // runs in slices.
 
@@ -125,6 +125,7 @@ export class TeachingSession {
     this._streams = new KeyedStreams(this.seed);
     this.learner = new Learner(this.world, this.config, this._streams.learner);
     this._steps = [];
+    this._undoLog = []; // per step, the learner's mark() and the episode state before it (constant-time undo)
     this._es = begin(this._rules, EPISODE_START, this._streams);
     this._proposal = null;
     this._initial = this._measure();
@@ -220,6 +221,7 @@ export class TeachingSession {
       learnerMark: this.learner.mark(),
       steps: this._steps,
       nSteps: this._steps.length,
+      undoLog: this._undoLog,
       es: this._es,
       proposal: this._proposal,
       streams: this._streams,
@@ -233,6 +235,8 @@ export class TeachingSession {
     this.learner.restore(m.learnerMark);
     this._steps = m.steps;
     this._steps.length = m.nSteps;
+    this._undoLog = m.undoLog;
+    this._undoLog.length = m.nSteps;
     this._es = m.es;
     this._proposal = m.proposal;
     this._streams = m.streams;
@@ -309,7 +313,9 @@ export class TeachingSession {
       sawMove: Boolean(sawMove),
     });
     const after = begin(this._rules, moved.after, this._streams);
+    const before = { learner: learner.mark(), es: this._es };
     if (pending !== null) learner.commit(pending, w, planned); // raises before changing anything
+    this._undoLog.push(before);
     this._steps.push(rec);
     this._proposal = null;
     this._es = after;
@@ -439,13 +445,32 @@ export class TeachingSession {
     return yield* this._stepping(fb, null, "teacher");
   }
 
-  /** Take back the last step: replay all earlier steps into a fresh session (exact). */
+  /**
+   * Take back the last step exactly, in constant time: every step keeps the learner's mark() and
+   * the episode state from before it, and undo puts them back (normlab's TeachingSession.undo; the
+   * mark holds the plan too, so nothing is computed).
+   */
   undo() {
     return drain(this.undoing());
   }
 
-  /** undo, stepwise: the replay goes into a fresh session, which replaces this one only at the end. */
+  /** undo as a stepwise job (it has no work to spread: it returns at once). */
+  // eslint-disable-next-line require-yield
   *undoing() {
+    if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
+    const last = this._steps[this._steps.length - 1];
+    const before = this._undoLog[this._undoLog.length - 1];
+    this.learner.restore(before.learner);
+    this.learner.history = this.learner.history.slice(); // a mark taken before the undo keeps the longer one
+    this._es = before.es;
+    this._proposal = null;
+    this._steps = this._steps.slice(0, -1); // new arrays: a rollback() to a mark before the undo still works
+    this._undoLog = this._undoLog.slice(0, -1);
+    return last;
+  }
+
+  /** The old undo, the tests' reference: replay all earlier steps into a fresh session. */
+  *undoingByReplay() {
     if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
     const last = this._steps[this._steps.length - 1];
     const again = this.fresh();

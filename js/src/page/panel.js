@@ -3,7 +3,7 @@
 // one controller method, then the view is redrawn from the session. Every handler is guarded:
 // a failing call or drawing shows its message in the status line, and the session (on screen
 // and in memory) is put back as it was before the call (TeachingSession.mark/rollback).
-// Long work (the automated teacher, an upload's replay, undo's replay) runs as the panel's one
+// Long work (the automated teacher, an upload's replay) runs as the panel's one
 // job, in slices between frames (stepwise.js), with its progress in the status line and a stop.
 // The bounds on an upload are session_limits.js's LIMITS: normlab's, with the page's budgets.
 // Two protocols (session_format.js's PROTOCOLS): "free", the proposal always on screen; "study", the
@@ -339,7 +339,7 @@ export class StaticPanel {
         type: "button",
         class: "nl-undo",
         title: "take back the last step (an exact replay)",
-        onclick: () => this.act(() => this.startUndo(), false),
+        onclick: () => this.act(() => this.undo()),
       },
       "undo",
     );
@@ -821,26 +821,19 @@ export class StaticPanel {
     });
   }
 
-  startUndo() {
+  /** Undo: the last step, in constant time (the session's snapshot); after a reset, the reset itself. */
+  undo() {
     const s = this.session;
-    if (!s.nSteps) throw new Error("nothing to undo: the session has no steps");
-    const n = s.nSteps,
-      total = s.replayWork(s.history.slice(0, -1));
-    this.say(`undoing step ${n}: replaying the ${steps(n - 1)} before it…`, true);
-    return this.startJob({
-      what: "undo",
-      gen: s.undoing(),
-      total,
-      progress: (work) =>
-        `undoing step ${n}: replaying the ${steps(n - 1)} before it… ${percent(work, total)} ` +
-        `(stop cancels the undo)`,
-      done: (last) => {
-        this.instructChosen = false;
-        return `undid step ${last.step}`;
-      },
-      stopped: () => `stopped: the undo was cancelled; the session still has its ${steps(n)}`,
-      failed: (e) => `undo failed, the session still has its ${steps(n)}: ${messageOf(e)}`,
-    });
+    if (!s.nSteps && this.beforeReset) {
+      const old = this.beforeReset;
+      this.beforeReset = null;
+      this.session = old;
+      this.instructChosen = false;
+      return `undid the reset: the ${steps(old.nSteps)} are back. ${this.nextHint()}`;
+    }
+    const last = s.undo();
+    this.instructChosen = false;
+    return `undid step ${last.step}. ${this.nextHint()}`;
   }
 
   newSession() {
@@ -868,9 +861,12 @@ export class StaticPanel {
 
   reset() {
     const n = this.session.nSteps;
+    if (!n) return `nothing to reset: the session has no steps. ${this.nextHint()}`;
+    this.beforeReset = this.session;
     this.session = this.session.fresh();
+    this.resetSession = this.session;
     this.instructChosen = false;
-    return `reset: ${n} steps cleared (w = 0 again)`;
+    return `reset: ${steps(n)} cleared (w = 0 again); undo brings them back`;
   }
 
   // -- the automated teacher, as a job --------------------------------------------------------------
@@ -1006,6 +1002,10 @@ export class StaticPanel {
 
   // -- the view -----------------------------------------------------------------------------------
   refresh() {
+    // a reset stays undoable until the reader teaches the fresh robot, or takes another session
+    if (this.beforeReset && (this.session !== this.resetSession || this.session.nSteps > 0)) {
+      this.beforeReset = null;
+    }
     const s = this.session;
     // the study protocol shows the proposal (its arrow, the policy) only once Evaluate is chosen
     const phase = this.phase();
