@@ -130,13 +130,13 @@ test("a step that fails after part of its work keeps nothing of it (all or nothi
   assert.deepEqual(s.toDict(), twin.toDict());
 });
 
-test("undo stopped midway leaves the session whole; undone to the end it equals undo", () => {
+test("the replay undo stopped midway leaves the session whole; undone to the end it equals undo", () => {
   const s = small();
   s.instruct(0);
   s.runTeacher(5, 0.5);
   s.skip();
   const before = state(s);
-  const gen = s.undoing();
+  const gen = s.undoingByReplay(); // the tests' reference; undo itself restores a snapshot at once
   for (let i = 0; i < 8; i++) gen.next();
   gen.return();
   assert.equal(state(s), before);
