@@ -18,6 +18,12 @@ Enabled in ``_config.yml`` (``sphinx.local_extensions``); tested by
 ``tests/browser/test_book_offline.py`` (no page holds widget state or loads the
 html-manager).
 
+It gives every exercise whose answer is a number or a choice a check that works without a kernel
+(``doctree-read``): the exercise's box gets an input or radio buttons, a Check button and a polite
+live region for the verdict, mounted by the explorables' bundle (``js/src/page/answers.js``) from
+:func:`normlab.exercises.page_check`, the same check as the notebook's ``check()`` (the answers are
+not written twice). Tested by ``tests/test_book_config.py`` and ``js/test/answers.test.js``.
+
 It also repairs, once a page's body is written (``html-page-context``), two pieces of markup
 that an axe-core audit fails (``tests/browser/test_accessibility.py``; the theme's own controls,
 which its templates and scripts draw, are repaired by ``book/_assets/normlab-book.js``):
@@ -52,6 +58,21 @@ def drop_widget_state(app, doctree) -> None:
         del js_files[key]
 
 
+def add_answer_checks(app, doctree) -> None:
+    """Put the static check of its answer (:func:`normlab.exercises.page_check`) into every exercise that has one."""
+    from docutils import nodes
+    from normlab import exercises
+    from normlab.views.static import mount_html
+    from sphinx_exercise.nodes import exercise_enumerable_node, exercise_node
+
+    known = exercises.checks()
+    for node in list(doctree.findall(lambda n: isinstance(n, (exercise_enumerable_node, exercise_node)))):
+        label = node.get("label", "")
+        spec = exercises.page_check(label) if label in known else None
+        if spec is not None:
+            node.append(nodes.raw("", mount_html("answer", spec), format="html"))
+
+
 def repair_body(body: str) -> str:
     """The page body with :data:`BODY_FIXES` applied.
 
@@ -73,5 +94,6 @@ def repair_page(app, pagename, templatename, context, doctree) -> None:
 
 def setup(app):
     app.connect("doctree-read", drop_widget_state)
+    app.connect("doctree-read", add_answer_checks)
     app.connect("html-page-context", repair_page)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}

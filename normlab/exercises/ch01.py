@@ -28,6 +28,7 @@ def _probability_of_up_after_three_instructions():
     "ex-norms-second",
     hint="the trace's learner has had one instruction (UP in state 6); give it the second "
     "(UP in state 3) and ask learner.propose(3). Answer with an action, e.g. nl.Action.UP.",
+    choices=tuple(Action),
 )
 def _proposal_in_state_3_after_the_second_instruction():
     world = paper_world("3x3")

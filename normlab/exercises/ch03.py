@@ -9,7 +9,7 @@ from ..core.episode import masked_argmax
 from ..core.learning import LearnerConfig
 from ..core.planning import soft_value_iteration, softmax_value_iteration_tensors
 from ..core.teachers import context_reward
-from ..core.worlds import Feature, paper_world
+from ..core.worlds import Action, Feature, paper_world
 from . import register
 from .ch02 import corridor
 from .implement import Case, Mistake, Output, WrongReturn, function_verdict, random_grid, random_world
@@ -31,6 +31,7 @@ def _third_sweep_at_the_far_end():
     "ex-svi-typo",
     hint="take the plan's Q in state 3, the softmax of -beta Q, and the masked argmax "
     "(nl.masked_argmax with world.action_mask()[3]). Answer with an action, e.g. nl.Action.UP.",
+    choices=tuple(Action),
 )
 def _action_under_the_printed_sign():
     world = paper_world("6x6")

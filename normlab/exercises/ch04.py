@@ -29,7 +29,11 @@ def _three_sweep_gradient():
     return grad.numpy()
 
 
-@register("ex-learn-sign", hint="f < 0 steps against grad log pi(UP|s), the direction an instruction UP takes.")
+@register(
+    "ex-learn-sign",
+    hint="f < 0 steps against grad log pi(UP|s), the direction an instruction UP takes.",
+    choices=("up", "down"),
+)
 def _orange_after_a_negative_score():
     world = paper_world("3x3")
     step = Learner(world).evaluate(world.state(2, 0), Action.UP, -1.0)

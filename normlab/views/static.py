@@ -30,14 +30,15 @@ STATIC_BASE = "../_static/explorables/"  # not ".../normlab/": Sphinx skips stat
 BUNDLE = "normlab.js"
 #: The Figure 2 mean curves that the panel's "compare yourself" draws (made by :func:`figure2_script`).
 FIGURE2_DATA = "normlab-figure2.js"
-KINDS = ("panel", "state", "policy")
+KINDS = ("panel", "state", "policy", "answer")
 
 
 def mount_html(kind: str, config: dict, fallback: str = "", base: str = STATIC_BASE) -> str:
     """The ``text/html`` twin of a view: a mount point with its settings, and the bundle's script tag.
 
     Args:
-        kind: ``"panel"`` (the teaching panel), ``"state"`` (chapter 2) or ``"policy"`` (chapter 3).
+        kind: ``"panel"`` (the teaching panel), ``"state"`` (chapter 2), ``"policy"`` (chapter 3) or
+            ``"answer"`` (an exercise's check, :func:`normlab.exercises.page_check`).
         config: the view's settings, JSON-able (see js/src/page/index.js).
         fallback: HTML shown until the script runs (or if scripts are off), e.g. a saved picture.
         base: where the page finds the bundle.

@@ -75,4 +75,23 @@ export const CSS = `
   .nl-panel, .nl-explorer { padding: 8px; font-size: 14px; }
   .nl-label { min-width: auto; }
 }
+.nl-answer { margin: 10px 0 4px; }
+.nl-answer-form { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; }
+.nl-answer-input { font: inherit; padding: 4px 6px; min-height: 34px; min-width: 12em; border: 1px solid #8c959f; border-radius: 6px; }
+.nl-answer-choices { display: flex; flex-wrap: wrap; gap: 4px 14px; border: 0; margin: 0; padding: 0; }
+.nl-answer-choices legend { float: left; margin-right: 8px; }
+.nl-answer-choice { display: inline-flex; align-items: center; gap: 4px; min-height: 34px; }
+.nl-answer-button {
+  font: inherit;
+  padding: 4px 12px;
+  min-height: 34px;
+  border: 1px solid #8c959f;
+  border-radius: 6px;
+  background: #f6f8fa;
+  cursor: pointer;
+}
+.nl-answer-input:focus, .nl-answer-button:focus, .nl-answer-choice input:focus { outline: 2px solid #0969da; outline-offset: 1px; }
+.nl-answer-verdict { margin: 6px 0 0; min-height: 1.4em; }
+.nl-answer[data-verdict="correct"] .nl-answer-verdict { color: #1a7f37; }
+.nl-answer[data-verdict="wrong"] .nl-answer-verdict, .nl-answer[data-verdict="unreadable"] .nl-answer-verdict { color: #9a3412; }
 `;

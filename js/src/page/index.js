@@ -1,19 +1,27 @@
 // The bundle's entry: mounts every explorable of a static book page.
-// A page holds <div class="normlab-explorable" data-kind="panel|state|policy" data-config="{...}">
-// written by normlab.static (the text/html twin of a live ipywidgets view). The bundle is one
+// A page holds <div class="normlab-explorable" data-kind="panel|state|policy|answer" data-config="{...}">
+// written by normlab.static (the text/html twin of a live ipywidgets view; "answer": an exercise's
+// check, which book/_ext/book_static.py writes into the exercise). The bundle is one
 // classic script (an IIFE; ES modules are blocked on file:// pages), loaded next to its data files.
 
 import { StaticPanel } from "./panel.js";
 import { PolicyExplorer, StateExplorer } from "./explorables.js";
+import { AnswerCheck } from "./answers.js";
 import { CSS } from "./css.js";
 
 export { TeachingSession, sessionFromDict } from "../core/session.js";
 export { StaticPanel } from "./panel.js";
 export { PolicyExplorer, StateExplorer } from "./explorables.js";
+export { AnswerCheck, judge } from "./answers.js";
 
 const here =
   typeof document !== "undefined" && document.currentScript ? document.currentScript.src : "";
-const KINDS = { panel: StaticPanel, state: StateExplorer, policy: PolicyExplorer };
+const KINDS = {
+  panel: StaticPanel,
+  state: StateExplorer,
+  policy: PolicyExplorer,
+  answer: AnswerCheck,
+};
 
 function loadScript(name) {
   return new Promise((resolve, reject) => {
