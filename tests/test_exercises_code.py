@@ -31,6 +31,8 @@ def svi(R, T, beta, gamma, iterations, *, sign=1, use_beta=True, use_gamma=True,
             V = R + gamma * Q.max(1)
         elif backup == "logsumexp":
             V = R + gamma * np.log(np.exp(beta * Q).sum(1))
+        elif backup == "softmax value":
+            V = R + gamma * np.log(np.exp(beta * Q).sum(1)) / beta
         elif backup == "teacher":  # Q = R + gamma T V, then the same softmax and average
             Q = R[:, None] + gamma * Q
             pi = _softmax(beta * Q)
@@ -66,7 +68,9 @@ def test_a_right_algorithm_1_passes():
         (lambda *a: svi(*a, backup="logsumexp"), "off by about a factor beta"),
         (lambda *a: svi(*a, backup="teacher"), "teacher's Q of chapter 2"),
         (svi_transposed, "T's axes are in the wrong order"),
+        (lambda *a: svi(*a, backup="softmax value"), "with or without 1 / beta"),
         (lambda *a: svi(*a, extra=1), "one sweep too many"),
+        (lambda R, T, b, g, k: svi(R, T, b, g, max(k - 1, 1)), "one sweep behind"),
     ],
 )
 def test_each_algorithm_1_mistake_gets_its_hint(wrong, hint):

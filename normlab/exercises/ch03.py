@@ -138,7 +138,11 @@ SVI_MISTAKES = (
     ),
     _svi_mistake("your policy is softmax(Q): multiply Q by beta before the softmax.", scale=False),
     _svi_mistake("V misses the discount: line 5 is V = R + gamma * sum_a pi Q.", v_of="R + avg"),
-    _svi_mistake("start from V_0 = R (line 1), not from zeros.", v0=False),
+    _svi_mistake(
+        "your outputs are one sweep behind: start from V_0 = R (line 1), not from zeros (a sweep from "
+        "zeros only reaches V = R), and run the loop `iterations` times.",
+        v0=False,
+    ),
     *(
         _svi_mistake(
             "your policy is greedy (an argmax) and V takes the max: Algorithm 1 uses the softmax pi of line 4, "
@@ -173,10 +177,6 @@ SVI_MISTAKES = (
     Mistake(
         "one sweep too many: the loop runs `iterations` times, each computing Q, pi and V once.",
         lambda r, trans, beta, gamma, sweeps: _algorithm1(r, trans, beta, gamma, sweeps + 1),
-    ),
-    Mistake(
-        "one sweep too few: the loop runs `iterations` times, each computing Q, pi and V once.",
-        lambda r, trans, beta, gamma, sweeps: _algorithm1(r, trans, beta, gamma, max(sweeps - 1, 1)),
     ),
 )
 
