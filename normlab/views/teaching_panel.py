@@ -106,7 +106,7 @@ class TeachingPanel(StaticTwin, W.VBox):
             layout=lay(width="auto", margin="0 8px 0 4px"),
         )
         self.protocol_choice = W.Dropdown(
-            options=[("free (explore)", "free"), ("study (choose first)", "study")],
+            options=[("Free (explore)", "free"), ("Study (as the paper's study)", "study")],
             value=session.protocol,
             description="protocol",
             tooltip="study: choose instruct or evaluate before you see the robot's proposal, as in the paper's study",
