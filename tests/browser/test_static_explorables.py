@@ -291,7 +291,7 @@ def test_every_panel_control_responds(server, browser):
         p.click_and_wait_plots(f".nl-panel .nl-evaluate[data-rating='{r}']")
     p.click_and_wait_plots(".nl-panel .nl-skip")
     assert counters(p) | {"w": ""} == {"step": 11, "instructions": 5, "evaluations": 5, "w": ""}
-    pg.click(".nl-panel .nl-undo")  # a replay of the 10 steps before: it may take a few slices
+    pg.click(".nl-panel .nl-undo")  # a snapshot: at once
     pg.wait_for_function("() => document.querySelector('.nl-panel .nl-status').textContent.includes('undid step 11')")
     assert counters(p)["step"] == 10
     # keyboard: arrow keys instruct, 1-5 rate
@@ -315,8 +315,13 @@ def test_every_panel_control_responds(server, browser):
     arrows = pg.locator(".nl-panel .nl-grid-view .nl-policy-arrow").count()
     pg.uncheck(".nl-panel .nl-show-policy")
     assert arrows > 0 and pg.locator(".nl-panel .nl-grid-view .nl-policy-arrow").count() == 0
+    taught = counters(p)["step"]
     pg.click(".nl-panel .nl-reset")
-    assert counters(p)["step"] == 0 and "reset" in p.text(".nl-panel .nl-status")
+    assert counters(p)["step"] == 0 and "undo brings them back" in p.text(".nl-panel .nl-status")
+    pg.click(".nl-panel .nl-undo")  # a reset is undoable
+    assert counters(p)["step"] == taught and "undid the reset" in p.text(".nl-panel .nl-status")
+    pg.click(".nl-panel .nl-reset")
+    assert counters(p)["step"] == 0
     pg.select_option(".nl-panel .nl-world", "6x6")
     pg.check(".nl-panel .nl-rooms")
     pg.click(".nl-panel .nl-new")
