@@ -6,6 +6,9 @@ rating scale, it prints the ground goal success and violations after 62, 100 and
 teacher would have given for the same proposal under the same policy. Then the |A| the automated pure
 evaluator gives in its own runs. Seeded (session seed = person seed = 0..seeds-1).
 
+    python benchmarks/bench_rating_scale.py          # the pure evaluator at scales 1 and 0.2 (a few minutes)
+    python benchmarks/bench_rating_scale.py --full   # every person and scale of SCALES (about 80 min
+                                                     # on a loaded 2-core machine; mostly the instructions)
     python benchmarks/bench_rating_scale.py [--seeds 10] [--worlds "6x6" "3x3"] [--scales 1 0.1]
 """
 
@@ -35,9 +38,12 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=10)
     p.add_argument("--worlds", nargs="+", default=list(WORLDS), choices=list(WORLDS))
-    p.add_argument("--persons", nargs="+", default=list(PERSONS), choices=list(PERSONS))
-    p.add_argument("--scales", nargs="+", type=float, default=list(SCALES))
+    p.add_argument("--persons", nargs="+", default=["evaluator"], choices=list(PERSONS))
+    p.add_argument("--scales", nargs="+", type=float, default=[1.0, 0.2])
+    p.add_argument("--full", action="store_true", help="every person of PERSONS and scale of SCALES")
     args = p.parse_args(argv)
+    if args.full:
+        args.persons, args.scales = list(PERSONS), list(SCALES)
     seeds = range(args.seeds)
     start = time.perf_counter()
     rows = scale_sweep(args.worlds, args.persons, args.scales, seeds, STEPS)

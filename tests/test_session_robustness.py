@@ -274,7 +274,8 @@ def test_a_file_from_another_machine_loads_strictly_and_an_edit_does_not(tmp_pat
     with pytest.raises(ValueError, match="weights differ at step 6"):
         TeachingSession.from_json(weight)
     person = next(i for i, r in enumerate(other["steps"]) if r["kind"] == "evaluation" and r["source"] == "person")
-    rating = edited(edited(other, ["steps", person, "rating"], 1), ["steps", person, "value"], 1.0)
+    value = 1 * other["rating_scale"]  # a consistent edit: rating 1 and its f
+    rating = edited(edited(other, ["steps", person, "rating"], 1), ["steps", person, "value"], value)
     with pytest.raises(ValueError, match="differs at step|does not replay"):
         TeachingSession.from_json(rating)
     action = next(i for i, r in enumerate(other["steps"]) if r["kind"] == "instruction")

@@ -44,6 +44,9 @@ EFFECTS = {"last_appropriate": "last_appropriate", "score": "score", "setback": 
 
 
 def teach(person, n_steps, seed, rng_key, world=CORRIDOR, **kw):
+    # rating_scale 1: the scale these seeded sessions were drawn at (the regressions test choices, not
+    # the scale; at 0.2 one of the no-rule tests draws p = 0.039, the 1 in 20 of a null effect)
+    kw.setdefault("rating_scale", 1.0)
     session = TeachingSession(world, seed=seed, **kw)
     person.teach(session, n_steps, np.random.default_rng(rng_key))
     return session

@@ -1,6 +1,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import {
+  DEFAULT_RATING_SCALE,
   evaluation,
   feedbackToDict,
   fromRating,
@@ -14,6 +15,7 @@ const MAKERS = { instruction, evaluation, from_rating: fromRating };
 
 test("the rating scale is normlab's", () => {
   assert.deepEqual(RATINGS, V.ratings);
+  assert.equal(DEFAULT_RATING_SCALE, V.default_rating_scale);
 });
 
 test("every feedback normlab makes is made here, and every one it refuses is refused", () => {

@@ -26,6 +26,7 @@ __all__ = [
     "Feedback",
     "FeedbackKind",
     "RATINGS",
+    "DEFAULT_RATING_SCALE",
     "is_rating",
     "check_rating",
     "FeedbackKindSpec",
@@ -43,6 +44,15 @@ FeedbackKind = Literal["instruction", "evaluation"]
 
 #: The study's 5-point evaluation scale (Sec. III-A).
 RATINGS: tuple[int, ...] = (-2, -1, 0, 1, 2)
+
+#: f = rating * scale for a person's rating (TeachingSession, HumanTeacher, the JS twin): normlab's
+#: choice, since the paper gives its learner advantages, never ratings. 0.2 puts a rating of +-1 at the
+#: median |A^pi(s, a)| the paper's evaluative teacher gives in its own runs (0.20-0.21 on the 6x6, its
+#: rooms and the 3x3) and +-2 near its 90th percentile (0.34-0.40), so the learning rate tuned for
+#: advantages stays in its regime; at 1 a scripted evaluator stalls on the 6x6 cells for some seeds
+#: (``benchmarks/bench_rating_scale.py``; README, "Faithful to the paper"). Files without a
+#: ``rating_scale`` keep 1 (:data:`normlab.teach.session_format.SESSION_KEYS`).
+DEFAULT_RATING_SCALE: float = 0.2
 
 
 def is_rating(value) -> bool:

@@ -40,7 +40,16 @@ from .advantage import (
 )
 from .demonstrator import DemonstrationTeacher, LearnerView, NoPathError, Teacher, path_costs
 from .evidence import accumulate
-from .feedback import EVALUATION, INSTRUCTION, Evaluation, Feedback, FeedbackKindSpec, Instruction, check_rating
+from .feedback import (
+    DEFAULT_RATING_SCALE,
+    EVALUATION,
+    INSTRUCTION,
+    Evaluation,
+    Feedback,
+    FeedbackKindSpec,
+    Instruction,
+    check_rating,
+)
 from .worlds import World, check_world
 
 __all__ = [
@@ -255,10 +264,11 @@ class HumanTeacher(Teacher):
     ``instruct(action)`` and ``evaluate(rating)`` queue feedback for the robot's
     *next* request; :meth:`feedback` pops it, filling in the state (and, for
     an evaluation, the proposed action) from the view. Ratings use the study's
-    5-point scale -2..+2, multiplied by ``rating_scale`` to give f.
+    5-point scale -2..+2, multiplied by ``rating_scale`` to give f
+    (:data:`~normlab.core.feedback.DEFAULT_RATING_SCALE` by default, as a teaching session's).
     """
 
-    def __init__(self, rating_scale: float = 1.0) -> None:
+    def __init__(self, rating_scale: float = DEFAULT_RATING_SCALE) -> None:
         self.rating_scale = check_number(rating_scale, "rating_scale", 0, low_open=True)
         self._queue: deque[tuple[FeedbackKindSpec, int]] = deque()
 

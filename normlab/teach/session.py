@@ -55,7 +55,7 @@ from ..base.checks import ArgumentTypeError, check_bool, check_int, check_number
 from ..core import backend, episode
 from ..core.abstraction import StateAbstraction, block_abstraction
 from ..core.episode import EpisodeRules, EpisodeState, KeyedStreams
-from ..core.feedback import Evaluation, Feedback, Instruction, check_rating, kind_of
+from ..core.feedback import DEFAULT_RATING_SCALE, Evaluation, Feedback, Instruction, check_rating, kind_of
 from ..core.learning import Learner, LearnerConfig, LearnerSnapshot
 from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
@@ -118,7 +118,9 @@ class TeachingSession(SessionViews, SessionReplay):
             ``int | (rows, cols)``, or a :class:`StateAbstraction` of the world.
         config: the learner's hyperparameters (paper defaults).
         seed: the one seed of the session (an int >= 0).
-        rating_scale: f = rating * rating_scale for a rating on the 5-point scale -2..+2.
+        rating_scale: f = rating * rating_scale for a rating on the 5-point scale -2..+2;
+            :data:`~normlab.core.feedback.DEFAULT_RATING_SCALE` (0.2, normlab's choice: a rating on the
+            scale of the automated teacher's advantages) by default.
         max_steps: step limit of an episode (100, as in Fig. 2).
         protocol: ``"free"`` (default, for exploring: the proposal is shown before every choice)
             or ``"study"``, the paper's study (Sec. III-A): the person first chooses; to evaluate
@@ -145,7 +147,7 @@ class TeachingSession(SessionViews, SessionReplay):
         teach_on=None,
         config: LearnerConfig | None = None,
         seed: int = 0,
-        rating_scale: float = 1.0,
+        rating_scale: float = DEFAULT_RATING_SCALE,
         max_steps: int = 100,
         protocol: str = "free",
     ) -> None:

@@ -150,6 +150,9 @@ STEP_KEYS: tuple[str, ...] = (
 #: The step fields that version 2 added, with what a version 1 step means by them.
 V1_STEP_DEFAULTS: dict[str, object] = {"saw_proposal": True, "saw_move": True}
 #: The fields of a session file: required, and optional (with their defaults when absent).
+#: ``rating_scale`` absent means 1 (value = rating), not today's
+#: :data:`~normlab.core.feedback.DEFAULT_RATING_SCALE`: every writer records it, so only a file from a
+#: writer without a scale lacks it, and its values are the ratings themselves.
 SESSION_KEYS: dict[str, object] = {
     "format": ...,
     "version": ...,

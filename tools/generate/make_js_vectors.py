@@ -879,7 +879,7 @@ def _feedback_family() -> dict:
     ]
     for name, args in cases:
         calls.append({"fn": name, "args": args, **_refusal(makers[name], *args)})
-    return {"ratings": list(fb.RATINGS), "calls": calls}
+    return {"ratings": list(fb.RATINGS), "default_rating_scale": fb.DEFAULT_RATING_SCALE, "calls": calls}
 
 
 def _episode_policy(world, rng) -> np.ndarray:

@@ -9,7 +9,8 @@ whole class within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 ses
 steps, each with the learner's default settings (those of Figure 2), taught under the paper's
 *study protocol* (each person chooses to instruct or to evaluate before seeing the robot's
 proposal; only an evaluation shows it), every step recorded as ``source="scripted"`` (analyse it
-with ``normlab study ... --people scripted``):
+with ``normlab study ... --people scripted``), and ``rating_scale`` 1 (:data:`RATING_SCALE`: the class
+was written before the default became 0.2; each file records its scale, so it keeps loading):
 
 - ``study_like/`` 12 :class:`~normlab.teach.scripted.StudyLikePerson` (instruct while starting out and
   after a setback; evaluate more after an appropriate proposal and as the score grows);
@@ -50,10 +51,12 @@ STUDY_WORLDS = [W, W, ROOMS, W, SMALL, W, W, ROOMS, W, CELLS, W, W]
 NO_RULE_WORLDS = [W, ROOMS, W, SMALL, W, CELLS, W, ROOMS, W, CELLS]
 SINGLE = [("instructs-only", 1.0, ROOMS), ("evaluates-only", 0.0, CELLS)]
 BROWSER = "study_like/person-05"
+#: The class's rating scale: 1, as it was written (chapter 11 reads these numbers), not the session default.
+RATING_SCALE = 1.0
 
 
 def teach(person, world, teach_on, seed: int, rng: np.random.Generator) -> TeachingSession:
-    session = TeachingSession(world, teach_on=teach_on, seed=seed, protocol="study")
+    session = TeachingSession(world, teach_on=teach_on, seed=seed, protocol="study", rating_scale=RATING_SCALE)
     person.teach(session, int(rng.integers(40, 61)), rng)
     return session
 
@@ -75,6 +78,7 @@ def browser_copy(session: TeachingSession, node: str) -> str:
         "seed": session.seed,
         "teach_on": session._teach_on,
         "protocol": session.protocol,
+        "rating_scale": session.rating_scale,
     }
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "script.json"

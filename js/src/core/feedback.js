@@ -6,6 +6,13 @@
 /** The study's 5-point evaluation scale (Sec. III-A). */
 export const RATINGS = Object.freeze([-2, -1, 0, 1, 2]);
 
+/**
+ * f = rating * scale for a person's rating (TeachingSession): normlab's choice, the same as
+ * normlab.core.feedback.DEFAULT_RATING_SCALE (a rating of +-1 at the median advantage of the paper's
+ * evaluative teacher). Files without a rating_scale keep 1.
+ */
+export const DEFAULT_RATING_SCALE = 0.2;
+
 /** A state or action index: an int >= 0 (normlab.core.feedback._index). */
 function index(value, name) {
   if (!Number.isInteger(value))

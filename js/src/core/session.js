@@ -20,7 +20,7 @@ import {
   KeyedStreams,
   propose,
 } from "./episode.js";
-import { evaluation, fromRating, instruction, RATINGS } from "./feedback.js";
+import { DEFAULT_RATING_SCALE, evaluation, fromRating, instruction, RATINGS } from "./feedback.js";
 import { Learner, learnerConfig } from "./learning.js";
 import { goalSuccess, violationRate } from "./metrics.js";
 import { plan } from "./planning.js";
@@ -69,7 +69,7 @@ export class TeachingSession {
     teachOn = null,
     config = {},
     seed = 0,
-    ratingScale = 1.0,
+    ratingScale = DEFAULT_RATING_SCALE,
     maxSteps = 100,
     protocol = "free",
   } = {}) {
@@ -631,7 +631,7 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
       teachOn: d.teach_on ?? null,
       config,
       seed: d.seed,
-      ratingScale: d.rating_scale ?? 1.0,
+      ratingScale: d.rating_scale ?? 1.0, // a file without one: value = rating (SESSION_KEYS)
       maxSteps: d.max_steps ?? 100,
       protocol: fileStr(d.protocol ?? "free", "", "protocol", PROTOCOLS),
     });
