@@ -9,8 +9,8 @@ whole class within normlab.base.tolerance.VECTOR_TOLERANCE). The class is 24 ses
 steps, each with the learner's default settings (those of Figure 2), taught under the paper's
 *study protocol* (each person chooses to instruct or to evaluate before seeing the robot's
 proposal; only an evaluation shows it), every step recorded as ``source="scripted"`` (analyse it
-with ``normlab study ... --people scripted``), and ``rating_scale`` 1 (:data:`RATING_SCALE`: the class
-was written before the default became 0.2; each file records its scale, so it keeps loading):
+with ``normlab study ... --people scripted``), and the default ``rating_scale``
+(:data:`~normlab.core.feedback.DEFAULT_RATING_SCALE`, 0.2), as a class teaching on the panels would:
 
 - ``study_like/`` 12 :class:`~normlab.teach.scripted.StudyLikePerson` (instruct while starting out and
   after a setback; evaluate more after an appropriate proposal and as the score grows);
@@ -51,12 +51,10 @@ STUDY_WORLDS = [W, W, ROOMS, W, SMALL, W, W, ROOMS, W, CELLS, W, W]
 NO_RULE_WORLDS = [W, ROOMS, W, SMALL, W, CELLS, W, ROOMS, W, CELLS]
 SINGLE = [("instructs-only", 1.0, ROOMS), ("evaluates-only", 0.0, CELLS)]
 BROWSER = "study_like/person-05"
-#: The class's rating scale: 1, as it was written (chapter 11 reads these numbers), not the session default.
-RATING_SCALE = 1.0
 
 
 def teach(person, world, teach_on, seed: int, rng: np.random.Generator) -> TeachingSession:
-    session = TeachingSession(world, teach_on=teach_on, seed=seed, protocol="study", rating_scale=RATING_SCALE)
+    session = TeachingSession(world, teach_on=teach_on, seed=seed, protocol="study")
     person.teach(session, int(rng.integers(40, 61)), rng)
     return session
 
