@@ -77,25 +77,6 @@ export const CSS = `
   .nl-panel, .nl-explorer { padding: 8px; font-size: 14px; }
   .nl-label { min-width: auto; }
 }
-/* Touch: every target at least 44x44 CSS px (WCAG 2.5.5); a checkbox's or radio's target is its label. */
-@media (pointer: coarse), (max-width: 600px) {
-  .nl-panel button, .nl-answer-button { min-height: 44px; min-width: 44px; }
-  .nl-panel select, .nl-panel input[type="number"], .nl-answer-input { min-height: 44px; }
-  .nl-panel input[type="file"] { min-height: 44px; max-width: 100%; }
-  .nl-check, .nl-answer-choice { min-height: 44px; min-width: 44px; }
-  .nl-panel input[type="range"], .nl-explorer input[type="range"] { height: 44px; min-width: 44px; margin: 0; }
-  .nl-compare summary { min-height: 44px; display: flex; align-items: center; }
-  /* the status line (the panel's live region) stays in view below the teaching buttons:
-     a "not done" message is seen without scrolling */
-  .nl-status {
-    position: sticky;
-    bottom: 0;
-    z-index: 1;
-    background: #fff;
-    padding: 4px 0;
-    border-top: 1px solid #d0d7de;
-  }
-}
 .nl-answer { margin: 10px 0 4px; }
 .nl-answer-form { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; }
 .nl-answer-input { font: inherit; padding: 4px 6px; min-height: 34px; min-width: 12em; border: 1px solid #8c959f; border-radius: 6px; }
@@ -115,4 +96,28 @@ export const CSS = `
 .nl-answer-verdict { margin: 6px 0 0; min-height: 1.4em; }
 .nl-answer[data-verdict="correct"] .nl-answer-verdict { color: #1a7f37; }
 .nl-answer[data-verdict="wrong"] .nl-answer-verdict, .nl-answer[data-verdict="unreadable"] .nl-answer-verdict { color: #9a3412; }
+/* Touch: every target at least 44x44 CSS px (WCAG 2.5.5); a checkbox's or radio's target is its label.
+   Last in the sheet, so that it wins over the compact sizes above. */
+@media (pointer: coarse), (max-width: 600px) {
+  .nl-panel button, .nl-answer-button { min-height: 44px; min-width: 44px; }
+  .nl-panel select, .nl-panel input[type="number"], .nl-answer-input { min-height: 44px; }
+  .nl-panel input[type="file"] { min-height: 44px; max-width: 100%; }
+  .nl-check, .nl-answer-choice { min-height: 44px; min-width: 44px; }
+  .nl-panel input[type="range"], .nl-explorer input[type="range"] { height: 44px; min-width: 44px; margin: 0; }
+  .nl-compare summary { min-height: 44px; display: flex; align-items: center; }
+  /* the status line (the panel's live region) stays in view below the teaching buttons:
+     a "not done" message is seen without scrolling */
+  .nl-status {
+    position: sticky;
+    bottom: 0;
+    z-index: 1;
+    background: #fff;
+    padding: 4px 0;
+    border-top: 1px solid #d0d7de;
+  }
+  /* a sticky box sticks inside its nearest scroll container: the theme's output box around the
+     panel (div.cell_output .output: overflow-x auto) would be that, and it never scrolls up or
+     down; clip it instead (the panel fits the column), which makes no scroll container */
+  div.cell_output div.output:has(> .nl-panel) { overflow-x: clip; overflow-y: visible; }
+}
 `;
