@@ -102,11 +102,13 @@ def _rel(path: Path, root: Path) -> str:
 
 
 def check_vectors(root: Path = ROOT, families: Sequence[str] | None = None) -> list[Stale]:
-    """Each js/test/vectors/<family>.json under ``root`` that differs from a fresh one beyond the tolerance."""
+    """Each js/test/vectors/<family>.json under ``root`` (or the family's home, e.g. js/src/core/limits.json)
+    that differs from a fresh one beyond the tolerance."""
     tool = _tool("make_js_vectors")
-    out_dir = root / "js" / "test" / "vectors"
     stale = []
     for name in families or sorted(tool.FAMILIES):
+        home = tool.HOMES.get(name)
+        out_dir = root / home.relative_to(tool.ROOT) if home is not None else root / "js" / "test" / "vectors"
         diff = tool.differences(name, out_dir)
         if diff:
             stale.append(
