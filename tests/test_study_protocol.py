@@ -180,3 +180,28 @@ def test_each_model_reads_its_own_predictor(study_like):
         assert result.regressions[model]["terms"] == direct["terms"], model
     a, b = (_term(result.regressions[m], m)["coef"] for m in ("last_appropriate", "score"))
     assert abs(a - b) > 0.5  # the two predictors give different answers, so a swap shows
+
+
+#: The shipped class's whole-class coefficients (GLM, random intercept), as README and chapter 11 give them.
+#: They depend on the class's files only through discrete records and the score's arithmetic, so another
+#: machine reproduces them far inside the tolerance; a changed definition, model or predictor does not.
+SHIPPED_TOL = 1e-4  # the pins are rounded to 4 decimals: |error| <= 5e-5
+SHIPPED_COEFS = {
+    ("last_appropriate", "last_appropriate"): (1.6083, 1.8583),
+    ("score", "score"): (1.8566, 2.0837),
+    ("setback", "setback"): (0.9168, 1.0397),
+    ("reoccurrence", "reoccurs"): (0.9495, 1.0259),
+}
+
+
+def test_the_shipped_class_gives_the_pinned_coefficients():
+    from pathlib import Path
+
+    from normlab.study import run_study
+
+    result = run_study(Path(__file__).resolve().parents[1] / "book" / "data" / "class_study", SCRIPTED, figure2=None)
+    for (model, term), (glm, mixed) in SHIPPED_COEFS.items():
+        reg = result.regressions[model]
+        assert _term(reg, term)["coef"] == pytest.approx(glm, abs=SHIPPED_TOL), (model, term)
+        assert _term(reg["random_intercept"], term)["coef"] == pytest.approx(mixed, abs=SHIPPED_TOL), (model, term)
+    assert [d["model"] for d in result.to_dict()["disagreements"]] == ["course", "reoccurrence_adjusted"]
