@@ -58,4 +58,4 @@ def test_a_sessions_steps_and_its_run_record_the_kinds_by_the_table():
     run = s.as_run()
     assert run.kind.tolist() == [0, fb.INSTRUCTION.code, fb.EVALUATION.code, fb.NO_FEEDBACK.code]
     assert run.taught_action.tolist()[1:] == [int(nl.Action.RIGHT), -1, -1]
-    assert np.isnan(run.value[[0, 1, 3]]).all() and run.value[2] == 1.0
+    assert np.isnan(run.value[[0, 1, 3]]).all() and run.value[2] == 1 * s.rating_scale
