@@ -4,7 +4,8 @@ The session's undo restores the snapshot its last step kept (w, the buffer's len
 generator's state, the episode) and plans once; the old undo replayed every earlier step into a
 fresh learner (``TeachingSession._undo_by_replay``, kept as the tests' reference). 6x6 taught on
 its rooms (chapter 9's panel) and the 6x6 cells, paper hyperparameters, a mixed automated teacher
-giving the steps. Prints JSON (median, p90 in ms); no asserts.
+giving the steps; then the JavaScript twin's undo on the same steps (``js/tools/bench_undo.mjs``, if
+node is there). Prints JSON (median, p90 in ms); no asserts.
 
     .venv/bin/python benchmarks/bench_undo.py [--steps 1000] [--out results/bench/undo.json]
 """
@@ -13,6 +14,9 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
+import shutil
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -63,6 +67,16 @@ def main(argv=None) -> None:
             "undo_replay": rep,
             "build_s": round(build, 2),
         }
+    node = shutil.which("node")
+    if node is not None:  # the JavaScript twin's undo, the same steps (js/tools/bench_undo.mjs)
+        root = Path(__file__).resolve().parents[1]
+        res = subprocess.run(
+            [node, str(root / "js" / "tools" / "bench_undo.mjs"), str(args.steps), str(args.repeats)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        out["javascript"] = json.loads(res.stdout)
     report(out, args.out)
 
 
