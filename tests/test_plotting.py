@@ -252,3 +252,36 @@ def test_draw_teaching_loop_has_the_four_stages():
     assert {"box-propose", "box-feedback", "box-update", "box-replan"} <= gids
     assert len(ax.texts[0].get_text()) > 0
     plt.close(ax.figure)
+
+
+def test_a_notebook_figure_is_drawn_at_twice_its_shown_size():
+    """Sharp on high-density screens: the PNG has PIXEL_DENSITY pixels per CSS pixel it is shown at."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    from normlab.views.canvas import notebook_png, png_size
+
+    fig, axes = plotting.subplots(1, 2)
+    for ax in axes:
+        plotting.draw_world(nl.paper_world("3x3"), ax=ax, title="t")
+    data, shown = notebook_png(fig)
+    png = base64.b64decode(data)
+    width, height = png_size(png)
+    assert (width, height) == Image.open(io.BytesIO(png)).size
+    assert style.PIXEL_DENSITY == 2
+    assert abs(width - 2 * shown["width"]) <= 1 and abs(height - 2 * shown["height"]) <= 1
+    # shown at the size the figure has at its own dpi: the same width as a 1x picture, within a pixel
+    one_x = Image.open(io.BytesIO(plotting.figure_png(fig))).size
+    assert abs(shown["width"] - one_x[0]) <= 1 and abs(shown["height"] - one_x[1]) <= 1
+    # its smallest text, recorded in PNG pixels, is twice the 1x picture's
+    text_px = float(Image.open(io.BytesIO(png)).text[plotting.PNG_TEXT_KEY])
+    assert text_px == pytest.approx(2 * style.min_text_px(plotting.smallest_font_size(fig)), abs=0.01)
+
+
+def test_png_size_refuses_what_is_not_a_png():
+    from normlab.views.canvas import png_size
+
+    with pytest.raises(ValueError, match="not PNG bytes"):
+        png_size(b"GIF89a" + bytes(30))

@@ -7,7 +7,9 @@ modules (:mod:`~normlab.views.grid_plots`, :mod:`~normlab.views.curves`,
 
 In a notebook, importing this module (every drawing module does) makes figures display through
 :func:`normlab.views.figure_io.figure_png`, which records the size of the figure's smallest text
-in the PNG (the book's browser test checks it against the page's text size).
+in the PNG (the book's browser test checks it against the page's text size). The picture is drawn
+at :data:`~normlab.views.style.PIXEL_DENSITY` times the figure's dpi and shown at the figure's own
+size (the output's ``width`` and ``height``, in CSS pixels), so it is sharp on high-density screens.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from matplotlib.figure import Figure
 from . import style
 from .figure_io import figure_png
 
-__all__ = ["book_style", "subplots", "subplot_mosaic", "feature_colour", "axes_or_new", "as_numpy"]
+__all__ = ["book_style", "subplots", "subplot_mosaic", "feature_colour", "axes_or_new", "as_numpy", "png_size", "notebook_png"]
 
 _FS = style.FONT_SIZES
 
@@ -101,8 +103,23 @@ def as_numpy(x) -> np.ndarray:
     return np.asarray(x, dtype=np.float64)
 
 
-def _png_base64(fig: Figure) -> str:
-    return base64.b64encode(figure_png(fig)).decode("ascii")
+def notebook_png(fig: Figure) -> tuple[str, dict]:
+    """The figure as a notebook's image/png output: base64 data and its shown size.
+
+    Drawn at ``PIXEL_DENSITY x fig.dpi``; the metadata gives the size in CSS pixels at the
+    figure's own dpi (myst-nb writes it as the ``<img>``'s width and height).
+    """
+    png = figure_png(fig, dpi=style.PIXEL_DENSITY * fig.dpi)
+    width, height = png_size(png)
+    shown = {"width": round(width / style.PIXEL_DENSITY), "height": round(height / style.PIXEL_DENSITY)}
+    return base64.b64encode(png).decode("ascii"), shown
+
+
+def png_size(png: bytes) -> tuple[int, int]:
+    """(width, height) in pixels of PNG bytes, from the IHDR chunk."""
+    if png[:8] != b"\x89PNG\r\n\x1a\n" or png[12:16] != b"IHDR":
+        raise ValueError(f"not PNG bytes (they start {png[:16]!r})")
+    return int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
 
 
 def _install_notebook_formatter() -> None:
@@ -122,7 +139,7 @@ def _install_notebook_formatter() -> None:
         # importing the backend runs its IPython set-up, which registers matplotlib's own
         # PNG formatter; ours must come after it
         import matplotlib_inline.backend_inline  # noqa: F401
-    ip.display_formatter.formatters["image/png"].for_type(Figure, _png_base64)
+    ip.display_formatter.formatters["image/png"].for_type(Figure, notebook_png)
 
 
 _install_notebook_formatter()

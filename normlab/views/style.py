@@ -137,6 +137,10 @@ def policy_opacity(p: float) -> float:
 
 #: Dots per inch of every book figure (matplotlib's default: 1 pt = 100 / 72 px).
 DPI = 100
+#: Pixels of a figure shown in a notebook or on a book page per CSS pixel of its size: drawn at
+#: ``PIXEL_DENSITY * DPI`` and shown at the size it has at :data:`DPI`, it stays sharp on a
+#: high-density screen (a phone, a laptop's retina display). Files keep their own dpi.
+PIXEL_DENSITY = 2
 #: Width of a figure that fills the text column, in inches: 660 px at :data:`DPI`, plus
 #: :data:`PAD` on each side is 680 px, within the column's 688 px at a laptop width.
 COLUMN_WIDTH = 6.6
