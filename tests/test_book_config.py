@@ -54,3 +54,41 @@ def test_book_static_drops_the_pages_widget_state():
     book_static.drop_widget_state(SimpleNamespace(env=env), None)
     assert list(js) == ["other"]
     book_static.drop_widget_state(SimpleNamespace(env=SimpleNamespace(docname="intro")), None)  # no notebook data
+
+
+def test_book_static_rewords_the_check_cells_not_answered_output(monkeypatch):
+    """A static page cannot run a check cell: its "not answered yet" says where to answer instead."""
+    from docutils import nodes
+    from docutils.frontend import get_default_settings
+    from docutils.parsers.rst import Parser
+    from docutils.utils import new_document
+
+    from normlab import exercises
+
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    try:
+        import book_static
+    finally:
+        sys.path.remove(str(ROOT / "book" / "_ext"))
+    table = exercises.checks()
+    table["ex-a-word"] = exercises.Check("ex-a-word", answer=lambda: "a word")  # no page check (its own label:
+    # answers are cached by label)
+    monkeypatch.setattr(exercises, "checks", lambda: table)
+    doc = new_document("page", get_default_settings(Parser))
+    texts = [
+        exercises.verdict("ex-worlds-count", None),
+        exercises.verdict("ex-a-word", None) + "\n",
+        "ex-worlds-count: correct.",
+        "x = 1  # not answered yet (replace None, run again).",
+    ]
+    for text in texts:
+        doc += nodes.literal_block(text, text)
+    book_static.reword_unanswered_checks(None, doc)
+    out = [b.astext() for b in doc.findall(nodes.literal_block)]
+    assert out[0] == (
+        "ex-worlds-count: answer in the box of the exercise above (it checks on this page);"
+        " live (make live), replace None here and run the cell."
+    )
+    assert out[1] == "ex-a-word: live (make live), replace None here and run the cell."
+    assert out[2:] == texts[2:]  # a verdict, and code that only mentions the words, stay as they are
+    assert "not answered yet" in texts[0]  # the notebook's own words, which the page replaces

@@ -34,8 +34,9 @@ def test_numbers_and_choices_get_a_page_check_and_other_answers_none(specs):
     assert kinds["ex-worlds-count"] == "number" and specs["ex-worlds-count"]["answer"] == 8
     assert kinds["ex-svi-typo"] == kinds["ex-norms-second"] == kinds["ex-learn-sign"] == "choice"
     assert kinds["ex-learn-three-sweeps"] == "numbers" and kinds["ex-metric-hard-states"] == "set"
-    assert kinds["ex-live-undo-kind"] is None  # a word, offered without choices: the page cannot take it
-    assert sum(k is not None for k in kinds.values()) >= 20
+    assert kinds["ex-live-undo-kind"] == "choice"  # a word, offered with its choices: the step kinds
+    assert [c["text"] for c in specs["ex-live-undo-kind"]["choices"] if c["correct"]] == ["evaluation"]
+    assert all(k is not None for k in kinds.values()), [label for label, k in kinds.items() if k is None]
     json.dumps(specs, allow_nan=False)  # what the page embeds
 
 
@@ -101,7 +102,22 @@ def test_the_page_judges_as_verdict_does(specs):
     assert any(ok for *_, ok in cases) and not all(ok for *_, ok in cases)
 
 
-def test_the_book_extension_puts_the_check_into_the_exercise():
+def _with_a_word_answer(monkeypatch, label="ex-a-word"):
+    """The checks and one more, ``label``, whose answer is a word with no choices: an answer the page
+    cannot take (a label of its own: answers are cached by label)."""
+    table = exercises.checks()
+    table[label] = exercises.Check(label, answer=lambda: "evaluation")
+    monkeypatch.setattr(exercises, "checks", lambda: table)
+
+
+def test_a_word_without_choices_gets_no_page_check(monkeypatch):
+    _with_a_word_answer(monkeypatch)
+    assert exercises.page_check("ex-a-word") is None
+    assert exercises.page_check("ex-worlds-count")["kind"] == "number"
+
+
+def test_the_book_extension_puts_the_check_into_the_exercise(monkeypatch):
+    _with_a_word_answer(monkeypatch)
     from docutils import nodes
     from docutils.frontend import get_default_settings
     from docutils.parsers.rst import Parser
@@ -114,7 +130,7 @@ def test_the_book_extension_puts_the_check_into_the_exercise():
     finally:
         sys.path.remove(str(ROOT / "book" / "_ext"))
     doc = new_document("page", get_default_settings(Parser))
-    for label in ("ex-worlds-count", "ex-live-undo-kind", "ex-worlds-tour"):
+    for label in ("ex-worlds-count", "ex-a-word", "ex-worlds-tour"):
         ex = exercise_enumerable_node()
         ex["label"] = label
         ex += nodes.paragraph(text="How many?")

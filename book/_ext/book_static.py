@@ -23,6 +23,9 @@ It gives every exercise whose answer is a number or a choice a check that works 
 live region for the verdict, mounted by the explorables' bundle (``js/src/page/answers.js``) from
 :func:`normlab.exercises.page_check`, the same check as the notebook's ``check()`` (the answers are
 not written twice). Tested by ``tests/test_book_config.py`` and ``js/test/answers.test.js``.
+The notebook's own check cell, run with ``None`` when the book is built, printed "not answered
+yet (replace None, run again)": a static page cannot run it, so that output is reworded to say
+where to answer on the page, and how to run the cell live (``make live``).
 
 It also repairs, once a page's body is written (``html-page-context``), two pieces of markup
 that an axe-core audit fails (``tests/browser/test_accessibility.py``; the theme's own controls,
@@ -73,6 +76,38 @@ def add_answer_checks(app, doctree) -> None:
             node.append(nodes.raw("", mount_html("answer", spec), format="html"))
 
 
+#: The output of a notebook check cell run with ``None`` (normlab.exercises.verdict).
+NOT_ANSWERED = re.compile(r"^(ex-[\w-]+): not answered yet \(replace None, run again\)\.$")
+
+
+def static_verdict(label: str, on_page: bool) -> str:
+    """What a static page says in place of a check cell's "not answered yet" for exercise ``label``.
+
+    ``on_page``: the exercise has a check on the page (:func:`add_answer_checks`).
+    """
+    where = "answer in the box of the exercise above (it checks on this page); " if on_page else ""
+    return f"{label}: {where}live (make live), replace None here and run the cell."
+
+
+def reword_unanswered_checks(app, doctree) -> None:
+    """Reword the "not answered yet" output of every check cell (see :func:`static_verdict`)."""
+    from docutils import nodes
+    from normlab import exercises
+
+    known = exercises.checks()
+    for block in list(doctree.findall(nodes.literal_block)):
+        lines = block.astext().strip().splitlines()
+        matches = [NOT_ANSWERED.match(line.strip()) for line in lines]
+        if not lines or not all(matches):
+            continue
+        text = "\n".join(
+            static_verdict(m.group(1), m.group(1) in known and exercises.page_check(m.group(1)) is not None)
+            for m in matches
+        )
+        block.children = []
+        block += nodes.Text(text)
+
+
 def repair_body(body: str) -> str:
     """The page body with :data:`BODY_FIXES` applied.
 
@@ -95,5 +130,6 @@ def repair_page(app, pagename, templatename, context, doctree) -> None:
 def setup(app):
     app.connect("doctree-read", drop_widget_state)
     app.connect("doctree-read", add_answer_checks)
+    app.connect("doctree-read", reword_unanswered_checks)
     app.connect("html-page-context", repair_page)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}

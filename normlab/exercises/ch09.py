@@ -5,6 +5,7 @@ from functools import lru_cache
 from ..core.worlds import Action
 from ..teach.scripted import ScriptedPerson
 from ..teach.session import TeachingSession
+from ..teach.session_format import STEP_KINDS
 from . import register
 
 
@@ -20,6 +21,10 @@ def _scripted_session() -> TeachingSession:
     return s
 
 
-@register("ex-live-undo-kind", hint="look at the kind of the session's last step: session.history[-1].kind.")
+@register(
+    "ex-live-undo-kind",
+    hint="look at the kind of the session's last step: session.history[-1].kind.",
+    choices=STEP_KINDS,
+)
 def _kind_of_the_last_step():
     return _scripted_session().history[-1].kind
