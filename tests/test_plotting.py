@@ -193,6 +193,15 @@ def test_plot_curves_labels_and_limits():
         plotting.plot_curves({})
 
 
+def test_plot_curves_takes_colours_for_some_curves_and_names_a_stray_one():
+    _, ax = plt.subplots()
+    plotting.plot_curves({"up": [0.2, 0.9], "stay": [0.2, 0.1]}, ax=ax, colours={"up": "#d0690a"})
+    assert to_hex(ax.get_lines()[0].get_color()) == "#d0690a"
+    assert to_hex(ax.get_lines()[1].get_color()) != "#d0690a"
+    with pytest.raises(ValueError, match=r"colours for curves that are not there: \['down'\]"):
+        plotting.plot_curves({"up": [0.2]}, colours={"down": "red"})
+
+
 def test_policy_for_beta_titles_goal_success():
     world = nl.paper_world("3x3")
     ax = plotting.policy_for_beta(world, nl.context_reward(world), beta=10.0)

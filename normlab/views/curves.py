@@ -59,6 +59,7 @@ def plot_curves(
     xlabel: str = "step",
     title: str | None = None,
     ylim: tuple[float, float] | None = None,
+    colours: Mapping[str, str] | None = None,
 ):
     """Curves such as goal success per step, one labelled line each.
 
@@ -66,18 +67,25 @@ def plot_curves(
         curves: label -> (T,) values (curves may differ in length).
         ylabel, xlabel, title: axis texts.
         ylim: y limits, e.g. (0, 1) for metrics.
+        colours: label -> a matplotlib colour, for some or all curves (the others take the
+            colour cycle's next).
 
     Returns:
         The Axes with one line per curve and a legend.
     """
     if not isinstance(curves, Mapping) or not curves:
         raise ValueError("curves must be a non-empty mapping label -> values")
+    colours = dict(colours or {})
+    unknown = sorted(map(str, set(colours) - set(curves)))
+    if unknown:
+        raise ValueError(f"colours for curves that are not there: {unknown}; the curves are {list(curves)}")
     ax = axes_or_new(ax)
     for label, ys in curves.items():
         y = as_numpy(ys)
         if y.ndim != 1:
             raise ValueError(f"curve {label!r} must be 1-D, got shape {y.shape}")
-        ax.plot(np.arange(len(y)), y, label=str(label), lw=1.6)
+        style_kw = {"color": colours[label]} if label in colours else {}
+        ax.plot(np.arange(len(y)), y, label=str(label), lw=1.6, **style_kw)
     ax.set_xlabel(xlabel, fontsize=_FS["label"])
     ax.set_ylabel(ylabel, fontsize=_FS["label"])
     ax.tick_params(labelsize=_FS["tick"])
