@@ -139,11 +139,24 @@ def _cielab(colour: str) -> np.ndarray:
 
 
 def test_mixture_colours_tell_apart_and_show_on_white():
-    """Figure 2's seven teachers: any two differ by >= 30 in CIELAB, each >= 4.2:1 on white."""
+    """Figure 2's seven teachers: any two differ by >= 30 in CIELAB, each >= 3:1 on white."""
     colours = list(style.MIXTURE_COLOURS)
     assert len(set(colours)) == 7
     for i, a in enumerate(colours):
-        assert style.contrast_ratio(a, "#ffffff") >= 4.2, a
+        assert style.contrast_ratio(a, "#ffffff") >= 3.0, a
         for b in colours[i + 1 :]:
             assert np.linalg.norm(_cielab(a) - _cielab(b)) >= 30, (a, b)
+
+
+def test_no_teacher_wears_a_features_colour():
+    """Figure 2 draws the teachers' curves beside the features' weights: no teacher's colour is
+    within 30 (CIELAB) of a feature's line colour or of the learner-sensitive teacher's."""
+    others = (*style.LINE_COLOURS, style.SENSITIVE_COLOUR)
+    close = [
+        (m, o, round(float(np.linalg.norm(_cielab(m) - _cielab(o))), 1))
+        for m in style.MIXTURE_COLOURS
+        for o in others
+        if np.linalg.norm(_cielab(m) - _cielab(o)) < 30
+    ]
+    assert not close, close
     assert np.linalg.norm(_cielab("#ffffff") - [100, 0, 0]) < 0.1  # the conversion itself

@@ -64,11 +64,13 @@ LINE_COLOURS: tuple[str, ...] = ("#7f7f7f", "#2f6fb8", "#d0690a", "#a88a00", "#3
 #: Colours of features beyond the paper's five, in turn.
 EXTRA_COLOURS: tuple[str, ...] = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f00")
 
-#: Figure 2's mixture teachers, from pure demonstration (P(instruct) = 1, indigo) to pure
-#: evaluation (0, magenta): a cool-to-warm ramp of seven hues, any two of which differ by at
-#: least 30 in CIELAB (a sequential map such as viridis made neighbours look alike), each at
-#: least 4.2:1 on white.
-MIXTURE_COLOURS: tuple[str, ...] = ("#2c2d84", "#2166ac", "#1a8079", "#3f8a2c", "#8c7a00", "#c05a1b", "#a0207a")
+#: Figure 2's mixture teachers, from pure demonstration (P(instruct) = 1, dark teal) to pure
+#: evaluation (0, maroon): dark teal, teal, deep purple, purple, raspberry, red, maroon. None is a
+#: feature's hue: Figure 2 draws the teachers' curves beside the features' weights, so each
+#: differs from every feature's line colour (and from the learner-sensitive teacher's black) by
+#: at least 30 in CIELAB, any two of them differ by at least 30 (a sequential map such as
+#: viridis made neighbours look alike), and each is at least 3:1 on white (WCAG 1.4.11).
+MIXTURE_COLOURS: tuple[str, ...] = ("#00474f", "#1b9e9e", "#4a2a7a", "#a03cc0", "#d81b60", "#e53935", "#7f2a1e")
 #: The learner-sensitive teacher (drawn dashed): its spec's colour, where every teacher's is defined.
 SENSITIVE_COLOUR = LEARNER_SENSITIVE.colour
 
