@@ -28,11 +28,10 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 
 import pytest
 from _chromium import ROOT
-from _pages import chromium, open_page, serve
+from _pages import open_page
 from test_book_offline import PAGES
 
 pytestmark = pytest.mark.browser
@@ -52,25 +51,6 @@ def axe_source() -> str:
     if not AXE.exists():
         pytest.fail(f"{AXE} is missing: run `npm ci` at the repository root (axe-core is a devDependency)")
     return AXE.read_text(encoding="utf-8")
-
-
-@pytest.fixture(scope="module")
-def base():
-    if not (HTML / "index.html").exists():
-        pytest.fail(f"{HTML / 'index.html'} is missing: run `make book` first (it builds the book offline)")
-    with serve(HTML) as url:
-        yield url
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory):
-    pytest.importorskip("playwright.sync_api")
-    from _chromium import CHROMIUM
-
-    if not Path(CHROMIUM).exists():
-        pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium")
-    with chromium(tmp_path_factory.mktemp("chromium-profile")) as b:
-        yield b
 
 
 def run_axe(page, axe_source: str) -> list[dict]:

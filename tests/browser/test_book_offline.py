@@ -30,7 +30,7 @@ from pathlib import Path
 
 import pytest
 from _chromium import ARTIFACTS, ROOT
-from _pages import chromium, figure_text, open_page, overflowing, scrolling_boxes, serve, smallest_body_text
+from _pages import figure_text, open_page, overflowing, scrolling_boxes, smallest_body_text
 
 pytestmark = pytest.mark.browser
 
@@ -53,25 +53,6 @@ def _toc_pages() -> list[str]:
 
 
 PAGES = _toc_pages()
-
-
-@pytest.fixture(scope="module")
-def base():
-    if not (HTML / "index.html").exists():
-        pytest.fail(f"{HTML / 'index.html'} is missing: run `make book` first (it builds the book offline)")
-    with serve(HTML) as url:
-        yield url
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory):
-    pytest.importorskip("playwright.sync_api")
-    from _chromium import CHROMIUM
-
-    if not Path(CHROMIUM).exists():
-        pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium")
-    with chromium(tmp_path_factory.mktemp("chromium-profile")) as b:
-        yield b
 
 
 def _shot(report, path: str, width: int) -> None:
@@ -120,7 +101,9 @@ def test_page(base, browser, path):
         figures = figure_text(page, HTML)
         assert all(f["complete"] and f["natural"] > 0 for f in figures), figures
         unvouched = [f["file"] for f in figures if f["text_px"] is None]
-        assert not unvouched, f"pictures without a recorded text size (not drawn by normlab.views.plotting): {unvouched}"
+        assert not unvouched, (
+            f"pictures without a recorded text size (not drawn by normlab.views.plotting): {unvouched}"
+        )
         small = [f for f in figures if f["shown_text_px"] < threshold - 0.05]
         assert not small, f"figure text smaller than {threshold} px on the page: {small}"
 

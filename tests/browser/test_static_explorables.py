@@ -10,11 +10,8 @@ Screenshots go to artifacts/.
 
 from __future__ import annotations
 
-import functools
-import http.server
 import json
 import re
-import threading
 from pathlib import Path
 from urllib.parse import urlparse
 
@@ -28,22 +25,6 @@ pytestmark = pytest.mark.browser
 
 HTML = ROOT / "_build" / "html"
 PANEL_PAGE = "book/09_teach_the_robot.html"
-
-
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture(scope="module")
-def server():
-    if not (HTML / PANEL_PAGE).exists():
-        pytest.fail(f"{HTML / PANEL_PAGE} is missing: run `make book` first")
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    yield f"http://127.0.0.1:{httpd.server_address[1]}"
-    httpd.shutdown()
-    httpd.server_close()
 
 
 @pytest.fixture(scope="module")
@@ -119,8 +100,8 @@ def counters(p: Page) -> dict:
 
 
 @pytest.mark.parametrize("scheme", ["http", "file"])
-def test_the_panel_teaches_on_the_static_page(server, browser, scheme):
-    url = f"{server}/{PANEL_PAGE}" if scheme == "http" else (HTML / PANEL_PAGE).resolve().as_uri()
+def test_the_panel_teaches_on_the_static_page(base, browser, scheme):
+    url = f"{base}/{PANEL_PAGE}" if scheme == "http" else (HTML / PANEL_PAGE).resolve().as_uri()
     p = Page(browser, url)
     start = counters(p)
     assert start["step"] == 0 and start["w"] == "+0.000, +0.000, +0.000, +0.000, +0.000"  # a fresh robot
@@ -145,8 +126,8 @@ def test_the_panel_teaches_on_the_static_page(server, browser, scheme):
     p.page.close()
 
 
-def test_a_downloaded_session_loads_in_python_and_back(server, browser, tmp_path):
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_a_downloaded_session_loads_in_python_and_back(base, browser, tmp_path):
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     p.page.select_option(".nl-panel .nl-world", "3x3")
     p.page.click(".nl-panel .nl-new")
     for sel in (".nl-instruct-up", ".nl-evaluate[data-rating='1']", ".nl-skip", ".nl-instruct-right"):
@@ -179,8 +160,8 @@ def test_a_downloaded_session_loads_in_python_and_back(server, browser, tmp_path
     p.page.close()
 
 
-def test_the_demonstration_loads_apart_and_is_never_counted_as_the_readers(server, browser, tmp_path):
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_the_demonstration_loads_apart_and_is_never_counted_as_the_readers(base, browser, tmp_path):
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     pg = p.page
     pg.click(".nl-panel .nl-demo")
     pg.wait_for_function(
@@ -206,8 +187,8 @@ def test_the_demonstration_loads_apart_and_is_never_counted_as_the_readers(serve
     pg.close()
 
 
-def test_the_study_protocol_by_keyboard_alone(server, browser, tmp_path):
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_the_study_protocol_by_keyboard_alone(base, browser, tmp_path):
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     pg = p.page
     grid = ".nl-panel .nl-grid-view"
     pg.focus(".nl-panel .nl-protocol")
@@ -266,8 +247,8 @@ def test_the_study_protocol_by_keyboard_alone(server, browser, tmp_path):
     pg.close()
 
 
-def test_every_panel_control_responds(server, browser):
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_every_panel_control_responds(base, browser):
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     pg = p.page
     # world, prohibited features, rooms, new session
     pg.check(".nl-panel .nl-rooms")
@@ -333,8 +314,8 @@ def test_every_panel_control_responds(server, browser):
     pg.close()
 
 
-def test_chapter_2_and_3_explorables_respond(server, browser):
-    p = Page(browser, f"{server}/book/02_mdps_and_gridworlds.html")
+def test_chapter_2_and_3_explorables_respond(base, browser):
+    p = Page(browser, f"{base}/book/02_mdps_and_gridworlds.html")
     root = ".normlab-explorable[data-kind='state']"
     before = p.text(f"{root} .nl-state-info")
     p.page.fill(f"{root} .nl-state-slider", "4")
@@ -346,7 +327,7 @@ def test_chapter_2_and_3_explorables_respond(server, browser):
     p.clean()
     p.page.close()
 
-    p = Page(browser, f"{server}/book/03_softmax_value_iteration.html")
+    p = Page(browser, f"{base}/book/03_softmax_value_iteration.html")
     root = ".normlab-explorable[data-kind='policy']"
     grid = p.page.inner_html(f"{root} .nl-grid-view")
     p.page.fill(f"{root} .nl-beta", "0")
@@ -360,11 +341,11 @@ def test_chapter_2_and_3_explorables_respond(server, browser):
     p.page.close()
 
 
-def test_no_page_holds_a_dead_control(server, browser):
+def test_no_page_holds_a_dead_control(base, browser):
     """Every form control in a page's article belongs to a mounted explorable (or is the theme's own)."""
     pages = ["index.html"] + sorted(str(x.relative_to(HTML)) for x in (HTML / "book").glob("*.html"))
     for path in pages:
-        p = Page(browser, f"{server}/{path}")
+        p = Page(browser, f"{base}/{path}")
         # index.html is a redirect to book/intro.html: wait for the page that has the article (the
         # check ran on the redirecting page now and then, and found no article)
         p.page.wait_for_selector("article", state="attached", timeout=30_000)

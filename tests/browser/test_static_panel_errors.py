@@ -14,7 +14,7 @@ import json
 
 import numpy as np
 import pytest
-from test_static_explorables import PANEL_PAGE, Page, browser, counters, server  # noqa: F401 (fixtures)
+from test_static_explorables import PANEL_PAGE, Page, browser, counters  # noqa: F401 (a fixture)
 
 import normlab as nl
 from normlab.teach.session import TeachingSession
@@ -79,8 +79,8 @@ def wait_status(p: Page, js_condition: str, timeout: float = 60_000) -> None:
     )
 
 
-def test_refused_uploads_say_why_and_the_session_keeps_teaching(server, browser, files):  # noqa: F811
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_refused_uploads_say_why_and_the_session_keeps_teaching(base, browser, files):  # noqa: F811
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     start = counters(p)
     grid = p.page.inner_html(".nl-panel .nl-grid-view")
     cases = {
@@ -104,8 +104,8 @@ def test_refused_uploads_say_why_and_the_session_keeps_teaching(server, browser,
     p.page.close()
 
 
-def test_a_slow_upload_replays_in_slices_with_progress_and_the_page_paints(server, browser, files):  # noqa: F811
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_a_slow_upload_replays_in_slices_with_progress_and_the_page_paints(base, browser, files):  # noqa: F811
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     start = counters(p)
     p.page.evaluate(FRAME_COUNTER)
     # stop cancels the replay: the session stays as it was, and teaches
@@ -145,8 +145,8 @@ def test_a_slow_upload_replays_in_slices_with_progress_and_the_page_paints(serve
     p.page.close()
 
 
-def test_a_failure_inside_a_click_keeps_nothing_of_it(server, browser):  # noqa: F811
-    p = Page(browser, f"{server}/{PANEL_PAGE}")
+def test_a_failure_inside_a_click_keeps_nothing_of_it(base, browser):  # noqa: F811
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
     start = counters(p)
     saved = "() => JSON.stringify(document.querySelector('.nl-panel').explorable.session)"
     before = p.page.evaluate(saved)

@@ -15,13 +15,8 @@ Needs ``make book`` first. Debian's Chromium through Playwright (never ``playwri
 
 from __future__ import annotations
 
-import functools
-import http.server
-import threading
-from pathlib import Path
-
 import pytest
-from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
+from _chromium import ARTIFACTS, ROOT
 
 pytestmark = pytest.mark.browser
 
@@ -64,39 +59,12 @@ MEASURE = """(min) => {
 }"""
 
 
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
-
-
 def explorable_pages() -> list[str]:
     """The built pages that hold an explorable (the rest have no control of ours to measure)."""
     if not (HTML / PANEL_PAGE).exists():
         return []
     pages = sorted(HTML.glob("book/*.html"))
     return [str(p.relative_to(HTML)) for p in pages if "normlab-explorable" in p.read_text(encoding="utf-8")]
-
-
-@pytest.fixture(scope="module")
-def server():
-    if not (HTML / PANEL_PAGE).exists():
-        pytest.fail(f"{HTML / PANEL_PAGE} is missing: run `make book` first")
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    yield f"http://127.0.0.1:{httpd.server_address[1]}"
-    httpd.shutdown()
-    httpd.server_close()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    if not Path(CHROMIUM).exists():
-        pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium")
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        yield b
-        b.close()
 
 
 def open_phone(browser, url: str):
@@ -124,8 +92,8 @@ def test_the_book_has_explorable_pages_to_measure():
 
 
 @pytest.mark.parametrize("path", explorable_pages() or [PANEL_PAGE])
-def test_every_touch_target_is_at_least_44_px(server, browser, path):
-    page, errors = open_phone(browser, f"{server}/{path}")
+def test_every_touch_target_is_at_least_44_px(base, browser, path):
+    page, errors = open_phone(browser, f"{base}/{path}")
     try:
         targets = page.evaluate(MEASURE, MIN_TARGET)
         assert targets, f"{path}: no interactive element measured in its explorables"
@@ -139,8 +107,8 @@ def test_every_touch_target_is_at_least_44_px(server, browser, path):
         page.context.close()
 
 
-def test_the_status_line_is_in_view_after_a_failed_tap(server, browser):
-    page, errors = open_phone(browser, f"{server}/{PANEL_PAGE}")
+def test_the_status_line_is_in_view_after_a_failed_tap(base, browser):
+    page, errors = open_phone(browser, f"{base}/{PANEL_PAGE}")
     try:
         # the reader sees the teaching buttons at the bottom of the screen: undo fully visible, 60 px up
         page.evaluate(
