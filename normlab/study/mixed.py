@@ -44,6 +44,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .estimable import not_estimable
+
 __all__ = [
     "DEFAULT_NODES",
     "SIGMA_FLOOR",
@@ -263,18 +265,9 @@ def _why_not(y, X, names, cl: Clusters) -> str | None:
         return "no rows"
     if n_clusters < 2:
         return f"only {n_clusters} session(s): sigma needs at least 2"
-    if np.all(y == y[0]):
-        return f"the outcome is always {int(y[0])}"
-    for j, name in enumerate(names):
-        col = X[:, j]
-        if np.all(col == col[0]):
-            return f"{name} never varies (always {col[0]:g})"
-        levels = np.unique(col)
-        if len(levels) == 2:
-            for level in levels:
-                at = col == level
-                if np.all(y[at] == y[at][0]):
-                    return f"separation: all {int(at.sum())} rows with {name} = {level:g} have outcome {int(y[at][0])}"
+    why = not_estimable(y, X, names)
+    if why is not None:
+        return why.reason
     ys = y[cl.order]
     if np.all(np.maximum.reduceat(ys, cl.starts) == np.minimum.reduceat(ys, cl.starts)):
         return "separation by session: every session's outcome is constant (sigma has no finite maximum)"

@@ -46,6 +46,7 @@ import warnings
 import numpy as np
 
 from .config import StudyConfig
+from .estimable import not_estimable
 from .sessions import one_line
 
 __all__ = ["MODELS", "fit_logit", "fit_models", "disagreements"]
@@ -210,31 +211,23 @@ def fit_logit(y: np.ndarray, X: np.ndarray, names: tuple[str, ...], groups: np.n
 
 
 def _why_not_estimable(y: np.ndarray, X: np.ndarray, names, groups: np.ndarray, reg: dict) -> str | None:
-    """Why the model cannot be fitted (no rows, a constant, separation by a 0/1 predictor), or None.
+    """Why the model cannot be fitted (:func:`normlab.study.estimable.not_estimable`), or None.
 
-    Records in ``reg["event_sessions"]``, for each 0/1 predictor, the fewest sessions that show one
-    of its values.
+    Records in ``reg["event_sessions"]``, for each 0/1 predictor before the one at fault (every
+    one if none is), the fewest sessions that show one of its values.
     """
-    if len(y) == 0:
-        return "no rows"
-    if np.all(y == y[0]):
-        return f"the outcome is always {int(y[0])}"
-    for j, name in enumerate(names):
-        col = X[:, j]
-        if np.all(col == col[0]):
-            return f"{name} never varies (always {col[0]:g})"
-        levels = np.unique(col)
-        if len(levels) != 2:
-            continue
-        for level in levels:
-            at = col == level
-            if np.all(y[at] == y[at][0]):
-                return (
-                    f"separation: all {int(at.sum())} rows with {name} = {level:g} have outcome {int(y[at][0])} "
-                    "(the effect is not finite; more sessions are needed)"
-                )
-        reg["event_sessions"][name] = int(min(len(np.unique(groups[col == level])) for level in levels))
-    return None
+    why = not_estimable(y, X, names)
+    checked = len(names) if why is None or why.column is None else why.column
+    if why is None or why.column is not None:
+        for j in range(checked):
+            levels = np.unique(X[:, j])
+            if len(levels) == 2:
+                reg["event_sessions"][names[j]] = int(min(len(np.unique(groups[X[:, j] == v])) for v in levels))
+    if why is None:
+        return None
+    if why.kind == "separation":
+        return why.reason + " (the effect is not finite; more sessions are needed)"
+    return why.reason
 
 
 def _fit(y: np.ndarray, X: np.ndarray, groups: np.ndarray, cfg: StudyConfig, robust: bool, reg: dict):
