@@ -76,3 +76,16 @@ def test_every_entry_that_takes_a_rating_accepts_the_same_ones(rating):
             call()
         message = str(e.value).lower()
         assert repr(rating).lower() in message or str(rating).lower() in message, (name, message)
+
+
+def test_a_rating_is_scaled_as_a_session_scales_it_unless_told():
+    """Evaluation.from_rating, a session and HumanTeacher turn a rating into the same f by default."""
+    from normlab.core.feedback import DEFAULT_RATING_SCALE
+    from normlab.teach.session import TeachingSession
+
+    assert nl.Evaluation.from_rating(0, 0, 2).value == 2 * DEFAULT_RATING_SCALE
+    assert nl.Evaluation.from_rating(0, 0, 2, scale=1).value == 2.0
+    s = TeachingSession("3x3", config=nl.LearnerConfig(instruction_steps=2))
+    s.propose()
+    assert s.evaluate(2).value == nl.Evaluation.from_rating(0, 0, 2).value
+    assert nl.HumanTeacher().rating_scale == DEFAULT_RATING_SCALE

@@ -41,3 +41,8 @@ test("an instruction carries no value; feedback is frozen", () => {
     fb.state = 4; // modules are strict: writing a frozen field throws
   }, TypeError);
 });
+
+test("a rating is scaled as a session scales it unless told (DEFAULT_RATING_SCALE)", () => {
+  assert.equal(fromRating(0, 0, 2).value, 2 * DEFAULT_RATING_SCALE);
+  assert.equal(fromRating(0, 0, 2, 1).value, 2);
+});

@@ -122,8 +122,12 @@ class Evaluation:
         object.__setattr__(self, "value", check_number(self.value, "evaluation value"))
 
     @classmethod
-    def from_rating(cls, state: int, action: int, rating: int, scale: float = 1.0) -> Evaluation:
-        """A person's rating on the 5-point scale -2..+2, times ``scale``, as f."""
+    def from_rating(cls, state: int, action: int, rating: int, scale: float = DEFAULT_RATING_SCALE) -> Evaluation:
+        """A person's rating on the 5-point scale -2..+2, times ``scale``, as f.
+
+        ``scale`` is :data:`DEFAULT_RATING_SCALE` (0.2) unless given, as in a teaching session
+        and :class:`~normlab.core.teachers.HumanTeacher`.
+        """
         rating = check_rating(rating)
         scale = check_number(scale, "rating scale", 0, low_open=True)
         return cls(state, action, float(rating) * scale)

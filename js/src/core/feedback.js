@@ -41,8 +41,8 @@ export function evaluation(state, action, value) {
   return Object.freeze({ kind: "evaluation", state: s, action: a, value });
 }
 
-/** A person's rating on the 5-point scale -2..+2, times ``scale`` (> 0), as f (Evaluation.from_rating). */
-export function fromRating(state, action, rating, scale = 1.0) {
+/** A person's rating on the 5-point scale -2..+2, times ``scale`` (> 0; DEFAULT_RATING_SCALE unless given), as f (Evaluation.from_rating). */
+export function fromRating(state, action, rating, scale = DEFAULT_RATING_SCALE) {
   if (!RATINGS.includes(rating)) {
     throw new Error(`rating must be one of [-2, -1, 0, 1, 2], got ${JSON.stringify(rating)}`);
   }
