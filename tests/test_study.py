@@ -346,8 +346,14 @@ def test_tables_and_plots(study_like):
 
     result = analyse(study_like[:4], SCRIPTED, figure2=None)
     reg = result.table("regressions")
-    assert list(reg.columns[:3]) == ["model", "outcome", "term"]
-    assert len(reg) == sum(max(1, len(r["terms"])) for r in result.regressions.values())
+    assert list(reg.columns[:4]) == ["model", "outcome", "estimator", "term"]
+    assert set(reg["estimator"]) == {SCRIPTED.method, "random-intercept"}
+    glm = reg[reg["estimator"] == SCRIPTED.method]
+    assert len(glm) == sum(max(1, len(r["terms"])) for r in result.regressions.values())
+    mixed = reg[reg["estimator"] == "random-intercept"].set_index(["model", "term"])
+    for model, r in result.regressions.items():
+        for t in r["random_intercept"]["terms"]:
+            assert mixed.loc[(model, t["term"]), "coef"] == t["coef"]
     assert len(result.table("steps")) == 200 and len(result.table("sessions")) == 4
     assert plot_p_evaluate(result).get_ylabel() == "P(evaluate)"
     assert plot_tradeoff(result, "3x3", x="instructions").get_xlabel() == "instructions given"
@@ -692,3 +698,15 @@ def test_the_study_compares_with_figure_2s_own_mixtures():
 
     assert MIXTURES is PAPER_MIXTURES
     assert ExperimentConfig().mixtures == MIXTURES == (1.0, 0.9, 0.7, 0.5, 0.3, 0.1, 0.0)
+
+
+def test_the_n_nodes_flag_reaches_the_random_intercept_and_bad_values_are_named(capsys, small_class, tmp_path):
+    code, err = _study(capsys, small_class, tmp_path / "out", "--n-nodes", "7", "--no-figures")
+    assert code == 0, err
+    regs = json.loads((tmp_path / "out" / "study.json").read_text())["regressions"]
+    assert {r["random_intercept"]["n_nodes"] for r in regs.values()} == {7}
+    for bad in ("0", "101"):
+        code, err = _study(capsys, small_class, tmp_path / f"bad{bad}", "--n-nodes", bad)
+        assert code != 0 and bad in err and "n_nodes" in err, err
+        _one_line(err)
+        assert not (tmp_path / f"bad{bad}").exists()

@@ -136,5 +136,11 @@ def _study_parser(sub):
         default=d.evidence_from,
         help="which proposals are evidence: shown before the choice (default, the paper's), or also a move seen after",
     )
+    st.add_argument(
+        "--n-nodes",
+        type=int,
+        default=d.n_nodes,
+        help=f"Gauss-Hermite nodes of the random-intercept model's likelihood (default {d.n_nodes}, at most 100)",
+    )
     st.add_argument("--no-figures", action="store_true", help="skip p_evaluate.png and tradeoff.png")
     return st

@@ -39,6 +39,7 @@ def study(args) -> int:
             include_single=args.include_single,
             people=tuple(p.strip() for p in args.people.split(",") if p.strip()),
             evidence_from=args.evidence_from,
+            n_nodes=args.n_nodes,
         )
         sessions, skipped = collect_sessions(folder, exclude=out)
         for s in skipped:

@@ -202,12 +202,18 @@ class StudyResult:
         if name == "skipped":
             return pd.DataFrame([asdict(s) for s in self.skipped], columns=["file", "reason"])
         if name == "regressions":
+            # one row per model, estimator and term: the population-averaged fit (its method, e.g.
+            # glm-cluster) and, where it was fitted, the random intercept (subject-specific)
+            empty = [{"term": None, "coef": None, "se": None, "z": None, "p": None}]
             out = []
             for model, reg in self.regressions.items():
-                for t in reg["terms"] or [{"term": None, "coef": None, "se": None, "z": None, "p": None}]:
-                    out.append(
-                        {"model": model, "outcome": reg["outcome"], **t, "n": reg["n"], "clusters": reg["clusters"]}
-                    )
+                fits = [(reg["method"], reg)]
+                if reg.get("random_intercept") is not None:
+                    fits.append(("random-intercept", reg["random_intercept"]))
+                for estimator, fit in fits:
+                    for t in fit["terms"] or empty:
+                        row = {"model": model, "outcome": reg["outcome"], "estimator": estimator, **t}
+                        out.append(row | {"n": fit["n"], "clusters": fit["clusters"], "note": fit.get("note")})
             return pd.DataFrame(out)
         raise ValueError(f"unknown table {name!r}: expected steps, sessions, regressions, course or skipped")
 
