@@ -13,6 +13,7 @@ import numpy as np
 
 from ..base.text import wrap_fields
 from ..core.feedback import EVALUATION, INSTRUCTION, kind_named
+from ..core.stall import Stall, find_stall
 from ..run.training import TrainingRun
 from .session_format import Proposal, SessionStep
 
@@ -89,6 +90,27 @@ class SessionViews:
             self._initial if s is None else (s.goal_success, s.violations, s.ground_goal_success, s.ground_violations)
         )
         return {"goal_success": gs, "violations": pv, "ground_goal_success": ggs, "ground_violations": gpv}
+
+    def stall(self) -> Stall:
+        """Whether the robot is stuck in this episode, and why (:func:`normlab.core.stall.find_stall`).
+
+        Looks at the steps of the current episode only: ending it (:meth:`end_episode`) clears a stall.
+        """
+        ep = []
+        for r in reversed(self._steps):
+            if r.episode != self._es.episode or r.episode_done:
+                break
+            ep.append(r)
+        ep.reverse()
+        policies = np.array([r.proposal.policy for r in ep] + [self.learner.policy[self._es.state]])
+        return find_stall(
+            self.world,
+            [r.state for r in ep],
+            [r.next_state for r in ep],
+            [r.proposal.action for r in ep],
+            [r.action for r in ep],
+            policies,
+        )
 
     def __str__(self) -> str:
         """The repr, wrapped at its fields to the book's print width."""

@@ -964,6 +964,73 @@ def _episode_family() -> dict:
     }
 
 
+def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
+    from normlab.core.stall import find_stall
+
+    st = find_stall(world, **d, **kw)
+    return {
+        "world": world_key,
+        "in": {k: _flat_list(v) if k != "policies" else [list(map(float, r)) for r in v] for k, v in d.items()},
+        "kw": kw,
+        "out": {
+            "stuck": st.stuck,
+            "cell": st.cell,
+            "steps": st.steps,
+            "max_change": None if st.max_change != st.max_change else st.max_change,
+            "reason": st.reason,
+            "feature": st.feature,
+            "aliased_actions": list(st.aliased_actions),
+            "action": st.action,
+        },
+    }
+
+
+@family("stall")
+def _stall_family() -> dict:
+    """normlab.core.stall: the stall of real sessions after every step, and made-up histories."""
+    from normlab.core import stall
+    from normlab.teach.session import TeachingSession
+
+    cases = []
+    for key, teach_on, script in (
+        ("6x6", None, ["UP"] * 8),  # chapter 8's stall on the orange column
+        ("6x6", None, ["UP", "UP", "UP", "DOWN", "DOWN", "DOWN", "DOWN"]),  # a move of another colour
+        ("6x6", None, [-2] * 6),  # ratings only
+        ("6x6", "rooms", ["UP", 2, "RIGHT", -1, "UP", 0, 0]),
+    ):
+        s = TeachingSession(key, teach_on=teach_on, seed=0)
+        for op in script:
+            s.propose()
+            s.instruct(op) if isinstance(op, str) else s.evaluate(op)
+            ep = [r for r in s.history if r.episode == s.episode and not r.episode_done]
+            d = dict(
+                states=[r.state for r in ep],
+                next_states=[r.next_state for r in ep],
+                proposed=[r.proposal.action for r in ep],
+                taught=[r.action for r in ep],
+                policies=[r.proposal.policy for r in ep] + [s.policy[s.state]],
+            )
+            cases.append(_stall_case(key if teach_on is None else "6x6 rooms", s.world, d))
+    w = _worlds()["6x6"]
+    for cell, a, taught, change in ((0, 4, -1, 0.0), (18, 4, 2, 1e-4), (33, 4, 0, 5e-4), (18, 4, 0, 2e-3)):
+        rows = [np.full(5, 0.2)]
+        for _ in range(4):
+            r = rows[-1].copy()
+            r[0] += change
+            r[1] -= change
+            rows.append(r)
+        d = dict(states=[cell] * 4, next_states=[cell] * 4, proposed=[a] * 4, taught=[taught] * 4, policies=rows)
+        cases.append(_stall_case("6x6", w, d))
+        cases.append(_stall_case("6x6", w, d, min_steps=5))
+        cases.append(_stall_case("6x6", w, d, min_steps=2, tolerance=1e-5))
+    return {
+        "steps": stall.STALL_STEPS,
+        "tolerance": stall.STALL_TOLERANCE,
+        "reasons": list(stall.STALL_REASONS),
+        "cases": cases,
+    }
+
+
 @family("tolerance")
 def _tolerance_family() -> dict:
     from normlab.base import tolerance as tol

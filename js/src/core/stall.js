@@ -1,0 +1,93 @@
+// When feedback no longer moves the robot: the mirror of normlab.core.stall, line for line.
+// The robot always takes its own proposal, so if that leaves it on its cell and the feedback
+// barely changes pi(.|s), it stands there until the step limit (chapter 8). findStall says
+// whether that is happening now: the last minSteps (STALL_STEPS) or more steps of the episode all
+// left the robot on the same cell s, and each moved pi(.|s) by less than STALL_TOLERANCE (max abs).
+// The reason: "aliasing" when every allowed move from s enters a cell with the same feature vector
+// as the robot's own move, or every action instructed in the stall does (the reward w.phi cannot
+// tell them apart); "flat" otherwise (the policy just barely moves).
+
+import { FEATURE_NAMES } from "./worlds.js";
+
+export const STALL_STEPS = 3;
+export const STALL_TOLERANCE = 1e-3;
+export const STALL_REASONS = Object.freeze(["aliasing", "flat"]);
+export const NOT_STUCK = Object.freeze({
+  stuck: false,
+  cell: -1,
+  steps: 0,
+  maxChange: NaN,
+  reason: "",
+  feature: "",
+  aliasedActions: Object.freeze([]),
+  action: -1,
+});
+
+/** The name of the largest feature of `state`: its colour on the paper worlds, else "feature i". */
+export function featureName(world, state) {
+  const f = world.stateFeatures[state];
+  return world.nFeatures <= FEATURE_NAMES.length ? FEATURE_NAMES[f] : `feature ${f}`;
+}
+
+function sameFeatures(world, s1, s2) {
+  const F = world.nFeatures;
+  for (let f = 0; f < F; f++) if (world.phi[s1 * F + f] !== world.phi[s2 * F + f]) return false;
+  return true;
+}
+
+/**
+ * Whether the robot is stuck after the steps of its current episode, and why (find_stall).
+ * states, nextStates, proposed, taught: (T,) per step of the current episode (taught -1 where the
+ * step was no instruction); policies: T + 1 rows (A,) of pi(.|states[t]) before step t and, last,
+ * pi(.|states[T-1]) now.
+ */
+export function findStall(
+  world,
+  { states, nextStates, proposed, taught, policies },
+  minSteps = STALL_STEPS,
+  tolerance = STALL_TOLERANCE,
+) {
+  if (!Number.isInteger(minSteps) || minSteps < 1)
+    throw new Error(`min_steps must be an int >= 1, got ${JSON.stringify(minSteps)}`);
+  const T = states.length;
+  if (!(nextStates.length === T && proposed.length === T && taught.length === T)) {
+    throw new Error(
+      "states, next_states, proposed and taught must have one entry per step, got lengths " +
+        `${T}, ${nextStates.length}, ${proposed.length}, ${taught.length}`,
+    );
+  }
+  const A = world.nActions;
+  if (policies.length !== T + 1 || policies.some((row) => row.length !== A))
+    throw new Error(`policies must have shape (T + 1, A) = (${T + 1}, ${A})`);
+  if (T < minSteps) return NOT_STUCK;
+  const s = states[T - 1];
+  let n = 0,
+    largest = 0.0;
+  for (let t = T - 1; t >= 0; t--) {
+    let change = 0.0;
+    for (let a = 0; a < A; a++)
+      change = Math.max(change, Math.abs(policies[t + 1][a] - policies[t][a]));
+    if (states[t] !== s || nextStates[t] !== s || !(change < tolerance)) break;
+    n += 1;
+    largest = Math.max(largest, change);
+  }
+  if (n < minSteps) return NOT_STUCK;
+  const a = proposed[T - 1];
+  const own = world.next[s * A + a];
+  const allowed = [];
+  for (let b = 0; b < A; b++) if (world.actionMask[s * A + b]) allowed.push(b);
+  const aliased = allowed.filter((b) => sameFeatures(world, world.next[s * A + b], own));
+  const instructed = new Set(taught.slice(T - n).filter((b) => b >= 0));
+  const allAlike = aliased.length === allowed.length;
+  const within = instructed.size > 0 && [...instructed].every((b) => aliased.includes(b));
+  return Object.freeze({
+    stuck: true,
+    cell: s,
+    steps: n,
+    maxChange: largest,
+    reason: allAlike || within ? "aliasing" : "flat",
+    feature: featureName(world, own),
+    aliasedActions: Object.freeze(aliased),
+    action: a,
+  });
+}

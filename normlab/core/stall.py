@@ -1,0 +1,144 @@
+"""When feedback no longer moves the robot: the definition of a stall, written once.
+
+The robot always takes its *own* proposal (:mod:`normlab.core.episode`), so if its proposal
+there leaves it on its cell (STAY, or a wall bump) and the feedback barely changes pi(.|s),
+it stands there until the episode's step limit, whatever the teacher says (chapter 8, "Why
+instruction stalls on the 6x6"). :func:`find_stall` says whether that is happening now:
+
+- the last ``min_steps`` (:data:`STALL_STEPS`) or more steps of the episode all left the
+  robot on the same cell ``s`` (``next_state == state``), and
+- every one of them moved pi(.|s) by less than :data:`STALL_TOLERANCE` (max abs over the
+  actions, between the policy the step was proposed from and the one after it).
+
+The reason (:attr:`Stall.reason`) says why the feedback cannot help:
+
+- ``"aliasing"``: the moves the feedback is about enter cells with the *same* feature vector
+  as the robot's own move, so the reward w.phi cannot tell them apart (Sec. III-B: "distinct
+  transition tuples (s, a, s') that map to the same point in feature space"). That is the
+  case when every allowed move from ``s`` enters such a cell, or when every action the
+  teacher instructed in the stall does.
+- ``"flat"``: the moves differ in features, but the policy still barely moves (small
+  feedback, or ratings that only push pi(.|s) towards other moves that are not yet ahead).
+
+Either way the way on is to end the episode or start from another cell
+(:meth:`normlab.teach.session.TeachingSession.end_episode`). The JavaScript twin
+(``js/src/core/stall.js``) mirrors this module line for line.
+
+Shape letters: ``S`` states, ``A`` actions, ``F`` features, ``T`` steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..base.checks import check_int
+from .worlds import FEATURE_NAMES, World, check_world
+
+__all__ = ["STALL_STEPS", "STALL_TOLERANCE", "STALL_REASONS", "Stall", "NOT_STUCK", "find_stall", "feature_name"]
+
+#: The fewest steps on one cell, each moving pi there by under :data:`STALL_TOLERANCE`, that make a stall.
+STALL_STEPS = 3
+#: How little a step must move pi(.|s) (max abs over actions) to count as not moving it.
+STALL_TOLERANCE = 1e-3
+#: Why a robot is stuck: the feedback's moves look alike to the reward, or the policy is just flat.
+STALL_REASONS: tuple[str, ...] = ("aliasing", "flat")
+
+
+@dataclass(frozen=True)
+class Stall:
+    """Whether the robot is stuck now, and why.
+
+    Attributes:
+        stuck: True if the last ``steps`` steps left it on ``cell`` and barely moved pi there.
+        cell: the state it stands on (-1 when not stuck).
+        steps: how many steps in a row it has stood there with pi(.|cell) barely moving (0 when not stuck).
+        max_change: the largest change of pi(.|cell) (max abs over actions) over those steps (NaN when not stuck).
+        reason: ``"aliasing"`` or ``"flat"`` (see the module docstring); ``""`` when not stuck.
+        feature: the feature name of the cell its own move enters (its colour on the paper worlds; ``""`` when not stuck).
+        aliased_actions: the allowed actions whose next cell has the same features as its own move's (sorted).
+        action: the action it keeps proposing (-1 when not stuck).
+    """
+
+    stuck: bool
+    cell: int = -1
+    steps: int = 0
+    max_change: float = float("nan")
+    reason: str = ""
+    feature: str = ""
+    aliased_actions: tuple[int, ...] = ()
+    action: int = -1
+
+
+#: The answer when the robot is not stuck.
+NOT_STUCK = Stall(False)
+
+
+def feature_name(world: World, state: int) -> str:
+    """The name of the largest feature of ``state``: its colour on the paper worlds, else ``"feature i"``."""
+    f = int(world.state_features[state])
+    return FEATURE_NAMES[f] if world.n_features <= len(FEATURE_NAMES) else f"feature {f}"
+
+
+def find_stall(
+    world: World,
+    states,
+    next_states,
+    proposed,
+    taught,
+    policies,
+    min_steps: int = STALL_STEPS,
+    tolerance: float = STALL_TOLERANCE,
+) -> Stall:
+    """Whether the robot is stuck after the steps of its current episode, and why.
+
+    Args:
+        world: the world it is taught on (deterministic).
+        states: (T,) where it stood at each step of the current episode (oldest first).
+        next_states: (T,) where each step took it.
+        proposed: (T,) the action it proposed (and took) at each step.
+        taught: (T,) the instructed action at each step, -1 where the step was no instruction.
+        policies: (T + 1, A) pi(.|states[t]) before step t, and (last row) pi(.|states[-1]) now.
+        min_steps: the fewest steps that make a stall (>= 1).
+        tolerance: the largest change of pi(.|s) (max abs) a step may make and still count.
+
+    Returns:
+        a :class:`Stall` (:data:`NOT_STUCK` unless stuck).
+    """
+    check_world(world)
+    min_steps = check_int(min_steps, "min_steps", 1)
+    states = np.asarray(states, dtype=np.int64).reshape(-1)
+    next_states = np.asarray(next_states, dtype=np.int64).reshape(-1)
+    proposed = np.asarray(proposed, dtype=np.int64).reshape(-1)
+    taught = np.asarray(taught, dtype=np.int64).reshape(-1)
+    policies = np.asarray(policies, dtype=np.float64)
+    T = states.shape[0]
+    if not (next_states.shape[0] == proposed.shape[0] == taught.shape[0] == T):
+        raise ValueError(
+            f"states, next_states, proposed and taught must have one entry per step, got lengths "
+            f"{T}, {next_states.shape[0]}, {proposed.shape[0]}, {taught.shape[0]}"
+        )
+    if policies.shape != (T + 1, world.n_actions):
+        raise ValueError(f"policies must have shape (T + 1, A) = {(T + 1, world.n_actions)}, got {policies.shape}")
+    if T < min_steps:
+        return NOT_STUCK
+    s = int(states[-1])
+    n, largest = 0, 0.0
+    for t in range(T - 1, -1, -1):  # the run of still, flat steps that ends now
+        change = float(np.max(np.abs(policies[t + 1] - policies[t])))
+        if states[t] != s or next_states[t] != s or not change < tolerance:
+            break
+        n, largest = n + 1, max(largest, change)
+    if n < min_steps:
+        return NOT_STUCK
+    a = int(proposed[-1])
+    phi = world.features_np
+    nxt, mask = world.next_states, world.action_mask()
+    own = phi[nxt[s, a]]
+    allowed = np.flatnonzero(mask[s])
+    aliased = tuple(int(b) for b in allowed if np.array_equal(phi[nxt[s, b]], own))
+    instructed = {int(b) for b in taught[T - n :] if b >= 0}
+    all_alike = len(aliased) == len(allowed)
+    reason = "aliasing" if all_alike or (instructed and instructed <= set(aliased)) else "flat"
+    return Stall(True, s, n, largest, reason, feature_name(world, int(nxt[s, a])), aliased, a)
