@@ -95,7 +95,9 @@ def test_the_vectors_are_generated_and_read_by_the_modules_test(entry):
     assert vectors.startswith("test/vectors/") and (JS / vectors).is_file(), (
         f"{js}: its vector file {vectors} is missing"
     )
-    assert family in FAMILIES, f"{js}: {vectors} is not a family of tools/generate/make_js_vectors.py (vectors are generated)"
+    assert family in FAMILIES, (
+        f"{js}: {vectors} is not a family of tools/generate/make_js_vectors.py (vectors are generated)"
+    )
     assert (JS / test).is_file(), f"{js}: its test {test} is missing"
     source = (JS / test).read_text(encoding="utf-8")
     assert re.search(rf"""vectors\(\s*["']{re.escape(family)}["']\s*\)""", source), (

@@ -62,7 +62,7 @@ def test_protocol_is_checked_and_recorded(protocol):
     s.propose()
     s.evaluate(1)
     d = s.to_dict()
-    assert d["version"] == 2 and d["protocol"] == protocol
+    assert d["version"] == sf.VERSION and d["protocol"] == protocol
     again = TeachingSession.from_json(s.to_json())
     assert again.protocol == protocol
     assert [(r.source, r.saw_proposal, r.saw_move) for r in again.history] == [
@@ -74,6 +74,7 @@ def _as_version_1(d: dict) -> dict:
     old = json.loads(json.dumps(d))
     old["version"] = 1
     old.pop("protocol")
+    old.pop("episode_ends")
     for st in old["steps"]:
         del st["saw_proposal"], st["saw_move"]
     return old
@@ -89,7 +90,7 @@ def test_a_version_1_file_reads_as_the_free_protocol_seen_before_and_after():
     old = TeachingSession.from_json(_as_version_1(s.to_dict()))
     assert old.protocol == "free" and old.n_steps == 4
     assert all(r.saw_proposal and r.saw_move for r in old.history)
-    assert old.to_dict()["version"] == 2 and old.to_dict()["steps"] == s.to_dict()["steps"]
+    assert old.to_dict()["version"] == sf.VERSION and old.to_dict()["steps"] == s.to_dict()["steps"]
 
 
 @pytest.mark.parametrize(

@@ -355,7 +355,7 @@ def test_not_a_session(tmp_path, text, match):
 
 def test_wrong_version_and_missing_fields():
     d = mixed(n=1).to_dict()
-    for bad in (3, 0, 1.5, "2", True):
+    for bad in (4, 0, 1.5, "3", True):
         with pytest.raises(ValueError, match="unsupported session version"):
             replay({**d, "version": bad})
     with pytest.raises(ValueError, match="steps"):

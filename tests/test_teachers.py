@@ -323,7 +323,9 @@ def test_the_learner_sensitive_teacher_keeps_the_evidence_modules_score():
         s, a = int(rng.integers(world.n_states)), int(rng.integers(world.n_actions))
         teacher.feedback(nl.LearnerView(world, s, a, policy), rng)
         steps.append(
-            SimpleNamespace(state=s, proposal=SimpleNamespace(action=a), source="person", saw_proposal=True, saw_move=True)
+            SimpleNamespace(
+                state=s, proposal=SimpleNamespace(action=a), source="person", saw_proposal=True, saw_move=True
+            )
         )
         scores.append(teacher.score)
     study = evidence(world, steps, score_rate=0.25)

@@ -55,6 +55,7 @@ Backend = Literal["fast", "torch"]
 #: What a caller may ask for: a backend, or ``"auto"`` (fast where the world allows it).
 BACKENDS: tuple[str, ...] = ("auto", "fast", "torch")
 
+
 def _kernels():
     """:mod:`normlab.core.kernels`, imported at the first fast call: numba costs ``import normlab``
     about 0.6 s, which a session on the torch backend or a command's ``--help`` never needs."""
@@ -207,7 +208,9 @@ def evaluation_update(
     """
     w = np.array(weights, dtype=np.float64)
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    _kernels().evaluation_update_one(w, int(state), int(action), float(value), *args, getattr(_kernels(), _SCALING_MODES[scaling]))
+    _kernels().evaluation_update_one(
+        w, int(state), int(action), float(value), *args, getattr(_kernels(), _SCALING_MODES[scaling])
+    )
     return w
 
 
@@ -230,7 +233,9 @@ def evaluation_update_batch(
     active (B,) bool; states, actions, values (B,): run b's evaluated pair and its f.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    _kernels().evaluation_update_batch(weights, active, states, actions, values, *args, getattr(_kernels(), _SCALING_MODES[scaling]))
+    _kernels().evaluation_update_batch(
+        weights, active, states, actions, values, *args, getattr(_kernels(), _SCALING_MODES[scaling])
+    )
 
 
 def _update_args(world: World, beta, gamma, iterations, learning_rate) -> tuple:

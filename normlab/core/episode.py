@@ -40,6 +40,7 @@ __all__ = [
     "propose",
     "advance",
     "finished",
+    "end_early",
     "masked_argmax",
     "is_proposal",
     "Streams",
@@ -224,6 +225,18 @@ def advance(rules: EpisodeRules, es: EpisodeState, action: int) -> Advance:
     truncated = not terminated and t >= rules.max_steps
     after = EpisodeState(es.episode, t, -1 if terminated or truncated else s_next)
     return Advance(after, s_next, terminated, truncated)
+
+
+def end_early(rules: EpisodeRules, es: EpisodeState, streams: Streams, start: int | None = None) -> EpisodeState:
+    """The teacher ends the episode now (no goal, like a truncated one) and the next one begins.
+
+    It begins on ``start`` if given (the caller checks it is a non-goal state), else on a start
+    cell drawn from the start stream of the next episode, as :func:`begin` draws it. No step is
+    taken and nothing is learned: only the episode state changes.
+    """
+    if start is None:
+        return begin(rules, EpisodeState(es.episode, es.t, -1), streams)
+    return EpisodeState(es.episode + 1, 0, int(start))
 
 
 def finished(rules: EpisodeRules, es: EpisodeState) -> bool:

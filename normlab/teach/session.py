@@ -60,7 +60,16 @@ from ..core.learning import Learner, LearnerConfig, LearnerSnapshot
 from ..core.teacher_specs import teacher_spec
 from ..core.teachers import DemonstrationTeacher, EvaluativeTeacher, LearnerView, MixedTeacher, Teacher
 from ..core.worlds import Action, GridWorld, World, paper_name, paper_world
-from .session_format import FORMAT, PROTOCOLS, RATING_SOURCES, VERSION, Proposal, SessionStep, world_spec
+from .session_format import (
+    FORMAT,
+    PROTOCOLS,
+    RATING_SOURCES,
+    VERSION,
+    EpisodeEnd,
+    Proposal,
+    SessionStep,
+    world_spec,
+)
 from .session_limits import DEFAULT_LIMITS, Limits
 from .session_replay import SessionReplay, serialised
 from .session_views import SessionViews
@@ -72,6 +81,7 @@ __all__ = [
     "DEFAULT_LIMITS",
     "Proposal",
     "SessionStep",
+    "EpisodeEnd",
     "TeachingSession",
     "replay",
 ]
@@ -219,6 +229,8 @@ class TeachingSession(SessionViews, SessionReplay):
             self._es: EpisodeState = es
             self._proposal: Proposal | None = None  # set when the proposal was shown (propose())
             self._initial = initial
+            self._ends: list[EpisodeEnd] = []  # the episodes the teacher ended early (end_episode)
+            self._end_log: list[EpisodeState] = []  # the episode state before each end
 
     def fresh(self) -> TeachingSession:
         """A new session with the same world, context, abstraction and settings, and no steps."""
@@ -412,15 +424,66 @@ class TeachingSession(SessionViews, SessionReplay):
             out.append(self._step(fb, None, "teacher", also))
         return out
 
-    @serialised
-    def undo(self) -> SessionStep:
-        """Take back the last step exactly, in constant time (a snapshot, not a replay). Returns the step undone.
+    def check_start(self, start) -> int:
+        """``start`` as a state the robot may start an episode on: any non-goal state of the taught world."""
+        w = self.world
+        goals = w.goal_states
+        if not is_int(start) or not (0 <= start < w.n_states) or int(start) in goals:
+            where = "room" if self.abstraction is not None else "cell"
+            raise ValueError(
+                f"start must be a non-goal {where} of {w.name!r}: an int in 0..{w.n_states - 1} other than "
+                f"the goal states {list(goals)}, got {start!r:.80}"
+            )
+        return int(start)
 
-        Every step keeps the learner's state before it (:meth:`Learner.snapshot`: w, the buffer,
-        the generator's state) and the episode's; undo puts them back and plans once. The result
-        is bit for bit the session that never had the step (the same as replaying every earlier
-        step into a fresh learner: ``tests/test_session.py``).
+    @serialised
+    def end_episode(self, start=None, source: str = "person") -> EpisodeEnd:
+        """End the current episode now and begin the next one: the way on when the robot is stuck.
+
+        No feedback is given (the learner is not updated) and no step is recorded: the curves keep
+        one point per step, and the ended episode counts as cut short, like a truncated one. The
+        end is recorded in the session file (:class:`EpisodeEnd`) and replayed by :meth:`load`;
+        :meth:`undo` takes it back like a step. Typical use: :meth:`stall` says the robot is stuck.
+
+        Args:
+            start: None, a start cell drawn from the start stream of the next episode (as a
+                finished episode's successor starts); or the state to start on, any non-goal
+                state of the taught world (a room with ``teach_on``).
+            source: who ends it: ``"person"`` or ``"scripted"``.
         """
+        if not isinstance(source, str) or source not in RATING_SOURCES:
+            raise ValueError(f"source must be one of {list(RATING_SOURCES)}, got {source!r:.80}")
+        chosen = start is not None
+        if chosen:
+            start = self.check_start(start)
+        es = self._es
+        after = episode.end_early(self._rules, es, self._streams, start)
+        rec = EpisodeEnd(len(self._steps), es.episode, es.state, after.state, chosen, source)
+        with deferred_interrupts():
+            self._ends.append(rec)
+            self._end_log.append(es)
+            self._es = after
+            self._proposal = None
+        return rec
+
+    @serialised
+    def undo(self) -> SessionStep | EpisodeEnd:
+        """Take back the last step (or episode end) exactly, in constant time (a snapshot, not a replay).
+
+        Returns the step (or :class:`EpisodeEnd`) undone. Every step keeps the learner's state
+        before it (:meth:`Learner.snapshot`: w, the buffer, the generator's state) and the
+        episode's; undo puts them back and plans once. The result is bit for bit the session
+        that never had the step (the same as replaying every earlier step into a fresh learner:
+        ``tests/test_session.py``). An episode end keeps the episode state before it.
+        """
+        if self._ends and self._ends[-1].after_step == len(self._steps):
+            end, es = self._ends[-1], self._end_log[-1]
+            with deferred_interrupts():
+                self._es = es
+                self._proposal = None
+                self._ends = self._ends[:-1]
+                self._end_log = self._end_log[:-1]
+            return end
         if not self._steps:
             raise ValueError("nothing to undo: the session has no steps")
         last = self._steps[-1]
@@ -434,11 +497,15 @@ class TeachingSession(SessionViews, SessionReplay):
             self._undo_log = self._undo_log[:-1]
         return last
 
-    def _undo_by_replay(self) -> SessionStep:
+    def _undo_by_replay(self) -> SessionStep | EpisodeEnd:
         """The old undo, kept as the reference of the tests: replay every earlier step into a fresh learner."""
-        last = self._steps[-1]
+        n = len(self._steps)
+        if self._ends and self._ends[-1].after_step == n:
+            last, steps, ends = self._ends[-1], self._steps, self._ends[:-1]
+        else:
+            last, steps, ends = self._steps[-1], self._steps[:-1], [e for e in self._ends if e.after_step < n]
         again = self.fresh()
-        again._replay_steps(self._steps[:-1])
+        again._replay_steps(steps, ends=ends)
         self._adopt(again)
         return last
 

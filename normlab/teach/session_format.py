@@ -1,11 +1,12 @@
 """The teaching-session file format: its records and their versioned JSON, never pickle.
 
 A session file is a JSON object with ``"format": FORMAT`` and ``"version": VERSION``
-(this module also reads version 1 files: see :data:`VERSION`), the teaching protocol
+(this module also reads version 1 and 2 files: see :data:`VERSION`), the teaching protocol
 (:data:`PROTOCOLS`), the world (a paper world by name, a grid by its feature map, or a general
 deterministic world by its features and next-state table), the learner's
-settings and every recorded step (:class:`SessionStep`, one JSON object each:
-:func:`step_to_dict` / :func:`step_from_dict`). This module holds what does not
+settings, every recorded step (:class:`SessionStep`, one JSON object each:
+:func:`step_to_dict` / :func:`step_from_dict`) and every episode the teacher ended early
+(:class:`EpisodeEnd`, ``"episode_ends"``). This module holds what does not
 depend on the session controller (:mod:`normlab.teach.session`): the records, world
 descriptions, parsing with errors that name what is wrong, NaN-free numbers, and
 atomic writes. The JavaScript twin (``js/src/core/session_format.js``) reads and writes
@@ -73,9 +74,15 @@ __all__ = [
     "DEFAULT_LIMITS",
     "Proposal",
     "SessionStep",
+    "EpisodeEnd",
+    "END_KEYS",
+    "end_to_dict",
+    "end_from_dict",
     "step_to_dict",
     "step_from_dict",
     "compare_step",
+    "compare_end",
+    "FIELDS_SINCE",
     "teach_on_to_json",
     "settings_from_dict",
     "num",
@@ -95,9 +102,11 @@ FORMAT = "normlab.teaching-session"
 #: (``"protocol"``), who gave each step (``"source"`` may be ``"scripted"``) and what the person saw
 #: (``"saw_proposal"``, ``"saw_move"``). A version 1 file is read as the free protocol, every step
 #: seen before and after (the only interface version 1 had: the proposal on screen, then the move).
-VERSION = 2
+#: Version 3 added the episodes the teacher ended early (``"episode_ends"``, :class:`EpisodeEnd`);
+#: a version 1 or 2 file has none.
+VERSION = 3
 #: The versions this module reads.
-READ_VERSIONS: tuple[int, ...] = (1, 2)
+READ_VERSIONS: tuple[int, ...] = (1, 2, 3)
 #: Written into every session file, so that a reader knows whose arithmetic made the weights.
 PRODUCER = "normlab 0.1.0"
 #: The prefix of files written by the JavaScript twin of the book's static pages (js/src/core/session_format.js).
@@ -166,7 +175,12 @@ SESSION_KEYS: dict[str, object] = {
     "max_steps": 100,
     "n_steps": None,
     "protocol": "free",
+    "episode_ends": [],
 }
+#: The session fields each version added after version 1 (refused in a file of an older version).
+FIELDS_SINCE: dict[str, int] = {"protocol": 2, "episode_ends": 3}
+#: The fields of an episode end's JSON object (all required; no others).
+END_KEYS: tuple[str, ...] = ("after_step", "episode", "state", "start", "chosen", "source")
 
 
 @dataclass(frozen=True)
@@ -238,6 +252,80 @@ class SessionStep:
     def feedback(self) -> Feedback | None:
         """The feedback the learner got (None for a skip)."""
         return kind_named(self.kind).feedback(self.state, self.action, self.proposal.action, self.value)
+
+
+@dataclass(frozen=True)
+class EpisodeEnd:
+    """The teacher ended an episode early (:meth:`~normlab.teach.session.TeachingSession.end_episode`).
+
+    No feedback and no step: the learner is not updated, and the curves (one point per step)
+    get no point for it. The episode counts as cut short, like a truncated one (no goal).
+
+    Attributes:
+        after_step: how many steps the session had when it was ended (0 before the first).
+        episode: the 1-based episode it ended.
+        state: where the robot stood.
+        start: the start cell of the next episode.
+        chosen: True if the teacher chose ``start``; False if it was drawn from the start
+            stream of the next episode (:class:`~normlab.core.episode.KeyedStreams`).
+        source: who ended it: ``"person"`` or ``"scripted"``.
+    """
+
+    after_step: int
+    episode: int
+    state: int
+    start: int
+    chosen: bool
+    source: str = "person"
+
+
+def end_to_dict(e: EpisodeEnd) -> dict:
+    """An episode end as the JSON object of the format."""
+    return {
+        "after_step": e.after_step,
+        "episode": e.episode,
+        "state": e.state,
+        "start": e.start,
+        "chosen": e.chosen,
+        "source": e.source,
+    }
+
+
+def end_from_dict(r: dict, i: int, n_steps: int, n_states: int | None = None, after: int = 0) -> EpisodeEnd:
+    """The ``i``-th (1-based) episode end of a file, checked; ValueError naming the end and the field.
+
+    ``after_step`` must lie in ``after..n_steps`` (the ends are in the order they were made:
+    ``after`` is the previous end's), states in the taught world when its size is given.
+    """
+    if not isinstance(r, dict):
+        raise ValueError(f"session file: episode end {i} must be an object, got {type(r).__name__}")
+    for key in END_KEYS:
+        if key not in r:
+            raise ValueError(f"session file: episode end {i} lacks '{key}'")
+    unknown = sorted(set(r) - set(END_KEYS), key=str)
+    if unknown:
+        raise ValueError(f"session file: episode end {i} has unknown fields {short(unknown)}")
+    at = f"episode end {i} "
+    top_s = None if n_states is None else n_states - 1
+    return EpisodeEnd(
+        after_step=file_int(r["after_step"], at, "after_step", after, n_steps),
+        episode=file_int(r["episode"], at, "episode", 1),
+        state=file_int(r["state"], at, "state", 0, top_s),
+        start=file_int(r["start"], at, "start", 0, top_s),
+        chosen=file_bool(r["chosen"], at, "chosen"),
+        source=file_str(r["source"], at, "source", RATING_SOURCES),
+    )
+
+
+def compare_end(recorded: EpisodeEnd, replayed: EpisodeEnd, i: int) -> None:
+    """Raise ValueError unless a replayed episode end equals the recorded one, field by field."""
+    for key in END_KEYS:
+        mine, theirs = getattr(replayed, key), getattr(recorded, key)
+        if mine != theirs:
+            raise ValueError(
+                f"session file does not replay exactly: '{key}' differs at episode end {i} "
+                f"(recorded {short(theirs)}, replayed {short(mine)}); load with strict=False to keep only its feedback"
+            )
 
 
 def step_to_dict(r: SessionStep) -> dict:
@@ -574,8 +662,11 @@ def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
             f"unsupported session version {short(d.get('version'))}: this normlab reads versions "
             f"{', '.join(map(str, READ_VERSIONS))}"
         )
-    if d["version"] == 1 and "protocol" in d:
-        raise ValueError("session file: 'protocol' is a field of version 2 files, not of version 1")
+    for key, since in FIELDS_SINCE.items():
+        if key in d and d["version"] < since:
+            raise ValueError(
+                f"session file: {key!r} is a field of version {since} files, not of version {int(d['version'])}"
+            )
     for key in ("world", "config", "seed", "steps"):
         if key not in d:
             raise ValueError(f"session file lacks the field {key!r}")
@@ -585,6 +676,9 @@ def parse_session(source, limits: Limits = DEFAULT_LIMITS) -> dict:
     if not isinstance(d["steps"], list):
         raise ValueError(f"session file: 'steps' must be a list, got {type(d['steps']).__name__}")
     limits.check("max_recorded_steps", len(d["steps"]), "the number of its recorded steps")
+    if not isinstance(d.get("episode_ends", []), list):
+        raise ValueError(f"session file: 'episode_ends' must be a list, got {type(d['episode_ends']).__name__}")
+    limits.check("max_recorded_steps", len(d.get("episode_ends", [])), "the number of its episode ends")
     if d.get("producer") is not None:
         file_str(d["producer"], "", "producer")
     if d.get("n_steps") is not None and file_int(d["n_steps"], "", "n_steps", 0) != len(d["steps"]):

@@ -24,8 +24,11 @@ from .session_format import (
     FORMAT,
     PRODUCER,
     VERSION,
+    compare_end,
     compare_step,
     config_to_json,
+    end_from_dict,
+    end_to_dict,
     parse_session,
     settings_from_dict,
     step_from_dict,
@@ -60,13 +63,27 @@ class SessionReplay:
             self.__dict__.update(other.__dict__)
             self._lock = lock
 
-    def _replay_steps(self, steps, check=None, tolerance: float = 0.0) -> None:
+    def _replay_ends(self, ends, upto: int, check_ends: bool) -> None:
+        """End the episodes of ``ends`` (a list, consumed from the front) made after step ``upto``."""
+        while ends and ends[0].after_step == upto:
+            rec = ends.pop(0)
+            self._replayed_ends += 1
+            mine = self.end_episode(rec.start if rec.chosen else None, source=rec.source)
+            if check_ends:
+                compare_end(rec, mine, self._replayed_ends)
+
+    def _replay_steps(self, steps, check=None, tolerance: float = 0.0, ends=()) -> None:
         """Give the recorded feedback of ``steps`` again; ``check(recorded, replayed)`` after each step.
 
         A recorded proposal that is not this machine's argmax is taken if it is a near tie
         within ``tolerance`` (:func:`normlab.core.episode.is_proposal`); any other is refused.
+        The episode ends of ``ends`` are made again where they were (after their ``after_step``
+        steps), checked field by field when ``check`` is given.
         """
+        ends = list(ends)
+        self._replayed_ends = 0
         for rec in steps:
+            self._replay_ends(ends, rec.step - 1, check is not None)
             prop = self.propose()
             if (
                 rec.state == prop.state
@@ -87,6 +104,9 @@ class SessionReplay:
             mine = self._step(fb, rec.rating, rec.source, saw=(rec.saw_proposal, rec.saw_move))
             if check is not None:
                 check(rec, mine)
+        self._replay_ends(ends, len(steps), check is not None)
+        if ends:
+            raise ValueError(f"session file: episode end after step {ends[0].after_step} of {len(steps)} steps")
 
     @serialised
     def to_dict(self) -> dict:
@@ -107,6 +127,7 @@ class SessionReplay:
             "protocol": self.protocol,
             "n_steps": self.n_steps,
             "steps": [step_to_dict(r) for r in self._steps],
+            "episode_ends": [end_to_dict(e) for e in self._ends],
         }
 
     def to_json(self, indent: int | None = 1) -> str:
@@ -174,9 +195,13 @@ class SessionReplay:
         except (TypeError, ValueError) as e:
             raise ValueError(f"session file has bad settings: {e}") from None
         steps = session._recorded_steps(d["steps"], limits, int(d["version"]))
+        ends, after = [], 0
+        for i, r in enumerate(d.get("episode_ends", []), start=1):
+            ends.append(end_from_dict(r, i, len(steps), session.world.n_states, after))
+            after = ends[-1].after_step
         check = (lambda rec, mine: compare_step(rec, mine, tolerance)) if strict else None
         try:
-            session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE)
+            session._replay_steps(steps, check, tolerance if strict else CROSS_TOLERANCE, ends)
         except (TypeError, ValueError, FloatingPointError) as e:
             if str(e).startswith("session file"):
                 raise
@@ -243,7 +268,9 @@ def check_seen(r, protocol: str) -> None:
     if r.source == "teacher" and not r.saw_proposal:
         raise ValueError(f"session file: step {r.step} is the automated teacher's, which sees the proposal")
     if r.kind == "evaluation" and not r.saw_proposal:
-        raise ValueError(f"session file: step {r.step} evaluates a proposal its giver did not see ('saw_proposal' false)")
+        raise ValueError(
+            f"session file: step {r.step} evaluates a proposal its giver did not see ('saw_proposal' false)"
+        )
     if protocol == "study" and r.kind == "instruction" and r.source != "teacher" and r.saw_proposal:
         raise ValueError(
             f"session file: step {r.step} instructs after seeing the proposal, which the study protocol does not allow"

@@ -15,7 +15,7 @@ from ..base.text import wrap_fields
 from ..core.feedback import EVALUATION, INSTRUCTION, kind_named
 from ..core.stall import Stall, find_stall
 from ..run.training import TrainingRun
-from .session_format import Proposal, SessionStep
+from .session_format import EpisodeEnd, Proposal, SessionStep
 
 __all__ = ["SessionViews"]
 
@@ -27,6 +27,11 @@ class SessionViews:
     def history(self) -> tuple[SessionStep, ...]:
         """Every step so far, oldest first."""
         return tuple(self._steps)
+
+    @property
+    def episode_ends(self) -> tuple[EpisodeEnd, ...]:
+        """Every episode the teacher ended early (:meth:`end_episode`), oldest first."""
+        return tuple(self._ends)
 
     @property
     def weights(self) -> np.ndarray:

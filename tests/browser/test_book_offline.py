@@ -120,7 +120,9 @@ def test_page(base, browser, path):
         figures = figure_text(page, HTML)
         assert all(f["complete"] and f["natural"] > 0 for f in figures), figures
         unvouched = [f["file"] for f in figures if f["text_px"] is None]
-        assert not unvouched, f"pictures without a recorded text size (not drawn by normlab.views.plotting): {unvouched}"
+        assert not unvouched, (
+            f"pictures without a recorded text size (not drawn by normlab.views.plotting): {unvouched}"
+        )
         small = [f for f in figures if f["shown_text_px"] < threshold - 0.05]
         assert not small, f"figure text smaller than {threshold} px on the page: {small}"
 

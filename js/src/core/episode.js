@@ -119,6 +119,16 @@ export function advance(rules, es, action) {
   return { after, nextState: sNext, terminated, truncated, episodeDone: terminated || truncated };
 }
 
+/**
+ * The teacher ends the episode now (no goal, like a truncated one) and the next one begins
+ * (end_early): on `start` if given (the caller checks it), else on a start cell drawn from the
+ * start stream of the next episode, as begin draws it. No step is taken and nothing is learned.
+ */
+export function endEarly(rules, es, streams, start = null) {
+  if (start === null) return begin(rules, Object.freeze({ episode: es.episode, t: es.t, state: -1 }), streams);
+  return Object.freeze({ episode: es.episode + 1, t: 0, state: start });
+}
+
 /** Whether a run of rules.episodes episodes is over (never for an open-ended session). */
 export function finished(rules, es) {
   return rules.episodes !== null && es.state < 0 && es.episode >= rules.episodes;
