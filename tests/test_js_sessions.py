@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import normlab as nl
+from normlab.teach import session_format as sf
 from normlab.teach.session import TeachingSession
 from normlab.teach.session_format import CROSS_TOLERANCE
 
@@ -23,8 +24,8 @@ pytestmark = pytest.mark.skipif(NODE is None, reason="node is not installed")  #
 
 SCRIPT = {
     "settings": {"world": "6x6", "seed": 9, "config": {"instruction_steps": 30}},
-    "ops": [["instruct", 0], ["evaluate", 2], ["skip"], ["teacher", 110, 1.0], ["evaluate", -1], ["undo"],
-            ["teacher", 25, 0.4], ["instruct", "left"]],
+    "ops": [["instruct", 0], ["evaluate", 2], ["skip"], ["teacher", 110, 1.0], ["end", None], ["evaluate", -1],
+            ["undo"], ["end", 20], ["end", 7, "scripted"], ["undo"], ["teacher", 25, 0.4], ["instruct", "left"]],
 }  # fmt: skip
 
 
@@ -54,6 +55,9 @@ def test_a_browser_session_loads_in_python(tmp_path):
         )
         np.testing.assert_allclose(mine.weights, theirs["weights"], rtol=0, atol=CROSS_TOLERANCE)
         assert abs(mine.goal_success - theirs["goal_success"]) < 1e-9
+    # its episode ends (one drawn, one chosen; one undone) are the page's
+    assert [e.chosen for e in session.episode_ends] == [False, True]
+    assert [sf.end_to_dict(e) for e in session.episode_ends] == browser["episode_ends"]
     # the loaded session goes on teaching in Python, and saves and reloads as a Python file
     session.run_teacher(3)
     again = TeachingSession.from_json(session.to_json())

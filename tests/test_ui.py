@@ -319,3 +319,31 @@ def test_a_new_session_takes_the_chosen_protocol(panel):
     panel.new_button.click()
     assert panel.session.protocol == "study" and "study protocol" in panel.status.value
     assert panel.choice_row.layout.display is None
+
+
+def test_the_panel_says_when_the_robot_is_stuck_and_ends_the_episode():
+    """Chapter 9's trap on the 6x6 cells: only UP; the status line says why, End episode is the way on."""
+    p = TeachingPanel(TeachingSession("6x6", seed=0))
+    for _ in range(5):
+        p.instruct_buttons[nl.Action.UP].click()
+        assert "Stuck" not in p.status.value
+    p.instruct_buttons[nl.Action.UP].click()
+    text = p.status.value
+    assert "Stuck on cell (row 3, col 0), orange" in text and "aliasing, chapter 8" in text, text
+    assert "End the episode" in text and "the robot takes its own move (STAY)" in text
+    w = p.session.weights.copy()
+    p.end_button.click()
+    assert not is_error(p), p.status.value
+    assert "ended episode 1" in p.status.value and "Stuck" not in p.status.value
+    assert p.session.episode == 2 and np.array_equal(p.session.weights, w)
+    # the start menu: a drawn cell or any non-goal cell of the taught world, named by row, col and colour
+    labels = dict((v, k) for k, v in p.start_choice.options)
+    assert labels[None] == "a start cell, drawn" and 4 not in labels and labels[13] == "cell row 2, col 1 (orange)"
+    p.start_choice.value = 35
+    p.end_button.click()
+    assert p.session.state == 35 and "cell row 5, col 5 (yellow), chosen" in p.status.value
+    p.undo_button.click()
+    assert "undid the end of episode 2" in p.status.value and p.session.episode == 2
+    # the rooms have a room menu
+    rooms = TeachingPanel(TeachingSession("6x6", teach_on="rooms", seed=0, config=FAST))
+    assert rooms.start_choice.options[1][0].startswith("room row 0, col 0")

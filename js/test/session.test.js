@@ -54,6 +54,7 @@ for (const [name, { script, session: py }] of Object.entries(V)) {
       "max_steps",
       "protocol",
       "n_steps",
+      "episode_ends",
     ])
       assert.deepEqual(mine[k], py[k], k);
     assert.deepEqual(mine.config, py.config);
@@ -172,7 +173,7 @@ test("tampered and foreign files are refused with the reason", () => {
   assert.throws(() => sessionFromDict(tampered), /weights differ at step 6/);
   assert.throws(() => sessionFromDict("{not json"), /not JSON/);
   assert.throws(() => sessionFromDict({ format: "x" }), /format is "x"/);
-  assert.throws(() => sessionFromDict({ ...py, version: 3 }), /unsupported session version 3/);
+  assert.throws(() => sessionFromDict({ ...py, version: 4 }), /unsupported session version 4/);
   const noKind = JSON.parse(JSON.stringify(py));
   delete noKind.steps[0].kind;
   assert.throws(() => sessionFromDict(noKind), /step 1 lacks 'kind'/);
@@ -419,7 +420,7 @@ test("the study protocol instructs without seeing the proposal and records what 
   assert.deepEqual([c.kind, c.sawProposal], ["none", false]);
   const d = s.toDict();
   assert.equal(d.protocol, "study");
-  assert.equal(d.version, 2);
+  assert.equal(d.version, 3);
   assert.deepEqual(sessionFromDict(JSON.stringify(d)).toDict(), d);
 });
 
@@ -439,4 +440,76 @@ test("the free protocol records whether the proposal was on screen; scripted ste
   assert.throws(() => s.skip("person", "yes"), /saw_move must be true or false/);
   for (const protocol of ["Study", null, 1])
     assert.throws(() => new TeachingSession({ world: "3x3", protocol }), /protocol must be one of/);
+});
+
+test("only UP on the 6x6 cells stalls on the orange column; ending the episode is the way on", () => {
+  const s = new TeachingSession({ world: "6x6", seed: 0 });
+  const stuck = [];
+  for (let i = 0; i < 6; i++) {
+    s.propose();
+    s.instruct("up");
+    stuck.push(s.stall().stuck);
+  }
+  assert.deepEqual(stuck, [false, false, false, false, false, true]);
+  const st = s.stall();
+  assert.deepEqual(
+    [st.cell, st.reason, st.feature, st.action, [...st.aliasedActions]],
+    [18, "aliasing", "orange", 4, [0, 1, 4]],
+  );
+  const w = Array.from(s.weights);
+  const end = s.endEpisode();
+  assert.deepEqual(end, {
+    afterStep: 6,
+    episode: 1,
+    state: 18,
+    start: 30,
+    chosen: false,
+    source: "person",
+  });
+  assert.deepEqual(Array.from(s.weights), w, "no feedback: the learner is not updated");
+  assert.equal(s.stall().stuck, false);
+  assert.equal(s.episode, 2);
+  assert.throws(
+    () => s.endEpisode(4),
+    /start must be a non-goal cell of '6x6'.*goal states \[4,5,10,11\], got 4/,
+  );
+  assert.throws(() => s.endEpisode(36), /got 36/);
+  assert.throws(() => s.endEpisode(1.5), /got 1.5/);
+  assert.throws(() => s.endEpisode(13, "teacher"), /source must be one of/);
+  assert.equal(s.episodeEnds.length, 1, "a refused end changes nothing");
+  s.endEpisode(13, "scripted");
+  assert.equal(s.state, 13);
+  s.skip();
+  const d = s.toDict();
+  assert.equal(d.episode_ends.length, 2);
+  assert.deepEqual(sessionFromDict(JSON.stringify(d)).toDict(), d);
+  // undo: the skip, then the end (constant time), as the replay reference does
+  const ref = sessionFromDict(JSON.stringify(d));
+  assert.equal(s.undo().kind, "none");
+  assert.equal(drain(ref.undoingByReplay()).kind, "none");
+  assert.deepEqual(s.undo(), drain(ref.undoingByReplay()));
+  assert.deepEqual(s.toDict(), ref.toDict());
+  assert.equal(s.state, 30);
+  // a tampered end is refused naming it; a version 2 file with ends too
+  const bad = JSON.parse(JSON.stringify(d));
+  bad.episode_ends[0].start = 31;
+  assert.throws(() => sessionFromDict(bad), /'start' differs at episode end 1/);
+  assert.throws(
+    () => sessionFromDict({ ...d, version: 2 }),
+    /'episode_ends' is a field of version 3 files, not of version 2/,
+  );
+  const late = JSON.parse(JSON.stringify(d));
+  late.episode_ends[1].after_step = 8;
+  assert.throws(() => sessionFromDict(late), /episode end 2 'after_step'|after_step/);
+});
+
+test("a mark taken before an end rolls it back", () => {
+  const s = new TeachingSession({ world: "3x3", seed: 3, config: { instruction_steps: 5 } });
+  s.instruct("up");
+  const m = s.mark();
+  const before = JSON.stringify(s.toDict());
+  s.endEpisode(0);
+  s.skip();
+  s.rollback(m);
+  assert.equal(JSON.stringify(s.toDict()), before);
 });

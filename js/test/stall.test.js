@@ -6,6 +6,7 @@ import {
   STALL_REASONS,
   STALL_STEPS,
   STALL_TOLERANCE,
+  stallMessage,
 } from "../src/core/stall.js";
 import { blockAbstraction } from "../src/core/abstraction.js";
 import { paperWorld } from "../src/core/worlds.js";
@@ -47,6 +48,8 @@ test("every stall (and every non-stall) is normlab's: cell, steps, change, reaso
     assert.equal(got.feature, c.out.feature, what);
     assert.deepEqual([...got.aliasedActions], c.out.aliased_actions, what);
     assert.equal(got.action, c.out.action, what);
+    const unit = c.world.includes("rooms") ? "room" : "cell";
+    assert.equal(stallMessage(WORLDS[c.world], got, unit), c.out.message, what);
     if (c.out.max_change === null) assert.ok(Number.isNaN(got.maxChange), what);
     else assert.ok(Math.abs(got.maxChange - c.out.max_change) <= 1e-12, what);
     stuck += got.stuck;

@@ -8,8 +8,8 @@
 // (world, context, teach_on, config, seed, rating_scale, max_steps, protocol; snake_case as in
 // Python), and each op one call: ["instruct", action, source?, saw_move?], ["evaluate", rating,
 // source?, saw_move?] (after propose()), ["skip", source?, saw_move?], ["propose"] (show the
-// proposal), ["teacher", n, p_instruct] (run_teacher) or ["undo"]; source defaults to "person",
-// saw_move to true.
+// proposal), ["teacher", n, p_instruct] (run_teacher), ["end", start, source?] (end_episode; start
+// null: the start stream's cell) or ["undo"]; source defaults to "person", saw_move to true.
 
 import { TeachingSession } from "../src/core/session.js";
 
@@ -52,9 +52,10 @@ export function apply(session, op) {
   if (name === "skip") return session.skip(args[0], args[1]);
   if (name === "propose") return session.propose();
   if (name === "teacher") return session.runTeacher(args[0], args[1]);
+  if (name === "end") return session.endEpisode(args[0] ?? null, args[1]);
   if (name === "undo") return session.undo();
   throw new Error(
-    `unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, propose, teacher or undo`,
+    `unknown operation ${JSON.stringify(op)}: expected instruct, evaluate, skip, propose, teacher, end or undo`,
   );
 }
 

@@ -34,9 +34,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.checks import check_int
-from .worlds import FEATURE_NAMES, World, check_world
+from .worlds import FEATURE_NAMES, Action, World, check_world
 
-__all__ = ["STALL_STEPS", "STALL_TOLERANCE", "STALL_REASONS", "Stall", "NOT_STUCK", "find_stall", "feature_name"]
+__all__ = [
+    "STALL_STEPS",
+    "STALL_TOLERANCE",
+    "STALL_REASONS",
+    "Stall",
+    "NOT_STUCK",
+    "find_stall",
+    "feature_name",
+    "stall_message",
+]
 
 #: The fewest steps on one cell, each moving pi there by under :data:`STALL_TOLERANCE`, that make a stall.
 STALL_STEPS = 3
@@ -142,3 +151,42 @@ def find_stall(
     all_alike = len(aliased) == len(allowed)
     reason = "aliasing" if all_alike or (instructed and instructed <= set(aliased)) else "flat"
     return Stall(True, s, n, largest, reason, feature_name(world, int(nxt[s, a])), aliased, a)
+
+
+def _where(world: World, state: int, unit: str) -> str:
+    if hasattr(world, "cell"):
+        r, c = world.cell(state)
+        return f"{unit} (row {r}, col {c})"
+    return f"state {state}"
+
+
+def _names(actions) -> str:
+    names = [Action(a).name for a in actions]
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def stall_message(world: World, stall: Stall, unit: str = "cell") -> str:
+    """The stall in plain words, for a panel's status line ("" when not stuck); ``unit``: "cell" or "room".
+
+    Says where, how little the last steps moved pi, and why (:attr:`Stall.reason`); the panel
+    adds its way on (end the episode, start elsewhere).
+    """
+    if not stall.stuck:
+        return ""
+    own = Action(stall.action).name
+    head = (
+        f"Stuck on {_where(world, stall.cell, unit)}, {feature_name(world, stall.cell)}: the last {stall.steps} "
+        f"steps moved \u03c0 here by under {STALL_TOLERANCE:g}."
+    )
+    if stall.reason == "aliasing":
+        allowed = int(world.action_mask()[stall.cell].sum())
+        moves = "Every move from here" if len(stall.aliased_actions) == allowed else _names(stall.aliased_actions)
+        verb = "enters" if moves.startswith("Every") or len(stall.aliased_actions) == 1 else "all enter"
+        article = "an" if stall.feature[:1] in "aeiou" else "a"
+        why = (
+            f" {moves} {verb} {article} {stall.feature} {unit}, so the reward w\u00b7\u03c6 cannot tell them apart "
+            f"(aliasing, chapter 8), and the robot takes its own move ({own})."
+        )
+    else:
+        why = f" The feedback barely changes its policy here, and the robot takes its own move ({own}), which keeps it here."
+    return head + why

@@ -19,6 +19,7 @@ from html import escape
 import ipywidgets as W
 
 from ..core.feedback import RATINGS
+from ..core.stall import feature_name, stall_message
 from ..core.teacher_specs import registered, teacher_spec
 from ..core.worlds import FEATURE_NAMES, Action
 from ..teach.session import TeachingSession
@@ -32,6 +33,18 @@ __all__ = ["TeachingPanel", "teach", "WORLDS"]
 WORLDS: tuple[str, ...] = ("6x6", "3x3", "5x10")
 
 _RATING_STYLES = {-2: "danger", -1: "warning", 0: "", 1: "info", 2: "success"}
+#: The way on from a stall, after its message in the status line (the static panel adds its key n).
+WAY_ON = "End the episode or start from another cell (the menu beside End episode)."
+#: The start menu's label for "a cell drawn as a new episode's".
+DRAWN_START_LABEL = "a start cell, drawn"
+
+
+def _place(world, state: int, unit: str) -> str:
+    """A state as the panels name it: its row and column (on a grid) and its colour."""
+    if hasattr(world, "cell"):
+        r, c = world.cell(state)
+        return f"{unit} row {r}, col {c} ({feature_name(world, state)})"
+    return f"state {state} ({feature_name(world, state)})"
 
 
 class TeachingPanel(StaticTwin, W.VBox):
@@ -46,7 +59,8 @@ class TeachingPanel(StaticTwin, W.VBox):
 
     Attributes (for tests and scripts): ``instruct_buttons`` (Action -> Button),
     ``evaluate_buttons`` (rating -> Button), ``choose_instruct``, ``choose_evaluate``,
-    ``protocol_choice``, ``skip_button``, ``undo_button``,
+    ``protocol_choice``, ``skip_button``, ``undo_button``, ``end_button`` (end the episode, no
+    feedback), ``start_choice`` (where the next episode starts: None for a drawn start cell),
     ``reset_button``, ``teacher_choice`` (a mixture, or a registered teacher's name), ``teacher_p``,
     ``teacher_steps``, ``teacher_button``, ``save_button``, ``load_button``,
     ``new_button``, ``upload``, ``path``, ``grid``, ``ground_grid``, ``weights_plot``,
@@ -186,6 +200,15 @@ class TeachingPanel(StaticTwin, W.VBox):
         self.undo_button = W.Button(
             description="undo", icon="undo", tooltip="take back the last step", layout=lay(width="80px")
         )
+        self.end_button = W.Button(
+            description="End episode",
+            tooltip="end this episode now (no feedback) and start the next one on the cell chosen beside",
+            layout=lay(width="120px"),
+        )
+        self.start_choice = W.Dropdown(
+            options=[(DRAWN_START_LABEL, None)], value=None, description="next start", layout=lay(width="300px")
+        )
+        self._start_world = None
         self.reset_button = W.Button(
             description="reset",
             tooltip="start this session over (w = 0); undo brings it back",
@@ -229,6 +252,7 @@ class TeachingPanel(StaticTwin, W.VBox):
             b.on_click(lambda _b, r=r: self._run(lambda: self._evaluate(r), f"rated the proposal {r:+d}"))
         self.skip_button.on_click(lambda _b: self._run(self.session.skip, "skipped: the robot acted alone"))
         self.undo_button.on_click(lambda _b: self._run(self._undo, None))
+        self.end_button.on_click(lambda _b: self._run(self._end_episode, None))
         self.reset_button.on_click(lambda _b: self._run(self._reset, None))
         self.teacher_button.on_click(lambda _b: self._run(self._teacher, None))
         self.save_button.on_click(lambda _b: self._run(self._save, None, redraw=False))
@@ -253,6 +277,7 @@ class TeachingPanel(StaticTwin, W.VBox):
                         self.reset_button,
                     ]
                 ),
+                W.HBox([self.end_button, self.start_choice], layout=lay(flex_flow="row wrap")),
                 W.HBox(
                     [self.teacher_steps, self.teacher_choice, self.teacher_p, self.teacher_button],
                     layout=lay(flex_flow="row wrap"),
@@ -315,8 +340,40 @@ class TeachingPanel(StaticTwin, W.VBox):
         self.last_update_ms = 1000 * (time.perf_counter() - t0)
         text = message if message is not None else (result if isinstance(result, str) else None)
         if text:
-            self._say(escape(text), ok=True)
+            self._say(escape(text + self._stall_note()), ok=True)
         return True
+
+    def _unit(self) -> str:
+        return "room" if self.session.abstraction is not None else "cell"
+
+    def _stall_note(self) -> str:
+        """The stall in plain words and the way on, after a message ("" when not stuck)."""
+        s = self.session
+        text = stall_message(s.world, s.stall(), self._unit())
+        return f" {text} {WAY_ON}" if text else ""
+
+    def _end_episode(self) -> str:
+        s = self.session
+        end = s.end_episode(self.start_choice.value)
+        self._choice = None
+        how = "chosen" if end.chosen else "drawn"
+        return (
+            f"ended episode {end.episode} (no feedback; undo takes it back): episode {s.episode} "
+            f"starts on {_place(s.world, end.start, self._unit())}, {how}"
+        )
+
+    def _sync_start_menu(self) -> None:
+        """The start menu of the session's world: a drawn start cell, then every non-goal state."""
+        w = self.session.world
+        if self._start_world is w:
+            return
+        self._start_world = w
+        goals = set(w.goal_states)
+        unit = self._unit()
+        self.start_choice.options = [(DRAWN_START_LABEL, None)] + [
+            (_place(w, st, unit), st) for st in range(w.n_states) if st not in goals
+        ]
+        self.start_choice.value = None
 
     def _study(self) -> bool:
         return self.session.protocol == "study"
@@ -357,6 +414,8 @@ class TeachingPanel(StaticTwin, W.VBox):
             self.previous_session, self.session = self.session, old
             return f"undid the reset: the {old.n_steps} steps are back"
         step = self.session.undo()
+        if not hasattr(step, "kind"):
+            return f"undid the end of episode {step.episode}: the robot is back where it stood"
         return f"undid step {step.step} ({step.kind})"
 
     def _reset(self) -> str:
@@ -429,6 +488,7 @@ class TeachingPanel(StaticTwin, W.VBox):
         """Re-draw everything from the session (under the study protocol, the proposal only once chosen)."""
         s = self.session
         self._shown_session = s
+        self._sync_start_menu()
         shown = not self._study() or s.proposal is not None
         prop = s.propose() if shown else None
         state = prop.state if shown else s.state

@@ -656,6 +656,10 @@ SESSION_SCRIPTS = {
             ["evaluate", 2],
             ["skip"],
             ["teacher", 118, 1.0],
+            ["end", None],  # the way on from the stall: the start stream's cell, then a chosen one
+            ["end", 20, "scripted"],
+            ["undo"],
+            ["end", 13],
             ["evaluate", -1],
             ["undo"],
             ["teacher", 12, 0.5],
@@ -673,7 +677,14 @@ SESSION_SCRIPTS = {
     },
     "6x6 rooms V={1,3}": {
         "settings": {"world": "6x6", "seed": 1, "teach_on": "rooms", "context": [1, 3]},
-        "ops": [["instruct", 0], ["teacher", 105, 1.0], ["evaluate", 1], ["teacher", 15, 0.5]],
+        "ops": [
+            ["end", 0],
+            ["instruct", 0],
+            ["teacher", 105, 1.0],
+            ["evaluate", 1],
+            ["teacher", 15, 0.5],
+            ["end", None],
+        ],
     },
     # the study protocol: instructions without the proposal, evaluations of a shown one, a skip
     # after seeing it, scripted steps (a scripted person's rating), a move not shown, an undo
@@ -697,7 +708,9 @@ SESSION_SCRIPTS = {
 
 
 def run_script(script: dict):
-    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, propose, teacher, undo).
+    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, propose, teacher, end, undo).
+
+    ``["end", start, source]`` ends the episode (``start`` null: the start stream's cell; ``source`` optional).
 
     ``["instruct", action, source, saw_move]``, ``["evaluate", rating, source, saw_move]`` and
     ``["skip", source, saw_move]`` take the giver's optional ``source`` and ``saw_move``.
@@ -724,6 +737,8 @@ def run_script(script: dict):
             session.propose()
         elif op[0] == "teacher":
             session.run_teacher(op[1], p_instruct=op[2])
+        elif op[0] == "end":
+            session.end_episode(op[1], *op[2:])
         elif op[0] == "undo":
             session.undo()
         else:
@@ -965,9 +980,10 @@ def _episode_family() -> dict:
 
 
 def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
-    from normlab.core.stall import find_stall
+    from normlab.core.stall import find_stall, stall_message
 
     st = find_stall(world, **d, **kw)
+    unit = "room" if "rooms" in world_key else "cell"
     return {
         "world": world_key,
         "in": {k: _flat_list(v) if k != "policies" else [list(map(float, r)) for r in v] for k, v in d.items()},
@@ -981,6 +997,7 @@ def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
             "feature": st.feature,
             "aliased_actions": list(st.aliased_actions),
             "action": st.action,
+            "message": stall_message(world, st, unit),
         },
     }
 
@@ -1202,6 +1219,7 @@ def _version_1(d: dict) -> dict:
     old = copy.deepcopy(d)
     old["version"] = 1
     old.pop("protocol")
+    old.pop("episode_ends")
     for st in old["steps"]:
         del st["saw_proposal"], st["saw_move"]
     return old
@@ -1247,7 +1265,7 @@ def _session_format_family() -> dict:
         ("weights of 4 entries", ["steps", 2, "weights", None], "set", [0.0, 0.0, 0.0, 0.0]),
         ("n_steps wrong", ["n_steps", None, None, None], "set", 3),
         ("an unknown field", ["extra", None, None, None], "set", 1),
-        ("version 3", ["version", None, None, None], "set", 3),
+        ("version 4", ["version", None, None, None], "set", 4),
         ("version 1.5", ["version", None, None, None], "set", 1.5),
         ("an unknown protocol", ["protocol", None, None, None], "set", "exam"),
         ("no saw_move", ["steps", 1, "saw_move", None], "delete", None),
@@ -1323,6 +1341,8 @@ def _session_format_family() -> dict:
         "rating_sources": list(sf.RATING_SOURCES),
         "protocols": list(sf.PROTOCOLS),
         "v1_step_defaults": dict(sf.V1_STEP_DEFAULTS),
+        "fields_since": dict(sf.FIELDS_SINCE),
+        "end_keys": list(sf.END_KEYS),
         "step_keys": list(sf.STEP_KEYS),
         "session_keys": list(sf.SESSION_KEYS),
         "cross_tolerance": sf.CROSS_TOLERANCE,

@@ -125,7 +125,8 @@ export function advance(rules, es, action) {
  * start stream of the next episode, as begin draws it. No step is taken and nothing is learned.
  */
 export function endEarly(rules, es, streams, start = null) {
-  if (start === null) return begin(rules, Object.freeze({ episode: es.episode, t: es.t, state: -1 }), streams);
+  if (start === null)
+    return begin(rules, Object.freeze({ episode: es.episode, t: es.t, state: -1 }), streams);
   return Object.freeze({ episode: es.episode + 1, t: 0, state: start });
 }
 

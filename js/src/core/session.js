@@ -14,6 +14,7 @@ import { blockAbstraction } from "./abstraction.js";
 import {
   advance,
   begin,
+  endEarly,
   EPISODE_START,
   episodeRules,
   isProposal,
@@ -31,7 +32,10 @@ import {
   PROTOCOLS,
   RATING_SOURCES,
   VERSION,
+  compareEnd,
   compareStep,
+  endFromDict,
+  endToDict,
   parseSession,
   stepFromDict,
   stepToDict,
@@ -40,6 +44,7 @@ import { LIMITS, checkLimit, fileStr, replayWork, sliceWork } from "./session_li
 import { drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
 import { mixtureName, teacherSpec } from "./teacher_specs.js";
+import { findStall } from "./stall.js";
 import { stripName, worldFromSpec, worldSpec } from "./world_specs.js";
 import { ACTIONS, GridWorld, PAPER_MAPS, paperWorld } from "./worlds.js";
 
@@ -128,6 +133,8 @@ export class TeachingSession {
     this._undoLog = []; // per step, the learner's mark() and the episode state before it (constant-time undo)
     this._es = begin(this._rules, EPISODE_START, this._streams);
     this._proposal = null;
+    this._ends = []; // the episodes the teacher ended early (endEpisode)
+    this._endLog = []; // the episode state before each end
     this._initial = this._measure();
   }
 
@@ -141,6 +148,10 @@ export class TeachingSession {
 
   get history() {
     return this._steps.slice();
+  }
+  /** Every episode the teacher ended early (endEpisode), oldest first. */
+  get episodeEnds() {
+    return this._ends.slice();
   }
   get weights() {
     return this.learner.weights;
@@ -222,6 +233,8 @@ export class TeachingSession {
       steps: this._steps,
       nSteps: this._steps.length,
       undoLog: this._undoLog,
+      ends: this._ends,
+      endLog: this._endLog,
       es: this._es,
       proposal: this._proposal,
       streams: this._streams,
@@ -237,6 +250,8 @@ export class TeachingSession {
     this._steps.length = m.nSteps;
     this._undoLog = m.undoLog;
     this._undoLog.length = m.nSteps;
+    this._ends = m.ends;
+    this._endLog = m.endLog;
     this._es = m.es;
     this._proposal = m.proposal;
     this._streams = m.streams;
@@ -446,6 +461,75 @@ export class TeachingSession {
   }
 
   /**
+   * Whether the robot is stuck in this episode, and why (normlab's TeachingSession.stall;
+   * stall.js's findStall over the steps of the current episode; ending it clears a stall).
+   */
+  stall() {
+    const ep = [];
+    for (let i = this._steps.length - 1; i >= 0; i--) {
+      const r = this._steps[i];
+      if (r.episode !== this._es.episode || r.episodeDone) break;
+      ep.push(r);
+    }
+    ep.reverse();
+    const A = this.world.nActions,
+      s = this._es.state;
+    return findStall(this.world, {
+      states: ep.map((r) => r.state),
+      nextStates: ep.map((r) => r.nextState),
+      proposed: ep.map((r) => r.proposal.action),
+      taught: ep.map((r) => r.action),
+      policies: [
+        ...ep.map((r) => r.proposal.policy),
+        this.learner.policy.slice(s * A, (s + 1) * A),
+      ],
+    });
+  }
+
+  /** ``start`` as a state an episode may start on: any non-goal state of the taught world (check_start). */
+  checkStart(start) {
+    const w = this.world;
+    const goals = w.goalStates;
+    if (!Number.isInteger(start) || start < 0 || start >= w.nStates || goals.includes(start)) {
+      const where = this.abstraction ? "room" : "cell";
+      throw new Error(
+        `start must be a non-goal ${where} of '${w.name}': an int in 0..${w.nStates - 1} other ` +
+          `than the goal states ${JSON.stringify(Array.from(goals))}, got ${String(JSON.stringify(start)).slice(0, 80)}`,
+      );
+    }
+    return start;
+  }
+
+  /**
+   * End the current episode now and begin the next one (normlab's end_episode): on ``start`` (any
+   * non-goal state) or, with null, on a start cell drawn from the start stream of the next episode.
+   * No feedback, no step: the learner is not updated. Recorded (episode_ends), undone like a step.
+   */
+  endEpisode(start = null, source = "person") {
+    if (typeof source !== "string" || !RATING_SOURCES.includes(source))
+      throw new Error(
+        `source must be one of ${JSON.stringify(RATING_SOURCES)}, got ${JSON.stringify(source)}`,
+      );
+    const chosen = start !== null;
+    if (chosen) this.checkStart(start);
+    const es = this._es;
+    const after = endEarly(this._rules, es, this._streams, chosen ? start : null);
+    const rec = Object.freeze({
+      afterStep: this._steps.length,
+      episode: es.episode,
+      state: es.state,
+      start: after.state,
+      chosen,
+      source,
+    });
+    this._ends = [...this._ends, rec]; // new arrays: a rollback() to an earlier mark still works
+    this._endLog = [...this._endLog, es];
+    this._es = after;
+    this._proposal = null;
+    return rec;
+  }
+
+  /**
    * Take back the last step exactly, in constant time: every step keeps the learner's mark() and
    * the episode state from before it, and undo puts them back (normlab's TeachingSession.undo; the
    * mark holds the plan too, so nothing is computed).
@@ -457,6 +541,15 @@ export class TeachingSession {
   /** undo as a stepwise job (it has no work to spread: it returns at once). */
   // eslint-disable-next-line require-yield
   *undoing() {
+    const ends = this._ends;
+    if (ends.length && ends[ends.length - 1].afterStep === this._steps.length) {
+      const end = ends[ends.length - 1];
+      this._es = this._endLog[this._endLog.length - 1];
+      this._proposal = null;
+      this._ends = ends.slice(0, -1);
+      this._endLog = this._endLog.slice(0, -1);
+      return end;
+    }
     if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
     const last = this._steps[this._steps.length - 1];
     const before = this._undoLog[this._undoLog.length - 1];
@@ -471,12 +564,33 @@ export class TeachingSession {
 
   /** The old undo, the tests' reference: replay all earlier steps into a fresh session. */
   *undoingByReplay() {
-    if (!this._steps.length) throw new Error("nothing to undo: the session has no steps");
-    const last = this._steps[this._steps.length - 1];
+    const n = this._steps.length;
+    const lastEnd = this._ends[this._ends.length - 1];
+    let last, steps, ends;
+    if (lastEnd && lastEnd.afterStep === n) {
+      [last, steps, ends] = [lastEnd, this._steps, this._ends.slice(0, -1)];
+    } else {
+      if (!n) throw new Error("nothing to undo: the session has no steps");
+      [last, steps, ends] = [
+        this._steps[n - 1],
+        this._steps.slice(0, -1),
+        this._ends.filter((e) => e.afterStep < n),
+      ];
+    }
     const again = this.fresh();
-    for (const rec of this._steps.slice(0, -1)) yield* again._replayStep(rec);
+    let k = 0;
+    for (const rec of steps) {
+      for (; k < ends.length && ends[k].afterStep === rec.step - 1; k++) again._replayEnd(ends[k]);
+      yield* again._replayStep(rec);
+    }
+    for (; k < ends.length; k++) again._replayEnd(ends[k]);
     Object.assign(this, again);
     return last;
+  }
+
+  /** Make a recorded episode end again (its chosen start, or the start stream's draw). */
+  _replayEnd(rec) {
+    return this.endEpisode(rec.chosen ? rec.start : null, rec.source);
   }
 
   /**
@@ -519,6 +633,7 @@ export class TeachingSession {
       protocol: this.protocol,
       n_steps: this.nSteps,
       steps: this._steps.map(stepToDict),
+      episode_ends: this._ends.map(endToDict),
     };
   }
 
@@ -649,9 +764,27 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
   for (const r of steps) checkSeen(r, session.protocol);
   const work = session.replayWork(steps);
   checkLimit("maxWork", work, "cell sweeps of replay work", limits);
+  const ends = [];
+  for (const [i, r] of (d.episode_ends ?? []).entries()) {
+    const after = ends.length ? ends[ends.length - 1].afterStep : 0;
+    ends.push(endFromDict(r, i + 1, steps.length, w.nStates, after));
+  }
   const tol = tolerance ?? CROSS_TOLERANCE;
+  let k = 0;
+  function endsAfter(n) {
+    for (; k < ends.length && ends[k].afterStep === n; k++) {
+      let mine;
+      try {
+        mine = session._replayEnd(ends[k]);
+      } catch (e) {
+        throw new Error(`session file does not replay: ${e.message}`, { cause: e });
+      }
+      compareEnd(ends[k], mine, k + 1);
+    }
+  }
   function* replay() {
     for (const rec of steps) {
+      endsAfter(rec.step - 1);
       let mine;
       try {
         mine = yield* session._replayStep(rec, tol);
@@ -660,6 +793,7 @@ export function sessionLoader(source, { tolerance = null, world = null, limits =
       }
       compareStep(rec, mine, tol);
     }
+    endsAfter(steps.length);
     return session;
   }
   return { session, nSteps: steps.length, work, replay };

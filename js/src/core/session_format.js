@@ -1,6 +1,7 @@
-// The teaching-session file format, version 2 (version 1 files still read): the mirror of
+// The teaching-session file format, version 3 (version 1 and 2 files still read): the mirror of
 // normlab.teach.session_format. A session file is a JSON object {format, version, world, teach_on,
-// config, seed, rating_scale, max_steps, protocol, n_steps, steps: [...]} whose steps record the
+// config, seed, rating_scale, max_steps, protocol, n_steps, steps: [...], episode_ends: [...]}
+// whose episode ends record the episodes the teacher ended early, and whose steps record the
 // proposal, the feedback, who gave it and what they saw, and the result of every step. Files written here load in Python
 // (TeachingSession.load) and files written by Python load here (sessionFromDict). The world's
 // description is world_specs.js's; the bounds on what a file may ask for, session_limits.js's.
@@ -23,11 +24,23 @@ export const FORMAT = "normlab.teaching-session";
 /**
  * The version written here (VERSION). Version 2 added the protocol ("protocol"), who gave each step
  * ("source" may be "scripted") and what the giver saw ("saw_proposal", "saw_move"). A version 1
- * file reads as the free protocol, every step seen before and after.
+ * file reads as the free protocol, every step seen before and after. Version 3 added the episodes
+ * the teacher ended early ("episode_ends"); a version 1 or 2 file has none.
  */
-export const VERSION = 2;
+export const VERSION = 3;
 /** The versions read here (READ_VERSIONS). */
-export const READ_VERSIONS = Object.freeze([1, 2]);
+export const READ_VERSIONS = Object.freeze([1, 2, 3]);
+/** The session fields each version added after version 1 (FIELDS_SINCE): refused in older files. */
+export const FIELDS_SINCE = Object.freeze({ protocol: 2, episode_ends: 3 });
+/** The fields of an episode end's JSON object (END_KEYS): all required, no others. */
+export const END_KEYS = Object.freeze([
+  "after_step",
+  "episode",
+  "state",
+  "start",
+  "chosen",
+  "source",
+]);
 export const STEP_KINDS = Object.freeze(["instruction", "evaluation", "none"]);
 /** Who gave a step's feedback: the person, an automated teacher, or a scripted person (a demonstration). */
 export const SOURCES = Object.freeze(["person", "teacher", "scripted"]);
@@ -114,7 +127,59 @@ export const SESSION_KEYS = Object.freeze([
   "max_steps",
   "n_steps",
   "protocol",
+  "episode_ends",
 ]);
+
+/** An episode end (EpisodeEnd) as the JSON object of the format. */
+export function endToDict(e) {
+  return {
+    after_step: e.afterStep,
+    episode: e.episode,
+    state: e.state,
+    start: e.start,
+    chosen: e.chosen,
+    source: e.source,
+  };
+}
+
+/**
+ * The i-th (1-based) episode end of a file, checked (end_from_dict): afterStep in after..nSteps
+ * (the ends are in the order they were made), states in the taught world when its size is given.
+ */
+export function endFromDict(r, i, nSteps, nStates = null, after = 0) {
+  if (!r || typeof r !== "object" || Array.isArray(r))
+    throw new Error(`session file: episode end ${i} must be an object, got ${short(r)}`);
+  for (const k of END_KEYS)
+    if (!(k in r)) throw new Error(`session file: episode end ${i} lacks '${k}'`);
+  const unknown = Object.keys(r)
+    .filter((k) => !END_KEYS.includes(k))
+    .sort();
+  if (unknown.length)
+    throw new Error(`session file: episode end ${i} has unknown fields ${short(unknown)}`);
+  const at = `episode end ${i} `;
+  const topS = nStates === null ? null : nStates - 1;
+  return Object.freeze({
+    afterStep: fileInt(r.after_step, at, "after_step", after, nSteps),
+    episode: fileInt(r.episode, at, "episode", 1),
+    state: fileInt(r.state, at, "state", 0, topS),
+    start: fileInt(r.start, at, "start", 0, topS),
+    chosen: fileBool(r.chosen, at, "chosen"),
+    source: fileStr(r.source, at, "source", RATING_SOURCES),
+  });
+}
+
+/** Raise unless a replayed episode end equals the recorded one, field by field (compare_end). */
+export function compareEnd(recorded, replayed, i) {
+  const mine = endToDict(replayed),
+    theirs = endToDict(recorded);
+  for (const k of END_KEYS) {
+    if (mine[k] !== theirs[k])
+      throw new Error(
+        `session file does not replay exactly: '${k}' differs at episode end ${i} ` +
+          `(recorded ${short(theirs[k])}, replayed ${short(mine[k])})`,
+      );
+  }
+}
 
 const KEYS = STEP_KEYS;
 
@@ -244,8 +309,12 @@ export function parseSession(source, limits = LIMITS) {
       `unsupported session version ${JSON.stringify(d.version)}: this reader reads versions ` +
         READ_VERSIONS.join(", "),
     );
-  if (d.version === 1 && "protocol" in d)
-    throw new Error("session file: 'protocol' is a field of version 2 files, not of version 1");
+  for (const [k, since] of Object.entries(FIELDS_SINCE)) {
+    if (k in d && d.version < since)
+      throw new Error(
+        `session file: '${k}' is a field of version ${since} files, not of version ${d.version}`,
+      );
+  }
   for (const k of ["world", "config", "seed", "steps"])
     if (!(k in d)) throw new Error(`session file lacks the field '${k}'`);
   const unknown = Object.keys(d)
@@ -257,6 +326,9 @@ export function parseSession(source, limits = LIMITS) {
     );
   if (!Array.isArray(d.steps)) throw new Error("session file: 'steps' must be a list");
   checkLimit("maxRecordedSteps", d.steps.length, "recorded steps", limits);
+  if ("episode_ends" in d && !Array.isArray(d.episode_ends))
+    throw new Error("session file: 'episode_ends' must be a list");
+  checkLimit("maxRecordedSteps", (d.episode_ends ?? []).length, "episode ends", limits);
   if (!d.config || typeof d.config !== "object" || Array.isArray(d.config)) {
     throw new Error(
       `session file: 'config' must be an object of learner settings, got ${JSON.stringify(d.config)}`,

@@ -91,3 +91,47 @@ export function findStall(
     action: a,
   });
 }
+
+function where(world, state, unit) {
+  if (typeof world.cell === "function") {
+    const [r, c] = world.cell(state);
+    return `${unit} (row ${r}, col ${c})`;
+  }
+  return `state ${state}`;
+}
+
+const ACTION_NAMES = Object.freeze(["UP", "RIGHT", "DOWN", "LEFT", "STAY"]);
+
+function names(actions) {
+  const n = actions.map((a) => ACTION_NAMES[a]);
+  return n.length === 1 ? n[0] : `${n.slice(0, -1).join(", ")} and ${n[n.length - 1]}`;
+}
+
+/**
+ * The stall in plain words, for a panel's status line ("" when not stuck; stall_message); unit:
+ * "cell" or "room". The panel adds its way on (end the episode, start elsewhere).
+ */
+export function stallMessage(world, stall, unit = "cell") {
+  if (!stall.stuck) return "";
+  const own = ACTION_NAMES[stall.action];
+  const head =
+    `Stuck on ${where(world, stall.cell, unit)}, ${featureName(world, stall.cell)}: the last ` +
+    `${stall.steps} steps moved \u03c0 here by under ${STALL_TOLERANCE}.`;
+  if (stall.reason === "aliasing") {
+    const A = world.nActions;
+    let allowed = 0;
+    for (let a = 0; a < A; a++) allowed += world.actionMask[stall.cell * A + a];
+    const every = stall.aliasedActions.length === allowed;
+    const moves = every ? "Every move from here" : names(stall.aliasedActions);
+    const verb = every || stall.aliasedActions.length === 1 ? "enters" : "all enter";
+    const article = "aeiou".includes(stall.feature[0]) ? "an" : "a";
+    return (
+      `${head} ${moves} ${verb} ${article} ${stall.feature} ${unit}, so the reward w\u00b7\u03c6 ` +
+      `cannot tell them apart (aliasing, chapter 8), and the robot takes its own move (${own}).`
+    );
+  }
+  return (
+    `${head} The feedback barely changes its policy here, and the robot takes its own move ` +
+    `(${own}), which keeps it here.`
+  );
+}

@@ -17,6 +17,7 @@ import { esc, setGridSvg, setLinePlotSvg, setMetricsSvg, setWeightsSvg } from ".
 import { sessionFromDict, sessionLoader, TeachingSession } from "../core/session.js";
 import { parseSession, PROTOCOLS } from "../core/session_format.js";
 import { LIMITS } from "../core/session_limits.js";
+import { featureName, stallMessage } from "../core/stall.js";
 import { STYLE } from "../core/style.js";
 import { mixtureName, registered, teacherSpec } from "../core/teacher_specs.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "../core/worlds.js";
@@ -49,6 +50,18 @@ const steps = (n) => `${n} step${n === 1 ? "" : "s"}`;
 const percent = (work, total) => `${Math.min(99, Math.floor((100 * work) / Math.max(total, 1)))}%`;
 const protocolLabel = (p) => PROTOCOL_LABELS[p] ?? String(p);
 const move = (a) => `${STYLE.actionArrows[a]} ${ACTIONS[a]}`;
+/** The start menu's value for "a cell drawn as a new episode's" (the others are state numbers). */
+export const DRAWN_START = "drawn";
+/** The way on from a stall, after its message in the status line (the ipywidgets panel says the same). */
+export const WAY_ON =
+  "End the episode (key n) or start from another cell (the menu beside End episode).";
+
+/** A state as the panel names it: its row and column (on a grid) and its colour. */
+function placeName(world, state, unit) {
+  const at = world.cell ? world.cell(state) : null;
+  const where = at ? `${unit} row ${at[0]}, col ${at[1]}` : `state ${state}`;
+  return `${where} (${featureName(world, state)})`;
+}
 
 /** The steps of ``history`` by who gave them: {person, scripted, teacher} -> {steps, instruction, evaluation, none}. */
 export function countByGiver(history) {
@@ -343,6 +356,21 @@ export class StaticPanel {
       },
       "undo",
     );
+    this.endButton = h(
+      "button",
+      {
+        type: "button",
+        class: "nl-end-episode",
+        title:
+          "end this episode now (no feedback) and start the next one on the cell chosen beside (key n)",
+        onclick: () => this.act(() => this.endEpisode()),
+      },
+      "End episode",
+    );
+    this.startSelect = h("select", {
+      class: "nl-start-cell",
+      "aria-label": "where the next episode starts",
+    });
     this.resetButton = h(
       "button",
       {
@@ -461,6 +489,12 @@ export class StaticPanel {
       ),
       h(
         "div",
+        { class: "nl-row nl-end-row" },
+        this.endButton,
+        h("label", {}, " next start ", this.startSelect),
+      ),
+      h(
+        "div",
         { class: "nl-row" },
         this.teacherButton,
         h("label", {}, " for ", this.stepsInput, " steps"),
@@ -535,7 +569,45 @@ export class StaticPanel {
       this.evaluateButtons[Number(e.key) - 1].click();
     } else if (this.session.protocol === "study" && (e.key === "i" || e.key === "e")) {
       (e.key === "i" ? this.chooseInstructButton : this.chooseEvaluateButton).click();
+    } else if (e.key === "n") {
+      this.endButton.click();
     }
+  }
+
+  /** The start menu of the session's world: a drawn start cell, then every non-goal state. */
+  syncStartMenu() {
+    const s = this.session;
+    if (this._startWorld === s.world) return;
+    this._startWorld = s.world;
+    const unit = s.abstraction ? "room" : "cell";
+    const goals = new Set(s.world.goalStates);
+    const options = [h("option", { value: DRAWN_START, text: "a start cell, drawn" })];
+    for (let st = 0; st < s.world.nStates; st++)
+      if (!goals.has(st))
+        options.push(h("option", { value: String(st), text: placeName(s.world, st, unit) }));
+    this.startSelect.replaceChildren(...options);
+    this.startSelect.value = DRAWN_START;
+  }
+
+  /** End the episode (no feedback) and begin the next on the start menu's choice. */
+  endEpisode() {
+    const s = this.session;
+    const v = this.startSelect.value;
+    const end = s.endEpisode(v === DRAWN_START || v === "" ? null : Number(v));
+    this.instructChosen = false;
+    const unit = s.abstraction ? "room" : "cell";
+    const how = end.chosen ? "chosen" : "drawn";
+    return (
+      `ended episode ${end.episode} (no feedback; undo takes it back): episode ${s.episode} ` +
+      `starts on ${placeName(s.world, end.start, unit)}, ${how}. ${this.nextHint()}`
+    );
+  }
+
+  /** The stall in plain words and the way on, after a message (an empty string when not stuck). */
+  stallNote() {
+    const s = this.session;
+    const text = stallMessage(s.world, s.stall(), s.abstraction ? "room" : "cell");
+    return text ? ` ${text} ${WAY_ON}` : "";
   }
 
   /**
@@ -781,6 +853,7 @@ export class StaticPanel {
       ...this.evaluateButtons,
       this.skipButton,
       this.undoButton,
+      this.endButton,
       this.resetButton,
       this.newButton,
       this.teacherButton,
@@ -791,6 +864,7 @@ export class StaticPanel {
     ])
       b.disabled = busy;
     this.protocolSelect.disabled = busy;
+    this.startSelect.disabled = busy;
     this.uploadInput.disabled = busy;
     this.syncTeacherChoice(busy);
     this.stopButton.disabled = !busy;
@@ -810,11 +884,14 @@ export class StaticPanel {
       total,
       progress: (work) => `${what}… ${percent(work, total)} (stop cancels the step)`,
       done: (rec) => {
-        if (!study) return message;
+        if (!study) return message + this.stallNote();
         // the study protocol: the step is over, its move shown; the next step starts with the choice
         this.instructChosen = false;
         const ended = rec.episodeDone ? " (the episode ended: a new one starts)" : "";
-        return `${message}; the robot moved ${move(rec.proposal.action)}${ended}. ${this.nextHint()}`;
+        return (
+          `${message}; the robot moved ${move(rec.proposal.action)}${ended}. ${this.nextHint()}` +
+          this.stallNote()
+        );
       },
       stopped: () => `stopped: ${what} was cancelled; the session is as it was`,
       failed: (e) => messageOf(e),
@@ -833,7 +910,9 @@ export class StaticPanel {
     }
     const last = s.undo();
     this.instructChosen = false;
-    return `undid step ${last.step}. ${this.nextHint()}`;
+    if (last.step === undefined)
+      return `undid the end of episode ${last.episode}: the robot is back where it stood. ${this.nextHint()}${this.stallNote()}`;
+    return `undid step ${last.step}. ${this.nextHint()}${this.stallNote()}`;
   }
 
   newSession() {
@@ -897,7 +976,7 @@ export class StaticPanel {
       },
       done: () => {
         this.instructChosen = false;
-        return `the automated teacher gave ${n} steps of feedback (${label})`;
+        return `the automated teacher gave ${n} steps of feedback (${label})${this.stallNote()}`;
       },
       stopped: () => `stopped: the teacher gave ${given} steps`,
       failed: (e) => `the teacher stopped after ${given} steps: ${messageOf(e)}`,
@@ -1007,6 +1086,7 @@ export class StaticPanel {
       this.beforeReset = null;
     }
     const s = this.session;
+    this.syncStartMenu();
     // the study protocol shows the proposal (its arrow, the policy) only once Evaluate is chosen
     const phase = this.phase();
     const shown = phase === "free" || phase === "evaluate";
