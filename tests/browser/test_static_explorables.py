@@ -255,7 +255,7 @@ def test_the_study_protocol_by_keyboard_alone(server, browser, tmp_path):
     path = tmp_path / "study.json"
     info.value.save_as(path)
     d = json.loads(path.read_text())
-    assert d["protocol"] == "study" and d["version"] == 2
+    assert d["protocol"] == "study" and d["version"] == 3
     assert [(r["kind"], r["saw_proposal"], r["saw_move"]) for r in d["steps"]] == [
         ("instruction", False, True),
         ("evaluation", True, True),
