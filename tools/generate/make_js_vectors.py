@@ -656,6 +656,10 @@ SESSION_SCRIPTS = {
             ["evaluate", 2],
             ["skip"],
             ["teacher", 118, 1.0],
+            ["end", None],  # the way on from the stall: the start stream's cell, then a chosen one
+            ["end", 20, "scripted"],
+            ["undo"],
+            ["end", 13],
             ["evaluate", -1],
             ["undo"],
             ["teacher", 12, 0.5],
@@ -673,7 +677,14 @@ SESSION_SCRIPTS = {
     },
     "6x6 rooms V={1,3}": {
         "settings": {"world": "6x6", "seed": 1, "teach_on": "rooms", "context": [1, 3]},
-        "ops": [["instruct", 0], ["teacher", 105, 1.0], ["evaluate", 1], ["teacher", 15, 0.5]],
+        "ops": [
+            ["end", 0],
+            ["instruct", 0],
+            ["teacher", 105, 1.0],
+            ["evaluate", 1],
+            ["teacher", 15, 0.5],
+            ["end", None],
+        ],
     },
     # the study protocol: instructions without the proposal, evaluations of a shown one, a skip
     # after seeing it, scripted steps (a scripted person's rating), a move not shown, an undo
@@ -697,7 +708,9 @@ SESSION_SCRIPTS = {
 
 
 def run_script(script: dict):
-    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, propose, teacher, undo).
+    """A Python TeachingSession driven by a script of operations (instruct, evaluate, skip, propose, teacher, end, undo).
+
+    ``["end", start, source]`` ends the episode (``start`` null: the start stream's cell; ``source`` optional).
 
     ``["instruct", action, source, saw_move]``, ``["evaluate", rating, source, saw_move]`` and
     ``["skip", source, saw_move]`` take the giver's optional ``source`` and ``saw_move``.
@@ -724,6 +737,8 @@ def run_script(script: dict):
             session.propose()
         elif op[0] == "teacher":
             session.run_teacher(op[1], p_instruct=op[2])
+        elif op[0] == "end":
+            session.end_episode(op[1], *op[2:])
         elif op[0] == "undo":
             session.undo()
         else:
@@ -964,6 +979,75 @@ def _episode_family() -> dict:
     }
 
 
+def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
+    from normlab.core.stall import find_stall, stall_message
+
+    st = find_stall(world, **d, **kw)
+    unit = "room" if "rooms" in world_key else "cell"
+    return {
+        "world": world_key,
+        "in": {k: _flat_list(v) if k != "policies" else [list(map(float, r)) for r in v] for k, v in d.items()},
+        "kw": kw,
+        "out": {
+            "stuck": st.stuck,
+            "cell": st.cell,
+            "steps": st.steps,
+            "max_change": None if st.max_change != st.max_change else st.max_change,
+            "reason": st.reason,
+            "feature": st.feature,
+            "aliased_actions": list(st.aliased_actions),
+            "action": st.action,
+            "message": stall_message(world, st, unit),
+        },
+    }
+
+
+@family("stall")
+def _stall_family() -> dict:
+    """normlab.core.stall: the stall of real sessions after every step, and made-up histories."""
+    from normlab.core import stall
+    from normlab.teach.session import TeachingSession
+
+    cases = []
+    for key, teach_on, script in (
+        ("6x6", None, ["UP"] * 8),  # chapter 8's stall on the orange column
+        ("6x6", None, ["UP", "UP", "UP", "DOWN", "DOWN", "DOWN", "DOWN"]),  # a move of another colour
+        ("6x6", None, [-2] * 6),  # ratings only
+        ("6x6", "rooms", ["UP", 2, "RIGHT", -1, "UP", 0, 0]),
+    ):
+        s = TeachingSession(key, teach_on=teach_on, seed=0)
+        for op in script:
+            s.propose()
+            s.instruct(op) if isinstance(op, str) else s.evaluate(op)
+            ep = [r for r in s.history if r.episode == s.episode and not r.episode_done]
+            d = dict(
+                states=[r.state for r in ep],
+                next_states=[r.next_state for r in ep],
+                proposed=[r.proposal.action for r in ep],
+                taught=[r.action for r in ep],
+                policies=[r.proposal.policy for r in ep] + [s.policy[s.state]],
+            )
+            cases.append(_stall_case(key if teach_on is None else "6x6 rooms", s.world, d))
+    w = _worlds()["6x6"]
+    for cell, a, taught, change in ((0, 4, -1, 0.0), (18, 4, 2, 1e-4), (33, 4, 0, 5e-4), (18, 4, 0, 2e-3)):
+        rows = [np.full(5, 0.2)]
+        for _ in range(4):
+            r = rows[-1].copy()
+            r[0] += change
+            r[1] -= change
+            rows.append(r)
+        d = dict(states=[cell] * 4, next_states=[cell] * 4, proposed=[a] * 4, taught=[taught] * 4, policies=rows)
+        cases.append(_stall_case("6x6", w, d))
+        cases.append(_stall_case("6x6", w, d, min_steps=5))
+        cases.append(_stall_case("6x6", w, d, min_steps=2, tolerance=1e-5))
+    return {
+        "steps": stall.STALL_STEPS,
+        "tolerance": stall.STALL_TOLERANCE,
+        "reasons": list(stall.STALL_REASONS),
+        "cases": cases,
+    }
+
+
 @family("tolerance")
 def _tolerance_family() -> dict:
     from normlab.base import tolerance as tol
@@ -1135,6 +1219,7 @@ def _version_1(d: dict) -> dict:
     old = copy.deepcopy(d)
     old["version"] = 1
     old.pop("protocol")
+    old.pop("episode_ends")
     for st in old["steps"]:
         del st["saw_proposal"], st["saw_move"]
     return old
@@ -1180,7 +1265,7 @@ def _session_format_family() -> dict:
         ("weights of 4 entries", ["steps", 2, "weights", None], "set", [0.0, 0.0, 0.0, 0.0]),
         ("n_steps wrong", ["n_steps", None, None, None], "set", 3),
         ("an unknown field", ["extra", None, None, None], "set", 1),
-        ("version 3", ["version", None, None, None], "set", 3),
+        ("version 4", ["version", None, None, None], "set", 4),
         ("version 1.5", ["version", None, None, None], "set", 1.5),
         ("an unknown protocol", ["protocol", None, None, None], "set", "exam"),
         ("no saw_move", ["steps", 1, "saw_move", None], "delete", None),
@@ -1256,6 +1341,8 @@ def _session_format_family() -> dict:
         "rating_sources": list(sf.RATING_SOURCES),
         "protocols": list(sf.PROTOCOLS),
         "v1_step_defaults": dict(sf.V1_STEP_DEFAULTS),
+        "fields_since": dict(sf.FIELDS_SINCE),
+        "end_keys": list(sf.END_KEYS),
         "step_keys": list(sf.STEP_KEYS),
         "session_keys": list(sf.SESSION_KEYS),
         "cross_tolerance": sf.CROSS_TOLERANCE,
