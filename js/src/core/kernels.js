@@ -28,16 +28,18 @@ export function reward(w, phi, S, F, out = new Float64Array(S)) {
 
 /**
  * Scratch arrays of one planning run, allocated once and reused by every gradient step: vs
- * (K + 1, S: V_0 = R, ..., V_K; Q_k(s, a) = V_k(next(s, a)) is read from it, never stored), pis
- * (K, S, A), qbars (K, S: sum_a pi Q of each sweep), reward, ev (S,), gQ (S, A), gW (F,), gR, gV,
- * gV2 (S,); ws.v is V_K (a view into vs).
+ * (K + 1, S: V_0 = R, ..., V_K; Q_k(s, a) = V_k(next(s, a)) is read from it, never stored), es
+ * (K, S, A: the softmax's unnormalised terms exp(beta (Q_k(s, a) - m))), invZ (K, S: 1 / their sum,
+ * so pi_k(a|s) = es * invZ), qbars (K, S: sum_a pi Q of each sweep), reward, ev (S,), gQ (S, A), gW
+ * (F,), gR, gV, gV2 (S,); ws.v is V_K (a view into vs).
  */
 export function workspace(K, S, A, F) {
   const vs = new Float64Array((K + 1) * S);
   return {
     vs,
     v: vs.subarray(K * S),
-    pis: new Float64Array(K * S * A),
+    es: new Float64Array(K * S * A),
+    invZ: new Float64Array(K * S),
     qbars: new Float64Array(K * S),
     reward: new Float64Array(S),
     ev: new Float64Array(S),
@@ -49,13 +51,21 @@ export function workspace(K, S, A, F) {
   };
 }
 
+/** pi_K-1(a|s) of the last sweep of a forward() into ws (the policy the gradients use). */
+export function lastPi(ws, K, S, A, s, a) {
+  return ws.es[(K - 1) * S * A + s * A + a] * ws.invZ[(K - 1) * S + s];
+}
+
 /**
- * K sweeps of Algorithm 1 from V = R; fills ws.vs (K + 1, S), ws.pis (K, S, A) and ws.qbars (K, S).
- * exp(beta (V(z) - max V)) is computed once per state z and shared by every (s, a) that
- * leads to z; a row whose largest term underflows is recomputed with its own maximum.
+ * K sweeps of Algorithm 1 from V = R; fills ws.vs (K + 1, S), ws.es (K, S, A), ws.invZ and ws.qbars
+ * (K, S). exp(beta (V(z) - max V)) is computed once per state z and shared by every (s, a) that
+ * leads to z; a row whose largest term underflows is recomputed with its own maximum. pi itself is
+ * not stored: the backward pass takes es * invZ (one product per state, not a division per action).
+ * The five-action worlds (every paper world) take an unrolled copy of each row's loops (the same
+ * operations in the same order): these loops are most of a click's cost (js/tools/bench_click.mjs).
  */
 export function forward(rew, next, beta, gamma, K, S, A, ws) {
-  const { vs, pis, qbars, ev } = ws;
+  const { vs, es, invZ, qbars, ev } = ws;
   vs.set(rew);
   for (let k = 0; k < K; k++) {
     const vo = k * S,
@@ -68,28 +78,51 @@ export function forward(rew, next, beta, gamma, K, S, A, ws) {
       const row = base + s * A,
         sa = s * A;
       let zSum = 0.0;
-      for (let a = 0; a < A; a++) {
-        const e = ev[next[sa + a]];
-        pis[row + a] = e;
-        zSum += e;
+      if (A === 5) {
+        const e0 = ev[next[sa]],
+          e1 = ev[next[sa + 1]],
+          e2 = ev[next[sa + 2]],
+          e3 = ev[next[sa + 3]],
+          e4 = ev[next[sa + 4]];
+        es[row] = e0;
+        es[row + 1] = e1;
+        es[row + 2] = e2;
+        es[row + 3] = e3;
+        es[row + 4] = e4;
+        zSum = e0 + e1 + e2 + e3 + e4;
+      } else {
+        for (let a = 0; a < A; a++) {
+          const e = ev[next[sa + a]];
+          es[row + a] = e;
+          zSum += e;
+        }
       }
-      // every term below 1e-300 makes zSum < (A + 1) e-300: only then is the largest term looked at
-      if (zSum < (A + 1) * 1e-300 && rowMax(pis, row, A) < 1e-300) {
+      // every term below 1e-300 makes zSum < (A + 1) e-300: only then is the row recomputed
+      if (zSum < (A + 1) * 1e-300 && rowMax(es, row, A) < 1e-300) {
         let mRow = vs[vo + next[sa]];
         for (let a = 1; a < A; a++) if (vs[vo + next[sa + a]] > mRow) mRow = vs[vo + next[sa + a]];
         zSum = 0.0;
         for (let a = 0; a < A; a++) {
           const e = Math.exp(beta * (vs[vo + next[sa + a]] - mRow));
-          pis[row + a] = e;
+          es[row + a] = e;
           zSum += e;
         }
       }
-      let acc = 0.0;
-      for (let a = 0; a < A; a++) {
-        const p = pis[row + a] / zSum;
-        pis[row + a] = p;
-        acc += p * vs[vo + next[sa + a]];
+      // sum_a pi Q with pi = e / Z: normlab's operations, in its order
+      let acc;
+      if (A === 5) {
+        acc =
+          (es[row] / zSum) * vs[vo + next[sa]] +
+          (es[row + 1] / zSum) * vs[vo + next[sa + 1]] +
+          (es[row + 2] / zSum) * vs[vo + next[sa + 2]] +
+          (es[row + 3] / zSum) * vs[vo + next[sa + 3]] +
+          (es[row + 4] / zSum) * vs[vo + next[sa + 4]];
+      } else {
+        acc = 0.0;
+        for (let a = 0; a < A; a++) acc += (es[row + a] / zSum) * vs[vo + next[sa + a]];
       }
+      const inv = 1.0 / zSum;
+      invZ[vo + s] = inv;
       qbars[vo + s] = acc;
       vs[no + s] = rew[s] + gamma * acc;
     }
@@ -118,7 +151,7 @@ function logSoftmaxRow(q, off, A, beta, out, outOff) {
  * computed, as V_0 = R takes no gradient through Q_0.
  */
 export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
-  const { gQ, vs, pis, qbars, gR, gW } = ws;
+  const { gQ, vs, es, invZ, qbars, gR, gW } = ws;
   let gV = ws.gV,
     gV2 = ws.gV2;
   const SA = S * A;
@@ -137,11 +170,30 @@ export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
       const g = gV[s];
       gR[s] += g;
       const row = base + s * A,
-        gg = g * gamma,
+        sa = s * A,
+        gg = g * gamma * invZ[qb + s], // pi = es * invZ
         qbar = qbars[qb + s];
-      for (let a = 0; a < A; a++) {
-        const z = next[s * A + a];
-        gV2[z] += gg * pis[row + a] * (1.0 + beta * (vs[qb + z] - qbar));
+      if (A === 5) {
+        const z0 = next[sa],
+          z1 = next[sa + 1],
+          z2 = next[sa + 2],
+          z3 = next[sa + 3],
+          z4 = next[sa + 4];
+        const d0 = gg * es[row] * (1.0 + beta * (vs[qb + z0] - qbar)),
+          d1 = gg * es[row + 1] * (1.0 + beta * (vs[qb + z1] - qbar)),
+          d2 = gg * es[row + 2] * (1.0 + beta * (vs[qb + z2] - qbar)),
+          d3 = gg * es[row + 3] * (1.0 + beta * (vs[qb + z3] - qbar)),
+          d4 = gg * es[row + 4] * (1.0 + beta * (vs[qb + z4] - qbar));
+        gV2[z0] += d0;
+        gV2[z1] += d1;
+        gV2[z2] += d2;
+        gV2[z3] += d3;
+        gV2[z4] += d4;
+      } else {
+        for (let a = 0; a < A; a++) {
+          const z = next[sa + a];
+          gV2[z] += gg * es[row + a] * (1.0 + beta * (vs[qb + z] - qbar));
+        }
       }
     }
     const t = gV;
@@ -197,7 +249,6 @@ export function* instructionSteps(w, states, actions, world, config) {
   const ws = workspace(K, S, A, F);
   const n = states.length;
   const scale = beta / n;
-  const last = (K - 1) * S * A;
   for (let step = 0; step < nSteps; step++) {
     reward(w, phi, S, F, ws.reward);
     forward(ws.reward, next, beta, gamma, K, S, A, ws);
@@ -205,7 +256,7 @@ export function* instructionSteps(w, states, actions, world, config) {
     gQ.fill(0.0);
     for (let i = 0; i < n; i++) {
       const s = states[i];
-      for (let a = 0; a < A; a++) gQ[s * A + a] += scale * ws.pis[last + s * A + a];
+      for (let a = 0; a < A; a++) gQ[s * A + a] += scale * lastPi(ws, K, S, A, s, a);
       gQ[s * A + actions[i]] -= scale;
     }
     backward(next, beta, gamma, K, S, A, phi, F, ws);
@@ -228,11 +279,10 @@ export function evaluationUpdate(w, s, act, f, world, config) {
   ws.gQ.fill(0.0);
   reward(w, phi, S, F, ws.reward);
   forward(ws.reward, next, beta, gamma, K, S, A, ws);
-  const last = (K - 1) * S * A;
   if (config.evaluation_scaling === "clipped_ratio")
-    f = Math.min(1.0, Math.max(-1.0, f / ws.pis[last + s * A + act]));
+    f = Math.min(1.0, Math.max(-1.0, f / lastPi(ws, K, S, A, s, act)));
   // loss = -f log pi(a|s): dloss/dQ(s, c) = -f beta ([c = a] - pi(c|s))
-  for (let c = 0; c < A; c++) ws.gQ[s * A + c] = f * beta * ws.pis[last + s * A + c];
+  for (let c = 0; c < A; c++) ws.gQ[s * A + c] = f * beta * lastPi(ws, K, S, A, s, c);
   ws.gQ[s * A + act] -= f * beta;
   backward(next, beta, gamma, K, S, A, phi, F, ws);
   for (let k = 0; k < F; k++) w[k] -= lr * ws.gW[k];
