@@ -51,6 +51,22 @@ export function workspace(K, S, A, F) {
   };
 }
 
+const WORKSPACES = new WeakMap();
+
+/**
+ * The workspace of ``world`` for K sweeps, made once and reused by every update and plan in it
+ * (a click allocates no scratch arrays). Safe to share: every user fills it (forward) and reads
+ * it within one synchronous stretch; a stepwise update yields only between its gradient steps,
+ * each of which starts over from w.
+ */
+export function workspaceFor(world, K) {
+  let byK = WORKSPACES.get(world);
+  if (!byK) WORKSPACES.set(world, (byK = new Map()));
+  let ws = byK.get(K);
+  if (!ws) byK.set(K, (ws = workspace(K, world.nStates, world.nActions, world.nFeatures)));
+  return ws;
+}
+
 /** pi_K-1(a|s) of the last sweep of a forward() into ws (the policy the gradients use). */
 export function lastPi(ws, K, S, A, s, a) {
   return ws.es[(K - 1) * S * A + s * A + a] * ws.invZ[(K - 1) * S + s];
@@ -214,7 +230,7 @@ export function backward(next, beta, gamma, K, S, A, phi, F, ws) {
  */
 export function planOne(w, world, beta, gamma, K) {
   const { nStates: S, nActions: A, nFeatures: F } = world;
-  const ws = workspace(K, S, A, F);
+  const ws = workspaceFor(world, K);
   reward(w, world.phi, S, F, ws.reward);
   forward(ws.reward, world.next, beta, gamma, K, S, A, ws);
   const q = new Float64Array(S * A),
@@ -246,7 +262,7 @@ export function* instructionSteps(w, states, actions, world, config) {
   const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
   const { beta, gamma, learning_rate: lr, instruction_steps: nSteps } = config;
   const K = config.iterations;
-  const ws = workspace(K, S, A, F);
+  const ws = workspaceFor(world, K);
   const n = states.length;
   const scale = beta / n;
   for (let step = 0; step < nSteps; step++) {
@@ -275,7 +291,7 @@ export function evaluationUpdate(w, s, act, f, world, config) {
   const { nStates: S, nActions: A, nFeatures: F, phi, next } = world;
   const { beta, gamma, learning_rate: lr } = config;
   const K = config.iterations;
-  const ws = workspace(K, S, A, F);
+  const ws = workspaceFor(world, K);
   ws.gQ.fill(0.0);
   reward(w, phi, S, F, ws.reward);
   forward(ws.reward, next, beta, gamma, K, S, A, ws);

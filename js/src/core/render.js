@@ -4,10 +4,11 @@
 // its labels; the line plots are laid out for the page (the paper's colours, Fig. 1:
 // feature 0 white, 1 blue, 2 orange, 3 yellow, 4 green; V drawn with a red dashed border).
 // Plain strings; a view that redraws every step (the panel's) uses the set...Svg functions,
-// which replace only the parts that changed since the last drawing.
+// which redraw only the parts that changed since the last drawing, in place.
 
 import { arrowHead, arrowLength, arrowStay, policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
+import { setInner } from "../page/morph.js";
 
 export const esc = (s) =>
   String(s).replace(
@@ -217,8 +218,9 @@ export function gridParts(
 /**
  * Draw SVG ``parts`` into ``el``: ``frame`` (an SVG's opening tag and what does not change between
  * steps) and ``pieces`` (strings, each drawn in its own <g>). When the frame is the one drawn last,
- * only the pieces that changed are replaced (a step redraws a few elements, not the whole picture);
- * otherwise everything is drawn anew.
+ * only the pieces that changed are redrawn, in place (morph.js: the arrows and curves of a step
+ * change their attributes; no element is created unless one appears); otherwise everything is
+ * drawn anew.
  */
 export function drawParts(el, frame, pieces) {
   const last = el._nlParts;
@@ -229,7 +231,7 @@ export function drawParts(el, frame, pieces) {
     el.firstElementChild === last.svg
   ) {
     pieces.forEach((p, i) => {
-      if (p !== last.pieces[i]) last.groups[i].innerHTML = p;
+      if (p !== last.pieces[i]) setInner(last.groups[i], p);
     });
     last.pieces = pieces;
     return;

@@ -20,6 +20,7 @@ import { LIMITS } from "../core/session_limits.js";
 import { STYLE } from "../core/style.js";
 import { mixtureName, registered, teacherSpec } from "../core/teacher_specs.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "../core/worlds.js";
+import { setInner, setText } from "./morph.js";
 import { runSliced, SLICE_MS } from "./stepwise.js";
 
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
@@ -635,7 +636,7 @@ export class StaticPanel {
 
   say(message, ok) {
     this.status.className = `nl-status ${ok ? "nl-ok" : "nl-error"}`;
-    this.status.textContent = ok ? message : `not done: ${message}`;
+    setText(this.status, ok ? message : `not done: ${message}`);
   }
 
   /** An event handler that never throws: an error is said in the status line. */
@@ -1047,14 +1048,18 @@ export class StaticPanel {
         prop.policy,
         (p, i) => `${STYLE.actionArrows[i]} ${p.toFixed(2)}`,
       ).join("  ");
-      this.proposalLine.innerHTML =
+      setInner(
+        this.proposalLine,
         `${head} proposes <b class="nl-proposed">${STYLE.actionArrows[a]} ${ACTIONS[a]}</b> ` +
-        `<span class="nl-pi">π(·|s): ${esc(probs)}</span>`;
+          `<span class="nl-pi">π(·|s): ${esc(probs)}</span>`,
+      );
     } else {
-      this.proposalLine.innerHTML =
+      setInner(
+        this.proposalLine,
         phase === "choose"
           ? `${head}. <b>Choose</b>: instruct it (its proposal stays hidden) or evaluate its proposal.`
-          : `${head}. You chose <b>Instruct</b>: show it the right move (its proposal stays hidden).`;
+          : `${head}. You chose <b>Instruct</b>: show it the right move (its proposal stays hidden).`,
+      );
     }
     this.syncPhase();
     const m = s.metrics;
@@ -1077,13 +1082,15 @@ export class StaticPanel {
           `(${by[g].instruction} instr., ${by[g].evaluation} eval.)</span>`,
       )
       .join("");
-    this.counters.innerHTML =
+    setInner(
+      this.counters,
       `<span class="nl-step">step ${s.nSteps}</span> · episode ${prop.episode} · you: <span ` +
-      `class="nl-n-instructions">instructions ${by.person.instruction}</span> · <span ` +
-      `class="nl-n-evaluations">evaluations ${by.person.evaluation}</span> · skips ` +
-      `${by.person.none}${others}` +
-      `<br><span class="nl-w">w = ` +
-      `[${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`;
+        `class="nl-n-instructions">instructions ${by.person.instruction}</span> · <span ` +
+        `class="nl-n-evaluations">evaluations ${by.person.evaluation}</span> · skips ` +
+        `${by.person.none}${others}` +
+        `<br><span class="nl-w">w = ` +
+        `[${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`,
+    );
     this.schedulePlots();
   }
 
@@ -1257,15 +1264,20 @@ export class StaticPanel {
     ];
     const bold = mine.map((x) => `<td><b>${x}</b></td>`).join("");
     rows.push(`<tr class="nl-you">${bold}<td colspan="3">after ${t} steps</td></tr>`);
-    parts.head.innerHTML =
+    // in place (morph.js): a step changes a few numbers of the table, not its rows
+    setInner(
+      parts.head,
       `<tr><th rowspan="2">teacher</th><th colspan="4">after ${t} steps</th><th ` +
-      `colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>` +
-      `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal ` +
-      `success</th><th>violations</th><th>instr. / eval.</th></tr>`;
-    parts.rows.innerHTML = rows.join("");
-    parts.note.textContent =
+        `colspan="3">after 20 episodes (${esc(cond.label)})</th></tr>` +
+        `<tr><th>goal success</th><th>violations</th><th>instr.</th><th>eval.</th><th>goal ` +
+        `success</th><th>violations</th><th>instr. / eval.</th></tr>`,
+    );
+    setInner(parts.rows, rows.join(""));
+    setText(
+      parts.note,
       `Mean of ${this.figure2.seeds} seeds per teacher ` +
-      `(${this.figure2.source}); a teacher's instruction count after ${t} steps is its expected ` +
-      `P(instruct) × ${t}.`;
+        `(${this.figure2.source}); a teacher's instruction count after ${t} steps is its expected ` +
+        `P(instruct) × ${t}.`,
+    );
   }
 }
