@@ -11,10 +11,14 @@ are done): what a reader sees. Each is reported as median and 90th percentile. A
 page weight of chapter 9 (bytes of every response). Prints JSON; no asserts.
 
 ``--bundle FILE`` serves FILE as the page's normlab.js (the panel's bundle) instead of the built
-one, so that two bundles can be measured in one session, alternating (``--rounds``):
+one, so that two bundles can be measured in one session, alternating (``--rounds``); ``--book-js
+FILE`` (one per ``--bundle``, in the same order) serves FILE as the page's normlab-book.js with it
+(the book's own script, which answers the panel's redraws too):
 
     .venv/bin/python benchmarks/bench_static_click.py [--clicks 40] [--out results/bench/static_click.json]
     .venv/bin/python benchmarks/bench_static_click.py --bundle before.js --bundle after.js --rounds 3
+    .venv/bin/python benchmarks/bench_static_click.py --bundle before.js --book-js before-book.js \
+        --bundle after.js --book-js after-book.js --rounds 5 --clicks 40
 """
 
 from __future__ import annotations
@@ -76,13 +80,21 @@ def clicks(page, selector: str, n: int) -> tuple[list[float], list[float], list[
     return handler, frame, painted
 
 
-def measure(browser, url: str, n: int, bundle: Path | None) -> tuple[dict[str, list[float]], int]:
+def serve(page, pattern: str, file: Path | None) -> None:
+    """Answer requests for ``pattern`` with ``file`` (None: the built book's own)."""
+    if file is not None:
+        body = file.read_bytes()
+        page.route(pattern, lambda r: r.fulfill(body=body, content_type="text/javascript"))
+
+
+def measure(
+    browser, url: str, n: int, bundle: Path | None, book_js: Path | None = None
+) -> tuple[dict[str, list[float]], int]:
     """A fresh page and 6x6 session: n instruct clicks, then n evaluate clicks; the times and the page's bytes."""
     sizes: list[int] = []
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    if bundle is not None:
-        body = bundle.read_bytes()
-        page.route("**/_static/explorables/normlab.js", lambda r: r.fulfill(body=body, content_type="text/javascript"))
+    serve(page, "**/_static/explorables/normlab.js", bundle)
+    serve(page, "**/_static/normlab-book.js*", book_js)
     page.on("response", lambda r: sizes.append(len(r.body())) if r.ok else None)
     page.goto(url, wait_until="networkidle")
     page.wait_for_selector(".nl-panel .nl-counters")
@@ -115,15 +127,26 @@ def main() -> None:
         default=None,
         help="serve this normlab.js instead of the built one (repeat to compare bundles)",
     )
+    parser.add_argument(
+        "--book-js",
+        type=Path,
+        action="append",
+        default=None,
+        help="serve this normlab-book.js with the --bundle of the same position",
+    )
     parser.add_argument("--rounds", type=int, default=1, help="measure every bundle this many times, alternating")
     parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
     args = parser.parse_args()
     if not (HTML / PAGE).is_file():
         raise SystemExit(f"{HTML / PAGE} is missing: run `make book` first")
     bundles = args.bundle or [None]
-    for b in bundles:
-        if b is not None and not b.is_file():
-            raise SystemExit(f"--bundle {b}: no such file")
+    book_js = args.book_js or [None] * len(bundles)
+    if len(book_js) != len(bundles):
+        raise SystemExit(f"--book-js: give one per --bundle ({len(bundles)}), got {len(book_js)}")
+    for flag, files in (("--bundle", bundles), ("--book-js", book_js)):
+        for b in files:
+            if b is not None and not b.is_file():
+                raise SystemExit(f"{flag} {b}: no such file")
     httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
     threading.Thread(target=httpd.serve_forever, daemon=True).start()
     url = f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}"
@@ -133,17 +156,18 @@ def main() -> None:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         for _ in range(args.rounds):
             for i, b in enumerate(bundles):
-                got, weights[i] = measure(browser, url, args.clicks, b)
+                got, weights[i] = measure(browser, url, args.clicks, b, book_js[i])
                 for k, v in got.items():
                     times[i].setdefault(k, []).extend(v)
         version = browser.version
         browser.close()
     httpd.shutdown()
     results = []
-    for b, t, weight in zip(bundles, times, weights):
+    for b, bj, t, weight in zip(bundles, book_js, times, weights):
         out = {
             "page": PAGE,
             "bundle": "the built book's" if b is None else str(b),
+            "book_js": "the built book's" if bj is None else str(bj),
             "world": "6x6 cells, paper hyperparameters (100 gradient steps per instruction, 50 sweeps)",
             "chromium": version,
             "rounds": args.rounds,

@@ -144,9 +144,17 @@
     window.addEventListener("resize", update);
     window.addEventListener("load", update);
     // Font Awesome swaps icons for SVGs, togglebutton adds its buttons, the panel redraws its
-    // tables and images load after this runs: repair again whenever the page changes.
+    // tables and images load after this runs: repair again whenever the page changes. Not for
+    // changes inside an SVG (the panel's arrows and curves, every step): a drawn SVG keeps the size
+    // its own tag gives it, so what scrolls stays as it was (and the scan costs a layout).
     new MutationObserver((records) => {
-      if (records.some((r) => !(r.target instanceof Element) || !r.target.closest(`.${CUE}`)))
+      if (
+        records.some(
+          (r) =>
+            !(r.target instanceof Element) ||
+            !(r.target.closest(`.${CUE}`) || r.target.closest("svg")),
+        )
+      )
         update();
     }).observe(document.body, { subtree: true, childList: true });
     new MutationObserver(update).observe(document.documentElement, {
