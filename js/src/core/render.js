@@ -58,6 +58,8 @@ export function gridSvg(world, opts = {}) {
   return base + overlay + "</svg>";
 }
 
+const BASES = new WeakMap(); // world -> Map(options key -> the base markup)
+
 /**
  * The grid in two parts: ``base`` (the opening tag, title and cells: what depends on the world,
  * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal), so that a
@@ -84,60 +86,72 @@ export function gridParts(
     goal = world.goalMask,
     A = world.nActions;
   const fs = STYLE.fontPx;
-  const out = [
-    `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" ` +
-      `height="${height}" class="nl-grid-svg" role="img" aria-label="${esc(world.name)} grid">`,
-  ];
-  if (title) out.push(`<text x="1" y="${fs}" font-size="${fs}" fill="#333">${esc(title)}</text>`);
-  for (let s = 0; s < world.nStates; s++) {
-    const r = Math.floor(s / cols),
-      c = s % cols;
-    const x = 1 + c * cell,
-      y = 1 + top + r * cell;
-    const f = world.featureMap[r][c];
-    const fill = colour(f, STYLE.featureColours);
-    const tip =
-      `state ${s} (row ${r}, col ${c}): feature ${f} ` +
-      `(${FEATURE_NAMES[f] ?? f})${bad[s] ? ", prohibited" : ""}${goal[s] ? ", goal" : ""}`;
-    const hit = clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : "";
-    out.push(
-      `<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" ` +
-        `stroke-width="1"${hit}><title>${tip}</title></rect>`,
-    );
-    if (bad[s])
+  // the cells depend on the world and these options only: drawn once per key (a step redraws the
+  // overlay; values change every time, so a grid of values is drawn anew)
+  const key = values === null ? `${cell}|${highlight}|${clickable}|${title}` : null;
+  let bases = BASES.get(world);
+  let base = key === null || !bases ? undefined : bases.get(key);
+  if (base === undefined) {
+    const out = [
+      `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" ` +
+        `height="${height}" class="nl-grid-svg" role="img" aria-label="${esc(world.name)} grid">`,
+    ];
+    if (title) out.push(`<text x="1" y="${fs}" font-size="${fs}" fill="#333">${esc(title)}</text>`);
+    for (let s = 0; s < world.nStates; s++) {
+      const r = Math.floor(s / cols),
+        c = s % cols;
+      const x = 1 + c * cell,
+        y = 1 + top + r * cell;
+      const f = world.featureMap[r][c];
+      const fill = colour(f, STYLE.featureColours);
+      const tip =
+        `state ${s} (row ${r}, col ${c}): feature ${f} ` +
+        `(${FEATURE_NAMES[f] ?? f})${bad[s] ? ", prohibited" : ""}${goal[s] ? ", goal" : ""}`;
+      const hit = clickable ? ` data-state="${s}" class="nl-cell" tabindex="0"` : "";
       out.push(
-        `<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" ` +
-          `fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" ` +
-          `pointer-events="none"/>`,
+        `<rect x="${x}" y="${y}" width="${cell}" height="${cell}" fill="${fill}" stroke="#555" ` +
+          `stroke-width="1"${hit}><title>${tip}</title></rect>`,
       );
-    if (highlight === s)
+      if (bad[s])
+        out.push(
+          `<rect x="${x + 2.5}" y="${y + 2.5}" width="${cell - 5}" height="${cell - 5}" ` +
+            `fill="none" stroke="#c0392b" stroke-width="2.5" stroke-dasharray="5,3" ` +
+            `pointer-events="none"/>`,
+        );
+      if (highlight === s)
+        out.push(
+          `<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" ` +
+            `fill="none" stroke="#111" stroke-width="3" pointer-events="none" ` +
+            `class="nl-highlight"/>`,
+        );
+      const ink = textColourOn(fill);
+      if (values) {
+        const v = values[s];
+        const shown = Number.isFinite(v)
+          ? (Math.abs(v) < 0.005 ? 0 : v).toFixed(Math.abs(v) >= 10 ? 0 : 2)
+          : "∞";
+        out.push(
+          `<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" ` +
+            `fill="${ink}" pointer-events="none">${shown}</text>`,
+        );
+      }
       out.push(
-        `<rect x="${x + 1.5}" y="${y + 1.5}" width="${cell - 3}" height="${cell - 3}" ` +
-          `fill="none" stroke="#111" stroke-width="3" pointer-events="none" ` +
-          `class="nl-highlight"/>`,
+        `<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`,
       );
-    const ink = textColourOn(fill);
-    if (values) {
-      const v = values[s];
-      const shown = Number.isFinite(v)
-        ? (Math.abs(v) < 0.005 ? 0 : v).toFixed(Math.abs(v) >= 10 ? 0 : 2)
-        : "∞";
-      out.push(
-        `<text x="${x + cell / 2}" y="${y + cell - 6}" font-size="${fs}" text-anchor="middle" ` +
-          `fill="${ink}" pointer-events="none">${shown}</text>`,
-      );
+      if (goal[s])
+        out.push(
+          `<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" ` +
+            `fill="${ink}" pointer-events="none">G</text>`,
+        );
     }
-    out.push(
-      `<text x="${x + 4}" y="${y + fs}" font-size="${fs}" fill="${ink}" pointer-events="none">${f}</text>`,
-    );
-    if (goal[s])
-      out.push(
-        `<text x="${x + cell - 4}" y="${y + fs}" font-size="${fs}" text-anchor="end" ` +
-          `fill="${ink}" pointer-events="none">G</text>`,
-      );
+    base = out.join("");
+    if (key !== null) {
+      if (!bases) BASES.set(world, (bases = new Map()));
+      if (bases.size > 16) bases.clear();
+      bases.set(key, base);
+    }
   }
-  const base = out.join("");
-  out.length = 0;
+  const out = [];
   if (policy) {
     for (let s = 0; s < world.nStates; s++) {
       if (goal[s]) continue;
