@@ -9,8 +9,8 @@
 //   grid     the grid's SVG (its cells and its arrows: gridParts)
 //   weights  the weights plot's SVG parts (with session.asRun())
 //   curves   the metrics plot's SVG parts
-// Prints JSON (median and p90 in ms per part and kind); the DOM's layout and paint are not in it
-// (bench_static_click.py measures them in the browser).
+// Prints JSON (median and p90 in ms of CPU time per part and kind; step_wall: the step's wall
+// time); the DOM's layout and paint are not in it (bench_static_click.py measures them in the browser).
 //   node js/tools/bench_click.mjs [clicks]
 import { instructionSteps, evaluationUpdate } from "../src/core/kernels.js";
 import { goalSuccess, violationRate } from "../src/core/metrics.js";
@@ -23,10 +23,13 @@ const clicks = Number(process.argv[2] ?? 40);
 if (!Number.isInteger(clicks) || clicks < 1)
   throw new Error(`clicks must be an int >= 1, got ${process.argv[2]}`);
 
+// a part's CPU time (process.cpuUsage: it holds on a loaded machine, where wall time measures the
+// other jobs too); the wall time of a whole click is reported beside it
 const time = (fn) => {
-  const t0 = performance.now();
+  const c0 = process.cpuUsage();
   fn();
-  return performance.now() - t0;
+  const d = process.cpuUsage(c0);
+  return (d.user + d.system) / 1000;
 };
 const summary = (ms) => {
   const a = [...ms].sort((x, y) => x - y);
@@ -113,7 +116,9 @@ for (const kind of ["instruct", "evaluate"]) {
         ),
       );
     }
+    const w0 = performance.now();
     got.step = time(() => (kind === "instruct" ? s.instruct(0) : s.evaluate(2)));
+    got.step_wall = performance.now() - w0;
     const policy = s.learner.policy;
     got.metrics = time(() => {
       goalSuccess(policy, world);

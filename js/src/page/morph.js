@@ -63,11 +63,112 @@ export function morphChildren(live, want) {
   }
 }
 
+const VOID = new Set(["br", "hr", "img", "input", "wbr"]);
+const ENTITIES = { amp: "&", lt: "<", gt: ">", quot: '"', "#39": "'" };
+const decode = (s) =>
+  s.indexOf("&") < 0 ? s : s.replace(/&(amp|lt|gt|quot|#39);/g, (_, e) => ENTITIES[e]);
+
+/**
+ * The markup the views write (render.js, the panel's lines) as a light tree: nodes
+ * ``{tag, attrs: [[name, value], ...], children}`` and strings (text), without making DOM nodes.
+ * Only that plain dialect is read (quoted attributes, the five entities esc() writes, void <br>);
+ * anything else (a comment, another entity, an unclosed tag) gives null, and the caller parses
+ * with the browser instead.
+ */
+export function parseMarkup(html) {
+  const root = { tag: "", attrs: [], children: [] };
+  const stack = [root];
+  const tagRe =
+    /<(\/?)([a-zA-Z][a-zA-Z0-9-]*)((?:\s+[a-zA-Z_:][a-zA-Z0-9_:.-]*="[^"<]*")*)\s*(\/?)>/y;
+  const attrRe = /\s+([a-zA-Z_:][a-zA-Z0-9_:.-]*)="([^"<]*)"/g;
+  let i = 0;
+  while (i < html.length) {
+    const lt = html.indexOf("<", i);
+    const end = lt < 0 ? html.length : lt;
+    if (end > i) {
+      const text = html.slice(i, end);
+      if (/&(?!(amp|lt|gt|quot|#39);)/.test(text) || text.includes(">")) return null;
+      stack[stack.length - 1].children.push(decode(text));
+    }
+    if (lt < 0) break;
+    tagRe.lastIndex = lt;
+    const m = tagRe.exec(html);
+    if (!m) return null;
+    const [all, close, name, attrText, selfClose] = m;
+    const tag = name.toLowerCase();
+    if (close) {
+      if (attrText || selfClose || stack.length < 2 || stack[stack.length - 1].tag !== tag)
+        return null;
+      stack.pop();
+    } else {
+      const attrs = [];
+      for (const a of attrText.matchAll(attrRe)) attrs.push([a[1], decode(a[2])]);
+      const node = { tag, attrs, children: [] };
+      stack[stack.length - 1].children.push(node);
+      if (!selfClose && !VOID.has(tag)) stack.push(node);
+    }
+    i = lt + all.length;
+  }
+  return stack.length === 1 ? root.children : null;
+}
+
+/** Bring element ``live`` to the parsed ``want``; false if a node would have to change its kind. */
+function morphTree(live, want) {
+  const attrs = want.attrs;
+  for (let i = 0; i < attrs.length; i++) {
+    const [name, value] = attrs[i];
+    if (live.getAttribute(name) !== value) live.setAttribute(name, value);
+  }
+  if (live.attributes.length !== attrs.length) {
+    const keep = new Set(attrs.map((a) => a[0]));
+    for (const name of live.getAttributeNames()) if (!keep.has(name)) live.removeAttribute(name);
+  }
+  return morphList(live, want.children);
+}
+
+function morphList(live, wanted) {
+  const kids = live.childNodes;
+  if (kids.length !== wanted.length) return false;
+  for (let i = 0; i < wanted.length; i++) {
+    const a = kids[i],
+      b = wanted[i];
+    if (typeof b === "string") {
+      if (a.nodeType !== TEXT) return false;
+      if (a.data !== b) a.data = b;
+    } else if (a.nodeType !== ELEMENT || a.localName !== b.tag || !morphTree(a, b)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+/** The same tags in the same places (so morphList changes attributes and text only). */
+function sameShape(live, wanted) {
+  const kids = live.childNodes;
+  if (kids.length !== wanted.length) return false;
+  for (let i = 0; i < wanted.length; i++) {
+    const a = kids[i],
+      b = wanted[i];
+    if (typeof b === "string") {
+      if (a.nodeType !== TEXT) return false;
+    } else if (a.nodeType !== ELEMENT || a.localName !== b.tag || !sameShape(a, b.children)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 /**
  * Give ``el`` (an HTML or SVG element) the inner markup ``html``, as el.innerHTML = html would,
  * changing only the nodes that differ.
  */
 export function setInner(el, html) {
+  // the usual step: the same elements as before, other numbers; read without the browser's parser
+  const tree = parseMarkup(html);
+  if (tree !== null && sameShape(el, tree)) {
+    morphList(el, tree);
+    return;
+  }
   const want = scratch(el);
   want.innerHTML = html;
   morphChildren(el, want);
