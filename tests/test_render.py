@@ -81,3 +81,33 @@ def test_counters_html():
     assert "step 7" in html and "instructions 3" in html and "evaluations 4" in html
     assert "-0.250" in html and "goal success 0.500" in html and "ground" not in html
     assert re.search(r"episode 2", html)
+
+
+def test_nice_ticks_are_round_steps_within_the_range_and_print_exactly():
+    from normlab.views.render import nice_ticks, tick_labels
+
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        lo = float(rng.normal() * 10.0 ** rng.integers(-5, 5))
+        hi = lo + float(rng.uniform(1e-3, 10) * 10.0 ** rng.integers(-4, 4))
+        most = int(rng.integers(2, 8))
+        ticks, decimals = nice_ticks(lo, hi, most)
+        assert 1 <= len(ticks) <= most and all(lo <= t <= hi for t in ticks), (lo, hi, most, ticks)
+        if len(ticks) > 1:
+            step = ticks[1] - ticks[0]
+            mantissa = step / 10.0 ** np.floor(np.log10(step) + 1e-9)
+            assert min(abs(mantissa - m) for m in (1, 2, 2.5, 5, 10)) < 1e-6, (step, mantissa)
+        labels = tick_labels(ticks, decimals)
+        assert all(abs(float(text) - t) <= 1e-9 * max(1.0, abs(t)) for text, t in zip(labels, ticks)), labels
+        assert len(set(labels)) == len(labels) and not any(t in ("-0", "-0.0", "-0.00") for t in labels)
+    assert tick_labels(*nice_ticks(-0.28, 0.39)) == ["-0.2", "0.0", "0.2"]  # the axis read 0.39 / 0.05 / -0.28
+    assert tick_labels(*nice_ticks(0.0, 1.0)) == ["0.00", "0.25", "0.50", "0.75", "1.00"]
+    for lo, hi, most in ((1.0, 1.0, 5), (0.0, float("nan"), 5), (0.0, 1.0, 1)):
+        with pytest.raises(ValueError, match="lo < hi|at least 2"):
+            nice_ticks(lo, hi, most)
+
+
+def test_the_widget_plots_label_their_axis_with_nice_ticks():
+    svg = weights_svg(np.array([[0.0] * 5, [-0.28, 0.39, 0.1, 0.0, 0.05]]))
+    labels = [t.text for t in parse(svg).iter(NS + "text") if t.get("text-anchor") == "end" and t.get("x") == "37"]
+    assert labels == ["-0.2", "0.0", "0.2", "0.4"], labels

@@ -1,7 +1,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { blockAbstraction } from "../src/core/abstraction.js";
-import { gridSvg, linePlotSvg, weightsSvg } from "../src/core/render.js";
+import { gridSvg, linePlotSvg, niceTicks, tickLabels, weightsSvg } from "../src/core/render.js";
 import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { TOL, vectors } from "./_vectors.js";
 
@@ -96,20 +96,25 @@ test("the grid draws the shapes normlab's grid_svg draws: cells, V, highlight, v
 
 // The line plots have no vectors: the page lays them out for itself (legend rows, margins, the
 // page's type size), where normlab.views.render.line_plot_svg draws small plots for the widget.
-test("the weights plot at w = 0 has a readable axis and never prints -0.00", () => {
+test("an axis's ticks are normlab's nice_ticks: round steps, exact decimals, never -0", () => {
+  for (const c of V.ticks) {
+    const { ticks, decimals } = niceTicks(c.lo, c.hi, c.most);
+    assert.equal(decimals, c.decimals, `${c.lo}..${c.hi}`);
+    assert.equal(ticks.length, c.ticks.length, `${c.lo}..${c.hi}`);
+    ticks.forEach((t, k) =>
+      assert.ok(Math.abs(t - c.ticks[k]) <= 1e-12 * Math.max(1, Math.abs(t))),
+    );
+    assert.deepEqual(tickLabels(ticks, decimals), c.labels);
+  }
+  assert.throws(() => niceTicks(1, 1), /lo < hi/);
+  assert.throws(() => niceTicks(0, 1, 1), /at least 2/);
+});
+
+test("the weights plot at w = 0 labels its axis with round ticks and never prints -0.00", () => {
   const ticks = (svg) =>
-    [...svg.matchAll(/text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]);
-  const svg = weightsSvg([new Float64Array(5), new Float64Array(5)]);
-  const labels = ticks(svg);
-  assert.ok(labels.includes("-0.05") && labels.includes("0.05"), labels.join(" "));
-  assert.ok(!svg.includes(">-0.00<") && !svg.includes(">-0.0<"), labels.join(" "));
-  const small = ticks(linePlotSvg([{ label: "a", values: [-0.0001, 0.01], colour: "#000" }]));
-  assert.ok(
-    small.every((l) => l !== "-0.000" && l !== "-0.00"),
-    small.join(" "),
-  );
-  assert.ok(
-    small.some((l) => /^-?\d\.\d{3}$/.test(l)),
-    small.join(" "),
-  );
+    [...svg.matchAll(/<text x="40" [^>]*text-anchor="end" fill="#444">([^<]*)</g)].map((m) => m[1]); // the y axis
+  const labels = ticks(weightsSvg([new Float64Array(5), new Float64Array(5)]));
+  assert.deepEqual(labels, ["-0.04", "-0.02", "0.00", "0.02", "0.04"]);
+  const small = ticks(linePlotSvg([{ label: "a", values: [-0.28, 0.39], colour: "#000" }]));
+  assert.deepEqual(small, ["-0.2", "0.0", "0.2", "0.4"]); // the issue's axis read 0.39 / 0.05 / -0.28
 });

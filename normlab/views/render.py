@@ -27,6 +27,8 @@ __all__ = [
     "grid_svg",
     "state_info_html",
     "line_plot_svg",
+    "nice_ticks",
+    "tick_labels",
     "weights_svg",
     "metrics_svg",
     "counters_html",
@@ -221,6 +223,50 @@ def state_info_html(world: GridWorld, state: int) -> str:
     )
 
 
+#: Steps of an axis's ticks, times a power of ten (1, 2, 2.5 and 5 per decade).
+TICK_STEPS: tuple[float, ...] = (1.0, 2.0, 2.5, 5.0, 10.0)
+
+
+def nice_ticks(lo: float, hi: float, most: int = 5) -> tuple[list[float], int]:
+    """Round tick values for an axis from ``lo`` to ``hi``: at most ``most`` of them, and their decimals.
+
+    The step is the smallest of 1, 2, 2.5 or 5 times a power of ten that gives at most ``most``
+    multiples of it in [lo, hi]; the ticks are those multiples. The power of ten is found by
+    multiplying and dividing by 10 (no logarithm), so the JavaScript twin
+    (``js/src/core/render.js``, ``niceTicks``) picks the same ticks on every machine.
+
+    Returns:
+        (ticks, decimals): the values, ascending, and the decimals that print them exactly.
+    """
+    lo, hi, most = float(lo), float(hi), int(most)
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        raise ValueError(f"need finite lo < hi, got lo={lo!r}, hi={hi!r}")
+    if most < 2:
+        raise ValueError(f"most must be at least 2, got {most!r}")
+    raw = (hi - lo) / (most - 1)
+    mag, power = 1.0, 0
+    while mag > raw:
+        mag, power = mag / 10.0, power - 1
+    while mag * 10.0 <= raw:
+        mag, power = mag * 10.0, power + 1
+    for m in TICK_STEPS:
+        step = m * mag
+        first, last = math.ceil(lo / step), math.floor(hi / step)
+        if last - first + 1 <= most:
+            break
+    decimals = max(0, -(power + 1)) if m == 10.0 else max(0, -power + (1 if m == 2.5 else 0))
+    return [k * step for k in range(first, last + 1)], decimals
+
+
+def tick_labels(ticks, decimals: int) -> list[str]:
+    """The ticks printed with ``decimals`` decimals, never as "-0" or "-0.00"."""
+    out = []
+    for v in ticks:
+        text = f"{v:.{decimals}f}"
+        out.append(text[1:] if text.startswith("-") and float(text) == 0 else text)
+    return out
+
+
 def line_plot_svg(
     series: Sequence[tuple[str, Sequence[float], str]],
     width: int = 300,
@@ -260,9 +306,10 @@ def line_plot_svg(
         f'<text x="{left}" y="12" font-size="12" fill="#333">{escape(title)}</text>',
         f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="#fafafa" stroke="#999"/>',
     ]
-    for v in (lo, (lo + hi) / 2, hi):
+    ticks, decimals = nice_ticks(lo, hi)
+    for v, label in zip(ticks, tick_labels(ticks, decimals)):
         out.append(
-            f'<text x="{left - 3}" y="{Y(v) + 4:.1f}" font-size="9" text-anchor="end" fill="#555">{v:.2g}</text>'
+            f'<text x="{left - 3}" y="{Y(v) + 4:.1f}" font-size="9" text-anchor="end" fill="#555">{label}</text>'
         )
     if lo < 0 < hi:
         out.append(

@@ -1401,7 +1401,7 @@ def svg_shapes(svg: str) -> list[list]:
 
 @family("render")
 def _render_family() -> dict:
-    """normlab.views.render.grid_svg's pictures (cells, V, highlight, values, policy arrows, robot, proposal)."""
+    """normlab.views.render.grid_svg's pictures (cells, V, highlight, values, policy arrows, robot, proposal), and nice_ticks."""
     nl = _nl()
     from normlab.core import learning as planner
     from normlab.views import render
@@ -1436,7 +1436,32 @@ def _render_family() -> dict:
                 "shapes": svg_shapes(svg),
             }
         )
-    return {"attributes": {k: list(v) for k, v in SVG_ATTRIBUTES.items()}, "cases": cases}
+    ticks = []
+    for lo, hi, most in (
+        (-0.05, 0.05, 5),
+        (-0.000908, 0.010908, 5),
+        (-0.28, 0.39, 5),
+        (0.0, 1.0, 5),
+        (-0.34, 0.86, 5),
+        (3.2, 9.7, 5),
+        (-120.0, 800.0, 5),
+        (0.0001, 0.00019, 5),
+        (0.39, 0.4, 4),
+        (-7.3e-5, 2.1e-4, 3),
+        (-1e6, 3e6, 2),
+    ):
+        values, decimals = render.nice_ticks(lo, hi, most)
+        ticks.append(
+            {
+                "lo": lo,
+                "hi": hi,
+                "most": most,
+                "ticks": values,
+                "decimals": decimals,
+                "labels": render.tick_labels(values, decimals),
+            }
+        )
+    return {"attributes": {k: list(v) for k, v in SVG_ATTRIBUTES.items()}, "cases": cases, "ticks": ticks}
 
 
 if __name__ == "__main__":

@@ -285,6 +285,51 @@ export function linePlotSvg(series, opts = {}) {
   return frame + pieces.join("") + "</svg>";
 }
 
+/** normlab.views.render.TICK_STEPS: an axis's steps, times a power of ten. */
+export const TICK_STEPS = Object.freeze([1, 2, 2.5, 5, 10]);
+
+/**
+ * Round tick values from lo to hi, at most ``most`` of them, and the decimals that print them
+ * (normlab.views.render.nice_ticks, step for step: the power of ten by multiplying and dividing
+ * by 10, no logarithm). Returns { ticks, decimals }.
+ */
+export function niceTicks(lo, hi, most = 5) {
+  if (!(Number.isFinite(lo) && Number.isFinite(hi) && hi > lo))
+    throw new RangeError(`need finite lo < hi, got lo=${lo}, hi=${hi}`);
+  if (!(Number.isInteger(most) && most >= 2))
+    throw new RangeError(`most must be an integer of at least 2, got ${most}`);
+  const raw = (hi - lo) / (most - 1);
+  let mag = 1,
+    power = 0;
+  while (mag > raw) {
+    mag /= 10;
+    power -= 1;
+  }
+  while (mag * 10 <= raw) {
+    mag *= 10;
+    power += 1;
+  }
+  let m, step, first, last;
+  for (m of TICK_STEPS) {
+    step = m * mag;
+    first = Math.ceil(lo / step);
+    last = Math.floor(hi / step);
+    if (last - first + 1 <= most) break;
+  }
+  const decimals = m === 10 ? Math.max(0, -(power + 1)) : Math.max(0, -power + (m === 2.5 ? 1 : 0));
+  const ticks = [];
+  for (let k = first; k <= last; k++) ticks.push(k * step);
+  return { ticks, decimals };
+}
+
+/** The ticks printed with ``decimals`` decimals, never as "-0" or "-0.00" (tick_labels). */
+export function tickLabels(ticks, decimals) {
+  return ticks.map((v) => {
+    const text = v.toFixed(decimals);
+    return text.startsWith("-") && Number(text) === 0 ? text.slice(1) : text;
+  });
+}
+
 /**
  * linePlotSvg in parts: ``frame`` (the opening tag, title, plot area, the fixed axis labels and the
  * legend) and ``pieces``: the y axis (its labels, the zero line and the reference lines), the x
@@ -326,8 +371,6 @@ export function linePlotParts(
   const xm = Math.max(xMax ?? n - 1, 1);
   const X = (i) => left + (pw * i) / xm;
   const Y = (v) => top + ph * (1 - (v - lo) / (hi - lo));
-  const digits = (v) => (Math.abs(v) >= 100 ? 0 : Math.abs(v) >= 1 ? 1 : hi - lo < 0.05 ? 3 : 2);
-  const fmt = (v) => v.toFixed(digits(v)).replace(/^-(0(\.0+)?)$/, "$1"); // never "-0.00"
   const out = [
     `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${width} ${height}" width="${width}" ` +
       `height="${height}" class="nl-plot" role="img" aria-label="${esc(title)}">`,
@@ -355,11 +398,13 @@ export function linePlotParts(
   });
   const frame = out.join("");
   out.length = 0;
-  for (const v of [lo, (lo + hi) / 2, hi])
+  const { ticks, decimals } = niceTicks(lo, hi);
+  tickLabels(ticks, decimals).forEach((label, k) =>
     out.push(
-      `<text x="${left - 4}" y="${(Y(v) + fs / 3).toFixed(1)}" font-size="${fs}" ` +
-        `text-anchor="end" fill="#444">${fmt(v)}</text>`,
-    );
+      `<text x="${left - 4}" y="${(Y(ticks[k]) + fs / 3).toFixed(1)}" font-size="${fs}" ` +
+        `text-anchor="end" fill="#444">${label}</text>`,
+    ),
+  );
   if (lo < 0 && hi > 0)
     out.push(
       `<line x1="${left}" x2="${left + pw}" y1="${Y(0).toFixed(1)}" y2="${Y(0).toFixed(1)}" ` +
