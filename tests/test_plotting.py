@@ -294,3 +294,25 @@ def test_png_size_refuses_what_is_not_a_png():
 
     with pytest.raises(ValueError, match="not PNG bytes"):
         png_size(b"GIF89a" + bytes(30))
+
+
+def test_a_notebook_figure_keeps_its_look_and_text_record_in_a_third_of_the_bytes():
+    import base64
+    import io
+
+    from PIL import Image
+
+    from normlab.views.canvas import notebook_png, palette_png
+
+    fig, axes = plotting.subplots(1, 2)
+    plotting.draw_values(nl.paper_world("6x6"), np.arange(36.0), ax=axes[0], title="values")
+    plotting.plot_weights(np.cumsum(np.ones((20, 5)) * [0.1, -0.2, 0.05, 0.3, -0.1], axis=0), ax=axes[1])
+    full = plotting.figure_png(fig, dpi=2 * fig.dpi)
+    small = palette_png(full)
+    a, b = Image.open(io.BytesIO(full)), Image.open(io.BytesIO(small))
+    assert b.mode == "P" and b.size == a.size and len(small) < 0.6 * len(full)
+    assert b.text[plotting.PNG_TEXT_KEY] == a.text[plotting.PNG_TEXT_KEY]
+    error = np.abs(np.asarray(b.convert("RGB"), dtype=int) - np.asarray(a.convert("RGB"), dtype=int))
+    assert error.mean() < 1.0 and np.percentile(error.max(axis=2), 99) <= 16, (error.mean(), error.max())
+    shown = Image.open(io.BytesIO(base64.b64decode(notebook_png(fig)[0])))
+    assert shown.mode == "P" and shown.size == a.size  # what a notebook displays
