@@ -219,3 +219,54 @@ def test_no_caller_runs_a_kernel_but_the_backend(monkeypatch, world3):
     )
     assert experiments.run_figure2(ec).conditions[0].ground_goal_success is not None  # the ground metrics ran
     assert callers == {"backend.py"}
+
+
+@pytest.mark.parametrize("min_work", [0, 10**15])
+def test_batch_calls_give_the_same_numbers_serial_or_parallel(world6, monkeypatch, min_work):
+    """Small calls run the serial twins, large ones the parallel kernels: the same numbers either way."""
+    rng = np.random.default_rng(5)
+    w = rng.normal(size=(4, 5))
+    active = np.array([True, True, False, True])
+    states, actions = rng.integers(36, size=(4, 3)), rng.integers(5, size=(4, 3))
+    counts = np.array([3, 2, 1, 3])
+
+    def run():
+        plan = backend.plan(world6, w, 10.0, 0.9, 50)
+        gs, pv = backend.measure(world6, plan["policy"])
+        wi, we = w.copy(), w.copy()
+        backend.instruction_update_batch(world6, wi, active, states, actions, counts, 10.0, 0.9, 50, 1e-2, 5)
+        backend.evaluation_update_batch(
+            world6,
+            we,
+            active,
+            states[:, 0],
+            actions[:, 0],
+            np.array([0.5, -1.0, 1.0, 0.2]),
+            10.0,
+            0.9,
+            50,
+            1e-2,
+            "paper",
+        )
+        return [plan["policy"], gs, pv, wi, we]
+
+    called = []
+    for name in ("plan_batch", "goal_success_batch", "instruction_update_batch", "evaluation_update_batch"):
+        for suffix in ("", "_serial"):
+            original = getattr(kernels, name + suffix)
+            monkeypatch.setattr(
+                kernels, name + suffix, lambda *a, _f=original, _n=name + suffix: (called.append(_n), _f(*a))[1]
+            )
+    monkeypatch.setattr(backend, "PARALLEL_MIN_WORK", min_work)
+    got = run()
+    assert all(n.endswith("_serial") == (min_work > 0) for n in called) and len(called) == 4
+    monkeypatch.setattr(backend, "PARALLEL_MIN_WORK", 10**15 if min_work == 0 else 0)
+    for a, b in zip(got, run()):
+        assert np.array_equal(a, b)
+
+
+def test_a_small_batch_call_runs_serially_and_a_large_one_in_parallel():
+    assert backend._batch_kernel("plan_batch", 2, 9 * 5 * 50).__name__ == "plan_batch_serial"
+    assert backend._batch_kernel("plan_batch", 1, 10**9).__name__ == "plan_batch_serial"  # one run: no threads
+    work = 3 * 36 * 5 * 50 * 100  # a 6x6 run's 100-step instruction update
+    assert backend._batch_kernel("instruction_update_batch", 80, work).__name__ == "instruction_update_batch"

@@ -102,3 +102,27 @@ redraw({str(ROOT / "results" / "fig2")!r}, {str(tmp_path)!r})
         "matplotlib": True,
     }
     assert sorted(p.name for p in tmp_path.iterdir()) == ["abstraction.png", "figure2.pdf", "figure2.png"]
+
+
+def test_drawing_outside_ipython_does_not_import_ipython():
+    """The notebook display hook is installed only inside an IPython kernel, which has imported
+    IPython long before; elsewhere (``normlab reproduce``, ``normlab figure``) importing it cost 0.3 s."""
+    code = "import matplotlib; matplotlib.use('Agg'); import normlab.views.figures"
+    assert _in_modules_after(code, ("IPython", "matplotlib")) == {"IPython": False, "matplotlib": True}
+
+
+def test_a_small_batch_trains_without_starting_numba_threads():
+    """Two 3x3 runs (the small reproduce) go through the serial twins of the batch kernels: starting
+    the thread pool cost ~8 ms a call on two shared cores, more than the arithmetic (issue 20, item 3)."""
+    code = """
+import numpy as np
+import normlab as nl
+from numba.np.ufunc import parallel
+w = nl.paper_world("3x3")
+teachers = [nl.DemonstrationTeacher(w), nl.DemonstrationTeacher(w)]
+rngs = [np.random.default_rng(0), np.random.default_rng(1)]
+nl.train_batch(w, teachers, rngs, nl.LearnerConfig(), nl.TrainingConfig(episodes=2, max_steps=10))
+assert parallel._is_initialized is False, "the thread pool was started"
+"""
+    p = run_python(["-c", code])
+    assert p.returncode == 0, p.stderr[-2000:]

@@ -112,3 +112,37 @@ def test_inactive_runs_are_untouched(world3):
     assert np.array_equal(w[1], np.ones(5) * 0.1)
     assert not np.array_equal(w[0], np.ones(5) * 0.1)
     assert np.array_equal(w[0], w[2])
+
+
+def _batch_inputs(world, n_runs=5, seed=4):
+    rng = np.random.default_rng(seed)
+    w = rng.normal(size=(n_runs, world.n_features))
+    active = rng.random(n_runs) < 0.7
+    active[0] = True
+    states = rng.integers(world.n_states, size=(n_runs, 6))
+    actions = rng.integers(world.n_actions, size=(n_runs, 6))
+    counts = rng.integers(1, 7, size=n_runs)
+    return w, active, states, actions, counts, rng
+
+
+def test_serial_twins_give_the_parallel_kernels_numbers_bit_for_bit(world6):
+    w, active, states, actions, counts, rng = _batch_inputs(world6)
+    args = (world6.features_np, world6.next_states, 10.0, 0.9, 50)
+    outs = {}
+    for suffix in ("", "_serial"):
+        plan = [np.empty((5, 36, 5)), np.empty((5, 36)), np.empty((5, 36, 5)), np.empty((5, 36, 5))]
+        getattr(kernels, "plan_batch" + suffix)(w, *args, *plan)
+        gs = np.empty(5)
+        getattr(kernels, "goal_success_batch" + suffix)(plan[2], world6.next_states, world6.goal_mask(), 36, gs)
+        wi = w.copy()
+        getattr(kernels, "instruction_update_batch" + suffix)(wi, active, states, actions, counts, *args, 1e-2, 4)
+        we = w.copy()
+        values = np.linspace(-1.0, 1.0, 5)
+        getattr(kernels, "evaluation_update_batch" + suffix)(
+            we, active, states[:, 0], actions[:, 0], values, *args, 1e-2, kernels.EVAL_CLIPPED
+        )
+        outs[suffix] = [*plan, gs, wi, we]
+    for par, ser in zip(outs[""], outs["_serial"]):
+        assert np.array_equal(par, ser)
+    assert (~active).any() and not np.array_equal(outs[""][5][active], w[active])
+    assert np.array_equal(outs["_serial"][5][~active], w[~active])  # inactive runs untouched, serially too

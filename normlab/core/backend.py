@@ -55,12 +55,28 @@ Backend = Literal["fast", "torch"]
 #: What a caller may ask for: a backend, or ``"auto"`` (fast where the world allows it).
 BACKENDS: tuple[str, ...] = ("auto", "fast", "torch")
 
+
 def _kernels():
     """:mod:`normlab.core.kernels`, imported at the first fast call: numba costs ``import normlab``
     about 0.6 s, which a session on the torch backend or a command's ``--help`` never needs."""
     from . import kernels
 
     return kernels
+
+
+#: Inner-loop iterations (sweep cells, about 2-5 ns each) below which a batch call runs serially:
+#: waking the threads costs ~0.05 ms on idle cores and up to ~8 ms on two cores shared with other
+#: jobs, which is more than a small batch's arithmetic (two 3x3 runs' 100-step update: ~1 ms).
+#: Above it the runs go in parallel over the cores. Serial and parallel give the same numbers.
+PARALLEL_MIN_WORK = 2_000_000
+
+
+def _batch_kernel(name: str, n_runs: int, work_per_run: int):
+    """The kernel ``name`` (e.g. ``"plan_batch"``) or its serial twin, by the call's work."""
+    kernels = _kernels()
+    if n_runs > 1 and n_runs * work_per_run >= PARALLEL_MIN_WORK:
+        return getattr(kernels, name)
+    return getattr(kernels, name + "_serial")
 
 
 #: The kernels' code of each ``evaluation_scaling`` (:class:`normlab.core.learning.LearnerConfig`).
@@ -116,10 +132,11 @@ def plan_unchecked(world: World, weights: np.ndarray, beta: float, gamma: float,
         "log_policy": np.empty((n, S, A)),
     }
     args = (world.features_np, world.next_states, float(beta), float(gamma), int(iterations))
-    if n == 1:  # serial: no thread start-up for the single run of an interactive learner
+    if n == 1:  # the single run of an interactive learner
         _kernels().plan_one(w[0], *args, out["q"][0], out["v"][0], out["policy"][0], out["log_policy"][0])
     else:
-        _kernels().plan_batch(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
+        kernel = _batch_kernel("plan_batch", n, S * A * int(iterations))
+        kernel(w, *args, out["q"], out["v"], out["policy"], out["log_policy"])
     check_finite_plan(out["q"], out["v"], out["policy"])
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
 
@@ -178,7 +195,8 @@ def measure_unchecked(
     pi = pi.reshape((-1,) + pi.shape[-2:])
     gs, pv = np.empty(len(pi)), np.empty(len(pi))
     h = world.n_states if horizon is None else int(horizon)
-    _kernels().goal_success_batch(pi, world.next_states, world.goal_mask(), h, gs)
+    kernel = _batch_kernel("goal_success_batch", len(pi), pi.shape[-2] * pi.shape[-1] * h)
+    kernel(pi, world.next_states, world.goal_mask(), h, gs)
     _kernels().violation_batch(pi, world.next_states, world.violation_mask(), definition == "scripts", pv)
     return gs.reshape(lead), pv.reshape(lead)
 
@@ -207,30 +225,38 @@ def evaluation_update(
     """
     w = np.array(weights, dtype=np.float64)
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    _kernels().evaluation_update_one(w, int(state), int(action), float(value), *args, getattr(_kernels(), _SCALING_MODES[scaling]))
+    _kernels().evaluation_update_one(
+        w, int(state), int(action), float(value), *args, getattr(_kernels(), _SCALING_MODES[scaling])
+    )
     return w
 
 
 def instruction_update_batch(
     world: World, weights: np.ndarray, active, states, actions, counts, beta, gamma, iterations, learning_rate, steps
 ) -> None:
-    """:func:`instruction_update` for each active run b, in parallel, on weights (B, F) in place.
+    """:func:`instruction_update` for each active run b, on weights (B, F) in place (in parallel
+    when the work pays for the threads: :data:`PARALLEL_MIN_WORK`).
 
     active (B,) bool; states, actions (B, N): the first counts[b] (B,) entries are run b's batch.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    _kernels().instruction_update_batch(weights, active, states, actions, counts, *args, int(steps))
+    work = 3 * world.n_states * world.n_actions * int(iterations) * int(steps)  # forward + backward sweeps
+    kernel = _batch_kernel("instruction_update_batch", int(np.count_nonzero(active)), work)
+    kernel(weights, active, states, actions, counts, *args, int(steps))
 
 
 def evaluation_update_batch(
     world: World, weights: np.ndarray, active, states, actions, values, beta, gamma, iterations, learning_rate, scaling
 ) -> None:
-    """:func:`evaluation_update` for each active run b, in parallel, on weights (B, F) in place.
+    """:func:`evaluation_update` for each active run b, on weights (B, F) in place (in parallel
+    when the work pays for the threads: :data:`PARALLEL_MIN_WORK`).
 
     active (B,) bool; states, actions, values (B,): run b's evaluated pair and its f.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    _kernels().evaluation_update_batch(weights, active, states, actions, values, *args, getattr(_kernels(), _SCALING_MODES[scaling]))
+    work = 3 * world.n_states * world.n_actions * int(iterations)
+    kernel = _batch_kernel("evaluation_update_batch", int(np.count_nonzero(active)), work)
+    kernel(weights, active, states, actions, values, *args, getattr(_kernels(), _SCALING_MODES[scaling]))
 
 
 def _update_args(world: World, beta, gamma, iterations, learning_rate) -> tuple:

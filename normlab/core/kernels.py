@@ -5,7 +5,12 @@ compute the same quantities for worlds with deterministic transitions, where
 ``Q(s, a) = V(next(s, a))`` is a gather instead of a dense (S, A, S) product,
 and they back-propagate through the sweeps analytically instead of building an
 autograd graph. Each kernel runs a batch of independent runs ``B`` in parallel
-(``numba.prange`` over runs), so results do not depend on the batch they are in.
+(``numba.prange`` over runs), so results do not depend on the batch they are in. Each batch
+kernel has a serial twin (``*_serial``: the same per-run code in a plain loop, so the same numbers
+bit for bit) for batches too small to pay for waking the threads: on two shared cores a parallel
+call of a 3x3 world's two runs cost ~8 ms of thread start-up against ~0.1 ms of arithmetic, and
+compiling a ``parallel=True`` kernel takes several times as long as its serial twin.
+:func:`normlab.core.backend` picks one by the work of the call.
 
 Gradient of one sweep (with pi = softmax(beta Q), Qbar = sum_a pi Q):
 ``dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s)))``, and
@@ -31,6 +36,10 @@ __all__ = [
     "evaluation_update_batch",
     "goal_success_batch",
     "violation_batch",
+    "plan_batch_serial",
+    "instruction_update_batch_serial",
+    "evaluation_update_batch_serial",
+    "goal_success_batch_serial",
 ]
 
 EVAL_PAPER = 0
@@ -161,6 +170,13 @@ def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, l
 
 
 @njit(cache=True)
+def plan_batch_serial(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
+    """:func:`plan_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
+        plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
+
+
+@njit(cache=True)
 def _workspace(n_sweeps, n_states, n_actions, n_features):
     """Scratch arrays of one run: qs, pis (K, S, A), reward, v (S,), g_q (S, A), g_w (F,)."""
     return (
@@ -215,6 +231,19 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
 
 
 @njit(cache=True)
+def instruction_update_batch_serial(
+    weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+):
+    """:func:`instruction_update_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
+        if active[b]:
+            n = counts[b]
+            instruction_update_one(
+                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            )
+
+
+@njit(cache=True)
 def _clipped_ratio(f, p):
     """clip(f / p, -1, 1); for p = 0 (an underflowed probability) its limit sign(f), as the torch path."""
     if p > 0.0:
@@ -261,34 +290,64 @@ def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, 
             )
 
 
+@njit(cache=True)
+def evaluation_update_batch_serial(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
+    """:func:`evaluation_update_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
+        if active[b]:
+            evaluation_update_one(
+                weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode
+            )
+
+
+@njit(cache=True)
+def _goal_success_one(policy, nxt, goal_mask, horizon, n_free):
+    """Stochastic goal success of one policy (S, A): the mass in the goal after ``horizon`` steps
+    from the uniform start over the n_free non-goal states."""
+    n_states, n_actions = nxt.shape
+    bel = np.empty(n_states)
+    nb = np.empty(n_states)
+    for s in range(n_states):
+        bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
+    for _ in range(horizon):
+        nb[:] = 0.0
+        for s in range(n_states):
+            if goal_mask[s]:
+                nb[s] += bel[s]
+            else:
+                for a in range(n_actions):
+                    nb[nxt[s, a]] += bel[s] * policy[s, a]
+        bel, nb = nb, bel
+    acc = 0.0
+    for s in range(n_states):
+        if goal_mask[s]:
+            acc += bel[s]
+    return min(1.0, max(0.0, acc))
+
+
+@njit(cache=True)
+def _n_free(goal_mask):
+    n = 0
+    for s in range(goal_mask.shape[0]):
+        if not goal_mask[s]:
+            n += 1
+    return n
+
+
 @njit(cache=True, parallel=True)
 def goal_success_batch(policy, nxt, goal_mask, horizon, out):
     """Stochastic goal success for policies (B, S, A) in a deterministic world -> out (B,)."""
-    n_runs = policy.shape[0]
-    n_states, n_actions = nxt.shape
-    n_free = 0
-    for s in range(n_states):
-        if not goal_mask[s]:
-            n_free += 1
-    for b in prange(n_runs):
-        bel = np.empty(n_states)
-        nb = np.empty(n_states)
-        for s in range(n_states):
-            bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
-        for _ in range(horizon):
-            nb[:] = 0.0
-            for s in range(n_states):
-                if goal_mask[s]:
-                    nb[s] += bel[s]
-                else:
-                    for a in range(n_actions):
-                        nb[nxt[s, a]] += bel[s] * policy[b, s, a]
-            bel, nb = nb, bel
-        acc = 0.0
-        for s in range(n_states):
-            if goal_mask[s]:
-                acc += bel[s]
-        out[b] = min(1.0, max(0.0, acc))
+    n_free = _n_free(goal_mask)
+    for b in prange(policy.shape[0]):
+        out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
+
+
+@njit(cache=True)
+def goal_success_batch_serial(policy, nxt, goal_mask, horizon, out):
+    """:func:`goal_success_batch` run after run on one thread (same numbers)."""
+    n_free = _n_free(goal_mask)
+    for b in range(policy.shape[0]):
+        out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
 
 
 @njit(cache=True)

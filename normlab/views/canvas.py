@@ -13,6 +13,7 @@ in the PNG (the book's browser test checks it against the page's text size).
 from __future__ import annotations
 
 import base64
+import sys
 from contextlib import contextmanager
 
 import matplotlib
@@ -107,11 +108,10 @@ def _png_base64(fig: Figure) -> str:
 
 def _install_notebook_formatter() -> None:
     """In an IPython kernel, display figures through :func:`figure_png` (once the inline backend is set up)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython is there whenever a notebook runs
+    ipython = sys.modules.get("IPython")
+    if ipython is None:  # not in IPython (a kernel imports it long before this): do not import it (0.3 s)
         return
-    ip = get_ipython()
+    ip = ipython.get_ipython()
     if ip is None or not hasattr(ip, "display_formatter"):
         return
     try:
