@@ -56,8 +56,10 @@ def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
     with its own maximum, so the softmax is exact for any beta and |w|.
     """
     n_sweeps, n_states, n_actions = qs.shape
-    v = reward.copy()
-    v_new = np.empty_like(v)
+    v = np.empty(n_states)
+    for s in range(n_states):
+        v[s] = reward[s]
+    v_new = np.empty(n_states)
     ev = np.empty(n_states)
     for k in range(n_sweeps):
         m = v[0]
@@ -93,7 +95,17 @@ def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
                 acc += p * qs[k, s, a]
             v_new[s] = reward[s] + gamma * acc
         v, v_new = v_new, v
-    v_out[:] = v
+    for s in range(n_states):
+        v_out[s] = v[s]
+
+
+@njit(cache=True)
+def _zero(g_q):
+    """g_q (S, A) = 0. Explicit loops here and elsewhere instead of ``x[:] = ...`` or ``.copy()``:
+    numba's generic slice assignment alone took ~2 s of a cold (uncached) compile."""
+    for s in range(g_q.shape[0]):
+        for a in range(g_q.shape[1]):
+            g_q[s, a] = 0.0
 
 
 @njit(cache=True)
@@ -117,7 +129,8 @@ def _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w):
     g_r = np.zeros(n_states)
     g_v = np.empty(n_states)
     for k in range(n_sweeps - 1, 0, -1):
-        g_v[:] = 0.0
+        for z in range(n_states):
+            g_v[z] = 0.0
         for s in range(n_states):
             for a in range(n_actions):
                 g_v[nxt[s, a]] += g_q[s, a]
@@ -155,7 +168,9 @@ def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out
     reward = np.empty(n_states)
     _reward(w, phi, reward)
     _forward(reward, nxt, beta, gamma, qs, pis, v_out)
-    q_out[:] = qs[n_sweeps - 1]
+    for s in range(n_states):
+        for a in range(n_actions):
+            q_out[s, a] = qs[n_sweeps - 1, s, a]
     for s in range(n_states):
         _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[s])
         for a in range(n_actions):
@@ -195,16 +210,22 @@ def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, 
 
     Each of ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
     """
+    _instruction_steps(w, states, actions, states.shape[0], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
+
+
+@njit(cache=True)
+def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
+    """:func:`instruction_update_one` on the first n pairs of states, actions (taking no slices:
+    numba's slicing costs a cold compile more than this whole loop)."""
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
     qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
-    n = states.shape[0]
     scale = beta / n
     last = n_sweeps - 1
     for _ in range(n_steps):
         _reward(w, phi, reward)
         _forward(reward, nxt, beta, gamma, qs, pis, v)
-        g_q[:] = 0.0
+        _zero(g_q)
         for i in range(n):
             s = states[i]
             for a in range(n_actions):
@@ -224,9 +245,8 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
     """
     for b in prange(weights.shape[0]):
         if active[b]:
-            n = counts[b]
-            instruction_update_one(
-                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            _instruction_steps(
+                weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
             )
 
 
@@ -237,9 +257,8 @@ def instruction_update_batch_serial(
     """:func:`instruction_update_batch` run after run on one thread (same numbers)."""
     for b in range(weights.shape[0]):
         if active[b]:
-            n = counts[b]
-            instruction_update_one(
-                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            _instruction_steps(
+                weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
             )
 
 
@@ -265,7 +284,7 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
     qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
-    g_q[:] = 0.0
+    _zero(g_q)
     _reward(w, phi, reward)
     _forward(reward, nxt, beta, gamma, qs, pis, v)
     last = n_sweeps - 1
@@ -310,7 +329,8 @@ def _goal_success_one(policy, nxt, goal_mask, horizon, n_free):
     for s in range(n_states):
         bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
     for _ in range(horizon):
-        nb[:] = 0.0
+        for s in range(n_states):
+            nb[s] = 0.0
         for s in range(n_states):
             if goal_mask[s]:
                 nb[s] += bel[s]
