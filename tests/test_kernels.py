@@ -146,3 +146,9 @@ def test_serial_twins_give_the_parallel_kernels_numbers_bit_for_bit(world6):
         assert np.array_equal(par, ser)
     assert (~active).any() and not np.array_equal(outs[""][5][active], w[active])
     assert np.array_equal(outs["_serial"][5][~active], w[~active])  # inactive runs untouched, serially too
+
+
+def test_active_runs_lists_the_active_indices_in_order():
+    active = np.array([False, True, True, False, True])
+    assert kernels._active_runs(active).tolist() == [1, 2, 4]
+    assert kernels._active_runs(np.zeros(3, np.bool_)).tolist() == []

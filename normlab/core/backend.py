@@ -23,6 +23,7 @@ Shape letters: ``B`` runs, ``N`` feedback items, ``S`` states, ``A`` actions, ``
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -58,7 +59,14 @@ BACKENDS: tuple[str, ...] = ("auto", "fast", "torch")
 
 def _kernels():
     """:mod:`normlab.core.kernels`, imported at the first fast call: numba costs ``import normlab``
-    about 0.6 s, which a session on the torch backend or a command's ``--help`` never needs."""
+    about 0.6 s, which a session on the torch backend or a command's ``--help`` never needs.
+
+    Before numba starts its OpenMP threads, ``OMP_WAIT_POLICY`` is set to ``PASSIVE`` unless the
+    environment says otherwise: between two parallel calls the idle thread then sleeps instead of
+    spinning, which on two cores shared with other jobs took CPU from the main thread (a batch of
+    updates cost 30% more CPU in parallel than serially, spinning included).
+    """
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     from . import kernels
 
     return kernels

@@ -236,6 +236,27 @@ def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, l
             w[f] -= lr * g_w[f]
 
 
+@njit(cache=True)
+def _active_runs(active):
+    """The indices b of the active runs, in order (B,) bool -> (n_active,) int64.
+
+    The parallel kernels loop over these, not over all B runs: the threads take equal shares of
+    the loop, and in Figure 2's batch the runs that instruct sit together (the demonstration-heavy
+    teachers come first), so a loop over all runs gave one thread most of the updates.
+    """
+    n = 0
+    for b in range(active.shape[0]):
+        if active[b]:
+            n += 1
+    runs = np.empty(n, dtype=np.int64)
+    n = 0
+    for b in range(active.shape[0]):
+        if active[b]:
+            runs[n] = b
+            n += 1
+    return runs
+
+
 @njit(cache=True, parallel=True)
 def instruction_update_batch(weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
     """:func:`instruction_update_one` for every active run, in parallel.
@@ -243,11 +264,10 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
     weights (B, F) updated in place; active (B,) bool; states, actions (B, N)
     with the first counts[b] entries of run b forming its fixed batch.
     """
-    for b in prange(weights.shape[0]):
-        if active[b]:
-            _instruction_steps(
-                weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
-            )
+    runs = _active_runs(active)
+    for j in prange(runs.shape[0]):
+        b = runs[j]
+        _instruction_steps(weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
 
 
 @njit(cache=True)
@@ -302,11 +322,10 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
 @njit(cache=True, parallel=True)
 def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
     """:func:`evaluation_update_one` for every active run, in parallel; weights (B, F)."""
-    for b in prange(weights.shape[0]):
-        if active[b]:
-            evaluation_update_one(
-                weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode
-            )
+    runs = _active_runs(active)
+    for j in prange(runs.shape[0]):
+        b = runs[j]
+        evaluation_update_one(weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode)
 
 
 @njit(cache=True)
