@@ -111,10 +111,12 @@ bench: setup
 	$(BIN)/python benchmarks/bench_undo.py --out results/bench/undo.json
 	$(BIN)/python benchmarks/bench_static_click.py --out results/bench/static_click.json
 	$(BIN)/python benchmarks/bench_scaling.py
-	$(BIN)/python benchmarks/bench_figure2.py
+	$(BIN)/python benchmarks/bench_figure2.py --json results/bench/figure2.json
+	$(if $(BASELINE),$(BIN)/python benchmarks/bench_figure2.py --seeds 1 --episodes 5 --baseline $(BASELINE) --json results/bench/figure2_ab.json)
 	$(BIN)/python benchmarks/bench_figures.py $(if $(BASELINE),--baseline $(BASELINE)) --out results/bench/figures.json
 	$(BIN)/python benchmarks/bench_sweep.py --out results/bench/sweep.json
 	$(BIN)/python benchmarks/bench_startup.py --out results/bench/startup.json
+	$(BIN)/python benchmarks/bench_reproduce.py $(if $(BASELINE),--baseline $(BASELINE)) --out results/bench/reproduce.json
 
 reproduce: setup
 	$(BIN)/normlab reproduce --out results/fig2
