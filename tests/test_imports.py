@@ -126,3 +126,19 @@ assert parallel._is_initialized is False, "the thread pool was started"
 """
     p = run_python(["-c", code])
     assert p.returncode == 0, p.stderr[-2000:]
+
+
+def test_numba_threads_wait_passively_unless_the_environment_says_otherwise():
+    code = """
+import os
+import normlab as nl
+from normlab.core.learning import fast_plan
+fast_plan(nl.paper_world("3x3"), [[0.0, -1.0, -1.0, -5.0, 10.0]], 10.0, 0.9, 50)
+print(os.environ.get("OMP_WAIT_POLICY"))
+"""
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    for given, expected in ((None, "PASSIVE"), ("ACTIVE", "ACTIVE")):
+        run_env = dict(env, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", **({"OMP_WAIT_POLICY": given} if given else {}))
+        p = subprocess.run([sys.executable, "-c", code], env=run_env, capture_output=True, text=True, timeout=180)
+        assert p.returncode == 0, p.stderr[-2000:]
+        assert p.stdout.strip().splitlines()[-1] == expected
