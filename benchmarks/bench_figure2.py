@@ -57,6 +57,7 @@ def _clock_kernels(calls: dict) -> None:
 
 
 def run_here(seeds: int, episodes: int, out: str | None, clock: bool) -> dict:
+    import normlab
     from normlab.run.experiments import ExperimentConfig, run_figure2, write_results
 
     calls: dict = {}
@@ -69,6 +70,7 @@ def run_here(seeds: int, episodes: int, out: str | None, clock: bool) -> dict:
     if out:
         write_results(result, out)
     res = {
+        "normlab": str(Path(normlab.__file__).parent),
         "wall_seconds": round(wall, 1),
         "cpu_seconds": round(cpu, 1),
         "run_steps": sum(r.n_steps for c in result.conditions for r in c.runs),
@@ -138,6 +140,9 @@ def main() -> None:
     if args.child:
         print(json.dumps(run_here(args.seeds, args.episodes, None, clock=False)))
         return
+    sys.path.insert(
+        0, str(ROOT)
+    )  # this checkout's normlab, whatever is installed (the children get theirs by PYTHONPATH)
     out = {"machine": machine(), "seeds": args.seeds, "episodes": args.episodes}
     out["load_average_before"] = [round(x, 2) for x in os.getloadavg()]
     if args.baseline is None:
