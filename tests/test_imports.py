@@ -102,3 +102,43 @@ redraw({str(ROOT / "results" / "fig2")!r}, {str(tmp_path)!r})
         "matplotlib": True,
     }
     assert sorted(p.name for p in tmp_path.iterdir()) == ["abstraction.png", "figure2.pdf", "figure2.png"]
+
+
+def test_drawing_outside_ipython_does_not_import_ipython():
+    """The notebook display hook is installed only inside an IPython kernel, which has imported
+    IPython long before; elsewhere (``normlab reproduce``, ``normlab figure``) importing it cost 0.3 s."""
+    code = "import matplotlib; matplotlib.use('Agg'); import normlab.views.figures"
+    assert _in_modules_after(code, ("IPython", "matplotlib")) == {"IPython": False, "matplotlib": True}
+
+
+def test_a_small_batch_trains_without_starting_numba_threads():
+    """Two 3x3 runs (the small reproduce) go through the serial twins of the batch kernels: starting
+    the thread pool cost ~8 ms a call on two shared cores, more than the arithmetic (issue 20, item 3)."""
+    code = """
+import numpy as np
+import normlab as nl
+from numba.np.ufunc import parallel
+w = nl.paper_world("3x3")
+teachers = [nl.DemonstrationTeacher(w), nl.DemonstrationTeacher(w)]
+rngs = [np.random.default_rng(0), np.random.default_rng(1)]
+nl.train_batch(w, teachers, rngs, nl.LearnerConfig(), nl.TrainingConfig(episodes=2, max_steps=10))
+assert parallel._is_initialized is False, "the thread pool was started"
+"""
+    p = run_python(["-c", code])
+    assert p.returncode == 0, p.stderr[-2000:]
+
+
+def test_numba_threads_wait_passively_unless_the_environment_says_otherwise():
+    code = """
+import os
+import normlab as nl
+from normlab.core.learning import fast_plan
+fast_plan(nl.paper_world("3x3"), [[0.0, -1.0, -1.0, -5.0, 10.0]], 10.0, 0.9, 50)
+print(os.environ.get("OMP_WAIT_POLICY"))
+"""
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    for given, expected in ((None, "PASSIVE"), ("ACTIVE", "ACTIVE")):
+        run_env = dict(env, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", **({"OMP_WAIT_POLICY": given} if given else {}))
+        p = subprocess.run([sys.executable, "-c", code], env=run_env, capture_output=True, text=True, timeout=180)
+        assert p.returncode == 0, p.stderr[-2000:]
+        assert p.stdout.strip().splitlines()[-1] == expected

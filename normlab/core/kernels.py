@@ -5,7 +5,12 @@ compute the same quantities for worlds with deterministic transitions, where
 ``Q(s, a) = V(next(s, a))`` is a gather instead of a dense (S, A, S) product,
 and they back-propagate through the sweeps analytically instead of building an
 autograd graph. Each kernel runs a batch of independent runs ``B`` in parallel
-(``numba.prange`` over runs), so results do not depend on the batch they are in.
+(``numba.prange`` over runs), so results do not depend on the batch they are in. Each batch
+kernel has a serial twin (``*_serial``: the same per-run code in a plain loop, so the same numbers
+bit for bit) for batches too small to pay for waking the threads: on two shared cores a parallel
+call of a 3x3 world's two runs cost ~8 ms of thread start-up against ~0.1 ms of arithmetic, and
+compiling a ``parallel=True`` kernel takes several times as long as its serial twin.
+:func:`normlab.core.backend` picks one by the work of the call.
 
 Gradient of one sweep (with pi = softmax(beta Q), Qbar = sum_a pi Q):
 ``dV(s)/dQ(s, a) = gamma pi(a|s) (1 + beta (Q(s, a) - Qbar(s)))``, and
@@ -31,6 +36,10 @@ __all__ = [
     "evaluation_update_batch",
     "goal_success_batch",
     "violation_batch",
+    "plan_batch_serial",
+    "instruction_update_batch_serial",
+    "evaluation_update_batch_serial",
+    "goal_success_batch_serial",
 ]
 
 EVAL_PAPER = 0
@@ -47,8 +56,10 @@ def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
     with its own maximum, so the softmax is exact for any beta and |w|.
     """
     n_sweeps, n_states, n_actions = qs.shape
-    v = reward.copy()
-    v_new = np.empty_like(v)
+    v = np.empty(n_states)
+    for s in range(n_states):
+        v[s] = reward[s]
+    v_new = np.empty(n_states)
     ev = np.empty(n_states)
     for k in range(n_sweeps):
         m = v[0]
@@ -84,7 +95,17 @@ def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
                 acc += p * qs[k, s, a]
             v_new[s] = reward[s] + gamma * acc
         v, v_new = v_new, v
-    v_out[:] = v
+    for s in range(n_states):
+        v_out[s] = v[s]
+
+
+@njit(cache=True)
+def _zero(g_q):
+    """g_q (S, A) = 0. Explicit loops here and elsewhere instead of ``x[:] = ...`` or ``.copy()``:
+    numba's generic slice assignment alone took ~2 s of a cold (uncached) compile."""
+    for s in range(g_q.shape[0]):
+        for a in range(g_q.shape[1]):
+            g_q[s, a] = 0.0
 
 
 @njit(cache=True)
@@ -108,7 +129,8 @@ def _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w):
     g_r = np.zeros(n_states)
     g_v = np.empty(n_states)
     for k in range(n_sweeps - 1, 0, -1):
-        g_v[:] = 0.0
+        for z in range(n_states):
+            g_v[z] = 0.0
         for s in range(n_states):
             for a in range(n_actions):
                 g_v[nxt[s, a]] += g_q[s, a]
@@ -146,7 +168,9 @@ def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out
     reward = np.empty(n_states)
     _reward(w, phi, reward)
     _forward(reward, nxt, beta, gamma, qs, pis, v_out)
-    q_out[:] = qs[n_sweeps - 1]
+    for s in range(n_states):
+        for a in range(n_actions):
+            q_out[s, a] = qs[n_sweeps - 1, s, a]
     for s in range(n_states):
         _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[s])
         for a in range(n_actions):
@@ -157,6 +181,13 @@ def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out
 def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
     """Plan B runs: weights (B, F) -> q (B, S, A), v (B, S), policy and log policy (B, S, A)."""
     for b in prange(weights.shape[0]):
+        plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
+
+
+@njit(cache=True)
+def plan_batch_serial(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
+    """:func:`plan_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
         plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
 
 
@@ -179,16 +210,22 @@ def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, 
 
     Each of ``n_steps`` steps re-plans and takes ``w -= lr * grad mean(-log pi(a|s))``.
     """
+    _instruction_steps(w, states, actions, states.shape[0], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
+
+
+@njit(cache=True)
+def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
+    """:func:`instruction_update_one` on the first n pairs of states, actions (taking no slices:
+    numba's slicing costs a cold compile more than this whole loop)."""
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
     qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
-    n = states.shape[0]
     scale = beta / n
     last = n_sweeps - 1
     for _ in range(n_steps):
         _reward(w, phi, reward)
         _forward(reward, nxt, beta, gamma, qs, pis, v)
-        g_q[:] = 0.0
+        _zero(g_q)
         for i in range(n):
             s = states[i]
             for a in range(n_actions):
@@ -199,6 +236,27 @@ def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, 
             w[f] -= lr * g_w[f]
 
 
+@njit(cache=True)
+def _active_runs(active):
+    """The indices b of the active runs, in order (B,) bool -> (n_active,) int64.
+
+    The parallel kernels loop over these, not over all B runs: the threads take equal shares of
+    the loop, and in Figure 2's batch the runs that instruct sit together (the demonstration-heavy
+    teachers come first), so a loop over all runs gave one thread most of the updates.
+    """
+    n = 0
+    for b in range(active.shape[0]):
+        if active[b]:
+            n += 1
+    runs = np.empty(n, dtype=np.int64)
+    n = 0
+    for b in range(active.shape[0]):
+        if active[b]:
+            runs[n] = b
+            n += 1
+    return runs
+
+
 @njit(cache=True, parallel=True)
 def instruction_update_batch(weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
     """:func:`instruction_update_one` for every active run, in parallel.
@@ -206,11 +264,21 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
     weights (B, F) updated in place; active (B,) bool; states, actions (B, N)
     with the first counts[b] entries of run b forming its fixed batch.
     """
-    for b in prange(weights.shape[0]):
+    runs = _active_runs(active)
+    for j in prange(runs.shape[0]):
+        b = runs[j]
+        _instruction_steps(weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
+
+
+@njit(cache=True)
+def instruction_update_batch_serial(
+    weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+):
+    """:func:`instruction_update_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
         if active[b]:
-            n = counts[b]
-            instruction_update_one(
-                weights[b], states[b, :n], actions[b, :n], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
+            _instruction_steps(
+                weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps
             )
 
 
@@ -236,7 +304,7 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
     qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
-    g_q[:] = 0.0
+    _zero(g_q)
     _reward(w, phi, reward)
     _forward(reward, nxt, beta, gamma, qs, pis, v)
     last = n_sweeps - 1
@@ -254,41 +322,71 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
 @njit(cache=True, parallel=True)
 def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
     """:func:`evaluation_update_one` for every active run, in parallel; weights (B, F)."""
-    for b in prange(weights.shape[0]):
+    runs = _active_runs(active)
+    for j in prange(runs.shape[0]):
+        b = runs[j]
+        evaluation_update_one(weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode)
+
+
+@njit(cache=True)
+def evaluation_update_batch_serial(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
+    """:func:`evaluation_update_batch` run after run on one thread (same numbers)."""
+    for b in range(weights.shape[0]):
         if active[b]:
             evaluation_update_one(
                 weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode
             )
 
 
+@njit(cache=True)
+def _goal_success_one(policy, nxt, goal_mask, horizon, n_free):
+    """Stochastic goal success of one policy (S, A): the mass in the goal after ``horizon`` steps
+    from the uniform start over the n_free non-goal states."""
+    n_states, n_actions = nxt.shape
+    bel = np.empty(n_states)
+    nb = np.empty(n_states)
+    for s in range(n_states):
+        bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
+    for _ in range(horizon):
+        for s in range(n_states):
+            nb[s] = 0.0
+        for s in range(n_states):
+            if goal_mask[s]:
+                nb[s] += bel[s]
+            else:
+                for a in range(n_actions):
+                    nb[nxt[s, a]] += bel[s] * policy[s, a]
+        bel, nb = nb, bel
+    acc = 0.0
+    for s in range(n_states):
+        if goal_mask[s]:
+            acc += bel[s]
+    return min(1.0, max(0.0, acc))
+
+
+@njit(cache=True)
+def _n_free(goal_mask):
+    n = 0
+    for s in range(goal_mask.shape[0]):
+        if not goal_mask[s]:
+            n += 1
+    return n
+
+
 @njit(cache=True, parallel=True)
 def goal_success_batch(policy, nxt, goal_mask, horizon, out):
     """Stochastic goal success for policies (B, S, A) in a deterministic world -> out (B,)."""
-    n_runs = policy.shape[0]
-    n_states, n_actions = nxt.shape
-    n_free = 0
-    for s in range(n_states):
-        if not goal_mask[s]:
-            n_free += 1
-    for b in prange(n_runs):
-        bel = np.empty(n_states)
-        nb = np.empty(n_states)
-        for s in range(n_states):
-            bel[s] = 0.0 if goal_mask[s] else 1.0 / n_free
-        for _ in range(horizon):
-            nb[:] = 0.0
-            for s in range(n_states):
-                if goal_mask[s]:
-                    nb[s] += bel[s]
-                else:
-                    for a in range(n_actions):
-                        nb[nxt[s, a]] += bel[s] * policy[b, s, a]
-            bel, nb = nb, bel
-        acc = 0.0
-        for s in range(n_states):
-            if goal_mask[s]:
-                acc += bel[s]
-        out[b] = min(1.0, max(0.0, acc))
+    n_free = _n_free(goal_mask)
+    for b in prange(policy.shape[0]):
+        out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
+
+
+@njit(cache=True)
+def goal_success_batch_serial(policy, nxt, goal_mask, horizon, out):
+    """:func:`goal_success_batch` run after run on one thread (same numbers)."""
+    n_free = _n_free(goal_mask)
+    for b in range(policy.shape[0]):
+        out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
 
 
 @njit(cache=True)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import base64
 import io
+import sys
 from contextlib import contextmanager
 
 import matplotlib
@@ -147,11 +148,10 @@ def png_size(png: bytes) -> tuple[int, int]:
 
 def _install_notebook_formatter() -> None:
     """In an IPython kernel, display figures through :func:`figure_png` (once the inline backend is set up)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython is there whenever a notebook runs
+    ipython = sys.modules.get("IPython")
+    if ipython is None:  # not in IPython (a kernel imports it long before this): do not import it (0.3 s)
         return
-    ip = get_ipython()
+    ip = ipython.get_ipython()
     if ip is None or not hasattr(ip, "display_formatter"):
         return
     try:
