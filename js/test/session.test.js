@@ -444,14 +444,19 @@ test("the free protocol records whether the proposal was on screen; scripted ste
 
 test("only UP on the 6x6 cells stalls on the orange column; ending the episode is the way on", () => {
   const s = new TeachingSession({ world: "6x6", seed: 0 });
-  const stuck = [];
+  const standing = [];
   for (let i = 0; i < 6; i++) {
     s.propose();
     s.instruct("up");
-    stuck.push(s.stall().stuck);
+    standing.push(s.stall().stuck || s.stall().escaping);
   }
-  assert.deepEqual(stuck, [false, false, false, false, false, true]);
+  assert.deepEqual(standing, [false, false, false, false, false, true]);
+  // the sixth UP still closes the gap between STAY and UP: slowly moving, not stuck
+  assert.ok(s.stall().escaping && !s.stall().stuck && s.stall().stepsToFlip === 7);
+  s.propose();
+  s.evaluate(-2); // a rating does not close it: stuck
   const st = s.stall();
+  assert.ok(st.stuck && !st.escaping);
   assert.deepEqual(
     [st.cell, st.reason, st.feature, st.action, [...st.aliasedActions]],
     [18, "aliasing", "orange", 4, [0, 1, 4]],
@@ -459,7 +464,7 @@ test("only UP on the 6x6 cells stalls on the orange column; ending the episode i
   const w = Array.from(s.weights);
   const end = s.endEpisode();
   assert.deepEqual(end, {
-    afterStep: 6,
+    afterStep: 7,
     episode: 1,
     state: 18,
     start: 30,
@@ -499,7 +504,7 @@ test("only UP on the 6x6 cells stalls on the orange column; ending the episode i
     /'episode_ends' is a field of version 3 files, not of version 2/,
   );
   const late = JSON.parse(JSON.stringify(d));
-  late.episode_ends[1].after_step = 8;
+  late.episode_ends[1].after_step = d.episode_ends[1].after_step + 2; // after the last step
   assert.throws(() => sessionFromDict(late), /episode end 2 'after_step'|after_step/);
 });
 

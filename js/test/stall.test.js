@@ -25,7 +25,8 @@ test("the constants are normlab's", () => {
 });
 
 test("every stall (and every non-stall) is normlab's: cell, steps, change, reason, colour", () => {
-  let stuck = 0;
+  let stuck = 0,
+    escaping = 0;
   V.cases.forEach((c, i) => {
     const d = c.in;
     const got = findStall(
@@ -39,6 +40,7 @@ test("every stall (and every non-stall) is normlab's: cell, steps, change, reaso
       },
       c.kw.min_steps ?? STALL_STEPS,
       c.kw.tolerance ?? STALL_TOLERANCE,
+      c.kw.steps_left ?? null,
     );
     const what = `case ${i} (${c.world})`;
     assert.equal(got.stuck, c.out.stuck, what);
@@ -48,13 +50,25 @@ test("every stall (and every non-stall) is normlab's: cell, steps, change, reaso
     assert.equal(got.feature, c.out.feature, what);
     assert.deepEqual([...got.aliasedActions], c.out.aliased_actions, what);
     assert.equal(got.action, c.out.action, what);
+    assert.equal(got.escaping, c.out.escaping, what);
+    assert.equal(got.rival, c.out.rival, what);
+    assert.equal(got.stepsToFlip, c.out.steps_to_flip, what);
+    for (const [k, v] of [
+      ["gap", got.gap],
+      ["rate", got.rate],
+    ]) {
+      if (c.out[k] === null) assert.ok(Number.isNaN(v), `${what} ${k}`);
+      else assert.ok(Math.abs(v - c.out[k]) <= 1e-12, `${what} ${k}`);
+    }
     const unit = c.world.includes("rooms") ? "room" : "cell";
     assert.equal(stallMessage(WORLDS[c.world], got, unit), c.out.message, what);
     if (c.out.max_change === null) assert.ok(Number.isNaN(got.maxChange), what);
     else assert.ok(Math.abs(got.maxChange - c.out.max_change) <= 1e-12, what);
     stuck += got.stuck;
+    escaping += got.escaping;
   });
   assert.ok(stuck >= 5 && stuck < V.cases.length, `${stuck} stuck cases of ${V.cases.length}`);
+  assert.ok(escaping >= 5 && stuck + escaping < V.cases.length, `${escaping} escaping cases`);
 });
 
 test("bad lengths are refused with the lengths", () => {
@@ -75,4 +89,22 @@ test("bad lengths are refused with the lengths", () => {
     findStall(w, { states: [], nextStates: [], proposed: [], taught: [], policies: [row] }),
     NOT_STUCK,
   );
+});
+
+test("a bad stepsLeft is refused with its value; null is no limit", () => {
+  const w = WORLDS["6x6"];
+  const row = [0.15, 0.15, 0.15, 0.15, 0.4];
+  const still = {
+    states: [18],
+    nextStates: [18],
+    proposed: [4],
+    taught: [-1],
+    policies: [row, row],
+  };
+  for (const bad of [-1, 2.5, "3"])
+    assert.throws(
+      () => findStall(w, still, 1, STALL_TOLERANCE, bad),
+      /steps_left must be an int >= 0, got/,
+    );
+  assert.equal(findStall(w, still, 1, STALL_TOLERANCE, null).stuck, true);
 });

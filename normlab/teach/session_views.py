@@ -97,9 +97,10 @@ class SessionViews:
         return {"goal_success": gs, "violations": pv, "ground_goal_success": ggs, "ground_violations": gpv}
 
     def stall(self) -> Stall:
-        """Whether the robot is stuck in this episode, and why (:func:`normlab.core.stall.find_stall`).
+        """Whether the robot is stuck (or slowly escaping) in this episode, and why (:func:`normlab.core.stall.find_stall`).
 
         Looks at the steps of the current episode only: ending it (:meth:`end_episode`) clears a stall.
+        The steps left before the step limit (``max_steps - t``) decide whether a slowly closing gap is an escape.
         """
         ep = []
         for r in reversed(self._steps):
@@ -115,6 +116,7 @@ class SessionViews:
             [r.proposal.action for r in ep],
             [r.action for r in ep],
             policies,
+            steps_left=self.max_steps - self._es.t,
         )
 
     def __str__(self) -> str:

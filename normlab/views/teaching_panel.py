@@ -347,10 +347,16 @@ class TeachingPanel(StaticTwin, W.VBox):
         return "room" if self.session.abstraction is not None else "cell"
 
     def _stall_note(self) -> str:
-        """The stall in plain words and the way on, after a message ("" when not stuck)."""
+        """The stall in plain words and the way on, after a message.
+
+        "" when the robot is neither stuck nor slowly escaping; an escape's message says its own way on (keep going).
+        """
         s = self.session
-        text = stall_message(s.world, s.stall(), self._unit())
-        return f" {text} {WAY_ON}" if text else ""
+        st = s.stall()
+        text = stall_message(s.world, st, self._unit())
+        if not text:
+            return ""
+        return f" {text} {WAY_ON}" if st.stuck else f" {text}"
 
     def _end_episode(self) -> str:
         s = self.session

@@ -997,6 +997,11 @@ def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
             "feature": st.feature,
             "aliased_actions": list(st.aliased_actions),
             "action": st.action,
+            "escaping": st.escaping,
+            "rival": st.rival,
+            "gap": None if st.gap != st.gap else st.gap,
+            "rate": None if st.rate != st.rate else st.rate,
+            "steps_to_flip": st.steps_to_flip,
             "message": stall_message(world, st, unit),
         },
     }
@@ -1006,19 +1011,29 @@ def _stall_case(world_key: str, world, d: dict, **kw) -> dict:
 def _stall_family() -> dict:
     """normlab.core.stall: the stall of real sessions after every step, and made-up histories."""
     from normlab.core import stall
+    from normlab.core.teachers import DemonstrationTeacher
     from normlab.teach.session import TeachingSession
 
     cases = []
-    for key, teach_on, script in (
-        ("6x6", None, ["UP"] * 8),  # chapter 8's stall on the orange column
-        ("6x6", None, ["UP", "UP", "UP", "DOWN", "DOWN", "DOWN", "DOWN"]),  # a move of another colour
-        ("6x6", None, [-2] * 6),  # ratings only
-        ("6x6", "rooms", ["UP", 2, "RIGHT", -1, "UP", 0, 0]),
+    for key, teach_on, script, max_steps in (
+        ("6x6", None, ["UP"] * 8, 100),  # chapter 8's stall on the orange column
+        ("6x6", None, ["UP"] * 6 + [-2] * 4, 100),  # ... rated -2: stuck (aliasing)
+        ("6x6", None, ["UP"] * 6 + [-2] * 4, 12),  # ... the 6th UP's escape too slow for the steps left
+        ("6x6", None, ["UP", "UP", "UP", "DOWN", "DOWN", "DOWN", "DOWN"], 100),  # a move of another colour
+        ("6x6", None, [-2] * 6, 100),  # ratings only
+        ("6x6", None, ["rule"] * 24, 100),  # chapter 9 item 1: the blue corner, a slow escape
+        ("6x6", "rooms", ["UP", 2, "RIGHT", -1, "UP", 0, 0], 100),
     ):
-        s = TeachingSession(key, teach_on=teach_on, seed=0)
+        s = TeachingSession(key, teach_on=teach_on, seed=0, max_steps=max_steps)
+        demo = DemonstrationTeacher(s.world)
         for op in script:
-            s.propose()
-            s.instruct(op) if isinstance(op, str) else s.evaluate(op)
+            p = s.propose()
+            if op == "rule":  # chapter 9's exercise rule: -2 into yellow, +2 towards the goal, -1 otherwise
+                nxt = int(s.world.next_states[p.state, p.action])
+                better = demo.cost_to_go[nxt] < demo.cost_to_go[p.state]
+                s.evaluate(-2 if s.world.violation_mask()[nxt] else 2 if better else -1)
+            else:
+                s.instruct(op) if isinstance(op, str) else s.evaluate(op)
             ep = [r for r in s.history if r.episode == s.episode and not r.episode_done]
             d = dict(
                 states=[r.state for r in ep],
@@ -1027,19 +1042,33 @@ def _stall_family() -> dict:
                 taught=[r.action for r in ep],
                 policies=[r.proposal.policy for r in ep] + [s.policy[s.state]],
             )
-            cases.append(_stall_case(key if teach_on is None else "6x6 rooms", s.world, d))
+            case = _stall_case(key if teach_on is None else "6x6 rooms", s.world, d, steps_left=s.max_steps - len(ep))
+            now = s.stall()  # the session's own check says the same
+            assert (case["out"]["stuck"], case["out"]["escaping"]) == (now.stuck, now.escaping), "session"
+            cases.append(case)
     w = _worlds()["6x6"]
-    for cell, a, taught, change in ((0, 4, -1, 0.0), (18, 4, 2, 1e-4), (33, 4, 0, 5e-4), (18, 4, 0, 2e-3)):
-        rows = [np.full(5, 0.2)]
+    # made-up histories: STAY ahead at 0.4, each step moving `change` from UP to STAY (the gap widens)
+    # or, with a negative change, from STAY to UP (the gap closes by 2 |change| a step)
+    for cell, a, taught, change in (
+        (0, 4, -1, 0.0),
+        (18, 4, 2, 1e-4),
+        (33, 4, 0, 5e-4),
+        (18, 4, 0, 2e-3),
+        (18, 4, 0, -5e-4),
+        (12, 4, -1, -2e-4),
+    ):
+        rows = [np.array([0.15, 0.15, 0.15, 0.15, 0.4])]
         for _ in range(4):
             r = rows[-1].copy()
-            r[0] += change
-            r[1] -= change
+            r[4] += change
+            r[0] -= change
             rows.append(r)
         d = dict(states=[cell] * 4, next_states=[cell] * 4, proposed=[a] * 4, taught=[taught] * 4, policies=rows)
         cases.append(_stall_case("6x6", w, d))
         cases.append(_stall_case("6x6", w, d, min_steps=5))
         cases.append(_stall_case("6x6", w, d, min_steps=2, tolerance=1e-5))
+        for left in (0, 100, 300, 1000):
+            cases.append(_stall_case("6x6", w, d, steps_left=left))
     return {
         "steps": stall.STALL_STEPS,
         "tolerance": stall.STALL_TOLERANCE,

@@ -461,8 +461,9 @@ export class TeachingSession {
   }
 
   /**
-   * Whether the robot is stuck in this episode, and why (normlab's TeachingSession.stall;
-   * stall.js's findStall over the steps of the current episode; ending it clears a stall).
+   * Whether the robot is stuck (or slowly escaping) in this episode, and why (normlab's
+   * TeachingSession.stall; stall.js's findStall over the steps of the current episode, with the
+   * steps left before the step limit; ending it clears a stall).
    */
   stall() {
     const ep = [];
@@ -474,16 +475,22 @@ export class TeachingSession {
     ep.reverse();
     const A = this.world.nActions,
       s = this._es.state;
-    return findStall(this.world, {
-      states: ep.map((r) => r.state),
-      nextStates: ep.map((r) => r.nextState),
-      proposed: ep.map((r) => r.proposal.action),
-      taught: ep.map((r) => r.action),
-      policies: [
-        ...ep.map((r) => r.proposal.policy),
-        this.learner.policy.slice(s * A, (s + 1) * A),
-      ],
-    });
+    return findStall(
+      this.world,
+      {
+        states: ep.map((r) => r.state),
+        nextStates: ep.map((r) => r.nextState),
+        proposed: ep.map((r) => r.proposal.action),
+        taught: ep.map((r) => r.action),
+        policies: [
+          ...ep.map((r) => r.proposal.policy),
+          this.learner.policy.slice(s * A, (s + 1) * A),
+        ],
+      },
+      undefined,
+      undefined,
+      this.maxSteps - this._es.t,
+    );
   }
 
   /** ``start`` as a state an episode may start on: any non-goal state of the taught world (check_start). */

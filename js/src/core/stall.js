@@ -6,6 +6,10 @@
 // The reason: "aliasing" when every allowed move from s enters a cell with the same feature vector
 // as the robot's own move, or every action instructed in the stall does (the reward w.phi cannot
 // tell them apart); "flat" otherwise (the policy just barely moves).
+// Unless the feedback is slowly overturning its move: over the run, the gap of its own move a,
+// pi(a|s) - max over the other allowed b of pi(b|s), closes (now < at the start of the run) at a
+// rate r (the run's average, or the last step's closing if smaller), and gap / r <= stepsLeft:
+// then it is escaping, not stuck, its move changing in about ceil(gap / r) steps (a linear estimate).
 
 import { FEATURE_NAMES } from "./worlds.js";
 
@@ -21,7 +25,30 @@ export const NOT_STUCK = Object.freeze({
   feature: "",
   aliasedActions: Object.freeze([]),
   action: -1,
+  escaping: false,
+  rival: -1,
+  gap: NaN,
+  rate: NaN,
+  stepsToFlip: -1,
 });
+
+/** stepsLeft as an int >= 0, or null/undefined (no step limit); check_steps_left. */
+export function checkStepsLeft(stepsLeft) {
+  if (stepsLeft === null || stepsLeft === undefined) return null;
+  if (!Number.isInteger(stepsLeft) || stepsLeft < 0)
+    throw new Error(`steps_left must be an int >= 0, got ${JSON.stringify(stepsLeft)}`);
+  return stepsLeft;
+}
+
+/**
+ * The margin of `action` in a policy row (A,): [pi(action) - max over the other allowed b of pi(b),
+ * that b], ties to the lowest index; [NaN, -1] when no other action is allowed (move_gap).
+ */
+export function moveGap(row, allowed, action) {
+  let rival = -1;
+  for (const b of allowed) if (b !== action && (rival < 0 || row[b] > row[rival])) rival = b;
+  return rival < 0 ? [NaN, -1] : [row[action] - row[rival], rival];
+}
 
 /** The name of the largest feature of `state`: its colour on the paper worlds, else "feature i". */
 export function featureName(world, state) {
@@ -46,9 +73,11 @@ export function findStall(
   { states, nextStates, proposed, taught, policies },
   minSteps = STALL_STEPS,
   tolerance = STALL_TOLERANCE,
+  stepsLeft = null,
 ) {
   if (!Number.isInteger(minSteps) || minSteps < 1)
     throw new Error(`min_steps must be an int >= 1, got ${JSON.stringify(minSteps)}`);
+  stepsLeft = checkStepsLeft(stepsLeft);
   const T = states.length;
   if (!(nextStates.length === T && proposed.length === T && taught.length === T)) {
     throw new Error(
@@ -80,8 +109,16 @@ export function findStall(
   const instructed = new Set(taught.slice(T - n).filter((b) => b >= 0));
   const allAlike = aliased.length === allowed.length;
   const within = instructed.size > 0 && [...instructed].every((b) => aliased.includes(b));
+  const [start] = moveGap(policies[T - n], allowed, a);
+  const [last] = moveGap(policies[T - 1], allowed, a);
+  const [gap, rival] = moveGap(policies[T], allowed, a);
+  const rate = rival >= 0 ? Math.min((start - gap) / n, last - gap) : NaN; // the run's average, or less now
+  let flip = -1;
+  if (rate > 0 && (stepsLeft === null || gap / rate <= stepsLeft))
+    flip = Math.max(1, Math.ceil(gap / rate));
+  const escaping = flip > 0;
   return Object.freeze({
-    stuck: true,
+    stuck: !escaping,
     cell: s,
     steps: n,
     maxChange: largest,
@@ -89,6 +126,11 @@ export function findStall(
     feature: featureName(world, own),
     aliasedActions: Object.freeze(aliased),
     action: a,
+    escaping,
+    rival,
+    gap,
+    rate,
+    stepsToFlip: flip,
   });
 }
 
@@ -107,11 +149,27 @@ function names(actions) {
   return n.length === 1 ? n[0] : `${n.slice(0, -1).join(", ")} and ${n[n.length - 1]}`;
 }
 
+/** A rate to one significant digit, in fixed notation (rate_text). */
+function rateText(rate) {
+  const decimals = Math.max(0, -Math.floor(Math.log10(rate)));
+  const text = rate.toFixed(decimals);
+  return decimals > 0 && text.endsWith("10") ? text.slice(0, -1) : text; // 0.00096 rounds up to 0.001
+}
+
 /**
  * The stall in plain words, for a panel's status line ("" when not stuck; stall_message); unit:
  * "cell" or "room". The panel adds its way on (end the episode, start elsewhere).
  */
 export function stallMessage(world, stall, unit = "cell") {
+  if (stall.escaping) {
+    const s = stall.stepsToFlip === 1 ? "" : "s";
+    return (
+      `Slowly moving on ${where(world, stall.cell, unit)}, ${featureName(world, stall.cell)}: your ` +
+      `feedback closes the gap between ${ACTION_NAMES[stall.action]} and ${ACTION_NAMES[stall.rival]} by ` +
+      `${rateText(stall.rate)} a step; at this rate the robot's move changes in about ` +
+      `${stall.stepsToFlip} step${s}. Keep going, or end the episode.`
+    );
+  }
   if (!stall.stuck) return "";
   const own = ACTION_NAMES[stall.action];
   const head =

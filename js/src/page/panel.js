@@ -603,11 +603,16 @@ export class StaticPanel {
     );
   }
 
-  /** The stall in plain words and the way on, after a message (an empty string when not stuck). */
+  /**
+   * The stall in plain words and the way on, after a message (an empty string when the robot is
+   * neither stuck nor slowly escaping; an escape's message says its own way on: keep going).
+   */
   stallNote() {
     const s = this.session;
-    const text = stallMessage(s.world, s.stall(), s.abstraction ? "room" : "cell");
-    return text ? ` ${text} ${WAY_ON}` : "";
+    const st = s.stall();
+    const text = stallMessage(s.world, st, s.abstraction ? "room" : "cell");
+    if (!text) return "";
+    return st.stuck ? ` ${text} ${WAY_ON}` : ` ${text}`;
   }
 
   /**
