@@ -9,7 +9,7 @@ sentence of the chapter that changes must change its test here.
 import numpy as np
 import pytest
 
-from normlab.core.stall import STALL_TOLERANCE
+from normlab.core.stall import STALL_TOLERANCE, stall_message
 from normlab.core.teachers import DemonstrationTeacher
 from normlab.teach.scripted import ScriptedPerson
 from normlab.teach.session import TeachingSession
@@ -54,16 +54,37 @@ def test_item_1_only_evaluation_by_the_exercise_rule_reaches_the_goal_by_step_38
 def test_item_1_on_seed_0_the_robot_stands_in_the_blue_corner_and_edges_out_by_the_rule():
     s, stalls = evaluate_by_the_rule(0)
     assert first_step_at(s, 0.9) == 46 and f"{s.metrics['goal_success']:.2f}" == "0.99"
-    stuck = [t + 1 for t, st in enumerate(stalls) if st.stuck]
-    first = stalls[stuck[0] - 1]
-    assert first.cell == 0 and first.feature == "blue" and first.reason == "aliasing"
-    assert set(first.aliased_actions) == {RIGHT, DOWN, STAY}  # every move from the corner enters blue
     arrived = next(r.step for r in s.history if r.next_state == 0)
     assert arrived + 1 == 13  # "from step 13"
     left = next(r.step for r in s.history if r.state == 0 and r.next_state != 0)
     ratings = [r.rating for r in s.history if r.state == 0 and r.step < left]
     assert set(ratings) == {-1} and 13 <= len(ratings) <= 17  # "after about 15 ratings of -1"
     assert s.history[left - 1].proposal.action == RIGHT  # "it edges out to the right"
+    # the status line calls it slowly moving, never stuck, until it edges out (issue #21: a slow escape)
+    standing = [t + 1 for t, st in enumerate(stalls[: left - 1]) if st.standing]
+    assert standing and not any(st.stuck for st in stalls[: left - 1])
+    first = stalls[standing[0] - 1]
+    assert standing[0] == 15 and first.escaping and first.cell == 0 and first.feature == "blue"
+    assert first.reason == "aliasing" and set(first.aliased_actions) == {RIGHT, DOWN, STAY}  # all enter blue
+    assert first.rival == RIGHT and 0 < first.rate < STALL_TOLERANCE
+    # "at this rate ... in about 22 steps": an honest linear estimate, no sooner than it really happens
+    assert first.steps_to_flip == 22 and left - standing[0] <= first.steps_to_flip
+    msg = stall_message(s.world, first)
+    assert msg.startswith("Slowly moving on cell (row 0, col 0), blue") and "STAY and RIGHT by 0.0007" in msg
+
+
+def test_item_1_ending_the_episode_where_it_is_slowly_moving_costs_goal_success():
+    """Why an escape must not read as a stall: ending there (the way on from a stall) sets it back."""
+    s = TeachingSession("6x6", seed=0)
+    ended = False
+    for _ in range(60):
+        p = s.propose()
+        s.evaluate(exercise_rating(s, p.state, p.action))
+        if s.stall().standing and not ended:
+            s.end_episode()
+            ended = True
+    kept, _ = evaluate_by_the_rule(0)
+    assert ended and s.metrics["goal_success"] < 0.5 < 0.98 < kept.metrics["goal_success"]
 
 
 def test_item_2_only_instruction_stalls_by_the_sixth_up_and_end_episode_moves_it_on():
@@ -71,7 +92,8 @@ def test_item_2_only_instruction_stalls_by_the_sixth_up_and_end_episode_moves_it
     for k in range(6):
         s.propose()
         s.instruct(UP)
-        assert s.stall().stuck == (k == 5)
+        assert s.stall().standing == (k == 5) and not s.stall().stuck
+    assert s.stall().escaping and s.stall().steps_to_flip == 7  # the sixth UP still closes STAY's lead
     st = s.stall()
     assert (st.cell, s.world.cell(st.cell), st.feature, st.reason, st.action) == (
         18,
@@ -85,7 +107,8 @@ def test_item_2_only_instruction_stalls_by_the_sixth_up_and_end_episode_moves_it
     for _ in range(10):  # the old advice: "move it on with an evaluation of -2"
         s.propose()
         s.evaluate(-2)
-    assert np.abs(s.policy[18] - before).max() < 1e-4 and s.state == 18 and s.stall().stuck
+        assert s.stall().stuck and s.stall().reason == "aliasing"  # from the first -2: the real stall
+    assert np.abs(s.policy[18] - before).max() < 1e-4 and s.state == 18
     w = s.weights.copy()
     end = s.end_episode()  # the way on
     assert (end.episode, end.state, end.start, s.episode) == (1, 18, 30, 2)
@@ -101,7 +124,7 @@ def test_item_2_more_instructions_strand_it_again_whatever_the_ends():
     for _ in range(60):
         s.propose()
         s.instruct(demo.preferred_action(s.state))
-        if s.stall().stuck:
+        if s.stall().standing:  # stuck, or only slowly moving: the student ends either way
             s.end_episode()
             ends += 1
     assert ends >= 3 and s.metrics["goal_success"] < 0.3

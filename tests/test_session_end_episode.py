@@ -13,12 +13,15 @@ FAST = nl.LearnerConfig(instruction_steps=5)
 
 
 def stuck_on_orange() -> TeachingSession:
-    """Chapter 9's trap: only UP on the 6x6 cells; by step 6 the robot stands on state 18 proposing STAY."""
+    """Chapter 9's trap: only UP on the 6x6 cells; by step 6 the robot stands on state 18 proposing STAY.
+
+    The check calls it slowly moving (the sixth UP still closes STAY's lead; ratings would leave it stuck).
+    """
     s = TeachingSession("6x6", seed=0)
     for _ in range(6):
         s.propose()
         s.instruct("UP")
-    assert s.stall().stuck and s.state == 18
+    assert s.stall().escaping and s.state == 18
     return s
 
 
@@ -30,7 +33,7 @@ def test_ending_draws_the_next_episodes_start_and_learns_nothing():
     starts = s.world.start_states
     draw = np.random.default_rng([0, 1, 2]).integers(len(starts))  # the start stream of episode 2
     assert s.state == starts[draw] and s.episode == 2
-    assert np.array_equal(s.weights, w) and s.n_steps == n and not s.stall().stuck
+    assert np.array_equal(s.weights, w) and s.n_steps == n and not s.stall().standing
     step = s.skip()
     assert step.episode == 2 and step.state == end.start
 
@@ -73,7 +76,7 @@ def test_undo_takes_back_the_end_then_the_steps_as_the_replay_does():
     assert other.to_dict() == s.to_dict() == again.to_dict()
     assert s.undo().kind == "evaluation"
     assert s.undo() == sf.EpisodeEnd(6, 1, 18, 13, True, "person")
-    assert s.state == 18 and s.stall().stuck and s.episode == 1
+    assert s.state == 18 and s.stall().escaping and s.episode == 1
     assert (
         s.to_dict()
         == TeachingSession.from_json(
