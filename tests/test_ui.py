@@ -328,6 +328,11 @@ def test_the_panel_says_when_the_robot_is_stuck_and_ends_the_episode():
         p.instruct_buttons[nl.Action.UP].click()
         assert "Stuck" not in p.status.value
     p.instruct_buttons[nl.Action.UP].click()
+    text = p.status.value  # the sixth UP still closes STAY's lead: slowly moving, its own way on
+    assert "Slowly moving on cell (row 3, col 0), orange" in text and "between STAY and UP" in text, text
+    assert "in about 7 steps. Keep going, or end the episode." in text and "Stuck" not in text
+    assert "start from another cell" not in text  # the stall's way on is for a stall
+    p.evaluate_buttons[-2].click()  # a rating does not close it: stuck
     text = p.status.value
     assert "Stuck on cell (row 3, col 0), orange" in text and "aliasing, chapter 8" in text, text
     assert "End the episode" in text and "the robot takes its own move (STAY)" in text
