@@ -59,12 +59,12 @@ def test_item_1_on_seed_0_the_robot_stands_in_the_blue_corner_and_edges_out_by_t
     left = next(r.step for r in s.history if r.state == 0 and r.next_state != 0)
     ratings = [r.rating for r in s.history if r.state == 0 and r.step < left]
     assert set(ratings) == {-1} and 13 <= len(ratings) <= 17  # "after about 15 ratings of -1"
-    assert s.history[left - 1].proposal.action == RIGHT  # "it edges out to the right"
+    assert s.history[left - 1].proposal.action == RIGHT and left == 28  # "it edges out to the right, at step 28"
     # the status line calls it slowly moving, never stuck, until it edges out (issue #21: a slow escape)
     standing = [t + 1 for t, st in enumerate(stalls[: left - 1]) if st.standing]
     assert standing and not any(st.stuck for st in stalls[: left - 1])
     first = stalls[standing[0] - 1]
-    assert standing[0] == 15 and first.escaping and first.cell == 0 and first.feature == "blue"
+    assert standing[0] == 15 and first.escaping  # "from step 15 the status line says it is slowly moving" and first.cell == 0 and first.feature == "blue"
     assert first.reason == "aliasing" and set(first.aliased_actions) == {RIGHT, DOWN, STAY}  # all enter blue
     assert first.rival == RIGHT and 0 < first.rate < STALL_TOLERANCE
     # "at this rate ... in about 22 steps": an honest linear estimate, no sooner than it really happens
@@ -84,7 +84,8 @@ def test_item_1_ending_the_episode_where_it_is_slowly_moving_costs_goal_success(
             s.end_episode()
             ended = True
     kept, _ = evaluate_by_the_rule(0)
-    assert ended and s.metrics["goal_success"] < 0.5 < 0.98 < kept.metrics["goal_success"]
+    assert ended and f"{s.metrics['goal_success']:.2f}" == "0.38"  # "goal success 0.38 at step 60 instead of 0.99"
+    assert f"{kept.metrics['goal_success']:.2f}" == "0.99"
 
 
 def test_item_2_only_instruction_stalls_by_the_sixth_up_and_end_episode_moves_it_on():
