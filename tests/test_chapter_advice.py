@@ -64,7 +64,9 @@ def test_item_1_on_seed_0_the_robot_stands_in_the_blue_corner_and_edges_out_by_t
     standing = [t + 1 for t, st in enumerate(stalls[: left - 1]) if st.standing]
     assert standing and not any(st.stuck for st in stalls[: left - 1])
     first = stalls[standing[0] - 1]
-    assert standing[0] == 15 and first.escaping  # "from step 15 the status line says it is slowly moving" and first.cell == 0 and first.feature == "blue"
+    assert (
+        standing[0] == 15 and first.escaping
+    )  # "from step 15 the status line says it is slowly moving" and first.cell == 0 and first.feature == "blue"
     assert first.reason == "aliasing" and set(first.aliased_actions) == {RIGHT, DOWN, STAY}  # all enter blue
     assert first.rival == RIGHT and 0 < first.rate < STALL_TOLERANCE
     # "at this rate ... in about 22 steps": an honest linear estimate, no sooner than it really happens
