@@ -279,6 +279,16 @@ class EpisodeEnd:
     source: str = "person"
 
 
+def _check_fields(r: dict, keys: tuple[str, ...], what: str) -> None:
+    """``r`` has every key of ``keys`` and no other; else a ValueError naming ``what`` and the field."""
+    for key in keys:
+        if key not in r:
+            raise ValueError(f"session file: {what} lacks '{key}'")
+    unknown = sorted(set(r) - set(keys), key=str)
+    if unknown:
+        raise ValueError(f"session file: {what} has unknown fields {short(unknown)}")
+
+
 def end_to_dict(e: EpisodeEnd) -> dict:
     """An episode end as the JSON object of the format."""
     return {
@@ -299,12 +309,7 @@ def end_from_dict(r: dict, i: int, n_steps: int, n_states: int | None = None, af
     """
     if not isinstance(r, dict):
         raise ValueError(f"session file: episode end {i} must be an object, got {type(r).__name__}")
-    for key in END_KEYS:
-        if key not in r:
-            raise ValueError(f"session file: episode end {i} lacks '{key}'")
-    unknown = sorted(set(r) - set(END_KEYS), key=str)
-    if unknown:
-        raise ValueError(f"session file: episode end {i} has unknown fields {short(unknown)}")
+    _check_fields(r, END_KEYS, f"episode end {i}")
     at = f"episode end {i} "
     top_s = None if n_states is None else n_states - 1
     return EpisodeEnd(
@@ -377,12 +382,7 @@ def step_from_dict(
             if key in r:
                 raise ValueError(f"session file: step {i} has '{key}', a field of version 2 files, in a version 1 file")
         r = {**r, **V1_STEP_DEFAULTS}
-    for key in STEP_KEYS:
-        if key not in r:
-            raise ValueError(f"session file: step {i} lacks '{key}'")
-    unknown = sorted(set(r) - set(STEP_KEYS), key=str)
-    if unknown:
-        raise ValueError(f"session file: step {i} has unknown fields {short(unknown)}")
+    _check_fields(r, STEP_KEYS, f"step {i}")
     at = f"step {i} "
     top_s = None if n_states is None else n_states - 1
     top_a = None if n_actions is None else n_actions - 1
