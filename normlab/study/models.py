@@ -217,9 +217,8 @@ def _why_not_estimable(y: np.ndarray, X: np.ndarray, names, groups: np.ndarray, 
     one if none is), the fewest sessions that show one of its values.
     """
     why = not_estimable(y, X, names)
-    checked = len(names) if why is None or why.column is None else why.column
-    if why is None or why.column is not None:
-        for j in range(checked):
+    if why is None or why.column is not None:  # the data's own faults (no rows, one outcome) record none
+        for j in range(len(names) if why is None else why.column):
             levels = np.unique(X[:, j])
             if len(levels) == 2:
                 reg["event_sessions"][names[j]] = int(min(len(np.unique(groups[X[:, j] == v])) for v in levels))

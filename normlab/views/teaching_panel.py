@@ -23,6 +23,7 @@ from ..core.stall import feature_name, stall_message
 from ..core.teacher_specs import registered, teacher_spec
 from ..core.worlds import FEATURE_NAMES, Action
 from ..teach.session import TeachingSession
+from ..teach.session_format import EpisodeEnd
 from .render import ACTION_ARROWS, FEATURE_COLOURS, counters_html, grid_svg, metrics_svg, weights_svg
 from .static import FIGURE2_DATA, mount_html
 from .widget_twin import StaticTwin
@@ -420,7 +421,7 @@ class TeachingPanel(StaticTwin, W.VBox):
             self.previous_session, self.session = self.session, old
             return f"undid the reset: the {old.n_steps} steps are back"
         step = self.session.undo()
-        if not hasattr(step, "kind"):
+        if isinstance(step, EpisodeEnd):
             return f"undid the end of episode {step.episode}: the robot is back where it stood"
         return f"undid step {step.step} ({step.kind})"
 
