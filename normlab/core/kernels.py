@@ -47,56 +47,53 @@ EVAL_CLIPPED = 1
 
 
 @njit(cache=True)
-def _forward(reward, nxt, beta, gamma, qs, pis, v_out):
-    """Sweeps of Algorithm 1 for one run; fills qs, pis (K, S, A) and v_out (S,).
+def _forward(reward, nxt, beta, gamma, vs, pis, qbars):
+    """Sweeps of Algorithm 1 for one run; fills vs (K + 1, S), pis (K, S, A) and qbars (K, S).
 
-    Since Q(s, a) = V(next(s, a)), exp(beta (V(z) - max V)) is computed once per
-    state z and shared by every (s, a) leading to z: S exponentials a sweep
-    instead of S * A. A row whose largest term would underflow is recomputed
-    with its own maximum, so the softmax is exact for any beta and |w|.
+    vs[k] is V_k (vs[0] = R, vs[K] the planned V); sweep k's Q is Q_k(s, a) = vs[k, next(s, a)],
+    read from vs and never stored; pis[k] = softmax(beta Q_k) and qbars[k] = sum_a pi_k Q_k (the
+    backward pass reuses it). Since Q(s, a) = V(next(s, a)), exp(beta (V(z) - max V)) is computed
+    once per state z and shared by every (s, a) leading to z: S exponentials a sweep instead of
+    S * A. A row whose largest term would underflow is recomputed with its own maximum, so the
+    softmax is exact for any beta and |w|.
     """
-    n_sweeps, n_states, n_actions = qs.shape
-    v = np.empty(n_states)
+    n_sweeps, n_states, n_actions = pis.shape
     for s in range(n_states):
-        v[s] = reward[s]
-    v_new = np.empty(n_states)
+        vs[0, s] = reward[s]
     ev = np.empty(n_states)
     for k in range(n_sweeps):
-        m = v[0]
+        m = vs[k, 0]
         for z in range(1, n_states):
-            if v[z] > m:
-                m = v[z]
+            if vs[k, z] > m:
+                m = vs[k, z]
         for z in range(n_states):
-            ev[z] = math.exp(beta * (v[z] - m))
+            ev[z] = math.exp(beta * (vs[k, z] - m))
         for s in range(n_states):
             z_sum = 0.0
             e_max = 0.0
             for a in range(n_actions):
-                qs[k, s, a] = v[nxt[s, a]]
                 e = ev[nxt[s, a]]
                 pis[k, s, a] = e
                 z_sum += e
                 if e > e_max:
                     e_max = e
             if e_max < 1e-300:
-                m_row = qs[k, s, 0]
+                m_row = vs[k, nxt[s, 0]]
                 for a in range(1, n_actions):
-                    if qs[k, s, a] > m_row:
-                        m_row = qs[k, s, a]
+                    if vs[k, nxt[s, a]] > m_row:
+                        m_row = vs[k, nxt[s, a]]
                 z_sum = 0.0
                 for a in range(n_actions):
-                    e = math.exp(beta * (qs[k, s, a] - m_row))
+                    e = math.exp(beta * (vs[k, nxt[s, a]] - m_row))
                     pis[k, s, a] = e
                     z_sum += e
             acc = 0.0
             for a in range(n_actions):
                 p = pis[k, s, a] / z_sum
                 pis[k, s, a] = p
-                acc += p * qs[k, s, a]
-            v_new[s] = reward[s] + gamma * acc
-        v, v_new = v_new, v
-    for s in range(n_states):
-        v_out[s] = v[s]
+                acc += p * vs[k, nxt[s, a]]
+            qbars[k, s] = acc
+            vs[k + 1, s] = reward[s] + gamma * acc
 
 
 @njit(cache=True)
@@ -123,27 +120,36 @@ def _log_softmax_row(q_row, beta, out):
 
 
 @njit(cache=True)
-def _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w):
-    """dL/dw (F,) from dL/dQ_K (S, A); g_q is overwritten."""
-    n_sweeps, n_states, n_actions = qs.shape
-    g_r = np.zeros(n_states)
-    g_v = np.empty(n_states)
+def _backward(g_q, nxt, beta, gamma, vs, pis, qbars, phi, g_w, g_r, g_v):
+    """dL/dw (F,) into g_w from dL/dQ_K (S, A) in g_q, after a :func:`_forward` into vs, pis, qbars.
+
+    g_q, g_r and g_v (S,) are scratch. Each sweep's dQ is scattered into the next dV right after it
+    is computed, and sum_a pi Q comes from the forward pass (the same number: the same products in
+    the same order); the first sweep's dQ is not computed, as V_0 = R takes no gradient through Q_0.
+    """
+    n_sweeps, n_states, n_actions = pis.shape
+    for s in range(n_states):
+        g_r[s] = 0.0
+        g_v[s] = 0.0
+    for s in range(n_states):
+        for a in range(n_actions):
+            g_v[nxt[s, a]] += g_q[s, a]
     for k in range(n_sweeps - 1, 0, -1):
+        for s in range(n_states):
+            g_r[s] += g_v[s]
+        if k == 1:
+            break
+        for s in range(n_states):
+            qbar = qbars[k - 1, s]
+            g = g_v[s] * gamma
+            for a in range(n_actions):
+                g_q[s, a] = g * pis[k - 1, s, a] * (1.0 + beta * (vs[k - 1, nxt[s, a]] - qbar))
         for z in range(n_states):
             g_v[z] = 0.0
         for s in range(n_states):
             for a in range(n_actions):
                 g_v[nxt[s, a]] += g_q[s, a]
-        for s in range(n_states):
-            g_r[s] += g_v[s]
-            qbar = 0.0
-            for a in range(n_actions):
-                qbar += pis[k - 1, s, a] * qs[k - 1, s, a]
-            for a in range(n_actions):
-                p = pis[k - 1, s, a]
-                g_q[s, a] = g_v[s] * gamma * p * (1.0 + beta * (qs[k - 1, s, a] - qbar))
-    n_features = phi.shape[1]
-    for f in range(n_features):
+    for f in range(phi.shape[1]):
         acc = 0.0
         for s in range(n_states):
             acc += phi[s, f] * g_r[s]
@@ -163,16 +169,15 @@ def _reward(w, phi, out):
 def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
     """Plan one run: w (F,) -> q (S, A), v (S,), policy and log policy (S, A)."""
     n_states, n_actions = nxt.shape
-    qs = np.empty((n_sweeps, n_states, n_actions))
-    pis = np.empty((n_sweeps, n_states, n_actions))
-    reward = np.empty(n_states)
+    vs, pis, qbars, reward, _, _, _, _ = _workspace(n_sweeps, n_states, n_actions, phi.shape[1])
     _reward(w, phi, reward)
-    _forward(reward, nxt, beta, gamma, qs, pis, v_out)
+    _forward(reward, nxt, beta, gamma, vs, pis, qbars)
     for s in range(n_states):
+        v_out[s] = vs[n_sweeps, s]
         for a in range(n_actions):
-            q_out[s, a] = qs[n_sweeps - 1, s, a]
+            q_out[s, a] = vs[n_sweeps - 1, nxt[s, a]]
     for s in range(n_states):
-        _log_softmax_row(qs[n_sweeps - 1, s], beta, logpi_out[s])
+        _log_softmax_row(q_out[s], beta, logpi_out[s])
         for a in range(n_actions):
             pi_out[s, a] = math.exp(logpi_out[s, a])
 
@@ -193,14 +198,17 @@ def plan_batch_serial(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi
 
 @njit(cache=True)
 def _workspace(n_sweeps, n_states, n_actions, n_features):
-    """Scratch arrays of one run: qs, pis (K, S, A), reward, v (S,), g_q (S, A), g_w (F,)."""
+    """Scratch arrays of one run: vs (K + 1, S), pis (K, S, A), qbars (K, S), reward (S,), g_q (S, A),
+    g_w (F,), g_r, g_v (S,)."""
     return (
+        np.empty((n_sweeps + 1, n_states)),
         np.empty((n_sweeps, n_states, n_actions)),
-        np.empty((n_sweeps, n_states, n_actions)),
-        np.empty(n_states),
+        np.empty((n_sweeps, n_states)),
         np.empty(n_states),
         np.empty((n_states, n_actions)),
         np.empty(n_features),
+        np.empty(n_states),
+        np.empty(n_states),
     )
 
 
@@ -219,19 +227,19 @@ def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, l
     numba's slicing costs a cold compile more than this whole loop)."""
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
-    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
+    vs, pis, qbars, reward, g_q, g_w, g_r, g_v = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
     scale = beta / n
     last = n_sweeps - 1
     for _ in range(n_steps):
         _reward(w, phi, reward)
-        _forward(reward, nxt, beta, gamma, qs, pis, v)
+        _forward(reward, nxt, beta, gamma, vs, pis, qbars)
         _zero(g_q)
         for i in range(n):
             s = states[i]
             for a in range(n_actions):
                 g_q[s, a] += scale * pis[last, s, a]
             g_q[s, actions[i]] -= scale
-        _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+        _backward(g_q, nxt, beta, gamma, vs, pis, qbars, phi, g_w, g_r, g_v)
         for f in range(n_features):
             w[f] -= lr * g_w[f]
 
@@ -303,10 +311,10 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     """
     n_features = w.shape[0]
     n_actions = nxt.shape[1]
-    qs, pis, reward, v, g_q, g_w = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
+    vs, pis, qbars, reward, g_q, g_w, g_r, g_v = _workspace(n_sweeps, nxt.shape[0], n_actions, n_features)
     _zero(g_q)
     _reward(w, phi, reward)
-    _forward(reward, nxt, beta, gamma, qs, pis, v)
+    _forward(reward, nxt, beta, gamma, vs, pis, qbars)
     last = n_sweeps - 1
     if mode == EVAL_CLIPPED:
         f = _clipped_ratio(f, pis[last, s, act])
@@ -314,7 +322,7 @@ def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mod
     for c in range(n_actions):
         g_q[s, c] = f * beta * pis[last, s, c]
     g_q[s, act] -= f * beta
-    _backward(g_q, nxt, beta, gamma, qs, pis, phi, g_w)
+    _backward(g_q, nxt, beta, gamma, vs, pis, qbars, phi, g_w, g_r, g_v)
     for k in range(n_features):
         w[k] -= lr * g_w[k]
 
