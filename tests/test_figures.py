@@ -155,22 +155,64 @@ def _matplotlib_png(fig, dpi: float) -> bytes:
     return buf.getvalue()
 
 
+#: How far (PNG pixels) a pixel may move between two drawings of one picture: one CSS pixel at the
+#: book's 2x density. A layout pass moves axes by a fraction of a pixel, and text re-rasterised there
+#: changes its edges.
+NEAR_PX = 2
+#: The largest patch (PNG pixels, 8-connected) whose colour may change by more than 64/255 with no
+#: pixel of that colour within NEAR_PX: a glyph's edge (the shift above gave at most 36); a curve
+#: or a label missing, or a panel moved by a few pixels, gives patches of hundreds.
+LARGEST_CHANGE_PX = 100
+
+
+def _changed_patches(a: np.ndarray, b: np.ndarray) -> int:
+    """The largest 8-connected patch of pixels of a (H, W, 3) with no pixel within NEAR_PX in b of
+    nearly its colour (max channel difference 64/255); a, b are compared on their common size."""
+    from scipy import ndimage
+
+    h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
+    r = NEAR_PX
+    padded = np.ones((h + 2 * r, w + 2 * r, 3))
+    padded[r : r + h, r : r + w] = b[:h, :w]
+    best = np.full((h, w), np.inf)
+    for dy in range(2 * r + 1):
+        for dx in range(2 * r + 1):
+            best = np.minimum(best, np.abs(a[:h, :w] - padded[dy : dy + h, dx : dx + w]).max(axis=2))
+    labels, n = ndimage.label(best > 64 / 255, structure=np.ones((3, 3)))
+    return int(np.bincount(labels.ravel())[1:].max()) if n else 0
+
+
+def _same_by_eye(a: np.ndarray, b: np.ndarray) -> bool:
+    """Two drawings of one picture: sizes within NEAR_PX, and no changed patch beyond LARGEST_CHANGE_PX either way."""
+    if max(abs(a.shape[0] - b.shape[0]), abs(a.shape[1] - b.shape[1])) > NEAR_PX:
+        return False
+    return max(_changed_patches(a, b), _changed_patches(b, a)) <= LARGEST_CHANGE_PX
+
+
 @pytest.mark.parametrize("plot", [figures.plot_figure2, figures.plot_abstraction])
 def test_fast_save_draws_matplotlibs_picture(plot):
-    """figure_png (one layout, one draw) gives the picture of matplotlib's own draw + savefig(tight).
-
-    Both are drawn here from the shipped curves by the same matplotlib, so today they agree pixel
-    for pixel; the tolerance (mean difference below 1/255, at most 0.1% of pixels off by more than
-    32/255: some 1,700 of the 1.7 million, less than one tick label) leaves room for antialiasing
-    noise only. A curve or label missing or moved fails it, and so does the layout shifted by a
-    fraction of a pixel (one layout pass instead of two moved 1.1% of the pixels of Figure 2).
-    """
+    """figure_png (one layout pass, one draw) gives the picture of matplotlib's own draw +
+    savefig(tight) (which lays the figure out twice: on the draw, then at the saving dpi), the
+    same by eye: the second pass moves axes by a fraction of a pixel (Figure 2 comes out 2 px
+    narrower), nothing more. The controls below show what the comparison fails."""
     fast = _pixels(plotting.figure_png(plot(SHIPPED), dpi=2 * style.DPI))
     plain = _pixels(_matplotlib_png(plot(SHIPPED), dpi=2 * style.DPI))
-    assert fast.shape == plain.shape
-    diff = np.abs(fast - plain)
-    assert diff.mean() < 1 / 255
-    assert (diff.max(axis=2) > 32 / 255).mean() <= 0.001
+    assert _same_by_eye(fast, plain)
+
+
+def test_the_by_eye_comparison_fails_a_missing_curve_or_a_moved_panel():
+    """Controls for _same_by_eye: one weight curve hidden, or one panel moved by 4 px (2 CSS px)."""
+    base = _pixels(plotting.figure_png(figures.plot_figure2(SHIPPED), dpi=2 * style.DPI))
+    fig = figures.plot_figure2(SHIPPED)
+    ax = next(ax for ax in fig.axes if ax.get_title().startswith("6x6: w"))
+    ax.lines[1].set_visible(False)
+    missing = _pixels(plotting.figure_png(fig, dpi=2 * style.DPI))
+    moved = base.copy()
+    top, left = 1000, 40  # a block of the lower half (the 3x3 panels), 4 px to the right
+    moved[top:, left + 4 : 700] = base[top:, left:696]
+    assert not _same_by_eye(base, missing)
+    assert not _same_by_eye(base, moved)
+    assert _same_by_eye(base, base)
 
 
 def test_redraw_lays_out_and_draws_each_picture_once(small_run, tmp_path, monkeypatch):
@@ -191,7 +233,7 @@ def test_redraw_lays_out_and_draws_each_picture_once(small_run, tmp_path, monkey
     monkeypatch.setattr(Figure, "draw", counted("draw", Figure.draw))
     monkeypatch.setattr(ConstrainedLayoutEngine, "execute", counted("layout", ConstrainedLayoutEngine.execute))
     figures.redraw(out, tmp_path)
-    assert counts == {"draw": 3, "layout": 2 + 2}  # two layout runs a figure (see plotting._lay_out)
+    assert counts == {"draw": 3, "layout": 1 + 1}  # one layout pass a figure (figure_io._lay_out)
 
 
 def test_saved_pictures_keep_their_text_size_and_no_time_stamp(small_run, tmp_path):

@@ -48,19 +48,14 @@ def _drawn_font_size(fig: Figure) -> float:
 def _lay_out(fig: Figure, dpi: float):
     """Lay ``fig`` out for saving at ``dpi``; return (smallest font size, padded tight bbox in inches).
 
-    The layout engine (constrained layout) runs at the figure's dpi, then at ``dpi`` from there,
-    and the tight bounding box is measured: what a draw on screen followed by ``savefig(...,
-    dpi=dpi, bbox_inches="tight")`` does, so the pictures are those (pixel for pixel), without
-    the draws. Constrained layout's result depends on where the axes start from: the second run
-    alone would move them by a fraction of a pixel and make Figure 2 two pixels narrower, so both
-    runs are kept. Measuring the box makes the tick labels, so their sizes are counted.
+    The layout engine (constrained layout, which iterates twice itself) runs once, at ``dpi``,
+    and the tight bounding box is measured: what ``savefig(..., dpi=dpi, bbox_inches="tight")``
+    does, without its draws. Measuring the box makes the tick labels, so their sizes are counted.
     """
     old = fig.dpi
     try:
-        engine = fig.get_layout_engine()
-        if engine is not None:
-            engine.execute(fig)
         fig.dpi = dpi
+        engine = fig.get_layout_engine()
         if engine is not None:
             engine.execute(fig)
         bbox = fig.get_tightbbox().padded(style.PAD)
@@ -123,7 +118,8 @@ def save_figures(fig: Figure, paths: Mapping) -> list[Path]:
     by ``savefig``; a PDF without a creation date, so that re-drawing the same data gives the
     same file. Every file has the same layout and tight bounding box (made and measured once, at
     the first PNG's dpi, else the figure's), and each is drawn once: the PNG is the picture
-    ``savefig(..., bbox_inches="tight")`` draws, pixel for pixel; a PDF's page is that box
+    ``savefig(..., bbox_inches="tight")`` draws, the same by eye (matplotlib lays the figure out
+    once more, moving axes by a fraction of a pixel: tests/test_figures.py); a PDF's page is that box
     (matplotlib alone would measure it again with the PDF's text metrics). ``None`` is the
     figure's dpi. The figure's dpi and layout engine are left as they were.
     Returns the paths, in order.
