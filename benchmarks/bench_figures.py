@@ -10,7 +10,7 @@ Prints JSON (and writes it to --out), for the run of
   and per phase (``phases_*``, CPU seconds of each call summed over one redraw, the first and the
   median): ``import`` (matplotlib.pyplot and normlab.views.figures, in that fresh process),
   ``floors`` (the violation floors, planned on the first call only), ``figure`` (plot_figure2 and
-  plot_abstraction, the floors' share taken out), ``layout`` (the constrained-layout passes),
+  plot_abstraction, the floors' share taken out), ``layout`` (the constrained-layout pass, one a figure),
   ``measure`` (the tight bounding box and the smallest text), ``png`` and ``pdf`` (one draw and
   write each), ``other`` (the rest: reading mean_curves.csv, moving the files into place);
 - ``whole_process``: the wall (and CPU) seconds of that command as a whole process, --repeats
