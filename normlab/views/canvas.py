@@ -27,7 +27,17 @@ from matplotlib.figure import Figure
 from . import style
 from .figure_io import figure_png
 
-__all__ = ["book_style", "subplots", "subplot_mosaic", "feature_colour", "axes_or_new", "as_numpy", "png_size", "notebook_png", "palette_png"]
+__all__ = [
+    "book_style",
+    "subplots",
+    "subplot_mosaic",
+    "feature_colour",
+    "axes_or_new",
+    "as_numpy",
+    "png_size",
+    "notebook_png",
+    "palette_png",
+]
 
 _FS = style.FONT_SIZES
 
