@@ -24,6 +24,10 @@ __all__ = ["PNG_TEXT_KEY", "smallest_font_size", "figure_png", "save_figure", "s
 
 #: PNG text chunk holding the height in pixels of a figure's smallest text (see :func:`figure_png`).
 PNG_TEXT_KEY = "normlab:min_text_px"
+#: zlib level of the PNGs written here: Figure 2's PNG encodes in half the time of the default
+#: level 6 (78 against 158 ms) for 9% more bytes; a notebook's picture is re-encoded anyway
+#: (:func:`normlab.views.canvas.palette_png`).
+PNG_COMPRESS_LEVEL = 1
 
 
 def smallest_font_size(fig: Figure) -> float:
@@ -92,6 +96,7 @@ def _png_bytes(fig: Figure, dpi: float, bbox, font_size: float) -> bytes:
         bbox_inches=bbox,
         facecolor="white",
         metadata={PNG_TEXT_KEY: f"{px:.2f}", "normlab:dpi": f"{dpi:g}"},
+        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL},
     )
     return buf.getvalue()
 
