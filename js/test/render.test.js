@@ -1,7 +1,15 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { blockAbstraction } from "../src/core/abstraction.js";
-import { gridSvg, linePlotSvg, niceTicks, tickLabels, weightsSvg } from "../src/core/render.js";
+import {
+  gridParts,
+  gridSvg,
+  linePlotParts,
+  linePlotSvg,
+  niceTicks,
+  tickLabels,
+  weightsSvg,
+} from "../src/core/render.js";
 import { GridWorld, paperWorld } from "../src/core/worlds.js";
 import { TOL, vectors } from "./_vectors.js";
 
@@ -117,4 +125,43 @@ test("the weights plot at w = 0 labels its axis with round ticks and never print
   assert.deepEqual(labels, ["-0.04", "-0.02", "0.00", "0.02", "0.04"]);
   const small = ticks(linePlotSvg([{ label: "a", values: [-0.28, 0.39], colour: "#000" }]));
   assert.deepEqual(small, ["-0.2", "0.0", "0.2", "0.4"]); // the issue's axis read 0.39 / 0.05 / -0.28
+});
+
+test("the grid's overlay comes in pieces: one per state (its arrows), then the robot", () => {
+  const w = paperWorld("6x6");
+  const A = w.nActions;
+  const policy = new Float64Array(w.nStates * A).map((_, i) => ((i * 7) % 11) / 20);
+  const drawn = gridParts(w, { state: 3, action: 1, policy, title: "the 6x6" });
+  assert.equal(drawn.pieces.length, w.nStates + 1);
+  assert.equal(drawn.pieces.join(""), drawn.overlay);
+  assert.equal(
+    drawn.base + drawn.overlay + "</svg>",
+    gridSvg(w, { state: 3, action: 1, policy, title: "the 6x6" }),
+  );
+  const goal = w.goalMask.findIndex(Boolean);
+  assert.equal(drawn.pieces[goal], ""); // no arrows on the goal
+  const drawnStates = drawn.pieces.slice(0, -1).filter((p) => p !== "").length;
+  assert.ok(drawnStates > 20, `${drawnStates} states with arrows`);
+  drawn.pieces.slice(0, -1).forEach((p, s) => {
+    // a state's arrows start at its own cell's centre
+    const cx = (1 + (s % w.cols) * 46 + 23).toFixed(1);
+    if (p !== "")
+      assert.ok(p.includes(`x1="${cx}"`) || p.includes(`cx="${cx}"`), `state ${s}: ${p}`);
+  });
+  assert.match(drawn.pieces[w.nStates], /class="nl-robot"/);
+  // without the policy (the study protocol hides it), the same number of pieces, empty
+  const hidden = gridParts(w, { state: 3, action: null, policy: null, title: "the 6x6" });
+  assert.equal(hidden.pieces.length, w.nStates + 1);
+  assert.ok(hidden.pieces.slice(0, -1).every((p) => p === ""));
+});
+
+test("a frozen series' lines are reused only at the same scale", () => {
+  const values = [0, 0.5, NaN, 0.25, 1];
+  const frozen = Object.freeze(values.slice());
+  const line = (v) => ({ label: "w0", values: v, colour: "#123456", dash: "5,3" });
+  for (const opts of [{}, { xMax: 10 }, { width: 200, yRange: [0, 2] }, {}]) {
+    const mine = linePlotParts([line(frozen), line([0.1, 0.2])], opts);
+    const fresh = linePlotParts([line(values.slice()), line([0.1, 0.2])], opts);
+    assert.deepEqual(mine, fresh, JSON.stringify(opts));
+  }
 });

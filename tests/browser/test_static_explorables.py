@@ -126,6 +126,41 @@ def test_the_panel_teaches_on_the_static_page(base, browser, scheme):
     p.page.close()
 
 
+def test_the_views_redrawn_in_place_are_the_views_drawn_anew(base, browser):
+    """A step redraws the grid and the plots in place (morph.js: attributes and text set, a piece
+    whose shape changed built from its markup); the result is what drawing them anew gives."""
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
+    p.page.evaluate(
+        """() => { window.__added = 0; new MutationObserver(rs => rs.forEach(r => { window.__added +=
+        r.addedNodes.length; })).observe(document.querySelector('.nl-panel .nl-grid-view'),
+        {subtree: true, childList: true}); }"""
+    )
+    for selector in [".nl-panel .nl-instruct-up"] * 4 + [".nl-panel .nl-evaluate[data-rating='-2']"] * 3:
+        p.click_and_wait_plots(selector)
+    # arrows appeared or went: some pieces were built, not only their attributes set
+    assert p.page.evaluate("window.__added") > 0
+    views = [".nl-grid-view", ".nl-weights", ".nl-metrics", ".nl-compare-gs", ".nl-compare-pv"]
+    live, fresh, foreign = p.page.evaluate(
+        """views => {
+            const root = document.querySelector('.nl-panel');
+            const div = document.createElement('div');
+            const anew = new normlab.StaticPanel(div, {session: root.explorable.session.toDict(),
+                                                        figure2: root.explorable.figure2});
+            anew.drawPlots();
+            const foreign = [...root.querySelectorAll('svg, svg *')]
+                .filter(e => e.namespaceURI !== 'http://www.w3.org/2000/svg').map(e => e.localName);
+            return [views.map(v => root.querySelector(v).innerHTML),
+                    views.map(v => div.querySelector(v).innerHTML), foreign];
+        }""",
+        views,
+    )
+    assert foreign == []  # every built node of a picture is an SVG element
+    for view, a, b in zip(views, live, fresh):
+        assert a == b, view
+    p.clean()
+    p.page.close()
+
+
 def test_a_downloaded_session_loads_in_python_and_back(base, browser, tmp_path):
     p = Page(browser, f"{base}/{PANEL_PAGE}")
     p.page.select_option(".nl-panel .nl-world", "3x3")

@@ -63,7 +63,9 @@ const BASES = new WeakMap(); // world -> Map(options key -> the base markup)
 /**
  * The grid in two parts: ``base`` (the opening tag, title and cells: what depends on the world,
  * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal), so that a
- * view redraws only the overlay when the base is unchanged (setGridSvg).
+ * view redraws only the overlay when the base is unchanged (setGridSvg). ``overlay`` is the join
+ * of ``pieces``: each state's policy arrows (one string per state, "" where none), then the robot
+ * and its proposal, so that a view redraws only the states whose arrows changed.
  */
 export function gridParts(
   world,
@@ -151,10 +153,15 @@ export function gridParts(
       bases.set(key, base);
     }
   }
+  const pieces = [];
   const out = [];
   if (policy) {
     for (let s = 0; s < world.nStates; s++) {
-      if (goal[s]) continue;
+      out.length = 0;
+      if (goal[s]) {
+        pieces.push("");
+        continue;
+      }
       const r = Math.floor(s / cols),
         c = s % cols;
       const cx = 1 + c * cell + cell / 2,
@@ -187,7 +194,12 @@ export function gridParts(
           );
         }
       }
+      pieces.push(out.join(""));
     }
+    out.length = 0;
+  } else {
+    // the same pieces, empty: hiding the policy (the study protocol) keeps the view's groups
+    for (let s = 0; s < world.nStates; s++) pieces.push("");
   }
   if (state !== null && state >= 0) {
     const r = Math.floor(state / cols),
@@ -226,7 +238,8 @@ export function gridParts(
       }
     }
   }
-  return { base, overlay: out.join("") };
+  pieces.push(out.join(""));
+  return { base, overlay: pieces.join(""), pieces };
 }
 
 /**
@@ -260,11 +273,17 @@ export function drawParts(el, frame, pieces) {
   };
 }
 
-/** gridSvg into ``el``, redrawing only the arrows and the robot when the cells are unchanged. */
+/**
+ * gridSvg into ``el``, redrawing only the arrows and the robot when the cells are unchanged: each
+ * state's arrows in a group of their own, so that an arrow that appears or goes rebuilds its
+ * state's group, not the whole overlay (whose later arrows would otherwise all shift by one).
+ */
 export function setGridSvg(el, world, opts = {}) {
-  const { base, overlay } = gridParts(world, opts);
-  drawParts(el, base, [overlay]);
+  const { base, pieces } = gridParts(world, opts);
+  drawParts(el, base, pieces);
 }
+
+const LINES = new WeakMap(); // a frozen series' values -> {key: the plot's scale, markup: its lines}
 
 /** Thin a series to at most ``n`` points (keeping the first and last) so long sessions draw fast. */
 function thin(values, n = 600) {
@@ -423,6 +442,16 @@ export function linePlotParts(
       `fill="#444">${Math.round(xm)}</text>`,
   ];
   series.forEach((s) => {
+    // a frozen series cannot change: its lines, once drawn at this scale, are reused (the
+    // compare plots' Figure 2 curves, the same every step while only "you" moves)
+    const memoKey = Object.isFrozen(s.values)
+      ? `${left}|${top}|${pw}|${ph}|${xm}|${lo}|${hi}|${s.colour}|${s.width}|${s.dash}`
+      : null;
+    const memo = memoKey === null ? undefined : LINES.get(s.values);
+    if (memo !== undefined && memo.key === memoKey) {
+      pieces.push(memo.markup);
+      return;
+    }
     out.length = 0;
     const pts = thin(s.values);
     let seg = [];
@@ -444,7 +473,9 @@ export function linePlotParts(
       else flush();
     }
     flush();
-    pieces.push(out.join(""));
+    const markup = out.join("");
+    if (memoKey !== null) LINES.set(s.values, { key: memoKey, markup });
+    pieces.push(markup);
   });
   return { frame, pieces };
 }

@@ -158,6 +158,27 @@ function sameShape(live, wanted) {
   return true;
 }
 
+const SVG_NS = "http://www.w3.org/2000/svg";
+
+/**
+ * The DOM nodes of a parsed tree, appended to ``parent`` (detached): elements in the namespace
+ * the markup would get there (an <svg> and everything in it in SVG's, else ``parent``'s).
+ */
+function build(parent, nodes) {
+  const doc = parent.ownerDocument;
+  for (const n of nodes) {
+    if (typeof n === "string") {
+      parent.appendChild(doc.createTextNode(n));
+      continue;
+    }
+    const ns = n.tag === "svg" ? SVG_NS : parent.namespaceURI;
+    const el = doc.createElementNS(ns, n.tag);
+    for (const [name, value] of n.attrs) el.setAttribute(name, value);
+    build(el, n.children);
+    parent.appendChild(el);
+  }
+}
+
 /**
  * Give ``el`` (an HTML or SVG element) the inner markup ``html``, as el.innerHTML = html would,
  * changing only the nodes that differ.
@@ -170,7 +191,10 @@ export function setInner(el, html) {
     return;
   }
   const want = scratch(el);
-  want.innerHTML = html;
+  // another shape (an arrow appears): the views' plain markup is built from its tree (no HTML
+  // parser in a click's redraw); anything else is parsed by the browser
+  if (tree !== null) build(want, tree);
+  else want.innerHTML = html;
   morphChildren(el, want);
 }
 
