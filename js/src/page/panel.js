@@ -108,6 +108,19 @@ export function checkDrawable(d, what = "the session") {
   }
 }
 
+/**
+ * Set ``el.hidden`` only if it changes: the browser takes a write of the same value as a change
+ * too (a mutation record, and the [hidden] rules restyled), every step.
+ */
+function setHidden(el, hidden) {
+  if (el.hidden !== hidden) el.hidden = hidden;
+}
+
+/** Set ``el.dataset[key]`` only if it changes (as setHidden). */
+function setData(el, key, value) {
+  if (el.dataset[key] !== value) el.dataset[key] = value;
+}
+
 function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
@@ -674,10 +687,10 @@ export class StaticPanel {
   /** Show the controls of the phase; focus that a hidden control held moves to the phase's first one. */
   syncPhase() {
     const phase = this.phase();
-    this.chooseRow.hidden = phase !== "choose";
-    this.instructRow.hidden = phase === "choose" || phase === "evaluate";
-    this.ratingGroup.hidden = phase === "choose" || phase === "instruct";
-    this.root.dataset.phase = phase;
+    setHidden(this.chooseRow, phase !== "choose");
+    setHidden(this.instructRow, phase === "choose" || phase === "evaluate");
+    setHidden(this.ratingGroup, phase === "choose" || phase === "instruct");
+    setData(this.root, "phase", phase);
     const active = typeof document !== "undefined" ? document.activeElement : null;
     let target = this.focusAfter ?? null;
     this.focusAfter = null;
@@ -712,7 +725,8 @@ export class StaticPanel {
   }
 
   say(message, ok) {
-    this.status.className = `nl-status ${ok ? "nl-ok" : "nl-error"}`;
+    const cls = `nl-status ${ok ? "nl-ok" : "nl-error"}`;
+    if (this.status.className !== cls) this.status.className = cls;
     setText(this.status, ok ? message : `not done: ${message}`);
   }
 
@@ -762,7 +776,10 @@ export class StaticPanel {
     let message;
     try {
       message = fn();
-      if (redraw) this.refresh();
+      if (redraw) {
+        this.refresh();
+        this.drawPlots();
+      }
     } catch (e) {
       this.restore(kept);
       this.say(messageOf(e), false);
@@ -827,6 +844,7 @@ export class StaticPanel {
       try {
         const [message, ok] = fn();
         this.refresh();
+        this.drawPlots();
         this.lastUpdateMs = now() - t0;
         this.root.dataset.lastUpdateMs = this.lastUpdateMs.toFixed(2);
         this.say(message, ok);
@@ -1116,10 +1134,10 @@ export class StaticPanel {
         cell: 30,
         title: `result on the ${s.ground.name} cells (lifted w)`,
       });
-      this.groundView.hidden = false;
+      setHidden(this.groundView, false);
     } else {
-      this.groundView.innerHTML = "";
-      this.groundView.hidden = true;
+      if (this.groundView.firstChild) this.groundView.replaceChildren();
+      setHidden(this.groundView, true);
     }
     const a = prop.action;
     let where = `state ${prop.state}`;
@@ -1180,27 +1198,38 @@ export class StaticPanel {
   }
 
   /**
-   * The plots follow in the next animation frame (coalesced), so that a click answers at once; each
-   * plot redraws only what moved since the last step (its lines and changed axis labels).
+   * The plots follow in the next animation frame (coalesced), so that the automated teacher's
+   * slices redraw them at most once a frame; each plot redraws only what moved since the last step
+   * (its lines and changed axis labels). A click draws them at once instead (drawPlots).
    */
   schedulePlots() {
     if (this._plotsPending) return;
     this._plotsPending = true;
-    const draw = this.guard(() => {
-      this._plotsPending = false;
-      const s = this.session;
-      const run = s.asRun();
-      setWeightsSvg(this.weightsView, run.weights);
-      setMetricsSvg(this.metricsView, run, {
-        ground: s.abstraction !== null,
-        groundName: s.ground.name,
-      });
-      if (this.compare.open) this.refreshCompare(run);
-      this.root.dataset.plottedSteps = String(s.nSteps);
-    });
+    const draw = this.guard(() => this.drawPlots());
     if (typeof requestAnimationFrame === "function" && !document.hidden)
       requestAnimationFrame(draw);
     else setTimeout(draw, 0);
+  }
+
+  /**
+   * Draw the pending plots now (the scheduled frame callback then finds nothing to do). A click's
+   * step ends with this: drawn in the click's task, the plots change the page together with the
+   * grid and the counters, so the browser styles and lays out once before the frame is painted;
+   * drawn in the frame's callback, they dirtied the page again after the hover update at the
+   * frame's start had already laid it out (two style, layout and pre-paint passes a click).
+   */
+  drawPlots() {
+    if (!this._plotsPending) return;
+    this._plotsPending = false;
+    const s = this.session;
+    const run = s.asRun();
+    setWeightsSvg(this.weightsView, run.weights);
+    setMetricsSvg(this.metricsView, run, {
+      ground: s.abstraction !== null,
+      groundName: s.ground.name,
+    });
+    if (this.compare.open) this.refreshCompare(run);
+    setData(this.root, "plottedSteps", String(s.nSteps));
   }
 
   /** The Figure 2 condition this session can be compared with, or null. */
@@ -1251,7 +1280,7 @@ export class StaticPanel {
           while (j + 1 < c.x.length && c.x[j + 1] <= i) j++;
           out.push(c[name][j]);
         }
-        return out;
+        return Object.freeze(out); // never changed: linePlotParts reuses its drawn lines
       };
       this._dense = { key: cacheKey, curves: {} };
       for (const p of this.figure2.mixtures) {
