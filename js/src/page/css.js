@@ -14,6 +14,8 @@ export const CSS = `
   box-sizing: border-box;
 }
 .nl-panel:focus { outline: 2px solid #0969da; }
+/* a step redraws the panel's views only: laid out and painted apart from the page around it */
+.nl-panel { contain: layout paint; }
 .nl-row { display: flex; flex-wrap: wrap; align-items: center; gap: 6px 8px; margin: 6px 0; }
 .nl-label { min-width: 5.5em; font-weight: 600; }
 .nl-ratings { display: contents; } .nl-ratings[hidden], .nl-row[hidden] { display: none; }
