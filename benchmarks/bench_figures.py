@@ -19,9 +19,10 @@ Prints JSON (and writes it to --out), for the run of
 
 With ``--baseline DIR`` the normlab of another checkout (e.g. the code before a change) is
 measured in the same way, alternating with this one run by run, so that both see the same
-load on a shared machine. Numbers only, no asserts.
+load on a shared machine; ``--rounds N`` runs the in-process part N times per checkout,
+alternating (medians over the rounds). Numbers only, no asserts.
 
-    python benchmarks/bench_figures.py [--repeats 5] [--baseline /other/checkout] [--out results/bench/figures.json]
+    python benchmarks/bench_figures.py [--repeats 5] [--rounds 1] [--baseline /other/checkout] [--out results/bench/figures.json]
 """
 
 from __future__ import annotations
@@ -207,9 +208,29 @@ def _command_once(checkout: Path, out: Path, extra: list[str]) -> tuple[float, f
     return wall, cpu, json.loads(done.stdout)["seconds"]
 
 
-def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
+def _draw_rounds(checkouts: dict[str, Path], repeats: int, rounds: int) -> dict:
+    """The in-process part ``rounds`` times per checkout, alternating checkouts round by round (a
+    shared host's speed drifts by tens of percent within minutes): each round a fresh subprocess;
+    the medians and the first call are the medians over the rounds, each round's kept beside them,
+    and the phases are the first round's."""
+    runs = {name: [] for name in checkouts}
+    for _ in range(rounds):
+        for name, path in checkouts.items():
+            runs[name].append(_draw_subprocess(path, repeats))
+    res = {}
+    for name, rs in runs.items():
+        merged = dict(rs[0])
+        if rounds > 1:
+            for key in ("median_seconds", "median_cpu_seconds", "first_cpu_seconds"):
+                merged[f"rounds_{key}"] = [r[key] for r in rs]
+                merged[key] = round(statistics.median(merged[f"rounds_{key}"]), 3)
+        res[name] = {"draw_and_write_in_process": merged}
+    return res
+
+
+def measure(checkouts: dict[str, Path], repeats: int, tmp: Path, rounds: int = 1) -> dict:
     """Both parts for every checkout, alternating checkouts (and with / without figures) run by run."""
-    res = {name: {"draw_and_write_in_process": _draw_subprocess(path, repeats)} for name, path in checkouts.items()}
+    res = _draw_rounds(checkouts, repeats, rounds)
     keys = ("with_figures", "no_figure", "with_figures_cpu", "no_figure_cpu", "training_seconds")
     walls = {name: {k: [] for k in keys} for name in checkouts}
     for i in range(repeats):
@@ -238,6 +259,7 @@ def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=1, help="in-process rounds per checkout, alternating")
     ap.add_argument("--baseline", type=Path, help="another checkout to measure alternately (e.g. before a change)")
     ap.add_argument("--out", default=None, help="also write the JSON here")
     ap.add_argument("--draw-only", action="store_true", help=argparse.SUPPRESS)  # the in-process part, in a child
@@ -252,9 +274,10 @@ def main() -> None:
         out = {
             "cpus": os.cpu_count(),
             "repeats": args.repeats,
+            "rounds": args.rounds,
             "load_average_1min_before": round(os.getloadavg()[0], 2),
         }
-        out.update(measure(checkouts, args.repeats, Path(tmp)))
+        out.update(measure(checkouts, args.repeats, Path(tmp), args.rounds))
     out["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     if args.baseline is not None:
         out["speedup"] = {
