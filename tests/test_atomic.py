@@ -28,6 +28,23 @@ def test_nested_blocks_hand_the_interrupt_outwards():
     assert order == ["inner block ended without raising"]
 
 
+def test_an_inner_block_leaves_the_outer_blocks_handler_and_signal_alone():
+    """Inside a block a block is a plain one (no handler swap); the outer block delivers once, at its end."""
+    calls = []
+    old = signal.signal(signal.SIGINT, lambda s, f: calls.append(s))
+    try:
+        with deferred_interrupts():
+            outer = signal.getsignal(signal.SIGINT)
+            for _ in range(3):
+                with deferred_interrupts():
+                    assert signal.getsignal(signal.SIGINT) == outer
+                    signal.raise_signal(signal.SIGINT)
+                assert signal.getsignal(signal.SIGINT) == outer and calls == []
+        assert calls == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def test_a_custom_handler_is_called_once_and_restored():
     calls = []
     old = signal.signal(signal.SIGINT, lambda s, f: calls.append(s))

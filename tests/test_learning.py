@@ -200,6 +200,36 @@ def test_prepare_changes_nothing_and_commit_refuses_a_moved_generator(world3):
         learner.commit(p2, learner.compute_update(p2))
 
 
+def test_batches_are_drawn_from_the_learners_generator_whatever_the_last_draw_left():
+    """prepare draws each instruction batch from a copy of the learner's generator in its state now
+    (a reused scratch generator): two learners of one seed, one of whose scratch was left elsewhere,
+    draw the same batches, and both end where a plain copy of the generator would."""
+    world = nl.paper_world("3x3")
+    config = nl.LearnerConfig(instruction_batch=3, instruction_steps=1)
+    a = nl.Learner(world, config, rng=np.random.default_rng(11))
+    b = nl.Learner(world, config, rng=np.random.default_rng(11))
+    b.prepare(nl.Instruction(0, 0))  # makes b's scratch generator
+    b._scratch.random(1000)  # and leaves it in another state
+    reference = np.random.default_rng(11)
+    buffer = []
+    for i in range(6):
+        fb = nl.Instruction(i % world.n_states, i % world.n_actions)
+        buffer.append(fb)
+        copy = np.random.Generator(type(reference.bit_generator)(0))
+        copy.bit_generator.state = reference.bit_generator.state
+        idx = copy.choice(len(buffer), size=min(3, len(buffer)), replace=False)
+        reference.bit_generator.state = copy.bit_generator.state
+        pa, pb = a.prepare(fb), b.prepare(fb)
+        assert np.array_equal(pa.states, pb.states) and np.array_equal(pa.actions, pb.actions)
+        assert np.array_equal(pa.states, [buffer[j].state for j in idx])
+        a.commit(pa, a.compute_update(pa))
+        b.commit(pb, b.compute_update(pb))
+        if i == 3:
+            b._scratch.random(7)  # between commits too
+    assert a.rng.bit_generator.state == b.rng.bit_generator.state == reference.bit_generator.state
+    assert np.array_equal(a.weights, b.weights)
+
+
 @pytest.mark.parametrize("backend", ["fast", "torch"])
 def test_clipped_ratio_survives_an_underflowed_probability(world3, backend):
     """pi(a|s) = 0 in float64 (beta |Q| > 745): the ratio's limit sign(f), in both backends."""

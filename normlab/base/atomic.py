@@ -43,8 +43,11 @@ class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_i
     SIGTERM is held only when a Python handler is installed for it (``normlab``'s command line
     turns it into the same clean stop as Ctrl-C); with the default action it still ends the
     process at once. Only the main thread receives signals, so elsewhere (and where signals
-    cannot be handled) this is a plain block. Blocks nest: an inner block hands a held-back
-    signal to the outer one. The first signal received is the one delivered.
+    cannot be handled) this is a plain block. Blocks nest: inside another block (Ctrl-C already
+    held by it) a block is a plain one, and the outer block delivers a held-back signal at its
+    end. The first signal received is the one delivered. A plain inner block costs one
+    ``signal.getsignal``, not four handler swaps: the batched experiment engine commits every run
+    of a step inside one block.
     """
 
     __slots__ = ("_previous", "_received")
@@ -53,6 +56,12 @@ class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_i
         self._received = None
         self._previous = {}
         if threading.current_thread() is not threading.main_thread():
+            return self
+        try:
+            held = getattr(signal.getsignal(signal.SIGINT), "__func__", None) is deferred_interrupts._hold
+        except (ValueError, OSError, RuntimeError, AttributeError):  # no signal support here
+            held = False
+        if held:  # an outer block holds Ctrl-C and delivers it at its end
             return self
         for signum in (signal.SIGINT, signal.SIGTERM):
             try:

@@ -258,6 +258,7 @@ class Learner:
         self._history: list[LearnerStep] = []
         self._plan_cache = None
         self._policy_cache = None
+        self._scratch: np.random.Generator | None = None  # see _drawing_generator
 
     def snapshot(self) -> LearnerSnapshot:
         """The learner's state now, for :meth:`restore` (constant time: w, a reference, a count, the rng state)."""
@@ -365,7 +366,7 @@ class Learner:
         if isinstance(feedback, Instruction):
             buffer = self._buffer + [feedback]
             n = min(self.config.instruction_batch, len(buffer))
-            rng = _copy_generator(self.rng)
+            rng = self._drawing_generator(rng_state)
             idx = rng.choice(len(buffer), size=n, replace=False)
             after = rng.bit_generator.state
             states = np.array([buffer[i].state for i in idx], dtype=np.int64)
@@ -375,6 +376,20 @@ class Learner:
             states = np.array([feedback.state], dtype=np.int64)
             actions = np.array([feedback.action], dtype=np.int64)
         return PendingUpdate(feedback, buffer, states, actions, rng_state, len(self._history), after)
+
+    def _drawing_generator(self, state: dict) -> np.random.Generator:
+        """A generator in ``state`` (self.rng's), to draw a batch from without moving self.rng.
+
+        One per learner, reused: setting a state takes ~3 us where a new generator took ~33
+        (PCG64(0) seeds through a SeedSequence). Nothing keeps it between calls (a pending update
+        holds the state after its draw, a dict), so reusing it cannot tie two updates together.
+        """
+        scratch = self._scratch
+        if scratch is None or type(scratch.bit_generator) is not type(self.rng.bit_generator):
+            scratch = self._scratch = _copy_generator(self.rng)
+        else:
+            scratch.bit_generator.state = state
+        return scratch
 
     def compute_update(self, pending: PendingUpdate) -> np.ndarray:
         """The weights (F,) after a prepared update (a new array); changes nothing."""

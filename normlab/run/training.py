@@ -290,25 +290,28 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
             )
         pi_new, gs_new, pv_new = measure(weights[active])
         pi[active], gs[active], pv[active] = pi_new, gs_new, pv_new
-        for b in active:
-            fb = None
-            if b in pending:
-                step = learners[b].commit(pending[b], weights[b])
-                fb = step.feedback
-            log = logs[b]
-            log["gs"].append(gs[b])
-            log["pv"].append(pv[b])
-            log["w"].append(weights[b].copy())
-            kind = kind_of(fb)
-            log["kind"].append(kind.code)
-            log["value"].append(fb.value if fb is not None else np.nan)
-            log["state"].append(eps[b].state)
-            log["action"].append(proposals[b])
-            log["taught"].append(kind.record(fb)[0])
-            log["episode"].append(eps[b].episode)
-            eps[b] = episode.advance(rules, eps[b], int(proposals[b])).after
-            if episode.finished(rules, eps[b]):
-                running[b] = False
+        # one interrupt block for the step: a Ctrl-C lands before or after its commits and logs,
+        # never among them (and each commit's own block is a plain one: no handler swaps a run)
+        with deferred_interrupts():
+            for b in active:
+                fb = None
+                if b in pending:
+                    step = learners[b].commit(pending[b], weights[b])
+                    fb = step.feedback
+                log = logs[b]
+                log["gs"].append(gs[b])
+                log["pv"].append(pv[b])
+                log["w"].append(weights[b].copy())
+                kind = kind_of(fb)
+                log["kind"].append(kind.code)
+                log["value"].append(fb.value if fb is not None else np.nan)
+                log["state"].append(eps[b].state)
+                log["action"].append(proposals[b])
+                log["taught"].append(kind.record(fb)[0])
+                log["episode"].append(eps[b].episode)
+                eps[b] = episode.advance(rules, eps[b], int(proposals[b])).after
+                if episode.finished(rules, eps[b]):
+                    running[b] = False
         if progress is not None:
             progress(len(active))
 
