@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 from ..base.checks import ArgumentTypeError, check_choice, check_probability
 from .presets import PRESETS, preset_named
@@ -214,6 +215,14 @@ def mixture(p: float) -> TeacherSpec:
     )
 
 
+@lru_cache(maxsize=256)
+def _mixture_spec(p: float) -> TeacherSpec:
+    """:func:`mixture` made once per P for :func:`teacher_spec` (a frozen spec): a results file's
+    rows name a few mixtures thousands of times (building a spec per row took half of reading
+    Figure 2's mean_curves.csv)."""
+    return mixture(p)
+
+
 def teacher_spec(name) -> TeacherSpec:
     """The spec that ``name`` names: a registered teacher or a mixture (its P(instruct)).
 
@@ -223,7 +232,7 @@ def teacher_spec(name) -> TeacherSpec:
         return _REGISTRY[name]
     p = mixture_p(name)
     if p is not None:
-        return mixture(p)
+        return _mixture_spec(p)
     known = ", ".join(repr(n) for n in _REGISTRY)
     shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:57] + "..."
     raise ValueError(

@@ -179,17 +179,6 @@ def load_mean_curves(path) -> MeanCurves:
     return MeanCurves(worlds, teachers, curves, preset, seeds, ground)
 
 
-@lru_cache(maxsize=256)
-def _teacher_error(name: str) -> str | None:
-    """What teacher_spec says is wrong with a teacher name, or None: checked once per name, as a
-    file's 15,000 rows repeat a few names (checking every row took half of reading Figure 2's)."""
-    try:
-        teacher_spec(name)
-    except ValueError as e:
-        return str(e)
-    return None
-
-
 def _checked_row(row: dict, wcols: list[str], csv_path: Path, line: int) -> dict:
     """One row of mean_curves.csv as numbers (empty cells of the ground columns: NaN); ValueError naming the cell."""
 
@@ -202,9 +191,10 @@ def _checked_row(row: dict, wcols: list[str], csv_path: Path, line: int) -> dict
         except ValueError:
             raise ValueError(f"{csv_path}, line {line}: {name} must be a number, got {text[:40]!r}") from None
 
-    error = _teacher_error(row["teacher"])
-    if error:
-        raise ValueError(f"{csv_path}, line {line}: {error}")
+    try:
+        teacher_spec(row["teacher"])
+    except ValueError as e:
+        raise ValueError(f"{csv_path}, line {line}: {e}") from None
     step = row["step"]
     if not step.isdigit():
         raise ValueError(f"{csv_path}, line {line}: step must be a whole number, got {step[:40]!r}")
