@@ -43,13 +43,16 @@ import signal
 import sys
 from dataclasses import fields
 
+from .base.atomic import clear_stop, stop_noted
 from .commands.exit_status import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_TERMINATED,
     EXIT_USAGE,
     Stop,
+    on_sigint,
     on_sigterm,
+    quiet_dropped_stop,
     say,
     stopped,
 )
@@ -187,21 +190,37 @@ def figure(args) -> int:
 
 
 def main(argv=None) -> int:
-    """Run one command; SIGTERM is handled as Ctrl-C while it runs (exit 143; see the module docstring)."""
+    """Run one command; SIGTERM is handled as Ctrl-C while it runs (exit 143; see the module docstring).
+
+    Both stops are noted before they raise, so one that Python drops (inside a ctypes callback)
+    is raised again at the run's next step or before its results are committed
+    (:mod:`normlab.commands.exit_status`).
+    """
     Stop.terminated = False
+    clear_stop()
+    installed = {}
+    for signum, handler in ((signal.SIGTERM, on_sigterm), (signal.SIGINT, on_sigint)):
+        try:
+            if signum == signal.SIGINT and signal.getsignal(signum) is not signal.default_int_handler:
+                continue  # SIGINT ignored (a background job) or a caller's own handler: left alone
+            installed[signum] = signal.signal(signum, handler)
+        except (ValueError, OSError):  # not the main thread: the caller handles signals
+            break
     try:
-        previous, installed = signal.signal(signal.SIGTERM, on_sigterm), True
-    except (ValueError, OSError):  # not the main thread: the caller handles signals
-        previous, installed = None, False
-    try:
-        return _command(argv)
+        with quiet_dropped_stop():
+            code = _command(argv)
+            if code == 0 and stop_noted():  # dropped after the last step's check: the results are whole
+                word, code = stopped()
+                say(f"{word} after its results were written")
+            return code
     except KeyboardInterrupt:  # between a command's own handling and here (Ctrl-C while parsing, say)
         word, code = stopped()
         say(word)
         return code
     finally:
-        if installed:
-            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        for signum, previous in installed.items():
+            signal.signal(signum, signal.SIG_DFL if previous is None else previous)
+        clear_stop()
 
 
 def _command(argv) -> int:

@@ -5,7 +5,15 @@ import threading
 
 import pytest
 
-from normlab.base.atomic import atomic_write_text, deferred_interrupts, staged_directory
+from normlab.base.atomic import (
+    atomic_write_text,
+    clear_stop,
+    deferred_interrupts,
+    note_stop,
+    raise_if_stopped,
+    staged_directory,
+    stop_noted,
+)
 
 
 def test_an_interrupt_in_the_block_is_delivered_after_it():
@@ -144,3 +152,63 @@ def test_sigterm_with_a_python_handler_is_held_back_like_ctrl_c():
         assert signal.getsignal(signal.SIGTERM) is stop
     finally:
         signal.signal(signal.SIGTERM, before)
+
+
+# --- a stop whose first raise Python dropped is raised again --------------------------------
+
+
+@pytest.fixture
+def noted_stop():
+    note_stop()
+    yield
+    clear_stop()
+
+
+def test_without_a_noted_stop_the_check_is_silent():
+    clear_stop()
+    raise_if_stopped()
+    assert not stop_noted()
+
+
+def test_a_noted_stop_is_raised_again_until_cleared(noted_stop):
+    for _ in range(2):  # every check raises: a run cannot swallow it once and go on
+        with pytest.raises(KeyboardInterrupt):
+            raise_if_stopped()
+    clear_stop()
+    raise_if_stopped()
+
+
+def test_a_noted_stop_never_splits_an_interrupt_block(noted_stop):
+    done = []
+    with deferred_interrupts():
+        raise_if_stopped()  # the block is whole; its end delivers what it holds
+        done.append("the rest of the commit")
+    assert done == ["the rest of the commit"]
+    with pytest.raises(KeyboardInterrupt):
+        raise_if_stopped()
+
+
+def test_off_the_main_thread_a_noted_stop_is_not_raised(noted_stop):
+    errors = []
+
+    def work():
+        try:
+            raise_if_stopped()
+        except BaseException as e:  # noqa: BLE001 - what the thread saw is the test
+            errors.append(e)
+
+    t = threading.Thread(target=work)
+    t.start()
+    t.join()
+    assert errors == []
+
+
+def test_after_a_noted_stop_no_folder_of_results_is_committed(tmp_path, noted_stop):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with staged_directory(out) as folder:
+            (folder / "new.txt").write_text("new")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left
+    assert [p.name for p in out.iterdir()] == ["old.txt"] and (out / "old.txt").read_text() == "old"

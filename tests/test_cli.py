@@ -12,7 +12,9 @@ from pathlib import Path
 import pytest
 
 from normlab import experiments as ex
+from normlab.base.atomic import clear_stop, note_stop
 from normlab.cli import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_USAGE, main
+from normlab.commands.exit_status import quiet_dropped_stop
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--worlds", "3x3", "--mixtures", "1", "--no-sensitive", "--seeds", "1", "--episodes", "1", "--max-steps", "3"]
@@ -224,25 +226,59 @@ def test_ctrl_c_in_a_real_process(tmp_path):
             assert p.poll() is None and time.monotonic() < deadline, p.communicate()
             time.sleep(0.05)
         time.sleep(0.5)
-        # One Ctrl-C ends it, unless it lands inside a weakref callback of an import that happens
-        # while computing (CPython prints "Exception ignored in: ..._get_module_lock..." and goes
-        # on), as seen under load: a person presses again, so does the test (at most 20 times).
-        for _ in range(20):
-            p.send_signal(signal.SIGINT)
-            try:
-                stdout, stderr = p.communicate(timeout=3)
-                break
-            except subprocess.TimeoutExpired:
-                continue
-        else:
-            stdout, stderr = p.communicate(timeout=60)
+        # One Ctrl-C ends it, even one that lands inside a weakref callback of an import made while
+        # computing (CPython drops that raise: "Exception ignored in: ..._get_module_lock...", as
+        # seen under load): the stop is noted and raised again at the next step
+        p.send_signal(signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=60)
     finally:
         if p.poll() is None:
             p.kill()
     assert p.returncode == EXIT_INTERRUPTED, stderr
-    lines = [ln for ln in stderr.strip().splitlines() if ln.startswith("normlab")]
-    assert lines == [f"normlab reproduce: interrupted; {str(out)!r} is left as it was"], stderr
+    assert stderr.strip().splitlines() == [f"normlab reproduce: interrupted; {str(out)!r} is left as it was"]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_only_a_dropped_stop_is_kept_off_stderr(monkeypatch):
+    """quiet_dropped_stop hides a KeyboardInterrupt Python drops after a noted stop, and nothing else."""
+    seen = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: seen.append(u.exc_type))
+
+    class Unraisable:
+        def __init__(self, exc_type):
+            self.exc_type = exc_type
+
+    with quiet_dropped_stop():
+        sys.unraisablehook(Unraisable(KeyboardInterrupt))  # no stop noted: not ours, shown
+        note_stop()
+        try:
+            sys.unraisablehook(Unraisable(KeyboardInterrupt))  # the noted stop: hidden
+            sys.unraisablehook(Unraisable(ValueError))  # another failure: shown
+        finally:
+            clear_stop()
+    assert seen == [KeyboardInterrupt, ValueError]
+    sys.unraisablehook(Unraisable(OSError))  # the block's end puts the old hook back
+    assert seen == [KeyboardInterrupt, ValueError, OSError]
+
+
+def test_a_stop_dropped_after_the_results_are_written_is_still_reported(tmp_path, capsys, monkeypatch):
+    """The results are whole (committed), but the command reports the stop and its status, not 0."""
+    import normlab.cli as cli_module
+
+    real = cli_module.reproduce
+
+    def reproduce_then_dropped(args):
+        code = real(args)
+        note_stop()  # as on_sigint does, its raise dropped by Python after the commit
+        return code
+
+    monkeypatch.setattr(cli_module, "reproduce", reproduce_then_dropped)
+    out = tmp_path / "fig"
+    assert main(["reproduce", *TINY, "--out", str(out)]) == EXIT_INTERRUPTED
+    assert capsys.readouterr().err.strip() == "normlab reproduce: interrupted after its results were written"
+    assert (out / "mean_curves.csv").is_file()
+    monkeypatch.undo()
+    assert main(["reproduce", *TINY, "--out", str(out)]) == 0  # the next command starts with no stop noted
 
 
 def test_write_results_refuses_a_folder_of_other_files(tmp_path):

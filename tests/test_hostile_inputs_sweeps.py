@@ -482,6 +482,51 @@ def test_sigterm_during_reproduce_leaves_the_previous_out_and_no_staging_folder(
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
 
 
+# A stop raised inside a ctypes callback (numba's compile cache calls one) is dropped by Python
+# with an "Exception ignored" notice; this calls one on the run's fifth step and signals there.
+_DROPPED = """
+import ctypes, os, signal, sys
+import normlab.run.training as training
+from normlab.cli import main
+
+real, calls, CB = training.deferred_interrupts, [0], ctypes.CFUNCTYPE(None)
+
+def inside_a_callback():
+    os.kill(os.getpid(), getattr(signal, sys.argv[1]))
+    for _ in range(1000):  # the handler runs here, inside the callback: its raise is dropped
+        pass
+
+callback = CB(inside_a_callback)
+
+def block():
+    calls[0] += 1
+    if calls[0] == 5:
+        callback()
+    return real()
+
+training.deferred_interrupts = block
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize(("name", "word", "code"), [("SIGTERM", "terminated", 143), ("SIGINT", "interrupted", 130)])
+def test_a_stop_that_python_drops_in_a_ctypes_callback_still_stops_the_run(tmp_path, name, word, code):
+    """CI saw a SIGTERM during numba's compile exit 0 with the new results in place; it must stop the run."""
+    out = tmp_path / "fig"
+    tiny = ["--worlds", "3x3", "--mixtures", "1", "--no-sensitive", "--seeds", "1", "--quiet", "--no-figure"]
+    assert cli("reproduce", *tiny, "--episodes", "1", "--max-steps", "3", "--out", out).returncode == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    argv = ["reproduce", *tiny, "--episodes", "3", "--max-steps", "10", "--out", str(out)]
+    p = subprocess.run(
+        [sys.executable, "-c", _DROPPED, name, *argv], env=ENV, capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == code, p.stderr
+    # one line: the dropped raise's "Exception ignored" notice is kept off stderr
+    assert p.stderr.strip().splitlines() == [f"normlab reproduce: {word}; {str(out)!r} is left as it was"]
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["fig"]  # no hidden staging folder
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
 def test_sigterm_during_a_sweep_keeps_the_stored_tasks(tmp_path):
     config = tmp_path / "slow.json"
     slow = {"base": {"worlds": ["6x6"], "episodes": 2, "max_steps": 40, "seeds": 8}, "grid": {"teacher": [0.5, 1]}}

@@ -4,6 +4,11 @@
   interrupt) is held back and delivered when the block ends. normlab computes a step on copies
   and then commits it in such a block, so that an interrupt lands either before the step (nothing
   changed) or after it (the step complete), never in the middle.
+- :func:`raise_if_stopped`: a stop that a signal handler asked for, raised again. Python drops an
+  exception raised where it cannot propagate (a ctypes callback, such as numba's compile cache
+  notice; a ``__del__``): it prints "Exception ignored" and goes on. A handler that notes its stop
+  with :func:`note_stop` before it raises is not lost there: the next :func:`raise_if_stopped`
+  (between two steps of a run, before a folder of results is committed) raises it again.
 - :func:`atomic_write_text`: a file is written to a temporary file beside it and moved into place
   with ``os.replace``; an old file is never half-written. A symlink is followed (its target is
   replaced, the link stays), an existing file keeps its permission bits, and errors name the
@@ -29,6 +34,10 @@ from pathlib import Path
 
 __all__ = [
     "deferred_interrupts",
+    "note_stop",
+    "clear_stop",
+    "stop_noted",
+    "raise_if_stopped",
     "atomic_write_text",
     "StagedDirectory",
     "staged_directory",
@@ -89,6 +98,43 @@ class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_i
                 previous(*self._received)  # default_int_handler raises KeyboardInterrupt here
             elif previous == signal.SIG_DFL:
                 signal.raise_signal(signum)
+
+
+class _Stop:
+    noted = False
+
+
+def note_stop() -> None:
+    """Note that a stop was asked for (a signal handler calls this before it raises KeyboardInterrupt)."""
+    _Stop.noted = True
+
+
+def clear_stop() -> None:
+    """Forget a noted stop (the command line does, as a command starts and ends)."""
+    _Stop.noted = False
+
+
+def stop_noted() -> bool:
+    """Whether a stop was noted since the last :func:`clear_stop`."""
+    return _Stop.noted
+
+
+def raise_if_stopped() -> None:
+    """Raise KeyboardInterrupt if a stop was noted (its first raise may have been dropped; see the module docstring).
+
+    Inside a :class:`deferred_interrupts` block this does nothing: the block delivers its held
+    signal at its end, and a block is never split. Only a handler that calls :func:`note_stop`
+    (``normlab``'s command line installs such handlers) notes a stop, so elsewhere (a notebook,
+    a library caller) this is a no-op.
+    """
+    if not _Stop.noted or threading.current_thread() is not threading.main_thread():
+        return
+    try:
+        if getattr(signal.getsignal(signal.SIGINT), "__func__", None) is deferred_interrupts._hold:
+            return
+    except (ValueError, OSError, RuntimeError, AttributeError):
+        pass
+    raise KeyboardInterrupt
 
 
 def resolve_target(path: Path) -> Path:
@@ -198,6 +244,7 @@ class StagedDirectory:
         """Move the temporary folder into place as ``out`` (replacing an old one); returns ``out``."""
         target = self.target
         try:
+            raise_if_stopped()  # a stop whose first raise was dropped never lets results in
             if target.exists() and self._may_replace is not None:
                 self._may_replace(target)
             with deferred_interrupts():

@@ -25,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..base.atomic import deferred_interrupts
+from ..base.atomic import deferred_interrupts, raise_if_stopped
 from ..base.checks import ArgumentTypeError, check_choice, check_int
 from ..base.text import wrap_fields
 from ..core import backend, episode
@@ -291,7 +291,9 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
         pi_new, gs_new, pv_new = measure(weights[active])
         pi[active], gs[active], pv[active] = pi_new, gs_new, pv_new
         # one interrupt block for the step: a Ctrl-C lands before or after its commits and logs,
-        # never among them (and each commit's own block is a plain one: no handler swaps a run)
+        # never among them (and each commit's own block is a plain one: no handler swaps a run);
+        # a stop whose first raise Python dropped (in numba's compile callback, say) is raised here
+        raise_if_stopped()
         with deferred_interrupts():
             for b in active:
                 fb = None

@@ -31,6 +31,8 @@ import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator
 
+from ..base.atomic import raise_if_stopped
+
 __all__ = [
     "check_scheduler",
     "open_executor",
@@ -83,6 +85,7 @@ class InProcess:
 
     def map(self, fn: Callable, tasks: Iterable, *args) -> Iterator[tuple[object, object]]:
         for task in tasks:
+            raise_if_stopped()  # a stop whose first raise was dropped starts no further task
             yield task, fn(task, *args)
 
     def close(self) -> None:
@@ -110,6 +113,7 @@ class DaskExecutor:
             futures.append(fut)
         try:
             for fut in as_completed(futures):
+                raise_if_stopped()  # a stop whose first raise was dropped ends the wait all the same
                 task = by_key[fut.key]
                 if fut.status != "finished":
                     err = fut.exception()
