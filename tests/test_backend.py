@@ -2,6 +2,7 @@
 
 import inspect
 import re
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -269,4 +270,19 @@ def test_a_small_batch_call_runs_serially_and_a_large_one_in_parallel():
     assert backend._batch_kernel("plan_batch", 2, 9 * 5 * 50).__name__ == "plan_batch_serial"
     assert backend._batch_kernel("plan_batch", 1, 10**9).__name__ == "plan_batch_serial"  # one run: no threads
     work = 3 * 36 * 5 * 50 * 100  # a 6x6 run's 100-step instruction update
+    assert backend._batch_kernel("instruction_update_batch", 80, work).__name__ == "instruction_update_batch"
+
+
+def test_serial_kernels_holds_on_its_own_thread_only():
+    work = 3 * 36 * 5 * 50 * 100
+    seen = []
+    with backend.serial_kernels():
+        assert backend._batch_kernel("instruction_update_batch", 80, work).__name__ == "instruction_update_batch_serial"
+        t = threading.Thread(target=lambda: seen.append(backend._batch_kernel("instruction_update_batch", 80, work)))
+        t.start()
+        t.join()
+        with backend.serial_kernels():  # blocks nest
+            pass
+        assert backend._batch_kernel("plan_batch", 80, 10**9).__name__ == "plan_batch_serial"
+    assert seen[0].__name__ == "instruction_update_batch"  # another thread still runs in parallel
     assert backend._batch_kernel("instruction_update_batch", 80, work).__name__ == "instruction_update_batch"

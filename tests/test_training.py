@@ -1,3 +1,7 @@
+import signal
+import threading
+import time
+
 import numpy as np
 import pytest
 
@@ -145,3 +149,121 @@ def test_training_refuses_wrong_types_and_shared_generators(world3):
     with pytest.raises(ValueError, match="horizon"):
         nl.TrainingConfig(horizon=-1)
     assert nl.TrainingConfig(horizon=np.int64(5)).horizon == 5
+
+
+# --- a batch trained in threads -------------------------------------------------------------
+
+FIELDS = ("goal_success", "violations", "weights", "kind", "value", "state", "action", "taught_action", "episode")
+
+
+def same_runs(a, b) -> bool:
+    return len(a) == len(b) and all(
+        np.array_equal(getattr(x, f), getattr(y, f), equal_nan=True) for x, y in zip(a, b) for f in FIELDS
+    )
+
+
+def threaded(world, ps, threads, seeds=None, **kw):
+    seeds = range(len(ps)) if seeds is None else seeds
+    teachers = [mixed(world, p) for p in ps]
+    return nl.train_batch(world, teachers, [np.random.default_rng(s) for s in seeds], threads=threads, **kw)
+
+
+def test_runs_trained_in_threads_are_the_runs_of_one_loop_bit_for_bit(world6):
+    ps = [1.0, 0.7, 0.3, 0.0, 0.5]
+    one = threaded(world6, ps, 1, config=SMALL)
+    for threads in (2, 3, 8):  # 8 > 5 runs: one thread per run
+        names = set()
+
+        def where(n, names=names):
+            names.add(threading.current_thread().name)
+
+        runs = threaded(world6, ps, threads, config=SMALL, progress=where)
+        assert same_runs(runs, one)
+        assert names == {f"normlab-train-{g}" for g in range(min(threads, len(ps)))}  # the threads did the work
+
+
+def test_by_default_a_small_batch_is_one_loop_and_a_large_one_uses_numbas_threads(world3, world6):
+    import numba
+
+    names = set()
+    threaded(world3, [1.0, 0.5], None, config=SMALL, progress=lambda n: names.add(threading.current_thread().name))
+    assert names == {threading.main_thread().name}  # two 3x3 runs: threads would not pay
+    names.clear()
+    cfg = nl.TrainingConfig(episodes=1, max_steps=3)
+    threaded(world6, [1.0] * 6, None, config=cfg, progress=lambda n: names.add(threading.current_thread().name))
+    n = numba.get_num_threads()
+    assert names == ({f"normlab-train-{g}" for g in range(n)} if n > 1 else {threading.main_thread().name})
+
+
+class FailsAt:
+    """A teacher that gives ``inner``'s feedback and raises on its ``at``-th call."""
+
+    def __init__(self, inner, at: int, tag: str) -> None:
+        self.inner, self.at, self.tag, self.calls = inner, at, tag, 0
+
+    def feedback(self, view, rng):
+        self.calls += 1
+        if self.calls == self.at:
+            raise Boom(f"{self.tag} at call {self.at}")
+        return self.inner.feedback(view, rng)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_in_threads_the_earliest_failure_is_raised_and_everything_restored(world6, threads):
+    """Run 3 (thread 1) fails at its 4th step, run 0 (thread 0) at its 9th: one loop meets run 3's first.
+
+    Run 1 (thread 1) is slow, so thread 0 fails first in time; the other thread still finishes the
+    steps up to that failure's, meets run 3's and that is the one raised.
+    """
+
+    class Slow(FailsAt):
+        def feedback(self, view, rng):
+            time.sleep(0.05)
+            return self.inner.feedback(view, rng)
+
+    def teachers():
+        ts = [mixed(world6, p) for p in (1.0, 0.5, 0.0, 1.0)]
+        ts[0], ts[1], ts[3] = FailsAt(ts[0], 9, "run 0"), Slow(ts[1], -1, ""), FailsAt(ts[3], 4, "run 3")
+        return ts
+
+    ts, rngs = teachers(), [np.random.default_rng(s) for s in range(4)]
+    states = [r.bit_generator.state for r in rngs]
+    with pytest.raises(Boom, match="^run 3 at call 4$"):
+        nl.train_batch(world6, ts, rngs, config=SMALL, threads=threads)
+    assert [r.bit_generator.state for r in rngs] == states
+    assert [getattr(t, "calls", 0) for t in ts] == [0, 0, 0, 0]  # the teachers are back at the start
+    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train")]
+
+
+def test_a_ctrl_c_while_threads_train_stops_them_all_and_restores_the_batch(world6):
+    """The signal reaches the waiting main thread; the threads stop at their next step; all is restored."""
+
+    class SignalsAt(FailsAt):
+        def feedback(self, view, rng):
+            self.calls += 1
+            if self.calls == self.at:
+                signal.raise_signal(signal.SIGINT)  # from a training thread: Python runs the handler in main
+            return self.inner.feedback(view, rng)
+
+    def teachers(at):
+        return [SignalsAt(mixed(world6, 0.5), at, "run 1") if b == 1 else mixed(world6, 0.5) for b in range(4)]
+
+    ts, rngs = teachers(5), [np.random.default_rng(s) for s in range(4)]
+    states = [r.bit_generator.state for r in rngs]
+    with pytest.raises(KeyboardInterrupt):
+        nl.train_batch(world6, ts, rngs, config=SMALL, threads=2)
+    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train")]
+    assert [r.bit_generator.state for r in rngs] == states and ts[1].calls == 0
+    ts[1].at = -1  # no signal this time: the call gives what an uninterrupted one would
+    again = nl.train_batch(world6, ts, rngs, config=SMALL, threads=2)
+    ref = nl.train_batch(world6, teachers(-1), [np.random.default_rng(s) for s in range(4)], config=SMALL, threads=1)
+    assert same_runs(again, ref)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, "2", True])
+def test_a_bad_thread_count_is_refused_before_training(world3, bad):
+    t, g = mixed(world3, 0.5), np.random.default_rng(0)
+    state = g.bit_generator.state
+    with pytest.raises((TypeError, ValueError), match=r"threads must be an int in \[1, 1024\]"):
+        nl.train_batch(world3, [t], [g], config=SMALL, threads=bad)
+    assert g.bit_generator.state == state

@@ -23,7 +23,9 @@ Shape letters: ``B`` runs, ``N`` feedback items, ``S`` states, ``A`` actions, ``
 
 from __future__ import annotations
 
+import contextlib
 import os
+import threading
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -49,6 +51,7 @@ __all__ = [
     "evaluation_update",
     "instruction_update_batch",
     "evaluation_update_batch",
+    "serial_kernels",
 ]
 
 Backend = Literal["fast", "torch"]
@@ -79,10 +82,29 @@ def _kernels():
 PARALLEL_MIN_WORK = 2_000_000
 
 
+_thread = threading.local()
+
+
+@contextlib.contextmanager
+def serial_kernels():
+    """In this block, on this thread, every batch call runs its serial twin (the same numbers).
+
+    The serial kernels release the GIL, so threads that each train part of a batch (see
+    :func:`normlab.run.training.train_batch`) run their kernels side by side, while one of them
+    runs its Python; numba's parallel kernels are not for calling from several threads at once.
+    """
+    previous = getattr(_thread, "serial", False)
+    _thread.serial = True
+    try:
+        yield
+    finally:
+        _thread.serial = previous
+
+
 def _batch_kernel(name: str, n_runs: int, work_per_run: int):
     """The kernel ``name`` (e.g. ``"plan_batch"``) or its serial twin, by the call's work."""
     kernels = _kernels()
-    if n_runs > 1 and n_runs * work_per_run >= PARALLEL_MIN_WORK:
+    if n_runs > 1 and n_runs * work_per_run >= PARALLEL_MIN_WORK and not getattr(_thread, "serial", False):
         return getattr(kernels, name)
     return getattr(kernels, name + "_serial")
 

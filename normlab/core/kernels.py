@@ -9,7 +9,9 @@ autograd graph. Each kernel runs a batch of independent runs ``B`` in parallel
 kernel has a serial twin (``*_serial``: the same per-run code in a plain loop, so the same numbers
 bit for bit) for batches too small to pay for waking the threads: on two shared cores a parallel
 call of a 3x3 world's two runs cost ~8 ms of thread start-up against ~0.1 ms of arithmetic, and
-compiling a ``parallel=True`` kernel takes several times as long as its serial twin.
+compiling a ``parallel=True`` kernel takes several times as long as its serial twin. The serial
+kernels release the GIL (``nogil=True``), so that threads that each train part of a batch
+(:func:`normlab.run.training.train_batch`) run them side by side.
 :func:`normlab.core.backend` picks one by the work of the call.
 
 Gradient of one sweep (with pi = softmax(beta Q), Qbar = sum_a pi Q):
@@ -46,7 +48,7 @@ EVAL_PAPER = 0
 EVAL_CLIPPED = 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _forward(reward, nxt, beta, gamma, vs, pis, qbars):
     """Sweeps of Algorithm 1 for one run; fills vs (K + 1, S), pis (K, S, A) and qbars (K, S).
 
@@ -96,7 +98,7 @@ def _forward(reward, nxt, beta, gamma, vs, pis, qbars):
             vs[k + 1, s] = reward[s] + gamma * acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _zero(g_q):
     """g_q (S, A) = 0. Explicit loops here and elsewhere instead of ``x[:] = ...`` or ``.copy()``:
     numba's generic slice assignment alone took ~2 s of a cold (uncached) compile."""
@@ -105,7 +107,7 @@ def _zero(g_q):
             g_q[s, a] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _log_softmax_row(q_row, beta, out):
     m = -np.inf
     for a in range(q_row.shape[0]):
@@ -119,7 +121,7 @@ def _log_softmax_row(q_row, beta, out):
         out[a] = beta * (q_row[a] - m) - lz
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _backward(g_q, nxt, beta, gamma, vs, pis, qbars, phi, g_w, g_r, g_v):
     """dL/dw (F,) into g_w from dL/dQ_K (S, A) in g_q, after a :func:`_forward` into vs, pis, qbars.
 
@@ -156,7 +158,7 @@ def _backward(g_q, nxt, beta, gamma, vs, pis, qbars, phi, g_w, g_r, g_v):
         g_w[f] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _reward(w, phi, out):
     for s in range(phi.shape[0]):
         acc = 0.0
@@ -165,7 +167,7 @@ def _reward(w, phi, out):
         out[s] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def plan_one(w, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
     """Plan one run: w (F,) -> q (S, A), v (S,), policy and log policy (S, A)."""
     n_states, n_actions = nxt.shape
@@ -189,14 +191,14 @@ def plan_batch(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, l
         plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def plan_batch_serial(weights, phi, nxt, beta, gamma, n_sweeps, q_out, v_out, pi_out, logpi_out):
     """:func:`plan_batch` run after run on one thread (same numbers)."""
     for b in range(weights.shape[0]):
         plan_one(weights[b], phi, nxt, beta, gamma, n_sweeps, q_out[b], v_out[b], pi_out[b], logpi_out[b])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _workspace(n_sweeps, n_states, n_actions, n_features):
     """Scratch arrays of one run: vs (K + 1, S), pis (K, S, A), qbars (K, S), reward (S,), g_q (S, A),
     g_w (F,), g_r, g_v (S,)."""
@@ -212,7 +214,7 @@ def _workspace(n_sweeps, n_states, n_actions, n_features):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
     """Gradient descent on the mean NLL of the N pairs (states, actions), w (F,) in place.
 
@@ -221,7 +223,7 @@ def instruction_update_one(w, states, actions, phi, nxt, beta, gamma, n_sweeps, 
     _instruction_steps(w, states, actions, states.shape[0], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, lr, n_steps):
     """:func:`instruction_update_one` on the first n pairs of states, actions (taking no slices:
     numba's slicing costs a cold compile more than this whole loop)."""
@@ -244,7 +246,7 @@ def _instruction_steps(w, states, actions, n, phi, nxt, beta, gamma, n_sweeps, l
             w[f] -= lr * g_w[f]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _active_runs(active):
     """The indices b of the active runs, in order (B,) bool -> (n_active,) int64.
 
@@ -278,7 +280,7 @@ def instruction_update_batch(weights, active, states, actions, counts, phi, nxt,
         _instruction_steps(weights[b], states[b], actions[b], counts[b], phi, nxt, beta, gamma, n_sweeps, lr, n_steps)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def instruction_update_batch_serial(
     weights, active, states, actions, counts, phi, nxt, beta, gamma, n_sweeps, lr, n_steps
 ):
@@ -290,7 +292,7 @@ def instruction_update_batch_serial(
             )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _clipped_ratio(f, p):
     """clip(f / p, -1, 1); for p = 0 (an underflowed probability) its limit sign(f), as the torch path."""
     if p > 0.0:
@@ -302,7 +304,7 @@ def _clipped_ratio(f, p):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluation_update_one(w, s, act, f, phi, nxt, beta, gamma, n_sweeps, lr, mode):
     """One evaluative step on w (F,) in place: ``w += lr * grad log pi(a|s) * f'``.
 
@@ -336,7 +338,7 @@ def evaluation_update_batch(weights, active, states, actions, values, phi, nxt, 
         evaluation_update_one(weights[b], states[b], actions[b], values[b], phi, nxt, beta, gamma, n_sweeps, lr, mode)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def evaluation_update_batch_serial(weights, active, states, actions, values, phi, nxt, beta, gamma, n_sweeps, lr, mode):
     """:func:`evaluation_update_batch` run after run on one thread (same numbers)."""
     for b in range(weights.shape[0]):
@@ -346,7 +348,7 @@ def evaluation_update_batch_serial(weights, active, states, actions, values, phi
             )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _goal_success_one(policy, nxt, goal_mask, horizon, n_free):
     """Stochastic goal success of one policy (S, A): the mass in the goal after ``horizon`` steps
     from the uniform start over the n_free non-goal states."""
@@ -372,7 +374,7 @@ def _goal_success_one(policy, nxt, goal_mask, horizon, n_free):
     return min(1.0, max(0.0, acc))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _n_free(goal_mask):
     n = 0
     for s in range(goal_mask.shape[0]):
@@ -389,7 +391,7 @@ def goal_success_batch(policy, nxt, goal_mask, horizon, out):
         out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def goal_success_batch_serial(policy, nxt, goal_mask, horizon, out):
     """:func:`goal_success_batch` run after run on one thread (same numbers)."""
     n_free = _n_free(goal_mask)
@@ -397,7 +399,7 @@ def goal_success_batch_serial(policy, nxt, goal_mask, horizon, out):
         out[b] = _goal_success_one(policy[b], nxt, goal_mask, horizon, n_free)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def violation_batch(policy, nxt, bad, count_stationary, out):
     """Stochastic violations for policies (B, S, A) -> out (B,); bad (S,) marks V."""
     n_runs = policy.shape[0]

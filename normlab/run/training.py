@@ -10,8 +10,12 @@ violations and weights after every step (index 0: before any feedback).
 :func:`train_batch` advances many independent runs together: per run, the
 cheap decisions (start cell, teacher, buffer draws) are taken in Python from
 that run's own generator, and the expensive parts (planning, the 100-step
-instruction updates, metrics) run in one parallel kernel call for all runs. A
-run's numbers are therefore the same whether it runs alone or in a batch.
+instruction updates, metrics) run in one kernel call for all runs. A run's numbers
+are therefore the same whether it runs alone or in a batch. A large batch is split
+into one group of runs per core, each trained by its own thread: the kernels release
+the GIL, so one group's Python runs while the other's kernels do (the whole Figure 2
+here: 333 s instead of 411 s with one loop and parallel kernels, whose serial Python
+left a core idle).
 
 Shape letters: ``B`` runs, ``T`` steps, ``S`` states, ``A`` actions, ``F`` features.
 """
@@ -19,6 +23,7 @@ Shape letters: ``B`` runs, ``T`` steps, ``S`` states, ``A`` actions, ``F`` featu
 from __future__ import annotations
 
 import copy
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -144,6 +149,7 @@ def train_batch(
     learner_config: LearnerConfig | None = None,
     config: TrainingConfig | None = None,
     progress: Callable[[int], None] | None = None,
+    threads: int | None = None,
 ) -> list[TrainingRun]:
     """Train B independent runs together; run b uses ``teachers[b]`` and ``rngs[b]`` only.
 
@@ -159,7 +165,15 @@ def train_batch(
             :class:`~normlab.teach.session.TeachingSession` of that seed).
         learner_config: the learner's hyperparameters.
         config: episodes, step limit and metric choices.
-        progress: called with the number of run-steps done at each step.
+        progress: called with the number of run-steps done at each step (from one thread at a
+            time when the runs are trained in threads).
+        threads: 1 trains all runs in one loop, its kernels parallel over the runs; T > 1 splits
+            the runs into T interleaved groups (runs 0, T, 2T, ...; 1, T+1, ...), each trained by
+            its own thread with serial kernels that release the GIL, so one group's Python (the
+            teachers, the bookkeeping: ~17% of Figure 2's time) runs while the others' kernels
+            do. None (the default): numba's thread count when the batch's per-step work pays for
+            threads (:data:`normlab.core.backend.PARALLEL_MIN_WORK`), else 1. The numbers are the
+            same bit for bit either way: a run's numbers do not depend on its batch.
 
     Returns:
         B :class:`TrainingRun`, equal to what :func:`train` gives for each alone.
@@ -191,14 +205,110 @@ def train_batch(
     streams = [r if isinstance(r, Streams) else SingleStream(r) for r in rngs]
     if len({id(st.learner) for st in streams}) != len(streams):
         raise ValueError("each run needs its own generator (a shared one would tie the runs together)")
+    if threads is not None:
+        check_int(threads, "threads", 1, 1024)
     rules = EpisodeRules.of(world, tc.max_steps, tc.episodes)
+    n_threads = min(len(teachers), threads if threads is not None else _auto_threads(world, len(teachers), lc))
     saved = _snapshot(world, teachers, streams)
     try:
-        return _train_batch(world, teachers, streams, rules, lc, tc, progress)
+        if n_threads == 1:
+            return _train_batch(world, teachers, streams, rules, lc, tc, progress)
+        return _train_in_threads(world, teachers, streams, rules, lc, tc, progress, n_threads)
     except BaseException:
         with deferred_interrupts():
             _restore(saved, teachers, streams)
         raise
+
+
+def _auto_threads(world: World, n_runs: int, lc: LearnerConfig) -> int:
+    """numba's thread count if a step of ``n_runs`` instruction updates pays for threads, else 1."""
+    work = 3 * world.n_states * world.n_actions * lc.iterations * lc.instruction_steps * n_runs
+    if n_runs < 2 or work < backend.PARALLEL_MIN_WORK:
+        return 1
+    from numba import get_num_threads  # numba is loaded: the fast kernels need it
+
+    return max(1, get_num_threads())
+
+
+class _Cancelled(Exception):
+    """Raised in a training thread when another thread failed or the caller was interrupted."""
+
+
+class _Halt:
+    """Where the threads of one batch stop: before the step after ``at`` (a failure's step; 0 at once)."""
+
+    def __init__(self) -> None:
+        self.at = float("inf")
+        self.lock = threading.Lock()
+
+    def at_most(self, step: float) -> None:
+        with self.lock:
+            self.at = min(self.at, step)
+
+
+def _train_in_threads(world, teachers, streams, rules, lc, tc, progress, n_threads) -> list[TrainingRun]:
+    """:func:`_train_batch` on ``n_threads`` interleaved groups of runs, one thread each (see :func:`train_batch`).
+
+    The calling thread waits (a Ctrl-C reaches it: it stops the others at their next step, waits
+    for them and raises). A failure at step k lets the other groups finish step k and stops them
+    there, and the one raised is that of the earliest step, the one that one loop over all runs
+    would have met first (ties: the lowest group).
+    """
+    n_runs = len(teachers)
+    groups = [list(range(g, n_runs, n_threads)) for g in range(n_threads)]
+    halt = _Halt()
+    lock = threading.Lock()
+    results: list = [None] * n_threads
+    failures: list = []  # (step, group, exception)
+
+    def counted(n: int) -> None:
+        with lock:
+            progress(n)
+
+    def work(g: int) -> None:
+        steps = [0]
+        try:
+            with backend.serial_kernels():
+                results[g] = _train_batch(
+                    world,
+                    [teachers[b] for b in groups[g]],
+                    [streams[b] for b in groups[g]],
+                    rules,
+                    lc,
+                    tc,
+                    counted if progress is not None else None,
+                    halt,
+                    steps,
+                )
+        except _Cancelled:
+            pass
+        except BaseException as e:  # noqa: BLE001 - handed to the calling thread below
+            with lock:
+                failures.append((steps[0], g, e))
+            halt.at_most(steps[0])
+
+    workers = []
+    try:
+        for g in range(n_threads):
+            workers.append(threading.Thread(target=work, args=(g,), name=f"normlab-train-{g}", daemon=True))
+            workers[-1].start()
+        for t in workers:
+            while t.is_alive():
+                t.join(0.1)
+                raise_if_stopped()
+    except BaseException:
+        halt.at_most(0)
+        with deferred_interrupts():  # the others stop at their next step; wait for them whole
+            for t in workers:
+                t.join()
+        raise
+    if failures:
+        raise min(failures, key=lambda f: (f[0], f[1]))[2]
+    runs: list = [None] * n_runs
+    for g, group in enumerate(groups):
+        for b, run in zip(group, results[g]):
+            runs[b] = run
+    return runs
 
 
 def _sequence(items, name: str) -> list:
@@ -229,7 +339,8 @@ def _restore(saved, teachers: list, streams: list) -> None:
             getattr(st, name).bit_generator.state = state
 
 
-def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[TrainingRun]:
+def _train_batch(world, teachers, streams, rules, lc, tc, progress, halt=None, steps=None) -> list[TrainingRun]:
+    """The runs' loop; with a :class:`_Halt`, it ends before the step after ``halt.at`` (``steps[0]`` counts them)."""
     n_runs = len(teachers)
     learners = [Learner(world, lc, rng=streams[b].learner, backend="fast") for b in range(n_runs)]
     measure = _Metrics(world, lc, tc)
@@ -251,6 +362,10 @@ def _train_batch(world, teachers, streams, rules, lc, tc, progress) -> list[Trai
     n_max = lc.instruction_batch
 
     while running.any():
+        if halt is not None:
+            if steps[0] >= halt.at:
+                raise _Cancelled
+            steps[0] += 1
         active = np.flatnonzero(running)
         pending: dict[int, object] = {}
         proposals = np.full(n_runs, -1)
