@@ -232,7 +232,7 @@ def test_in_threads_the_earliest_failure_is_raised_and_everything_restored(world
         nl.train_batch(world6, ts, rngs, config=SMALL, threads=threads)
     assert [r.bit_generator.state for r in rngs] == states
     assert [getattr(t, "calls", 0) for t in ts] == [0, 0, 0, 0]  # the teachers are back at the start
-    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train")]
+    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train") and t.is_alive()]
 
 
 def test_a_ctrl_c_while_threads_train_stops_them_all_and_restores_the_batch(world6):
@@ -252,7 +252,7 @@ def test_a_ctrl_c_while_threads_train_stops_them_all_and_restores_the_batch(worl
     states = [r.bit_generator.state for r in rngs]
     with pytest.raises(KeyboardInterrupt):
         nl.train_batch(world6, ts, rngs, config=SMALL, threads=2)
-    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train")]
+    assert not [t for t in threading.enumerate() if t.name.startswith("normlab-train") and t.is_alive()]
     assert [r.bit_generator.state for r in rngs] == states and ts[1].calls == 0
     ts[1].at = -1  # no signal this time: the call gives what an uninterrupted one would
     again = nl.train_batch(world6, ts, rngs, config=SMALL, threads=2)
