@@ -11,7 +11,9 @@ is run as a fresh subprocess (``python -m normlab``, with its files and figures)
   source file and this machine's CPU, so it serves later processes here, not another machine);
 - ``phases`` (warm): one more run in-process with marks between its parts: the imports (numpy,
   normlab's command line, numba and the kernels), training and measuring (numba's first call
-  loads the cached kernels), writing the files, importing the figure modules, drawing the figures.
+  loads the cached kernels), writing the files, importing the figure modules, drawing the figures
+  (or, where a helper process draws them, waiting for it: its imports and warm-up ran during the
+  training, on the other core).
 
 With ``--baseline DIR`` the normlab of another checkout (e.g. main before a change) is run the same
 way, alternating with this one run by run, so that both see the same load on a shared machine;
@@ -77,6 +79,11 @@ def draw(folder, out=None):
     return out
 
 cli._compute, cli.write_files, cli._redraw = timed(compute, "train and measure"), timed(write, "write the files"), draw
+try:  # a checkout whose pictures a helper process draws (normlab.commands.figure_process)
+    from normlab.commands import figure_process
+    figure_process.FigureProcess.draw = timed(figure_process.FigureProcess.draw, "wait for the helper's pictures")
+except ImportError:
+    pass
 code = cli.main(sys.argv[2:] + ["--out", sys.argv[1]])
 mark("the rest")
 import json

@@ -12,6 +12,10 @@ update that overflows) with one line and exit status 1. Every count is bounded b
 is planned (:class:`normlab.base.config_files.ConfigLimits`: ``--seeds``, ``--episodes`` x
 ``--max-steps``, the runs in all, ...), and the error names the flag and the limit.
 
+The pictures are drawn by a helper process (:mod:`normlab.commands.figure_process`) that loads
+matplotlib while the runs train: the same files as ``normlab figure DIR`` draws, about a second
+sooner for a small run.
+
 ``--scheduler local[:N]`` or ``--scheduler tcp://HOST:PORT`` runs the same runs as tasks on a Dask
 cluster (:mod:`normlab.sweeps.cluster`); the files are the same bytes (``summary.json``'s seconds aside).
 
@@ -117,10 +121,11 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
         say(e)
         return EXIT_USAGE
     try:
-        result = _compute(cfg, executor, show, total)
-        paths = write_files(result, stage.path)
-        if not args.no_figure:
-            _redraw(stage.path)  # from the folder's mean_curves.csv, as `normlab figure` does
+        with _figure_drawer(args, executor) as drawer:  # a helper loads matplotlib while the runs train
+            result = _compute(cfg, executor, show, total)
+            paths = write_files(result, stage.path)
+            if drawer is not None:
+                drawer.draw(stage.path)  # from the folder's mean_curves.csv, as `normlab figure` does
         stage.commit()  # the complete folder moves into place as --out
     except BaseException as e:
         stage.discard()  # --out is untouched
@@ -131,6 +136,28 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
         raise
     print(json.dumps({"seconds": round(result.seconds, 1), "out": str(final_paths(paths, out)["curves"].parent)}))
     return 0
+
+
+def _figure_drawer(args, executor):
+    """Who draws the pictures: a :class:`~normlab.commands.figure_process.FigureProcess` started now, or nobody.
+
+    With ``--no-figure``, nobody (a null context). With a Dask ``--scheduler`` (its client's
+    threads already run here, and forking beside them is not safe) the pictures are drawn here.
+    """
+    import contextlib
+
+    if args.no_figure:
+        return contextlib.nullcontext(None)
+    if executor is not None:
+        return contextlib.nullcontext(_HereDrawer())
+    from .commands.figure_process import FigureProcess
+
+    return FigureProcess()
+
+
+class _HereDrawer:
+    def draw(self, folder) -> dict:
+        return _redraw(folder)
 
 
 def _compute(cfg: ExperimentConfig, executor, show: bool, total: int):

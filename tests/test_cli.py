@@ -15,6 +15,7 @@ from normlab import experiments as ex
 from normlab.base.atomic import clear_stop, note_stop
 from normlab.cli import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_USAGE, main
 from normlab.commands.exit_status import quiet_dropped_stop
+from normlab.commands.figure_process import FigureProcess
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--worlds", "3x3", "--mixtures", "1", "--no-sensitive", "--seeds", "1", "--episodes", "1", "--max-steps", "3"]
@@ -171,9 +172,9 @@ def test_an_interrupt_is_one_line_and_leaves_the_old_folder(tmp_path, capsys, mo
             (a[-1] / "curves.csv").write_text("truncated")
         raise KeyboardInterrupt
 
-    target = {"compute": "run_figure2", "write": "write_files", "figures": "_redraw"}[where]
-    if where == "figures":
-        monkeypatch.setattr("normlab.cli._redraw", lambda folder, out=None: interrupt(folder))
+    target = {"compute": "run_figure2", "write": "write_files"}.get(where)
+    if where == "figures":  # drawn by the helper process (normlab.commands.figure_process)
+        monkeypatch.setattr(FigureProcess, "draw", lambda self, folder: interrupt(folder))
         flags = TINY[:-1]
     else:
         monkeypatch.setattr(f"normlab.cli.{target}", interrupt)

@@ -1,0 +1,130 @@
+"""The pictures of ``normlab reproduce`` drawn by a helper process that gets ready while the runs train.
+
+A fresh process spends about a second on its first pictures before it draws a line: importing
+matplotlib and the figure modules (~0.5 s), then, at the first draw, the PDF backend, font files
+and text layout caches (~0.4 s). For a small run that is as long as the training. So
+``reproduce`` starts :class:`FigureProcess` before it computes: a child process (forked on
+Linux, so it shares the imports already made) loads all of that and draws a throwaway picture
+while the parent trains on the other core; once the result files are in the staging folder, it
+draws the folder's pictures, exactly as ``normlab figure DIR`` (:func:`normlab.views.figures.redraw`)
+would, from the folder's ``mean_curves.csv``: the same files, byte for byte.
+
+The helper never decides anything: ``reproduce`` still commits or discards the folder. The child
+ignores Ctrl-C (the terminal sends it to the whole process group; the parent stops the child);
+if the child cannot start or dies, the pictures are drawn in the parent, as before; an error of
+the drawing itself is raised in the parent as if drawn there. A process that already runs other
+threads (a notebook's kernel, a Dask client) is not forked: it draws its own pictures.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+
+__all__ = ["FigureProcess"]
+
+
+def _child_start() -> None:
+    """In the child: leave stopping to the parent, then load and warm up matplotlib."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _warm_up()
+
+
+def _warm_up() -> None:
+    """Import the figure modules and draw a throwaway picture to PNG and PDF (in memory)."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..views import figures  # noqa: F401 - its import is the point
+
+    fig, ax = plt.subplots(figsize=(2, 1.5), layout="constrained")
+    ax.plot([0, 1], [0, 1], label="w")
+    ax.set_title("warm-up")
+    ax.set_xlabel("step")
+    ax.legend()
+    for fmt in ("png", "pdf"):
+        fig.savefig(io.BytesIO(), format=fmt)
+    plt.close(fig)
+
+
+def _draw(folder: str) -> dict[str, str]:
+    from ..views.figures import redraw
+
+    return {k: str(v) for k, v in redraw(folder).items()}
+
+
+def _in_child(folder: str) -> dict[str, str]:
+    return _draw(folder)  # looked up in the child: what the fork (or the spawn's import) gave it
+
+
+def _draw_here(folder) -> dict[str, Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..views.figures import redraw
+
+    return redraw(folder)
+
+
+class FigureProcess:
+    """A helper process, started at once, that draws a results folder's pictures (see the module docstring).
+
+    Use as a context manager (the child is stopped however the block ends) or call :meth:`close`.
+    """
+
+    def __init__(self) -> None:
+        self._pool = None
+        fork = sys.platform.startswith("linux")
+        if fork and threading.active_count() > 1:  # forking beside other threads is not safe: draw here
+            return
+        try:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("fork" if fork else "spawn")
+            self._pool = ProcessPoolExecutor(1, mp_context=ctx, initializer=_child_start)
+            self._ready = self._pool.submit(int)  # starts the child now: it warms up while we train
+        except (OSError, ValueError, RuntimeError):  # no processes here: draw in this process
+            self._close_pool(stop=True)
+
+    def draw(self, folder) -> dict[str, Path]:
+        """Draw ``folder``'s pictures into it (in the child if it is alive, else here); name -> path."""
+        if self._pool is not None:
+            try:
+                drawn = self._pool.submit(_in_child, str(folder))
+                while True:  # wake up now and then: a signal that another thread received is handled here
+                    try:
+                        return {k: Path(v) for k, v in drawn.result(timeout=0.1).items()}
+                    except TimeoutError:
+                        continue
+            except BrokenProcessPool:  # the child died or could not start
+                self._close_pool(stop=True)
+        return _draw_here(folder)
+
+    def close(self, stop: bool = False) -> None:
+        """Let the child end and wait for it; ``stop``: end it at once, whatever it is doing."""
+        self._close_pool(stop)
+
+    def _close_pool(self, stop: bool) -> None:
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if stop:
+            for p in list((getattr(pool, "_processes", None) or {}).values()):
+                if p.is_alive():
+                    p.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+    def __enter__(self) -> FigureProcess:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close(stop=exc_type is not None)
