@@ -85,19 +85,17 @@ def earlier_run(out):
     return {p.name: p.read_bytes() for p in out.iterdir()}
 
 
-def test_the_helper_draws_the_pictures_a_redraw_here_gives_byte_for_byte(tmp_path):
+@pytest.mark.parametrize(
+    "mode",
+    [
+        "helper",  # drawing in this process fails the run: the helper drew them
+        "dies",  # the helper exits at once: this process draws them
+    ],
+)
+def test_the_pictures_are_a_redraw_here_byte_for_byte_whoever_draws_them(tmp_path, mode):
     out = tmp_path / "fig"
-    code, stdout, stderr = reproduce_with("helper", tmp_path, out)
-    assert code == 0 and stderr == "" and stdout.splitlines()[-1] == "0", stderr
-    here = tmp_path / "here"
-    redraw(out, here)
-    assert set(pictures(out)) == set(PICTURES) and pictures(out) == pictures(here)
-
-
-def test_a_helper_that_dies_leaves_the_pictures_to_this_process(tmp_path):
-    out = tmp_path / "fig"
-    code, stdout, stderr = reproduce_with("dies", tmp_path, out)
-    assert code == 0 and stderr == "" and stdout.splitlines()[-1] == "0", stderr
+    code, stdout, stderr = reproduce_with(mode, tmp_path, out)
+    assert code == 0 and stderr == "" and stdout.splitlines()[-1] == "0", stderr  # no helper left behind
     here = tmp_path / "here"
     redraw(out, here)
     assert set(pictures(out)) == set(PICTURES) and pictures(out) == pictures(here)
