@@ -171,3 +171,24 @@ def test_a_process_with_other_threads_draws_its_own_pictures(tmp_path):
     assert main(["reproduce", *TINY, "--no-figure", "--out", str(out)]) == 0
     assert set(drawer.draw(out)) == {"figure2_png", "figure2_pdf", "abstraction_png"}
     drawer.close()
+
+
+def test_a_spawned_helper_draws_the_same_pictures_and_the_main_module_does_not_rerun(tmp_path, monkeypatch):
+    """macOS and Windows spawn the helper: a fresh interpreter that imports normlab.__main__ as __mp_main__."""
+    import runpy
+
+    import normlab.cli
+
+    monkeypatch.setattr(normlab.cli, "main", lambda *a: pytest.fail("normlab.__main__ ran the command on import"))
+    runpy.run_module("normlab.__main__", run_name="__mp_main__")
+    monkeypatch.undo()
+    out = tmp_path / "fig"
+    assert main(["reproduce", *TINY, "--no-figure", "--out", str(out)]) == 0
+    monkeypatch.setattr(figure_process, "_draw_here", lambda folder: pytest.fail("drawn here, not by the helper"))
+    with figure_process.FigureProcess("spawn") as drawer:
+        assert drawer._pool is not None  # spawning is safe beside threads: it was started
+        drawn = drawer.draw(out)
+    here = tmp_path / "here"
+    redraw(out, here)
+    assert set(drawn) == {"figure2_png", "figure2_pdf", "abstraction_png"} and pictures(out) == pictures(here)
+    assert multiprocessing.active_children() == []

@@ -79,17 +79,19 @@ class FigureProcess:
     """A helper process, started at once, that draws a results folder's pictures (see the module docstring).
 
     Use as a context manager (the child is stopped however the block ends) or call :meth:`close`.
+    ``start_method``: multiprocessing's, by default "fork" on Linux (a process that runs other
+    threads then draws its own pictures) and "spawn" elsewhere (a fresh interpreter).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, start_method: str | None = None) -> None:
         self._pool = None
-        fork = sys.platform.startswith("linux")
-        if fork and threading.active_count() > 1:  # forking beside other threads is not safe: draw here
+        method = start_method or ("fork" if sys.platform.startswith("linux") else "spawn")
+        if method == "fork" and threading.active_count() > 1:  # forking beside other threads is not safe
             return
         try:
             import multiprocessing
 
-            ctx = multiprocessing.get_context("fork" if fork else "spawn")
+            ctx = multiprocessing.get_context(method)
             self._pool = ProcessPoolExecutor(1, mp_context=ctx, initializer=_child_start)
             self._ready = self._pool.submit(int)  # starts the child now: it warms up while we train
         except (OSError, ValueError, RuntimeError):  # no processes here: draw in this process
