@@ -144,7 +144,8 @@ def test_floors_of_a_sweeps_generated_world():
 
 
 def _pixels(png: bytes) -> np.ndarray:
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.float64) / 255.0
+    """The picture's (H, W, 3) RGB bytes, as int16 (differences need the sign)."""
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
 
 def _matplotlib_png(fig, dpi: float) -> bytes:
@@ -167,18 +168,23 @@ LARGEST_CHANGE_PX = 100
 
 def _changed_patches(a: np.ndarray, b: np.ndarray) -> int:
     """The largest 8-connected patch of pixels of a (H, W, 3) with no pixel within NEAR_PX in b of
-    nearly its colour (max channel difference 64/255); a, b are compared on their common size."""
+    nearly its colour (max channel difference 64 of 255; outside b is white); a, b are compared on
+    their common size. Only the pixels that differ where they stand are looked for nearby."""
     from scipy import ndimage
 
     h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
+    a, b = a[:h, :w], b[:h, :w]
     r = NEAR_PX
-    padded = np.ones((h + 2 * r, w + 2 * r, 3))
-    padded[r : r + h, r : r + w] = b[:h, :w]
-    best = np.full((h, w), np.inf)
+    padded = np.full((h + 2 * r, w + 2 * r, 3), 255, dtype=np.int16)
+    padded[r : r + h, r : r + w] = b
+    ys, xs = np.nonzero(np.abs(a - b).max(axis=2) > 64)
+    colours, far = a[ys, xs], np.ones(len(ys), dtype=bool)
     for dy in range(2 * r + 1):
         for dx in range(2 * r + 1):
-            best = np.minimum(best, np.abs(a[:h, :w] - padded[dy : dy + h, dx : dx + w]).max(axis=2))
-    labels, n = ndimage.label(best > 64 / 255, structure=np.ones((3, 3)))
+            far &= np.abs(colours - padded[ys + dy, xs + dx]).max(axis=1) > 64
+    changed = np.zeros((h, w), dtype=bool)
+    changed[ys[far], xs[far]] = True
+    labels, n = ndimage.label(changed, structure=np.ones((3, 3)))
     return int(np.bincount(labels.ravel())[1:].max()) if n else 0
 
 
