@@ -121,7 +121,7 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
         say(e)
         return EXIT_USAGE
     try:
-        with _figure_drawer(args, executor) as drawer:  # a helper loads matplotlib while the runs train
+        with _figure_drawer(args) as drawer:  # a helper loads matplotlib while the runs train
             result = _compute(cfg, executor, show, total)
             paths = write_files(result, stage.path)
             if drawer is not None:
@@ -138,26 +138,16 @@ def _run(args, cfg: ExperimentConfig, out, executor=None) -> int:
     return 0
 
 
-def _figure_drawer(args, executor):
-    """Who draws the pictures: a :class:`~normlab.commands.figure_process.FigureProcess` started now, or nobody.
-
-    With ``--no-figure``, nobody (a null context). With a Dask ``--scheduler`` (its client's
-    threads already run here, and forking beside them is not safe) the pictures are drawn here.
-    """
-    import contextlib
-
+def _figure_drawer(args):
+    """Who draws the pictures: a :class:`~normlab.commands.figure_process.FigureProcess` started now
+    (which draws here when forking is not safe, beside a Dask client's threads say), or nobody."""
     if args.no_figure:
+        import contextlib
+
         return contextlib.nullcontext(None)
-    if executor is not None:
-        return contextlib.nullcontext(_HereDrawer())
     from .commands.figure_process import FigureProcess
 
     return FigureProcess()
-
-
-class _HereDrawer:
-    def draw(self, folder) -> dict:
-        return _redraw(folder)
 
 
 def _compute(cfg: ExperimentConfig, executor, show: bool, total: int):
@@ -193,12 +183,9 @@ def _run_tasks(cfg, executor, show: bool):
 
 
 def _redraw(folder, out=None) -> dict:
-    import matplotlib
+    from .commands.figure_process import draw_here
 
-    matplotlib.use("Agg")
-    from .views.figures import redraw
-
-    return redraw(folder, out)
+    return draw_here(folder, out)
 
 
 def figure(args) -> int:

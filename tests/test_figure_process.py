@@ -46,7 +46,7 @@ def slow(folder):
     time.sleep(60)
 
 if mode == "helper":
-    fp._draw_here = not_here
+    fp.draw_here = not_here
 elif mode == "dies":
     fp._draw = lambda folder: os._exit(3)  # forked: the child has it too
 elif mode == "bad":
@@ -184,7 +184,7 @@ def test_a_spawned_helper_draws_the_same_pictures_and_the_main_module_does_not_r
     monkeypatch.undo()
     out = tmp_path / "fig"
     assert main(["reproduce", *TINY, "--no-figure", "--out", str(out)]) == 0
-    monkeypatch.setattr(figure_process, "_draw_here", lambda folder: pytest.fail("drawn here, not by the helper"))
+    monkeypatch.setattr(figure_process, "draw_here", lambda folder: pytest.fail("drawn here, not by the helper"))
     with figure_process.FigureProcess("spawn") as drawer:
         assert drawer._pool is not None  # spawning is safe beside threads: it was started
         drawn = drawer.draw(out)

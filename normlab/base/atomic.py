@@ -66,11 +66,7 @@ class deferred_interrupts:  # noqa: N801 - used as a function: ``with deferred_i
         self._previous = {}
         if threading.current_thread() is not threading.main_thread():
             return self
-        try:
-            held = getattr(signal.getsignal(signal.SIGINT), "__func__", None) is deferred_interrupts._hold
-        except (ValueError, OSError, RuntimeError, AttributeError):  # no signal support here
-            held = False
-        if held:  # an outer block holds Ctrl-C and delivers it at its end
+        if _held_by_a_block():  # an outer block holds Ctrl-C and delivers it at its end
             return self
         for signum in (signal.SIGINT, signal.SIGTERM):
             try:
@@ -127,14 +123,17 @@ def raise_if_stopped() -> None:
     (``normlab``'s command line installs such handlers) notes a stop, so elsewhere (a notebook,
     a library caller) this is a no-op.
     """
-    if not _Stop.noted or threading.current_thread() is not threading.main_thread():
+    if not _Stop.noted or threading.current_thread() is not threading.main_thread() or _held_by_a_block():
         return
-    try:
-        if getattr(signal.getsignal(signal.SIGINT), "__func__", None) is deferred_interrupts._hold:
-            return
-    except (ValueError, OSError, RuntimeError, AttributeError):
-        pass
     raise KeyboardInterrupt
+
+
+def _held_by_a_block() -> bool:
+    """Whether a :class:`deferred_interrupts` block holds Ctrl-C now (False where signals cannot be handled)."""
+    try:
+        return getattr(signal.getsignal(signal.SIGINT), "__func__", None) is deferred_interrupts._hold
+    except (ValueError, OSError, RuntimeError, AttributeError):  # no signal support here
+        return False
 
 
 def resolve_target(path: Path) -> Path:

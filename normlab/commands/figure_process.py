@@ -21,11 +21,9 @@ from __future__ import annotations
 import signal
 import sys
 import threading
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
-__all__ = ["FigureProcess"]
+__all__ = ["FigureProcess", "draw_here"]
 
 
 def _child_start() -> None:
@@ -66,13 +64,14 @@ def _in_child(folder: str) -> dict[str, str]:
     return _draw(folder)  # looked up in the child: what the fork (or the spawn's import) gave it
 
 
-def _draw_here(folder) -> dict[str, Path]:
+def draw_here(folder, out=None) -> dict[str, Path]:
+    """:func:`normlab.views.figures.redraw` in this process, with matplotlib's file backend (Agg)."""
     import matplotlib
 
     matplotlib.use("Agg")
     from ..views.figures import redraw
 
-    return redraw(folder)
+    return redraw(folder, out)
 
 
 class FigureProcess:
@@ -90,6 +89,7 @@ class FigureProcess:
             return
         try:
             import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor  # here: `normlab figure` needs only draw_here
 
             ctx = multiprocessing.get_context(method)
             self._pool = ProcessPoolExecutor(1, mp_context=ctx, initializer=_child_start)
@@ -100,6 +100,8 @@ class FigureProcess:
     def draw(self, folder) -> dict[str, Path]:
         """Draw ``folder``'s pictures into it (in the child if it is alive, else here); name -> path."""
         if self._pool is not None:
+            from concurrent.futures.process import BrokenProcessPool
+
             try:
                 drawn = self._pool.submit(_in_child, str(folder))
                 while True:  # wake up now and then: a signal that another thread received is handled here
@@ -109,7 +111,7 @@ class FigureProcess:
                         continue
             except BrokenProcessPool:  # the child died or could not start
                 self._close_pool(stop=True)
-        return _draw_here(folder)
+        return draw_here(folder)
 
     def close(self, stop: bool = False) -> None:
         """Let the child end and wait for it; ``stop``: end it at once, whatever it is doing."""

@@ -52,6 +52,8 @@ __all__ = [
     "instruction_update_batch",
     "evaluation_update_batch",
     "serial_kernels",
+    "pays_for_threads",
+    "instruction_work",
 ]
 
 Backend = Literal["fast", "torch"]
@@ -101,10 +103,21 @@ def serial_kernels():
         _thread.serial = previous
 
 
+def pays_for_threads(n_runs: int, work_per_run: int) -> bool:
+    """Whether a call of ``n_runs`` runs of ``work_per_run`` inner-loop iterations each is worth
+    spreading over threads (:data:`PARALLEL_MIN_WORK`)."""
+    return n_runs > 1 and n_runs * work_per_run >= PARALLEL_MIN_WORK
+
+
+def instruction_work(world: World, iterations: int, steps: int) -> int:
+    """Inner-loop iterations of one run's ``steps``-step instruction update: forward and backward sweeps."""
+    return 3 * world.n_states * world.n_actions * int(iterations) * int(steps)
+
+
 def _batch_kernel(name: str, n_runs: int, work_per_run: int):
     """The kernel ``name`` (e.g. ``"plan_batch"``) or its serial twin, by the call's work."""
     kernels = _kernels()
-    if n_runs > 1 and n_runs * work_per_run >= PARALLEL_MIN_WORK and not getattr(_thread, "serial", False):
+    if pays_for_threads(n_runs, work_per_run) and not getattr(_thread, "serial", False):
         return getattr(kernels, name)
     return getattr(kernels, name + "_serial")
 
@@ -270,8 +283,9 @@ def instruction_update_batch(
     active (B,) bool; states, actions (B, N): the first counts[b] (B,) entries are run b's batch.
     """
     args = _update_args(world, beta, gamma, iterations, learning_rate)
-    work = 3 * world.n_states * world.n_actions * int(iterations) * int(steps)  # forward + backward sweeps
-    kernel = _batch_kernel("instruction_update_batch", int(np.count_nonzero(active)), work)
+    kernel = _batch_kernel(
+        "instruction_update_batch", int(np.count_nonzero(active)), instruction_work(world, iterations, steps)
+    )
     kernel(weights, active, states, actions, counts, *args, int(steps))
 
 

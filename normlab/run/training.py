@@ -222,8 +222,7 @@ def train_batch(
 
 def _auto_threads(world: World, n_runs: int, lc: LearnerConfig) -> int:
     """numba's thread count if a step of ``n_runs`` instruction updates pays for threads, else 1."""
-    work = 3 * world.n_states * world.n_actions * lc.iterations * lc.instruction_steps * n_runs
-    if n_runs < 2 or work < backend.PARALLEL_MIN_WORK:
+    if not backend.pays_for_threads(n_runs, backend.instruction_work(world, lc.iterations, lc.instruction_steps)):
         return 1
     from numba import get_num_threads  # numba is loaded: the fast kernels need it
 
