@@ -13,6 +13,18 @@ relative to the larger of 1 and the numbers) is taken as equal. The text
 between the numbers, the count of numbers and every integer must still be
 identical, and book/sanitize.cfg applies as before; any other difference
 fails as nbval reports it.
+
+nbval does not compare pictures (``image/png`` is skipped, its bytes
+differ from one matplotlib build to another), so a figure that a fresh
+run no longer draws (say, a chapter under ``MPLBACKEND=Agg`` without
+``%matplotlib inline``) would pass: the figure's ``text/plain`` repr is
+still there, and every figure cell is tagged ``nbval-ignore-output``
+besides. So every cell's fresh outputs, the ignored ones' included, must
+carry the same kinds of data as its committed ones, output by output
+(:func:`kinds`): a committed picture must be drawn afresh. An ignored
+cell is compared for that only. ``make test`` builds the book from the
+committed outputs (nbval has just shown that a fresh run gives them), so
+this is also what keeps every figure on the built pages.
 """
 
 from __future__ import annotations
@@ -25,6 +37,7 @@ from normlab.base.tolerance import REPLAY_TOLERANCE, text_differences
 
 TEXT_TYPES = ("text/plain", "text/html", "text/markdown", "text/latex")
 _nbval_compare = IPyNbCell.compare_outputs
+_nbval_runtest = IPyNbCell.runtest
 
 
 def texts(output) -> list[tuple[dict, str]]:
@@ -61,9 +74,48 @@ def within_tolerance(cell, test: list, ref: list) -> list:
     return test
 
 
+def kinds(outputs: list) -> list[tuple]:
+    """Per display output (``execute_result``, ``display_data``): its
+    data's MIME types, sorted."""
+    return [
+        tuple(sorted(o.get("data", {}))) for o in outputs if "data" in o
+    ]
+
+
+def missing_kinds(test: list, ref: list) -> str | None:
+    """What a fresh cell's outputs lack or add against the kinds of the
+    committed ones, or None."""
+    fresh, committed = kinds(test), kinds(ref)
+    if fresh == committed:
+        return None
+    return (
+        f"the fresh outputs carry {fresh}, the committed ones {committed}"
+        " (a picture drawn no more, or a new one?)"
+    )
+
+
 def _compare(self, test, ref, skip_compare=None):
+    problem = missing_kinds(test, ref)
+    if problem is not None:
+        self.comparison_traceback = [f"kinds of output differ: {problem}"]
+        return False
+    if getattr(self, "kinds_only", False):
+        return True
     test = within_tolerance(self, test, ref)
     return _nbval_compare(self, test, ref, skip_compare)
 
 
+def _runtest(self):
+    """nbval's run of a cell; an ``nbval-ignore-output`` cell's kinds of
+    output are compared (only)."""
+    self.kinds_only = not self.options["check"]
+    if self.kinds_only:
+        self.options = copy.copy(
+            self.options
+        )  # nbval's defaultdict(bool), one per cell
+        self.options["check"] = True
+    return _nbval_runtest(self)
+
+
 IPyNbCell.compare_outputs = _compare
+IPyNbCell.runtest = _runtest

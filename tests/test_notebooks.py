@@ -173,6 +173,37 @@ def test_figures_show_whatever_the_backend(path):
     assert not blank, f"{path.name}: cells {blank} call plt.show() but were saved without a figure (make execute)"
 
 
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
+def test_figures_are_stored_as_the_figure_pipeline_stores_them(path):
+    """Every committed picture is what ``normlab.views.canvas.notebook_png`` makes today.
+
+    A 256-colour PNG (colour type 3) with its smallest-text record, drawn at ``PIXEL_DENSITY``
+    times its shown size. nbval compares no picture, and ``make test`` builds the book from the
+    committed outputs: a chapter last executed before a change to the figure pipeline would
+    show the old pictures (chapter 8's RGBA pictures weighed 4.78 MB against the 4.5 MB bound).
+    """
+    import base64
+    import struct
+
+    from normlab.views import style
+    from normlab.views.canvas import png_size
+
+    stale = []
+    for i, _, cell in _code_cells(_load(path)):
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            if "image/png" not in data:
+                continue
+            png = base64.b64decode("".join(data["image/png"]))
+            width, height = png_size(png)
+            colour_type = struct.unpack(">B", png[25:26])[0]
+            shown = out.get("metadata", {}).get("image/png", {})
+            expected = {"width": round(width / style.PIXEL_DENSITY), "height": round(height / style.PIXEL_DENSITY)}
+            if colour_type != 3 or b"normlab:min_text_px" not in png or shown != expected:
+                stale.append((i, f"colour type {colour_type}", shown, expected))
+    assert not stale, f"{path.name}: pictures not stored as notebook_png stores them (make execute): {stale}"
+
+
 #: An alt text that is only a file name, what myst-nb writes for a picture whose cell sets no alt.
 FILE_NAME_ALT = re.compile(r"^[\w.-]*\.(png|jpe?g|gif|svg|webp)$", re.I)
 
@@ -194,7 +225,7 @@ def test_every_figure_says_what_it_shows(path):
     """A cell that shows a picture gives it a text alternative: one or two sentences of what it shows.
 
     Without ``mystnb: image: alt`` the built page's alt is the picture's file name (a hash), which
-    a screen reader reads out. tests/browser/test_accessibility.py checks the built pages too.
+    a screen reader reads out. tests/browser/test_book_pages.py checks the built pages too.
     """
     nb = _load(path)
     bad = []
@@ -285,3 +316,32 @@ def test_nbval_compares_numbers_within_the_replay_tolerance():
     assert same[0]["text"] == "w = [0.3, 1]\n"  # the fresh outputs themselves are not changed
     for other in ("w = [0.3, 2]\n", "w = [0.3001, 1]\n", "W = [0.3, 1]\n", "w = [0.3, 1, 1]\n"):
         assert hook.within_tolerance(Cell, [stream(other)], ref[:1])[0]["text"] == other
+
+
+def test_nbval_fails_a_cell_whose_fresh_run_lost_a_picture():
+    """book/conftest.py: nbval skips image/png; a committed picture that a fresh run does not draw fails anyway."""
+    from nbformat import NotebookNode
+
+    hook = _nbval_hook()
+
+    def shown(*types):
+        data = {t: "<Figure>" if t == "text/plain" else "iVBOR" for t in types}
+        return NotebookNode(output_type="display_data", data=NotebookNode(data), metadata={})
+
+    stream = NotebookNode(output_type="stream", name="stdout", text="w = 1\n")
+    picture = [stream, shown("image/png", "text/plain")]
+    assert hook.missing_kinds(picture, picture) is None
+    assert hook.missing_kinds([shown("image/png", "text/plain")], [stream, shown("text/plain", "image/png")]) is None
+    assert "'image/png'" in hook.missing_kinds([stream, shown("text/plain")], picture)  # the Agg failure
+    assert hook.missing_kinds([stream], picture) is not None  # the whole display lost
+    assert hook.missing_kinds(picture + [shown("image/png", "text/plain")], picture) is not None  # one more
+
+    class Cell:
+        comparison_traceback: list = []
+        kinds_only = True  # an nbval-ignore-output cell: its kinds are compared, not its texts
+
+    assert hook._compare(Cell, [stream, shown("text/plain")], picture) is False
+    assert "kinds of output differ" in Cell.comparison_traceback[0]
+    other_text = NotebookNode(output_type="stream", name="stdout", text="w = 2\n")
+    assert hook._compare(Cell, [other_text, shown("image/png", "text/plain")], picture) is True
+    assert hook.IPyNbCell.runtest is hook._runtest
