@@ -22,7 +22,11 @@ setup: $(STAMP)
 ## test: set up, then run every test: lint, unit tests, the book build, nbval, browser tests.
 ## Headless, as a stranger's server or CI runner is: MPLBACKEND=Agg for every step (the chapters
 ## must show their figures anyway; tests/browser/test_book_figures.py checks the built pages).
+## Every chapter runs once, in nbval, which compares it with its committed outputs (book/conftest.py:
+## the same texts within tolerance, every committed picture drawn again); the book is built from
+## those outputs (tools/book/build_book.py --committed-outputs) instead of running each chapter twice.
 test: export MPLBACKEND = Agg
+test: COMMITTED_OUTPUTS = yes
 test: lint unit js-test book nbval browser
 
 ## lint: ruff on the Python, and ESLint + Prettier (--check) on the JavaScript twin (js/: npm run lint)
@@ -47,9 +51,10 @@ fuzz: setup
 js-test:
 	cd js && npm test
 
-## book: set up and build the Jupyter Book (offline) into _build/html
+## book: set up and build the Jupyter Book (offline) into _build/html, every chapter run afresh
+## (make test builds it from the committed outputs, which its nbval step runs and compares)
 book: setup book-assets
-	$(BIN)/jupyter-book build --all -W -n --keep-going .
+	$(BIN)/python tools/book/build_book.py $(if $(COMMITTED_OUTPUTS),--committed-outputs)
 	@echo "The book is at $(CURDIR)/_build/html/index.html"
 
 ## book-assets: vendor MathJax 3 (npm) and build the explorables' JavaScript bundle for offline pages

@@ -24,9 +24,10 @@ exclude_patterns:
   - results
 
 execute:
-  # Every notebook runs top to bottom on a fresh kernel at every build; the same
-  # executed outputs are committed (`make execute` writes them, nbval compares them,
-  # tests/test_notebooks.py checks that they are there).
+  # Every notebook runs top to bottom on a fresh kernel at every build (make book); the
+  # same executed outputs are committed (`make execute` writes them, nbval compares them,
+  # tests/test_notebooks.py checks that they are there). make test builds from them with
+  # this set to off (tools/book/build_book.py --committed-outputs): its nbval runs them.
   execute_notebooks: force
   timeout: 300
   allow_errors: false
@@ -89,7 +90,7 @@ sphinx:
       - book/_assets
     html_css_files:
       - normlab-book.css
-    # What the theme gets wrong for assistive technology, repaired (tests/browser/test_accessibility.py)
+    # What the theme gets wrong for assistive technology, repaired (tests/browser/test_book_pages.py)
     html_js_files:
       - normlab-book.js
     mathjax_path: mathjax/tex-chtml.js

@@ -92,3 +92,23 @@ def test_book_static_rewords_the_check_cells_not_answered_output(monkeypatch):
     assert out[1] == "ex-a-word: live (make live), replace None here and run the cell."
     assert out[2:] == texts[2:]  # a verdict, and code that only mentions the words, stay as they are
     assert "not answered yet" in texts[0]  # the notebook's own words, which the page replaces
+
+
+def test_the_test_build_reads_the_committed_outputs_and_make_book_runs_every_chapter():
+    """``make test`` builds from the committed outputs (nbval runs the chapters); ``make book`` runs them."""
+    sys.path.insert(0, str(ROOT / "tools" / "book"))
+    try:
+        import build_book
+    finally:
+        sys.path.remove(str(ROOT / "tools" / "book"))
+    assert CONFIG["execute"]["execute_notebooks"] == "force"
+    committed = yaml.safe_load(build_book.committed_outputs_config((ROOT / "_config.yml").read_text()))
+    assert committed["execute"]["execute_notebooks"] == "off"
+    assert {**committed, "execute": {**committed["execute"], "execute_notebooks": "force"}} == CONFIG
+    with pytest.raises(ValueError, match="execute.execute_notebooks"):
+        build_book.committed_outputs_config("title: x\n")
+    makefile = (ROOT / "Makefile").read_text()
+    assert "test: COMMITTED_OUTPUTS = yes" in makefile and "$(if $(COMMITTED_OUTPUTS),--committed-outputs)" in makefile
+    test_line = next(line for line in makefile.splitlines() if line.startswith("test: lint"))
+    assert test_line.index("book") < test_line.index("nbval")  # and nbval runs in the same make test
+    assert build_book.COMMITTED_CONFIG.name in (ROOT / ".gitignore").read_text()

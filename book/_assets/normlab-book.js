@@ -1,6 +1,6 @@
 /* The normlab book's own JavaScript (html_js_files in _config.yml), on top of sphinx-book-theme 1.3
    and pydata-sphinx-theme. It repairs what the theme's controls get wrong for assistive technology
-   and marks the boxes that scroll sideways; tests/browser/test_accessibility.py audits the result
+   and marks the boxes that scroll sideways; tests/browser/test_book_pages.py audits the result
    with axe-core at 1280 and 390 px. Markup the build writes (myst-nb's "Show code cell source"
    summaries, the references' list) is repaired at build time instead, in book/_ext/book_static.py. */
 (() => {

@@ -15,7 +15,7 @@ stay in the cell outputs and are handled by ``nb_mime_priority_overrides`` in
 widgets in JupyterLab are untouched: they use the lab's own widget manager.
 
 Enabled in ``_config.yml`` (``sphinx.local_extensions``); tested by
-``tests/browser/test_book_offline.py`` (no page holds widget state or loads the
+``tests/browser/test_book_pages.py`` (no page holds widget state or loads the
 html-manager).
 
 It gives every exercise whose answer is a number or a choice a check that works without a kernel
@@ -28,7 +28,7 @@ yet (replace None, run again)": a static page cannot run it, so that output is r
 where to answer on the page, and how to run the cell live (``make live``).
 
 It also repairs, once a page's body is written (``html-page-context``), two pieces of markup
-that an axe-core audit fails (``tests/browser/test_accessibility.py``; the theme's own controls,
+that an axe-core audit fails (``tests/browser/test_book_pages.py``; the theme's own controls,
 which its templates and scripts draw, are repaired by ``book/_assets/normlab-book.js``):
 
 - myst-nb's ``hide-input`` summaries read "Toggle hidden content" to a screen reader while they

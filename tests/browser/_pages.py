@@ -18,15 +18,31 @@ import contextlib
 import functools
 import http.server
 import io
+import re
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
-from _chromium import CHROMIUM, CHROMIUM_ARGS
+from _chromium import CHROMIUM, CHROMIUM_ARGS, ROOT
 
 #: PNG text chunk in which normlab.views.plotting.figure_png records a figure's smallest text (px).
 PNG_TEXT_KEY = "normlab:min_text_px"
+
+
+def toc_pages() -> list[str]:
+    """The built pages the book's ``_toc.yml`` names (its root and every file), and ``index.html``."""
+    toc = (ROOT / "_toc.yml").read_text()
+    docs = re.findall(r"^root:\s*(\S+)", toc, flags=re.M) + re.findall(r"file:\s*(\S+)", toc)
+    return ["index.html"] + [f"{d}.html" for d in docs]
+
+
+def wait_until_mounted(page, timeout_ms: int = 60_000) -> None:
+    """Wait until every JavaScript explorable on the page has mounted (``data-mounted="yes"``)."""
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('.normlab-explorable')].every(e => e.dataset.mounted === 'yes')",
+        timeout=timeout_ms,  # generous: CI machines are small and busy
+    )
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):

@@ -1,11 +1,14 @@
 """Every figure of every chapter is on its built page, whatever matplotlib's backend.
 
-The book build executes every chapter afresh (``execute_notebooks: force``). With
-``MPLBACKEND=Agg`` in the environment (headless servers, Docker images, CI runners; ``make test``
-sets it) a chapter without ``%matplotlib inline`` would render no figure and no warning, and the
-build would pass. So a built page must show at least as many pictures in its cell outputs as its
-committed notebook holds figure outputs (which tests/test_notebooks.py checks are there for every
-``plt.show()``). Needs ``make book`` first; reads the HTML, no browser.
+With ``MPLBACKEND=Agg`` in the environment (headless servers, Docker images, CI runners; ``make test``
+sets it) a chapter without ``%matplotlib inline`` would render no figure and no warning. Three
+checks close that: tests/test_notebooks.py (every ``plt.show()`` cell was committed with its
+picture, stored as the figure pipeline stores it), nbval (book/conftest.py: a fresh run under the
+same backend draws every committed picture again), and this one: a built page shows at least as
+many pictures in its cell outputs as its committed notebook holds figure outputs. ``make book``
+builds from a fresh run of every chapter, ``make test`` from the committed outputs (its nbval
+runs them); either way the pages must show them. Needs ``make book`` first; reads the HTML, no
+browser.
 """
 
 from __future__ import annotations
@@ -73,7 +76,7 @@ def test_output_images_counts_only_cell_outputs():
 
 
 def test_the_suite_runs_the_build_headless():
-    """make test builds the book with MPLBACKEND=Agg, the backend that drops figures without the fix."""
+    """make test runs the chapters (nbval) and builds the book with MPLBACKEND=Agg, the backend that drops figures."""
     makefile = (ROOT / "Makefile").read_text()
     assert "test: export MPLBACKEND = Agg" in makefile
 

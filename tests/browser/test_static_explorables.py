@@ -3,8 +3,9 @@
 Needs ``make book`` first. Debian's Chromium through Playwright, every request to another host
 blocked. Chapter 9's panel is driven over http and from ``file://``; its downloaded session
 loads in Python and a Python session uploads into it; it starts from a fresh robot, its
-demonstration loads apart from the reader's steps, and the study protocol works by keyboard alone; chapters 2 and 3's explorables respond;
-and no page of the book holds a control that is not part of a mounted explorable.
+demonstration loads apart from the reader's steps, and the study protocol works by keyboard alone; chapters 2 and 3's explorables respond.
+That no page of the book holds a control outside a mounted explorable is checked on every page's
+one load in tests/browser/test_book_pages.py.
 Screenshots go to artifacts/.
 """
 
@@ -374,25 +375,3 @@ def test_chapter_2_and_3_explorables_respond(base, browser):
     p.page.locator(root).screenshot(path=str(ARTIFACTS / "static_policy_explorer.png"))
     p.clean()
     p.page.close()
-
-
-def test_no_page_holds_a_dead_control(base, browser):
-    """Every form control in a page's article belongs to a mounted explorable (or is the theme's own)."""
-    pages = ["index.html"] + sorted(str(x.relative_to(HTML)) for x in (HTML / "book").glob("*.html"))
-    for path in pages:
-        p = Page(browser, f"{base}/{path}")
-        # index.html is a redirect to book/intro.html: wait for the page that has the article (the
-        # check ran on the redirecting page now and then, and found no article)
-        p.page.wait_for_selector("article", state="attached", timeout=30_000)
-        p.page.wait_for_load_state("load")
-        dead = p.page.evaluate(
-            """() => [...document.querySelectorAll('article input, article button, article select, article textarea')]
-                 .filter(e => !e.closest('.normlab-explorable[data-mounted="yes"]'))
-                 .filter(e => !e.matches('.copybtn, .toggle-button, .headerlink, [class*="theme-switch"]'))
-                 .map(e => e.outerHTML.slice(0, 120))"""
-        )
-        assert not dead, f"{path}: controls that do nothing on a static page: {dead}"
-        assert p.page.locator("article").count() == 1, path
-        assert p.page.locator("article .jupyter-widgets, article .widget-slider").count() == 0, path
-        p.clean()
-        p.page.close()

@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-# (npm ci also installs axe-core, a devDependency: tests/browser/test_accessibility.py injects it)
+# (npm ci also installs axe-core, a devDependency: tests/browser/test_book_pages.py injects it)
 if [ ! -f node_modules/mathjax/es5/tex-chtml.js ] || [ ! -f node_modules/axe-core/axe.min.js ]; then
     npm ci --no-audit --no-fund --ignore-scripts
 fi
