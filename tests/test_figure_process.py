@@ -49,6 +49,18 @@ if mode == "helper":
     fp.draw_here = not_here
 elif mode == "dies":
     fp._draw = lambda folder: os._exit(3)  # forked: the child has it too
+elif mode == "fork-dies":  # the abstraction picture's fork exits at once: the helper draws it
+    fp.draw_here = not_here
+    fp._die_with_parent = lambda: os._exit(7)
+elif mode == "no-fork":  # the helper cannot fork: it draws both pictures itself
+    fp.draw_here = not_here
+    start = fp._child_start
+    def no_fork():
+        raise OSError("no processes left")
+    def child_start():  # in the helper only: the parent must still fork the helper
+        start()
+        os.fork = no_fork
+    fp._child_start = child_start
 elif mode == "bad":
     fp._draw = bad
 elif mode == "slow":
@@ -90,6 +102,8 @@ def earlier_run(out):
     [
         "helper",  # drawing in this process fails the run: the helper drew them
         "dies",  # the helper exits at once: this process draws them
+        "fork-dies",  # the helper's fork for the abstraction picture exits at once: the helper draws it
+        "no-fork",  # the helper cannot fork: it draws both
     ],
 )
 def test_the_pictures_are_a_redraw_here_byte_for_byte_whoever_draws_them(tmp_path, mode):
@@ -192,3 +206,50 @@ def test_a_spawned_helper_draws_the_same_pictures_and_the_main_module_does_not_r
     redraw(out, here)
     assert set(drawn) == {"figure2_png", "figure2_pdf", "abstraction_png"} and pictures(out) == pictures(here)
     assert multiprocessing.active_children() == []
+
+
+_ORPHAN = """
+import os, sys, time
+from normlab.commands import figure_process as fp
+from normlab.views import figures
+
+def slow(folder, pictures):
+    open(os.path.join(folder, "started"), "w").close()
+    time.sleep(60)
+    open(os.path.join(folder, "abstraction.png"), "w").close()  # what a stopped fork must never do
+    return {"abstraction_png": None}
+
+figures.redraw = slow
+helper = os.fork()
+if helper == 0:  # the helper: fork the picture's drawer, say its pid, wait for it to start, die
+    pid = fp._fork_drawing(sys.argv[1])
+    print(pid, flush=True)
+    while not os.path.exists(os.path.join(sys.argv[1], "started")):
+        time.sleep(0.01)
+    os._exit(0)
+os.waitpid(helper, 0)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the helper forks only on Linux")
+def test_the_helpers_fork_dies_with_the_helper(tmp_path):
+    """reproduce stops a helper by killing it: its fork for the abstraction picture must not live on
+    and write into the staging folder being discarded."""
+    argv = [sys.executable, "-c", _ORPHAN, str(tmp_path)]
+    done = subprocess.run(argv, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    pid = int(done.stdout.split()[0])
+    deadline = time.monotonic() + 10
+    while _alive(pid):
+        assert time.monotonic() < deadline, f"the fork {pid} outlived its helper"
+        time.sleep(0.05)
+    assert (tmp_path / "started").exists() and not (tmp_path / "abstraction.png").exists()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")  # a zombie (not yet reaped by init) is dead too
+    return not (stat.exists() and stat.read_text().split(")")[-1].split()[0] == "Z")

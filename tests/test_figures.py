@@ -242,6 +242,21 @@ def test_redraw_lays_out_and_draws_each_picture_once(small_run, tmp_path, monkey
     assert counts == {"draw": 3, "layout": 1 + 1}  # one layout pass a figure (figure_io._lay_out)
 
 
+def test_redraw_draws_each_picture_alone_as_with_the_other(small_run, tmp_path):
+    """normlab reproduce's helper draws Figure 2 and the abstraction picture in two processes at once."""
+    _, out = small_run
+    whole = {k: p.read_bytes() for k, p in figures.redraw(out, tmp_path / "whole").items()}
+    parts = {}
+    for picture in reversed(figures.PICTURES):  # the abstraction picture first: no state carried over
+        parts |= {k: p.read_bytes() for k, p in figures.redraw(out, tmp_path / "parts", pictures=(picture,)).items()}
+    assert sorted(parts) == ["abstraction_png", "figure2_pdf", "figure2_png"] and parts == whole
+    assert figures.redraw(out, tmp_path / "none", pictures=()) == {}
+    for bad in ("figure2", ("figure3",)):
+        with pytest.raises(ValueError, match=r"pictures=.*expected a collection of \('figure2', 'abstraction'\)"):
+            figures.redraw(out, tmp_path / "bad", pictures=bad)
+    assert not (tmp_path / "bad").exists()  # refused before anything is written
+
+
 def test_saved_pictures_keep_their_text_size_and_no_time_stamp(small_run, tmp_path):
     """Every PNG records its smallest text (the book's browser test reads it), true for the figure drawn."""
     _, out = small_run

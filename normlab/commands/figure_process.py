@@ -7,7 +7,9 @@ and text layout caches (~0.4 s). For a small run that is as long as the training
 Linux, so it shares the imports already made) loads all of that and draws a throwaway picture
 while the parent trains on the other core; once the result files are in the staging folder, it
 draws the folder's pictures, exactly as ``normlab figure DIR`` (:func:`normlab.views.figures.redraw`)
-would, from the folder's ``mean_curves.csv``: the same files, byte for byte.
+would, from the folder's ``mean_curves.csv``: the same files, byte for byte. On Linux it draws
+Figure 2 itself and the abstraction picture in a fork of itself, as warm as it is, on the other
+core (the training is over by then): the pictures take the longer of the two, not their sum.
 
 The helper never decides anything: ``reproduce`` still commits or discards the folder. The child
 ignores Ctrl-C (the terminal sends it to the whole process group; the parent stops the child);
@@ -18,6 +20,7 @@ threads (a notebook's kernel, a Dask client) is not forked: it draws its own pic
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -54,10 +57,79 @@ def _warm_up() -> None:
     plt.close(fig)
 
 
+#: The exit status of the abstraction picture's fork: drawn, or nothing to draw (no world taught
+#: on its rooms). Any other status (an error, a signal) and the helper draws the picture itself.
+_DREW, _NOTHING = 0, 10
+
+
 def _draw(folder: str) -> dict[str, str]:
+    """In the helper: Figure 2 here and, at the same time, the abstraction picture in a fork of it.
+
+    The fork starts as warm as the helper (its imports, fonts and caches) and draws on the other
+    core while the helper draws Figure 2: the small reproduce's pictures take the longer of the
+    two (~0.5 s) instead of their sum (~0.7 s). Where the fork cannot start or fails, the helper
+    draws the abstraction picture after Figure 2, so an error is raised as a drawing here raises it.
+    """
     from ..views.figures import redraw
 
-    return {k: str(v) for k, v in redraw(folder).items()}
+    pid = _fork_drawing(folder)
+    try:
+        paths = redraw(folder, pictures=("figure2",))
+    finally:
+        status = _wait(pid)
+    if status == _DREW:
+        paths["abstraction_png"] = Path(folder) / "abstraction.png"
+    elif status != _NOTHING:
+        paths |= redraw(folder, pictures=("abstraction",))
+    return {k: str(v) for k, v in paths.items()}
+
+
+def _fork_drawing(folder: str) -> int | None:
+    """Fork this (warm, single-threaded) helper to draw the abstraction picture; the fork's pid or None.
+
+    Linux only, as the helper itself is forked only there (macOS frameworks are not safe to fork).
+    """
+    if not sys.platform.startswith("linux") or threading.active_count() > 1:
+        return None
+    try:
+        pid = os.fork()
+    except OSError:
+        return None
+    if pid:
+        return pid
+    status = 1
+    try:  # in the fork: never return into the helper's loop, never run its exit handlers
+        _die_with_parent()
+        from ..views.figures import redraw
+
+        status = _DREW if redraw(folder, pictures=("abstraction",)) else _NOTHING
+    finally:
+        os._exit(status)
+
+
+def _die_with_parent() -> None:
+    """The fork is killed with the helper (stopped by ``reproduce``), so that it never writes into
+    a staging folder that is being discarded."""
+    import ctypes
+
+    parent = os.getppid()
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the helper died before prctl took effect
+        os._exit(1)
+
+
+def _wait(pid: int | None) -> int | None:
+    """The fork's exit status (None: no fork, or it was killed by a signal)."""
+    if pid is None:
+        return None
+    while True:
+        try:
+            _, status = os.waitpid(pid, 0)
+        except InterruptedError:
+            continue
+        except ChildProcessError:
+            return None
+        return os.waitstatus_to_exitcode(status) if os.WIFEXITED(status) else None
 
 
 def _in_child(folder: str) -> dict[str, str]:

@@ -417,7 +417,12 @@ def plot_abstraction(data):
     return fig
 
 
-def redraw(folder, out=None, dpi: float = 2 * style.DPI) -> dict[str, Path]:
+#: The pictures :func:`redraw` draws, by name: Figure 2 (PNG and PDF) and, when a world was taught
+#: on its rooms, the abstraction picture.
+PICTURES = ("figure2", "abstraction")
+
+
+def redraw(folder, out=None, dpi: float = 2 * style.DPI, pictures=PICTURES) -> dict[str, Path]:
     """Re-draw ``figure2.png``/``.pdf`` (and ``abstraction.png``) of a results folder from its mean_curves.csv.
 
     Args:
@@ -425,21 +430,29 @@ def redraw(folder, out=None, dpi: float = 2 * style.DPI) -> dict[str, Path]:
         out: where to write the pictures (default: ``folder``).
         dpi: PNG resolution; twice the book's, so that the picture stays sharp on
             high-density screens when the page shows it at the column's width.
+        pictures: which of :data:`PICTURES` to draw (default: both). Each is drawn the same
+            whether drawn alone or with the other (normlab reproduce's helper draws them at
+            once in two processes).
 
     Returns:
-        name -> path of each picture written.
+        name -> path of each picture written (``abstraction_png`` only if a world was taught
+        on its rooms).
     """
     import matplotlib.pyplot as plt
 
+    unknown = [name for name in pictures if name not in PICTURES]
+    if unknown or isinstance(pictures, str):
+        raise ValueError(f"pictures={pictures!r}: expected a collection of {PICTURES}")
     mc = load_mean_curves(folder)
     out = Path(out) if out is not None else Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
-    fig = plot_figure2(mc)
-    png, pdf = _save_whole(fig, {out / "figure2.png": dpi, out / "figure2.pdf": None})
-    paths["figure2_png"], paths["figure2_pdf"] = png, pdf
-    plt.close(fig)
-    if any(mc.has_ground(w) for w in mc.worlds):
+    if "figure2" in pictures:
+        fig = plot_figure2(mc)
+        png, pdf = _save_whole(fig, {out / "figure2.png": dpi, out / "figure2.pdf": None})
+        paths["figure2_png"], paths["figure2_pdf"] = png, pdf
+        plt.close(fig)
+    if "abstraction" in pictures and any(mc.has_ground(w) for w in mc.worlds):
         fig = plot_abstraction(mc)
         (paths["abstraction_png"],) = _save_whole(fig, {out / "abstraction.png": dpi})
         plt.close(fig)
