@@ -10,6 +10,12 @@ animation frame's callbacks (the panel's plots are drawn in one of them) and to 
 are done): what a reader sees. Each is reported as median and 90th percentile. Also reports the
 page weight of chapter 9 (bytes of every response). Prints JSON; no asserts.
 
+``--pause-ms N`` waits N ms before each click, as a reader looking at the robot does. In that idle
+time the panel computes each instruct button's step ahead of its click (js/src/page/prefetch.js);
+``instruct_computed_ahead`` counts how much of its step each instruct click found computed
+("ready": only its commit was left; "under way"; "none"). Back to back (the default, 0) leaves the
+panel no idle time: the clicks then measure the step computed at the click.
+
 ``--bundle FILE`` serves FILE as the page's normlab.js (the panel's bundle) instead of the built
 one, so that two bundles can be measured in one session, alternating (``--rounds``); ``--book-js
 FILE`` (one per ``--bundle``, in the same order) serves FILE as the page's normlab-book.js with it
@@ -17,6 +23,7 @@ FILE`` (one per ``--bundle``, in the same order) serves FILE as the page's norml
 
     .venv/bin/python benchmarks/bench_static_click.py [--clicks 40] [--out results/bench/static_click.json]
     .venv/bin/python benchmarks/bench_static_click.py --bundle before.js --bundle after.js --rounds 3
+    .venv/bin/python benchmarks/bench_static_click.py --pause-ms 500 --clicks 20
     .venv/bin/python benchmarks/bench_static_click.py --bundle before.js --book-js before-book.js \
         --bundle after.js --book-js after-book.js --rounds 5 --clicks 40
 """
@@ -66,11 +73,19 @@ CLICK = """sel => new Promise(done => {
 })"""
 
 
-def clicks(page, selector: str, n: int) -> tuple[list[float], list[float], list[float]]:
-    """n clicks: (handler, to the next frame's callbacks, to the painted frame) in ms, one per click."""
+def clicks(page, selector: str, n: int, pause_ms: int = 0, ahead: dict | None = None):
+    """n clicks, ``pause_ms`` apart: (handler, to the next frame's callbacks, to the painted frame) in ms.
+
+    ``ahead`` counts, per click, how much of its step the panel had computed before it
+    (``data-last-ahead``: "ready", "under way", "none"; instruct clicks only)."""
     handler, frame, painted = [], [], []
     for _ in range(n):
+        if pause_ms:
+            page.wait_for_timeout(pause_ms)  # a reader looks at the robot before the next click
         t = page.evaluate(CLICK, selector)
+        if ahead is not None:
+            how = page.get_attribute(".nl-panel", "data-last-ahead") or "none"
+            ahead[how] = ahead.get(how, 0) + 1
         status = page.inner_text(".nl-panel .nl-status")
         if status.startswith("not done"):
             raise RuntimeError(status)
@@ -88,7 +103,7 @@ def serve(page, pattern: str, file: Path | None) -> None:
 
 
 def measure(
-    browser, url: str, n: int, bundle: Path | None, book_js: Path | None = None
+    browser, url: str, n: int, bundle: Path | None, book_js: Path | None = None, pause_ms: int = 0
 ) -> tuple[dict[str, list[float]], int]:
     """A fresh page and 6x6 session: n instruct clicks, then n evaluate clicks; the times and the page's bytes."""
     sizes: list[int] = []
@@ -109,7 +124,10 @@ def measure(
         ("instruct", ".nl-panel .nl-instruct-up"),
         ("evaluate", ".nl-panel .nl-evaluate[data-rating='2']"),
     ):
-        handler, frame, painted = clicks(page, selector, n)
+        ahead = {} if name == "instruct" else None
+        handler, frame, painted = clicks(page, selector, n, pause_ms, ahead)
+        if ahead is not None:
+            out["instruct_computed_ahead"] = ahead
         out[f"{name}_click"] = handler
         out[f"{name}_click_to_next_frame"] = frame
         out[f"{name}_click_to_painted_frame"] = painted
@@ -135,6 +153,12 @@ def main() -> None:
         help="serve this normlab-book.js with the --bundle of the same position",
     )
     parser.add_argument("--rounds", type=int, default=1, help="measure every bundle this many times, alternating")
+    parser.add_argument(
+        "--pause-ms",
+        type=int,
+        default=0,
+        help="wait this long before each click, as a reader does (0: back to back, the panel has no idle time)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
     args = parser.parse_args()
     if not (HTML / PAGE).is_file():
@@ -156,9 +180,14 @@ def main() -> None:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         for _ in range(args.rounds):
             for i, b in enumerate(bundles):
-                got, weights[i] = measure(browser, url, args.clicks, b, book_js[i])
+                got, weights[i] = measure(browser, url, args.clicks, b, book_js[i], args.pause_ms)
                 for k, v in got.items():
-                    times[i].setdefault(k, []).extend(v)
+                    if isinstance(v, dict):  # counts
+                        counts = times[i].setdefault(k, {})
+                        for how, c in v.items():
+                            counts[how] = counts.get(how, 0) + c
+                    else:
+                        times[i].setdefault(k, []).extend(v)
         version = browser.version
         browser.close()
     httpd.shutdown()
@@ -171,7 +200,8 @@ def main() -> None:
             "world": "6x6 cells, paper hyperparameters (100 gradient steps per instruction, 50 sweeps)",
             "chromium": version,
             "rounds": args.rounds,
-            **{k: summary(v) for k, v in t.items()},
+            "pause_ms": args.pause_ms,
+            **{k: v if isinstance(v, dict) else summary(v) for k, v in t.items()},
             "page_weight_kb": round(weight / 1024),
         }
         results.append(out)

@@ -196,6 +196,33 @@ def test_a_downloaded_session_loads_in_python_and_back(base, browser, tmp_path):
     p.page.close()
 
 
+def test_a_reader_who_pauses_gets_steps_computed_ahead_and_python_replays_them(base, browser, tmp_path):
+    """While the reader looks, the panel computes each instruct button's step (js/src/page/prefetch.js);
+    the click then only commits it. The file of such steps replays in normlab within its tolerance."""
+    p = Page(browser, f"{base}/{PANEL_PAGE}")
+    p.page.select_option(".nl-panel .nl-world", "6x6")
+    p.page.uncheck(".nl-panel .nl-rooms")
+    p.page.click(".nl-panel .nl-new")
+    p.page.wait_for_selector(".nl-panel .nl-status.nl-ok")
+    ahead = []
+    for sel in (".nl-instruct-up", ".nl-instruct-right", ".nl-evaluate[data-rating='-1']", ".nl-instruct-down"):
+        p.page.wait_for_timeout(1500)  # a reader's look at the robot: idle time for five 6x6 steps
+        p.click_and_wait_plots(f".nl-panel {sel}")
+        if "instruct" in sel:
+            ahead.append(p.page.get_attribute(".nl-panel", "data-last-ahead"))
+    assert ahead == ["ready"] * 3, ahead
+    p.click_and_wait_plots(".nl-panel .nl-instruct-left")  # back to back: computed at the click
+    assert p.page.get_attribute(".nl-panel", "data-last-ahead") in ("none", "under way", "ready")
+    with p.page.expect_download() as info:
+        p.page.click(".nl-panel .nl-download")
+    path = tmp_path / "ahead.json"
+    info.value.save_as(path)
+    session = TeachingSession.load(path)  # every step replayed in Python and its weights checked
+    assert session.n_steps == counters(p)["step"] == 5 and session.n_instructions == 4
+    p.clean()
+    p.page.close()
+
+
 def test_the_demonstration_loads_apart_and_is_never_counted_as_the_readers(base, browser, tmp_path):
     p = Page(browser, f"{base}/{PANEL_PAGE}")
     pg = p.page

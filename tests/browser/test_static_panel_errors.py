@@ -151,8 +151,10 @@ def test_a_failure_inside_a_click_keeps_nothing_of_it(base, browser):  # noqa: F
     saved = "() => JSON.stringify(document.querySelector('.nl-panel').explorable.session)"
     before = p.page.evaluate(saved)
     # the learner's step fails after its update and new plan are computed (in the core) ...
-    p.page.evaluate("""() => { const s = document.querySelector('.nl-panel').explorable.session;
-        s._measuring = function* () { yield 1; throw new Error('the measure broke'); }; }""")
+    # (the steps the panel computed ahead of their click used the working code: they are dropped)
+    p.page.evaluate("""() => { const panel = document.querySelector('.nl-panel').explorable;
+        panel.session._measuring = function* () { yield 1; throw new Error('the measure broke'); };
+        panel.ahead.cancel(); }""")
     p.page.click(".nl-panel .nl-instruct-up")
     wait_status(p, "t.startsWith('not done: the measure broke')")
     assert p.page.evaluate(saved) == before and counters(p) == start

@@ -41,7 +41,7 @@ import {
   stepToDict,
 } from "./session_format.js";
 import { LIMITS, checkLimit, fileStr, replayWork, sliceWork } from "./session_limits.js";
-import { drain } from "../page/stepwise.js";
+import { COMMIT, drain } from "../page/stepwise.js";
 import { DemonstrationTeacher, EvaluativeTeacher, MixedTeacher } from "./teachers.js";
 import { mixtureName, teacherSpec } from "./teacher_specs.js";
 import { findStall } from "./stall.js";
@@ -242,6 +242,44 @@ export class TeachingSession {
     };
   }
 
+  /**
+   * What a step computed now depends on, by identity and length (every commit, undo, reset, end of
+   * an episode or rollback replaces or resizes one of them; the learner's generator is compared by
+   * its state): a step computed ahead of its click (page/prefetch.js) is still the step the click
+   * would compute while unchangedSince(token) holds.
+   */
+  token() {
+    const l = this.learner;
+    return [
+      l,
+      l.w,
+      l.buffer,
+      l.history,
+      l.history.length,
+      JSON.stringify(l.rng.getState()),
+      this._steps,
+      this._steps.length,
+      this._undoLog,
+      this._undoLog.length,
+      this._ends,
+      this._ends.length,
+      this._es,
+      this._proposal,
+      this._streams,
+      this.protocol,
+      this.config,
+      this.world,
+    ];
+  }
+
+  /** Whether nothing a step depends on changed since ``token`` (a token() of this session). */
+  unchangedSince(token) {
+    const now = this.token();
+    return (
+      Array.isArray(token) && token.length === now.length && now.every((x, i) => x === token[i])
+    );
+  }
+
   /** Put the session back to a mark() taken earlier: every step, undo or reset since then is taken back. */
   rollback(m) {
     this.learner = m.learner;
@@ -286,8 +324,10 @@ export class TeachingSession {
    * (which checks before it changes anything) and the session's record are made at once. An
    * error anywhere, or closing the generator early, leaves the session as it was. ``saw``: what
    * the giver saw [before, after]; by default the proposal if it was shown (propose()), and the move.
+   * ``ahead``: the step is computed ahead of its click (page/prefetch.js): it yields COMMIT
+   * (stepwise.js) once only its commit is left.
    */
-  *_stepping(feedback, rating, source, saw = null) {
+  *_stepping(feedback, rating, source, saw = null, ahead = false) {
     const [sawProposal, sawMove] = saw ?? [this._proposal !== null, true];
     const prop = this._proposal ?? this._makeProposal();
     const learner = this.learner;
@@ -328,6 +368,8 @@ export class TeachingSession {
       sawMove: Boolean(sawMove),
     });
     const after = begin(this._rules, moved.after, this._streams);
+    // everything is computed: a step computed ahead of its click (page/prefetch.js) waits here
+    if (ahead) yield COMMIT;
     const before = { learner: learner.mark(), es: this._es };
     if (pending !== null) learner.commit(pending, w, planned); // raises before changing anything
     this._undoLog.push(before);
@@ -347,8 +389,12 @@ export class TeachingSession {
     return drain(this.instructing(action, source, sawMove));
   }
 
-  /** instruct, stepwise: the action is checked now (a bad one raises here), the step is the generator returned. */
-  instructing(action, source = "person", sawMove = true) {
+  /**
+   * instruct, stepwise: the action is checked now (a bad one raises here), the step is the
+   * generator returned. ``ahead``: it yields COMMIT (stepwise.js) before it commits, to wait there
+   * for its click (page/prefetch.js); otherwise it yields only the work done.
+   */
+  instructing(action, source = "person", sawMove = true, { ahead = false } = {}) {
     checkGiver(source, sawMove);
     let a = action;
     if (typeof action === "string") {
@@ -364,10 +410,13 @@ export class TeachingSession {
         "the study protocol instructs without seeing the proposal, and it has been shown: " +
           "evaluate() it (or skip()); to instruct, do not call propose() first",
       );
-    return this._stepping(instruction(this.state, a), null, source, [
-      this._proposal !== null,
-      sawMove,
-    ]);
+    return this._stepping(
+      instruction(this.state, a),
+      null,
+      source,
+      [this._proposal !== null, sawMove],
+      ahead,
+    );
   }
 
   /** Rate the proposed action on the 5-point scale -2..+2; call propose() first. ``source``, ``sawMove`` as in instruct. */

@@ -22,6 +22,7 @@ import { STYLE } from "../core/style.js";
 import { mixtureName, registered, teacherSpec } from "../core/teacher_specs.js";
 import { ACTIONS, FEATURE_NAMES, PAPER_MAPS, STAY } from "../core/worlds.js";
 import { setInner, setText } from "./morph.js";
+import { Prefetch } from "./prefetch.js";
 import { runSliced, SLICE_MS } from "./stepwise.js";
 
 export const WORLDS = Object.freeze(["6x6", "3x3", "5x10"]);
@@ -150,6 +151,8 @@ export class StaticPanel {
     this.instructChosen = false; // the study protocol: the reader chose Instruct for this step
     this.lastUpdateMs = NaN;
     this.job = null; // the long computation running in slices (runSliced), while it lasts
+    // the instruct buttons' steps, computed in idle time before their click (prefetch.js)
+    this.ahead = new Prefetch({ paused: () => this.job !== null });
     try {
       if (options.session) checkDrawable(parseSession(options.session));
       this.session = options.session
@@ -287,7 +290,7 @@ export class StaticPanel {
               return this.startStep(
                 `instructing ${name}`,
                 "instruction",
-                this.session.instructing(a),
+                this.takeAhead(`instruct ${a}`) ?? this.session.instructing(a),
                 `instructed ${name}`,
               );
             }, false),
@@ -1195,6 +1198,42 @@ export class StaticPanel {
         `[${s.weights.map((x) => (x >= 0 ? "+" : "") + x.toFixed(3)).join(", ")}]</span><br>${metrics.join(" · ")}`,
     );
     this.schedulePlots();
+    this.computeAhead();
+  }
+
+  /**
+   * While the reader looks and chooses, compute the step each instruct button would start (its
+   * 100 gradient steps are most of a click's time) in idle time, up to its commit (prefetch.js):
+   * a click then only commits it. Not while a job runs, nor when instructing is not the next
+   * choice (the study protocol's evaluate phase). The same steps as the click's, bit for bit.
+   */
+  computeAhead() {
+    const s = this.session;
+    const phase = this.phase();
+    if (this.job !== null || !(phase === "free" || phase === "choose" || phase === "instruct")) {
+      this.ahead.cancel();
+      return;
+    }
+    if (this.ahead.current(s)) return; // already computing for this very state
+    this.ahead.start(
+      s,
+      ACTIONS.map((_, a) => [
+        `instruct ${a}`,
+        () => s.instructing(a, "person", true, { ahead: true }),
+      ]),
+    );
+  }
+
+  /**
+   * The step for ``key`` computed ahead, if it is still this session's next step (else null), and
+   * on the panel's ``data-last-ahead`` how much of it was: "ready" (only its commit was left),
+   * "under way" or "none" (benchmarks/bench_static_click.py reports it).
+   */
+  takeAhead(key) {
+    const ready = this.ahead.readyKeys.includes(key);
+    const gen = this.ahead.take(this.session, key);
+    setData(this.root, "lastAhead", gen === null ? "none" : ready ? "ready" : "under way");
+    return gen;
   }
 
   /**

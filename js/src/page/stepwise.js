@@ -5,6 +5,13 @@
 // Stopping a sliced run calls the generator's return(), so its `finally` blocks put back what
 // they must; whatever a computation commits, it commits after its last yield.
 
+/**
+ * What a step made to be computed ahead of its click (session.js instructing(..., {ahead: true}))
+ * yields last, once everything is computed and only its commit is left: it waits there for the
+ * click (prefetch.js). It counts no work; no other step yields it.
+ */
+export const COMMIT = Symbol("commit");
+
 /** Longest slice of work between two chances for the page to draw (ms). */
 export const SLICE_MS = 40;
 
