@@ -110,9 +110,8 @@ def _runtest(self):
     output are compared (only)."""
     self.kinds_only = not self.options["check"]
     if self.kinds_only:
-        self.options = copy.copy(
-            self.options
-        )  # nbval's defaultdict(bool), one per cell
+        # a copy of nbval's defaultdict(bool) of this cell's options
+        self.options = copy.copy(self.options)
         self.options["check"] = True
     return _nbval_runtest(self)
 

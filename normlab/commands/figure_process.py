@@ -70,7 +70,7 @@ def _draw(folder: str) -> dict[str, str]:
     two (~0.5 s) instead of their sum (~0.7 s). Where the fork cannot start or fails, the helper
     draws the abstraction picture after Figure 2, so an error is raised as a drawing here raises it.
     """
-    from ..views.figures import redraw
+    from ..views.figures import ABSTRACTION_FILE, redraw
 
     pid = _fork_drawing(folder)
     try:
@@ -78,7 +78,7 @@ def _draw(folder: str) -> dict[str, str]:
     finally:
         status = _wait(pid)
     if status == _DREW:
-        paths["abstraction_png"] = Path(folder) / "abstraction.png"
+        paths["abstraction_png"] = Path(folder) / ABSTRACTION_FILE
     elif status != _NOTHING:
         paths |= redraw(folder, pictures=("abstraction",))
     return {k: str(v) for k, v in paths.items()}
@@ -122,14 +122,11 @@ def _wait(pid: int | None) -> int | None:
     """The fork's exit status (None: no fork, or it was killed by a signal)."""
     if pid is None:
         return None
-    while True:
-        try:
-            _, status = os.waitpid(pid, 0)
-        except InterruptedError:
-            continue
-        except ChildProcessError:
-            return None
-        return os.waitstatus_to_exitcode(status) if os.WIFEXITED(status) else None
+    try:
+        _, status = os.waitpid(pid, 0)  # retried by Python when a signal interrupts it (PEP 475)
+    except ChildProcessError:
+        return None
+    return os.waitstatus_to_exitcode(status) if os.WIFEXITED(status) else None
 
 
 def _in_child(folder: str) -> dict[str, str]:

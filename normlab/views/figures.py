@@ -420,6 +420,8 @@ def plot_abstraction(data):
 #: The pictures :func:`redraw` draws, by name: Figure 2 (PNG and PDF) and, when a world was taught
 #: on its rooms, the abstraction picture.
 PICTURES = ("figure2", "abstraction")
+#: The abstraction picture's file in the folder redraw writes to.
+ABSTRACTION_FILE = "abstraction.png"
 
 
 def redraw(folder, out=None, dpi: float = 2 * style.DPI, pictures=PICTURES) -> dict[str, Path]:
@@ -454,7 +456,7 @@ def redraw(folder, out=None, dpi: float = 2 * style.DPI, pictures=PICTURES) -> d
         plt.close(fig)
     if "abstraction" in pictures and any(mc.has_ground(w) for w in mc.worlds):
         fig = plot_abstraction(mc)
-        (paths["abstraction_png"],) = _save_whole(fig, {out / "abstraction.png": dpi})
+        (paths["abstraction_png"],) = _save_whole(fig, {out / ABSTRACTION_FILE: dpi})
         plt.close(fig)
     return paths
 

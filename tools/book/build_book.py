@@ -20,7 +20,6 @@ resolve from its folder), builds with ``--config`` and removes the copy.
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -59,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     COMMITTED_CONFIG.write_text(committed_outputs_config(CONFIG.read_text(encoding="utf-8")), encoding="utf-8")
     try:
         print(f"Building from the committed outputs (nbval runs every chapter): {COMMITTED_CONFIG.name}")
-        return subprocess.call([*command, "--config", str(COMMITTED_CONFIG), str(ROOT)], cwd=ROOT, env=os.environ)
+        return subprocess.call([*command, "--config", str(COMMITTED_CONFIG), str(ROOT)], cwd=ROOT)
     finally:
         COMMITTED_CONFIG.unlink(missing_ok=True)
 

@@ -151,7 +151,7 @@ export class StaticPanel {
     this.instructChosen = false; // the study protocol: the reader chose Instruct for this step
     this.lastUpdateMs = NaN;
     this.job = null; // the long computation running in slices (runSliced), while it lasts
-    // the instruct buttons' steps, computed in idle time before their click (prefetch.js)
+    // the instruct buttons' steps, computed between frames before their click (prefetch.js)
     this.ahead = new Prefetch({ paused: () => this.job !== null });
     try {
       if (options.session) checkDrawable(parseSession(options.session));
@@ -1203,7 +1203,7 @@ export class StaticPanel {
 
   /**
    * While the reader looks and chooses, compute the step each instruct button would start (its
-   * 100 gradient steps are most of a click's time) in idle time, up to its commit (prefetch.js):
+   * 100 gradient steps are most of a click's time) between frames, up to its commit (prefetch.js):
    * a click then only commits it. Not while a job runs, nor when instructing is not the next
    * choice (the study protocol's evaluate phase). The same steps as the click's, bit for bit.
    */

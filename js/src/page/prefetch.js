@@ -82,9 +82,9 @@ export class Prefetch {
     }
   }
 
-  /** One idle stretch: advance the first unfinished step until it is ready or the stretch is over. */
+  /** One stretch: advance the first unfinished step until it is ready or the stretch is over. */
   work() {
-    if (!this.session || !this.session.unchangedSince(this.token)) {
+    if (this.session === null || !this.current(this.session)) {
       this.cancel();
       return;
     }
@@ -122,8 +122,7 @@ export class Prefetch {
    */
   take(session, key) {
     const e = this.entries.get(key);
-    const valid =
-      e && e.gen !== null && session === this.session && session.unchangedSince(this.token);
+    const valid = e && e.gen !== null && this.current(session);
     if (valid) this.entries.delete(key);
     this.cancel();
     if (!valid) return null;
