@@ -46,6 +46,43 @@ def browser(tmp_path_factory):
         context.close()
 
 
+# Sample ``selector``'s box on the page (document coordinates) every 50 ms until it kept its place
+# for 300 ms or ``ms`` passed; count the animation frames painted meanwhile and what changed.
+SETTLE = """async ([selector, ms]) => {
+  const el = document.querySelector(selector);
+  const boxes = [];
+  const changes = {};
+  let frames = 0;
+  let counting = true;
+  const frame = () => { frames++; if (counting) requestAnimationFrame(frame); };
+  requestAnimationFrame(frame);
+  const mo = new MutationObserver((records) => {
+    for (const r of records) {
+      const name = (n) => n.nodeName + (n.classList && n.classList.length ? '.' + [...n.classList].join('.') : '');
+      const nodes = [...r.addedNodes].map((n) => '+' + name(n)).concat([...r.removedNodes].map((n) => '-' + name(n)));
+      const k = `${r.type}${r.attributeName ? ' ' + r.attributeName : ''}: ${name(r.target)}: ${nodes.join(' ')}`;
+      changes[k] = (changes[k] || 0) + 1;
+    }
+  });
+  mo.observe(document.documentElement, { subtree: true, childList: true, attributes: true, characterData: true });
+  const t0 = performance.now();
+  let still = 0;
+  while (performance.now() - t0 < ms) {
+    const r = el.getBoundingClientRect();
+    const box = [r.x + scrollX, r.y + scrollY, r.width, r.height];
+    const last = boxes[boxes.length - 1];
+    still = last && last.every((v, i) => v === box[i]) ? still + 1 : 0;
+    boxes.push(box);
+    if (still >= 6) break;
+    await new Promise((resolve) => setTimeout(resolve, 50));
+  }
+  counting = false;
+  mo.disconnect();
+  const top = Object.entries(changes).sort((a, b) => b[1] - a[1]).slice(0, 12);
+  return { settled: still >= 6, boxes, frames, changes: top };
+}"""
+
+
 class Page:
     """A page with every outside request blocked and every error recorded."""
 
@@ -88,6 +125,28 @@ class Page:
             arg=before,
         )
 
+    def screenshot(self, selector: str, name: str, settle_s: float = 5.0) -> None:
+        """Save a picture of ``selector`` as artifacts/``name``, once its box has held still.
+
+        Playwright's element screenshot waits for the box to keep its place over two animation
+        frames, and a CI run once timed out there after 30 s with nothing to say why. Here the box
+        is sampled by timers (each sample a layout, whether or not the page paints a frame) until it
+        has kept its place for 300 ms; a box that never settles (a layout that keeps changing, as a
+        scroll cue that comes and goes) fails within ``settle_s`` and names what kept changing. The
+        picture is then cut from the whole page, which needs no further wait.
+        """
+        result = self.page.evaluate(SETTLE, [selector, int(settle_s * 1000)])
+        assert result["settled"], (
+            f"{selector} never held still for 300 ms in {settle_s} s: its boxes (x, y, width, height) "
+            f"{result['boxes'][-6:]}, animation frames painted {result['frames']}, what changed "
+            f"on the page meanwhile (kind: target: nodes added or removed) {result['changes']}"
+        )
+        ARTIFACTS.mkdir(exist_ok=True)
+        x, y, width, height = result["boxes"][-1]
+        self.page.screenshot(
+            path=str(ARTIFACTS / name), full_page=True, clip={"x": x, "y": y, "width": width, "height": height}
+        )
+
     def clean(self) -> None:
         assert not self.outside, f"requests to other hosts: {self.outside}"
         assert not self.errors, self.errors
@@ -121,8 +180,7 @@ def test_the_panel_teaches_on_the_static_page(base, browser, scheme):
     assert "rated the proposal +2" in p.text(".nl-panel .nl-status")
     assert p.page.locator(".nl-panel .nl-compare svg").count() == 2  # compare yourself: goal success, violations
     assert p.page.locator(".nl-panel .nl-compare tr.nl-you").count() == 1
-    ARTIFACTS.mkdir(exist_ok=True)
-    p.page.locator(".nl-panel").screenshot(path=str(ARTIFACTS / f"static_panel_{scheme}.png"))
+    p.screenshot(".nl-panel", f"static_panel_{scheme}.png")
     p.clean()
     p.page.close()
 
@@ -371,10 +429,26 @@ def test_every_panel_control_responds(base, browser):
     pg.click(".nl-panel .nl-new")
     assert not pg.is_hidden(".nl-panel .nl-ground-view") and "taught on its 3x3 rooms" in p.text(".nl-panel .nl-status")
     pg.set_viewport_size({"width": 390, "height": 900})
-    ARTIFACTS.mkdir(exist_ok=True)
-    pg.locator(".nl-panel").screenshot(path=str(ARTIFACTS / "static_panel_phone.png"))
+    p.screenshot(".nl-panel", "static_panel_phone.png")
     p.clean()
     pg.close()
+
+
+def test_a_box_that_keeps_moving_fails_its_screenshot_and_says_what_moved(base, browser):
+    p = Page(browser, f"{base}/book/02_mdps_and_gridworlds.html")
+    p.page.evaluate(
+        """() => {
+          const box = document.createElement('div');
+          box.className = 'nl-jumpy';
+          box.style.height = '40px';
+          document.querySelector('main').prepend(box);
+          setInterval(() => { box.style.height = box.style.height === '40px' ? '41px' : '40px'; }, 30);
+        }"""
+    )
+    with pytest.raises(AssertionError, match=r"never held still for 300 ms in 1.0 s.*attributes style: DIV.nl-jumpy"):
+        p.screenshot(".nl-jumpy", "never_written.png", settle_s=1.0)
+    assert not (ARTIFACTS / "never_written.png").exists()
+    p.page.close()
 
 
 def test_chapter_2_and_3_explorables_respond(base, browser):
@@ -386,7 +460,7 @@ def test_chapter_2_and_3_explorables_respond(base, browser):
     assert p.page.get_attribute(root, "data-state") == "4" and p.text(f"{root} .nl-state-info") != before
     p.page.click(f"{root} rect.nl-cell[data-state='0']")
     assert p.page.get_attribute(root, "data-state") == "0" and "row 0, column 0" in p.text(f"{root} .nl-state-info")
-    p.page.locator(root).screenshot(path=str(ARTIFACTS / "static_state_explorer.png"))
+    p.screenshot(root, "static_state_explorer.png")
     p.clean()
     p.page.close()
 
@@ -399,6 +473,6 @@ def test_chapter_2_and_3_explorables_respond(base, browser):
     p.page.fill(f"{root} .nl-gamma", "0.5")
     p.page.dispatch_event(f"{root} .nl-gamma", "input")
     assert p.page.get_attribute(root, "data-gamma") == "0.50"
-    p.page.locator(root).screenshot(path=str(ARTIFACTS / "static_policy_explorer.png"))
+    p.screenshot(root, "static_policy_explorer.png")
     p.clean()
     p.page.close()
