@@ -70,7 +70,8 @@ def _draw(folder: str) -> dict[str, str]:
     two (~0.5 s) instead of their sum (~0.7 s). Where the fork cannot start or fails, the helper
     draws the abstraction picture after Figure 2, so an error is raised as a drawing here raises it.
     """
-    from ..views.figures import ABSTRACTION_FILE, redraw
+    from ..run.results import ABSTRACTION_FILE
+    from ..views.figures import redraw
 
     pid = _fork_drawing(folder)
     try:

@@ -33,8 +33,17 @@ __all__ = [
     "write_files",
     "final_paths",
     "OUTPUT_FILES",
+    "FIGURE2_FILES",
+    "ABSTRACTION_FILE",
     "pad_curves",
 ]
+
+#: Figure 2's files in an output folder (PNG, PDF), drawn from its mean_curves.csv by
+#: :func:`normlab.views.figures.redraw`; named here, with the folder's other files, so that the
+#: pictures' writer and the folder's check (:func:`check_output_folder`) share one list.
+FIGURE2_FILES: tuple[str, str] = ("figure2.png", "figure2.pdf")
+#: The abstraction picture's file (when a world was taught on its rooms), drawn there too.
+ABSTRACTION_FILE = "abstraction.png"
 
 #: The files an output folder of :func:`write_results` (and ``normlab reproduce``) may hold.
 OUTPUT_FILES: tuple[str, ...] = (
@@ -42,9 +51,8 @@ OUTPUT_FILES: tuple[str, ...] = (
     "mean_curves.csv",
     "summary.json",
     "config.json",
-    "figure2.png",
-    "figure2.pdf",
-    "abstraction.png",
+    *FIGURE2_FILES,
+    ABSTRACTION_FILE,
 )
 
 

@@ -28,6 +28,7 @@ from ..core.presets import preset_named
 from ..core.teacher_specs import teacher_spec
 from ..core.worlds import FEATURE_NAMES
 from ..run.experiments import ExperimentResult
+from ..run.results import ABSTRACTION_FILE, FIGURE2_FILES
 from . import style
 from .plotting import save_figures, subplots
 
@@ -420,8 +421,6 @@ def plot_abstraction(data):
 #: The pictures :func:`redraw` draws, by name: Figure 2 (PNG and PDF) and, when a world was taught
 #: on its rooms, the abstraction picture.
 PICTURES = ("figure2", "abstraction")
-#: The abstraction picture's file in the folder redraw writes to.
-ABSTRACTION_FILE = "abstraction.png"
 
 
 def redraw(folder, out=None, dpi: float = 2 * style.DPI, pictures=PICTURES) -> dict[str, Path]:
@@ -451,7 +450,8 @@ def redraw(folder, out=None, dpi: float = 2 * style.DPI, pictures=PICTURES) -> d
     paths = {}
     if "figure2" in pictures:
         fig = plot_figure2(mc)
-        png, pdf = _save_whole(fig, {out / "figure2.png": dpi, out / "figure2.pdf": None})
+        png_name, pdf_name = FIGURE2_FILES
+        png, pdf = _save_whole(fig, {out / png_name: dpi, out / pdf_name: None})
         paths["figure2_png"], paths["figure2_pdf"] = png, pdf
         plt.close(fig)
     if "abstraction" in pictures and any(mc.has_ground(w) for w in mc.worlds):
