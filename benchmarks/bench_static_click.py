@@ -7,8 +7,11 @@ instruction update or the evaluation step, metrics, and every SVG), measured in 
 performance.now() (``data-last-update-ms``). Beside it, two times from the click: to the next
 animation frame's callbacks (the panel's plots are drawn in one of them) and to the painted frame
 (a message posted from that frame's last callback arrives once the frame's style, layout and paint
-are done): what a reader sees. Each is reported as median and 90th percentile. Also reports the
-page weight of chapter 9 (bytes of every response). Prints JSON; no asserts.
+are done): what a reader sees. Each is reported as median and 90th percentile. The yardstick,
+measured on the same page in the same run: ``null_click_to_painted_frame``, a click on a button
+with no handler, to the painted frame (the part of a click's time that is the browser's frame and
+the measurement itself, not the panel's work). Also reports the page weight of chapter 9 (bytes of
+every response). Prints JSON; no asserts.
 
 ``--pause-ms N`` waits N ms before each click, as a reader looking at the robot does. In that idle
 time the panel computes each instruct button's step ahead of its click (js/src/page/prefetch.js);
@@ -95,6 +98,29 @@ def clicks(page, selector: str, n: int, pause_ms: int = 0, ahead: dict | None = 
     return handler, frame, painted
 
 
+NULL_BUTTON = """() => {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'nl-bench-null';
+    b.textContent = 'a button without a handler';
+    document.querySelector('main').append(b);
+}"""
+
+
+def null_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
+    """The yardstick of the same page and run: n clicks, ``pause_ms`` apart, on a button that does
+    nothing (added at the end of the page's main), to the painted frame: what a frame costs this
+    browser and machine when a click changes nothing (no wait for a display's refresh here: the
+    headless browser draws a frame when one is asked for)."""
+    page.evaluate(NULL_BUTTON)
+    painted = []
+    for _ in range(n):
+        if pause_ms:
+            page.wait_for_timeout(pause_ms)
+        painted.append(page.evaluate(CLICK, ".nl-bench-null")[2])
+    return painted
+
+
 def serve(page, pattern: str, file: Path | None) -> None:
     """Answer requests for ``pattern`` with ``file`` (None: the built book's own)."""
     if file is not None:
@@ -131,6 +157,7 @@ def measure(
         out[f"{name}_click"] = handler
         out[f"{name}_click_to_next_frame"] = frame
         out[f"{name}_click_to_painted_frame"] = painted
+    out["null_click_to_painted_frame"] = null_clicks(page, n, pause_ms)
     page.close()
     return out, weight
 
