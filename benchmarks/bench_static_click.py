@@ -111,7 +111,10 @@ def null_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
     """The yardstick of the same page and run: n clicks, ``pause_ms`` apart, on a button that does
     nothing (added at the end of the page's main), to the painted frame: what a frame costs this
     browser and machine when a click changes nothing (no wait for a display's refresh here: the
-    headless browser draws a frame when one is asked for)."""
+    headless browser draws a frame when one is asked for, if it drew none in the last frame's
+    time). Back to back (``pause_ms`` 0), each click comes a few ms after the last painted frame and
+    the next frame waits for the browser's 60 Hz cadence: the yardstick is then ~13 ms here, on
+    chapter 2 as on this page, against ~3 ms after a pause of 50 ms or more."""
     page.evaluate(NULL_BUTTON)
     painted = []
     for _ in range(n):
