@@ -442,7 +442,11 @@ def test_a_box_that_keeps_moving_fails_its_screenshot_and_says_what_moved(base, 
           box.className = 'nl-jumpy';
           box.style.height = '40px';
           document.querySelector('main').prepend(box);
-          setInterval(() => { box.style.height = box.style.height === '40px' ? '41px' : '40px'; }, 30);
+          // a new height every 5 ms, none repeated within 2 s: no two samples can agree (a box
+          // that flipped between two heights every 30 ms looks still to samples that fall a
+          // multiple of 60 ms apart, and one CI run here saw it settle)
+          let n = 0;
+          setInterval(() => { n = (n + 1) % 400; box.style.height = `${40 + n}px`; }, 5);
         }"""
     )
     with pytest.raises(AssertionError, match=r"never held still for 300 ms in 1.0 s.*attributes style: DIV.nl-jumpy"):
