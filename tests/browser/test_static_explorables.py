@@ -18,6 +18,7 @@ from urllib.parse import urlparse
 
 import pytest
 from _chromium import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS, ROOT
+from _pages import wait_until_mounted
 
 import normlab as nl
 from normlab.teach.session import TeachingSession
@@ -106,10 +107,7 @@ class Page:
         self.page.on("console", lambda m: m.type == "error" and self.errors.append(f"console: {m.text}"))
         self.page.on("requestfailed", lambda r: self.errors.append(f"failed: {r.url}"))
         self.page.goto(url, wait_until="load")
-        self.page.wait_for_function(
-            "() => [...document.querySelectorAll('.normlab-explorable')].every(e => e.dataset.mounted === 'yes')",
-            timeout=60000,  # generous: CI machines are small and busy
-        )
+        wait_until_mounted(self.page)
 
     def text(self, selector: str) -> str:
         return self.page.inner_text(selector)

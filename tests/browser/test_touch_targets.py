@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import pytest
 from _chromium import ARTIFACTS, ROOT
+from _pages import wait_until_mounted
 
 pytestmark = pytest.mark.browser
 
@@ -78,10 +79,7 @@ def open_phone(browser, url: str):
     )
     page.on("pageerror", lambda e: errors.append(f"page error: {e}"))
     page.goto(url, wait_until="load")
-    page.wait_for_function(
-        "() => [...document.querySelectorAll('.normlab-explorable')].every(e => e.dataset.mounted === 'yes')",
-        timeout=60000,
-    )
+    wait_until_mounted(page)
     return page, errors
 
 
