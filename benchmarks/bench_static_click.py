@@ -116,11 +116,7 @@ def null_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
     the next frame waits for the browser's 60 Hz cadence: the yardstick is then ~13 ms here, on
     chapter 2 as on this page, against ~3 ms after a pause of 50 ms or more."""
     page.evaluate(NULL_BUTTON)
-    painted = []
-    for _ in range(n):
-        if pause_ms:
-            page.wait_for_timeout(pause_ms)
-        painted.append(page.evaluate(CLICK, ".nl-bench-null")[2])
+    _, _, painted = clicks(page, ".nl-bench-null", n, pause_ms)  # its handler time is not its own: dropped
     return painted
 
 
