@@ -7,11 +7,14 @@ instruction update or the evaluation step, metrics, and every SVG), measured in 
 performance.now() (``data-last-update-ms``). Beside it, two times from the click: to the next
 animation frame's callbacks (the panel's plots are drawn in one of them) and to the painted frame
 (a message posted from that frame's last callback arrives once the frame's style, layout and paint
-are done): what a reader sees. Each is reported as median and 90th percentile. The yardstick,
+are done): what a reader sees. Each is reported as median and 90th percentile. The yardsticks,
 measured on the same page in the same run: ``null_click_to_painted_frame``, a click on a button
 with no handler, to the painted frame (the part of a click's time that is the browser's frame and
-the measurement itself, not the panel's work). Also reports the page weight of chapter 9 (bytes of
-every response). Prints JSON; no asserts.
+the measurement itself, not the panel's work); and ``one_change_click_to_painted_frame``, a click on
+a button whose handler rewrites one text of the panel (the step counter): the least that a click
+showing anything new costs on this page (a layout, the panel's paint, the hover hit test), which
+no redraw of the panel can go below. Also reports the page weight of chapter 9 (bytes of every
+response). Prints JSON; no asserts.
 
 ``--pause-ms N`` waits N ms before each click, as a reader looking at the robot does. In that idle
 time the panel computes each instruct button's step ahead of its click (js/src/page/prefetch.js);
@@ -120,6 +123,29 @@ def null_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
     return painted
 
 
+ONE_CHANGE_BUTTON = """() => {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'nl-bench-one-change';
+    b.textContent = 'a button that changes one text of the panel';
+    const step = document.querySelector('.nl-panel .nl-step');
+    let k = 0;
+    b.addEventListener('click', () => { step.firstChild.data = `step ${++k}`; });
+    document.querySelector('.nl-panel .nl-choose-row, .nl-panel .nl-row').append(b);
+}"""
+
+
+def one_change_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
+    """The second yardstick of the same page and run: n clicks, ``pause_ms`` apart, on a button in
+    the panel whose handler rewrites one text of the panel (its step counter), to the painted frame:
+    the least a click that shows anything new costs this browser and machine on this page (a
+    layout, the panel's paint, the hover hit test), with none of the panel's own work. Added after
+    the panel's clicks; its handler time is dropped."""
+    page.evaluate(ONE_CHANGE_BUTTON)
+    _, _, painted = clicks(page, ".nl-bench-one-change", n, pause_ms)
+    return painted
+
+
 def serve(page, pattern: str, file: Path | None) -> None:
     """Answer requests for ``pattern`` with ``file`` (None: the built book's own)."""
     if file is not None:
@@ -157,6 +183,7 @@ def measure(
         out[f"{name}_click_to_next_frame"] = frame
         out[f"{name}_click_to_painted_frame"] = painted
     out["null_click_to_painted_frame"] = null_clicks(page, n, pause_ms)
+    out["one_change_click_to_painted_frame"] = one_change_clicks(page, n, pause_ms)
     page.close()
     return out, weight
 
