@@ -9,7 +9,7 @@ state abstraction and the Figure 2 experiments.
 The package is layered, bottom to top (a module imports only its own layer or lower ones;
 ``tests/test_layers.py`` checks it):
 
-- :mod:`normlab.base`: argument checks, the numeric tolerance, atomic files, safe text, config files;
+- :mod:`normlab.base`: argument checks, the numeric tolerance, atomic files, safe text, config files, lazy exports;
 - :mod:`normlab.core`: the paper's model (worlds, feedback, planning, learning, metrics, teachers and
   their registry of specs, abstraction, the episode step, the evidence a person has seen);
 - :mod:`normlab.run`: training runs, Figure 2's experiments, claims, diagnostics, cost;
@@ -23,8 +23,11 @@ The flat paths of earlier versions (``normlab.worlds``, ``normlab.session``, ...
 they are aliases of the moved modules (:mod:`normlab._legacy`).
 """
 
+from typing import TYPE_CHECKING
+
 from . import _legacy
 from .base.config_files import ConfigLimits
+from .base.lazy import lazy_exports
 from .base.version import __version__
 from .core.abstraction import StateAbstraction, block_abstraction
 from .core.feedback import RATINGS, Evaluation, Feedback, Instruction, feedback_from_dict
@@ -67,20 +70,34 @@ from .core.worlds import (
     rooms_world,
 )
 from .run.training import KINDS, TrainingConfig, TrainingRun, train, train_batch
-from .sweeps.sweep import run_sweep
-from .sweeps.sweep_config import SweepConfig, load_sweep
-from .teach.session import TeachingSession
-from .teach.session_limits import Limits
+
+if TYPE_CHECKING:  # imported when first used (normlab.base.lazy): `normlab reproduce` needs none of them
+    from .sweeps.sweep import run_sweep
+    from .sweeps.sweep_config import SweepConfig, load_sweep
+    from .teach.session import TeachingSession
+    from .teach.session_limits import Limits
+
+#: the public names imported when first read, and their modules
+LAZY = {
+    "run_sweep": ".sweeps.sweep",
+    "SweepConfig": ".sweeps.sweep_config",
+    "load_sweep": ".sweeps.sweep_config",
+    "TeachingSession": ".teach.session",
+    "Limits": ".teach.session_limits",
+}
 
 _legacy.install()
 
 
-def __getattr__(name: str):
+def _old_module(name: str):
     """``normlab.worlds`` and the other flat module names of earlier versions, as attributes."""
     module = _legacy.module_for(name)
     if module is None:
         raise AttributeError(f"module 'normlab' has no attribute {name!r}")
     return module
+
+
+__getattr__, __dir__ = lazy_exports(__name__, LAZY, globals(), fallback=_old_module)
 
 
 __all__ = [

@@ -142,3 +142,65 @@ print(os.environ.get("OMP_WAIT_POLICY"))
         p = subprocess.run([sys.executable, "-c", code], env=run_env, capture_output=True, text=True, timeout=180)
         assert p.returncode == 0, p.stderr[-2000:]
         assert p.stdout.strip().splitlines()[-1] == expected
+
+
+#: what `normlab reproduce` needs none of: the sweep store, the session format, the study's models
+UNUSED_BY_REPRODUCE = ("normlab.sweeps.sweep", "normlab.teach.session", "normlab.study.analysis")
+
+
+def test_import_normlab_and_the_parser_leave_sweeps_sessions_and_the_study_unloaded():
+    """Their public names (normlab.run_sweep, normlab.TeachingSession, normlab.study.*) are imported
+    when first read (normlab.base.lazy): importing them with the package cost every command ~0.17 s."""
+    code = "import normlab\nfrom normlab.commands.parser import build_parser\nbuild_parser()"
+    assert _in_modules_after(code, UNUSED_BY_REPRODUCE) == dict.fromkeys(UNUSED_BY_REPRODUCE, False)
+    code = "import normlab\nnormlab.TeachingSession\nfrom normlab.study import analyse"
+    assert _in_modules_after(code, UNUSED_BY_REPRODUCE) == {
+        "normlab.sweeps.sweep": False,
+        "normlab.teach.session": True,
+        "normlab.study.analysis": True,
+    }
+
+
+def _type_checking_imports(init: Path, package: str) -> dict[str, str]:
+    """name -> absolute module of the imports under ``if TYPE_CHECKING:`` in a package's __init__."""
+    import ast
+
+    found = {}
+    for node in ast.parse(init.read_text()).body:
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            for imp in node.body:
+                base = package.split(".")[: len(package.split(".")) - imp.level + 1]
+                module = ".".join(base + [imp.module])
+                found.update({a.name: module for a in imp.names})
+    return found
+
+
+def test_every_lazy_name_is_listed_for_type_checkers_and_is_the_defining_modules_object():
+    import importlib
+    import importlib.util
+
+    for package in ("normlab", "normlab.study"):
+        pkg = importlib.import_module(package)
+        listed = _type_checking_imports(Path(pkg.__file__), package)
+        table = {name: importlib.util.resolve_name(where, package) for name, where in pkg.LAZY.items()}
+        assert table == listed, package
+        assert set(table) <= set(pkg.__all__) and set(table) <= set(dir(pkg)), package
+        for name, module in table.items():
+            assert getattr(pkg, name) is getattr(importlib.import_module(module), name), (package, name)
+
+
+def test_a_name_a_lazy_package_lacks_is_an_attribute_error_naming_it():
+    from importlib import import_module
+
+    import normlab
+    import normlab.study
+
+    for pkg, name in ((normlab, "no_such_name"), (normlab.study, "no_such_name")):
+        try:
+            getattr(pkg, name)
+        except AttributeError as e:
+            assert str(e) == f"module {pkg.__name__!r} has no attribute {name!r}"
+        else:
+            raise AssertionError(f"{pkg.__name__}.{name} did not raise")
+    assert normlab.worlds is import_module("normlab.core.worlds")  # the old flat paths still resolve
+    assert normlab.study.plots is import_module("normlab.study.plots")  # and submodules, as attributes

@@ -1,1 +1,1 @@
-"""Foundations every layer uses: argument checks, the numeric tolerance, atomic files, safe text, untrusted config files."""
+"""Foundations every layer uses: argument checks, the numeric tolerance, atomic files, safe text, untrusted config files, lazy exports."""

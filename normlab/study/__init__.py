@@ -9,13 +9,31 @@ the evidence a person has seen is defined once, in :mod:`normlab.core.evidence`.
 are the public API (also that of the flat ``normlab.study`` module of earlier versions).
 """
 
-from ..core.evidence import Evidence, LastEvidence, evidence, person_evidence
-from .analysis import StudyResult, analyse, run_study
-from .config import StudyConfig
-from .models import MODELS, fit_logit
-from .output import STUDY_FILES, check_study_folder, write_study
-from .reference import DEFAULT_FIGURE2, MIXTURES, Figure2Reference, figure2_condition
-from .sessions import SkippedFile, StudySession, collect_sessions
+from typing import TYPE_CHECKING
+
+from ..base.lazy import lazy_exports
+
+if TYPE_CHECKING:  # imported when first used (normlab.base.lazy): the command line's parser reads StudyConfig only
+    from ..core.evidence import Evidence, LastEvidence, evidence, person_evidence
+    from .analysis import StudyResult, analyse, run_study
+    from .config import StudyConfig
+    from .models import MODELS, fit_logit
+    from .output import STUDY_FILES, check_study_folder, write_study
+    from .reference import DEFAULT_FIGURE2, MIXTURES, Figure2Reference, figure2_condition
+    from .sessions import SkippedFile, StudySession, collect_sessions
+
+#: the public names imported when first read, and their modules
+LAZY = {
+    **dict.fromkeys(("Evidence", "LastEvidence", "evidence", "person_evidence"), "..core.evidence"),
+    **dict.fromkeys(("StudyResult", "analyse", "run_study"), ".analysis"),
+    "StudyConfig": ".config",
+    **dict.fromkeys(("MODELS", "fit_logit"), ".models"),
+    **dict.fromkeys(("STUDY_FILES", "check_study_folder", "write_study"), ".output"),
+    **dict.fromkeys(("DEFAULT_FIGURE2", "MIXTURES", "Figure2Reference", "figure2_condition"), ".reference"),
+    **dict.fromkeys(("SkippedFile", "StudySession", "collect_sessions"), ".sessions"),
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, LAZY, globals())
 
 __all__ = [
     "DEFAULT_FIGURE2",
