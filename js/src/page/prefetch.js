@@ -1,10 +1,11 @@
 // Steps computed ahead of their click. After a step, while the reader looks at the robot and
 // chooses, the page computes the steps the next click may ask for (each instruct button's: the
 // 100 gradient steps of an instruction are most of a click's time), each up to its commit
-// (stepwise.js COMMIT), in short stretches between which the page draws and answers input. A click whose step is ready then only commits
-// it; one whose step is under way continues it. The step is the session's own generator, made with
-// the same arguments as the click's, so it is the same step to the last bit; it is taken only
-// while session.unchangedSince(the token taken when it started) holds, else computed afresh.
+// (stepwise.js COMMIT), in short stretches between which the page draws and answers input. A
+// click whose step is ready then only commits it; one whose step is under way continues it. The
+// step is the session's own generator, made with the same arguments as the click's, so it is the
+// same step to the last bit; it is taken only while session.unchangedSince(the token taken when it
+// started) holds, else computed afresh.
 
 import { COMMIT } from "./stepwise.js";
 
@@ -15,9 +16,9 @@ export const AHEAD_SLICE_MS = 4;
 
 /**
  * The default schedule: the first stretch after the next frame is painted (a click's own frame is
- * never delayed by it), then one stretch a task (setTimeout 0), so that input and frames run between
- * stretches and the work still goes on when the browser has no idle period to give
- * (with requestIdleCallback, a step begun after an evaluation was still not ready 1.5 s later).
+ * never delayed by it), then one stretch a task (setTimeout 0), so that input and frames run
+ * between stretches and the work still goes on when the browser has no idle period to give (with
+ * requestIdleCallback, a step begun after an evaluation was still not ready 1.5 s later).
  */
 function defaultIdle(fn, first) {
   if (first && typeof requestAnimationFrame === "function") {
@@ -58,7 +59,8 @@ export class Prefetch {
 
   /**
    * Start computing ``candidates`` (key -> () => a stepwise step of ``session``, e.g.
-   * ``() => session.instructing(a)``), in their order, in short stretches. Drops what was computed before.
+   * ``() => session.instructing(a)``), in their order, in short stretches. Drops what was
+   * computed before.
    */
   start(session, candidates) {
     this.cancel();
