@@ -164,13 +164,13 @@ def test_import_normlab_and_the_parser_leave_sweeps_sessions_and_the_study_unloa
 def _type_checking_imports(init: Path, package: str) -> dict[str, str]:
     """name -> absolute module of the imports under ``if TYPE_CHECKING:`` in a package's __init__."""
     import ast
+    import importlib.util
 
     found = {}
     for node in ast.parse(init.read_text()).body:
         if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
             for imp in node.body:
-                base = package.split(".")[: len(package.split(".")) - imp.level + 1]
-                module = ".".join(base + [imp.module])
+                module = importlib.util.resolve_name("." * imp.level + imp.module, package)
                 found.update({a.name: module for a in imp.names})
     return found
 

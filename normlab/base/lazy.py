@@ -7,7 +7,7 @@ module ``__getattr__`` and ``__dir__`` that import a name's module the first tim
 read (``normlab.TeachingSession``, ``from normlab import run_sweep``, ``from normlab.study import
 *``) and keep it in the package, so the next read is a plain attribute. Each package also lists
 the same imports under ``if TYPE_CHECKING:`` for type checkers and for ``tests/test_layers.py``
-(which reads import statements); ``tests/test_lazy_exports.py`` checks that the two lists agree.
+(which reads import statements); ``tests/test_imports.py`` checks that the two lists agree.
 """
 
 from __future__ import annotations
