@@ -101,48 +101,43 @@ def clicks(page, selector: str, n: int, pause_ms: int = 0, ahead: dict | None = 
     return handler, frame, painted
 
 
-NULL_BUTTON = """() => {
+#: Adds a yardstick's button: ``[class, label, parent selector, whether its click rewrites the
+#: panel's step counter]``.
+YARDSTICK_BUTTON = """([cls, label, parent, changes]) => {
     const b = document.createElement('button');
     b.type = 'button';
-    b.className = 'nl-bench-null';
-    b.textContent = 'a button without a handler';
-    document.querySelector('main').append(b);
+    b.className = cls;
+    b.textContent = label;
+    if (changes) {
+        const step = document.querySelector('.nl-panel .nl-step');
+        let k = 0;
+        b.addEventListener('click', () => { step.firstChild.data = `step ${++k}`; });
+    }
+    document.querySelector(parent).append(b);
 }"""
 
-
-def null_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
-    """The yardstick of the same page and run: n clicks, ``pause_ms`` apart, on a button that does
-    nothing (added at the end of the page's main), to the painted frame: what a frame costs this
-    browser and machine when a click changes nothing (no wait for a display's refresh here: the
-    headless browser draws a frame when one is asked for, if it drew none in the last frame's
-    time). Back to back (``pause_ms`` 0), each click comes a few ms after the last painted frame and
-    the next frame waits for the browser's 60 Hz cadence: the yardstick is then ~13 ms here, on
-    chapter 2 as on this page, against ~3 ms after a pause of 50 ms or more."""
-    page.evaluate(NULL_BUTTON)
-    _, _, painted = clicks(page, ".nl-bench-null", n, pause_ms)  # its handler time is not its own: dropped
-    return painted
-
-
-ONE_CHANGE_BUTTON = """() => {
-    const b = document.createElement('button');
-    b.type = 'button';
-    b.className = 'nl-bench-one-change';
-    b.textContent = 'a button that changes one text of the panel';
-    const step = document.querySelector('.nl-panel .nl-step');
-    let k = 0;
-    b.addEventListener('click', () => { step.firstChild.data = `step ${++k}`; });
-    document.querySelector('.nl-panel .nl-choose-row, .nl-panel .nl-row').append(b);
-}"""
+#: The yardsticks, measured on the same page in the same run after the panel's clicks (their
+#: handler times are not the panel's: dropped). ``null``: a button that does nothing (at the end
+#: of the page's main), to the painted frame: what a frame costs this browser and machine when a
+#: click changes nothing (no wait for a display's refresh here: the headless browser draws a frame
+#: when one is asked for, if it drew none in the last frame's time). Back to back (``pause_ms`` 0),
+#: each click comes a few ms after the last painted frame and the next frame waits for the
+#: browser's 60 Hz cadence: the yardstick is then 9-15 ms here, on chapter 2 as on this page,
+#: against ~3 ms after a pause of 50 ms or more. ``one_change``: a button in the panel whose
+#: handler rewrites one text of the panel (its step counter): the least a click that shows
+#: anything new costs on this page (a layout, the panel's paint, the hover hit test), with none of
+#: the panel's own work.
+YARDSTICKS = {
+    "null": ("nl-bench-null", "a button without a handler", "main", False),
+    "one_change": ("nl-bench-one-change", "a button that changes one text of the panel", ".nl-panel .nl-row", True),
+}
 
 
-def one_change_clicks(page, n: int, pause_ms: int = 0) -> list[float]:
-    """The second yardstick of the same page and run: n clicks, ``pause_ms`` apart, on a button in
-    the panel whose handler rewrites one text of the panel (its step counter), to the painted frame:
-    the least a click that shows anything new costs this browser and machine on this page (a
-    layout, the panel's paint, the hover hit test), with none of the panel's own work. Added after
-    the panel's clicks; its handler time is dropped."""
-    page.evaluate(ONE_CHANGE_BUTTON)
-    _, _, painted = clicks(page, ".nl-bench-one-change", n, pause_ms)
+def yardstick_clicks(page, kind: str, n: int, pause_ms: int = 0) -> list[float]:
+    """n clicks, ``pause_ms`` apart, on the button of yardstick ``kind`` (:data:`YARDSTICKS`): ms to the painted frame."""
+    cls, label, parent, changes = YARDSTICKS[kind]
+    page.evaluate(YARDSTICK_BUTTON, [cls, label, parent, changes])
+    _, _, painted = clicks(page, f".{cls}", n, pause_ms)
     return painted
 
 
@@ -182,8 +177,8 @@ def measure(
         out[f"{name}_click"] = handler
         out[f"{name}_click_to_next_frame"] = frame
         out[f"{name}_click_to_painted_frame"] = painted
-    out["null_click_to_painted_frame"] = null_clicks(page, n, pause_ms)
-    out["one_change_click_to_painted_frame"] = one_change_clicks(page, n, pause_ms)
+    for kind in YARDSTICKS:
+        out[f"{kind}_click_to_painted_frame"] = yardstick_clicks(page, kind, n, pause_ms)
     page.close()
     return out, weight
 
