@@ -184,8 +184,10 @@ def test_the_panel_teaches_on_the_static_page(base, browser, scheme):
 
 
 def test_the_views_redrawn_in_place_are_the_views_drawn_anew(base, browser):
-    """A step redraws the grid and the plots in place (morph.js: attributes and text set, a piece
-    whose shape changed built from its markup); the result is what drawing them anew gives."""
+    """A step redraws the grid and the plots in place (render.js setGridSvg: each arrow a node of its
+    own, kept and hidden while it is not drawn; morph.js: attributes and text set, a piece whose
+    shape changed built from its markup); what shows is what drawing them anew gives: the same
+    elements with the same attributes once the hidden arrows are left out."""
     p = Page(browser, f"{base}/{PANEL_PAGE}")
     p.page.evaluate(
         """() => { window.__added = 0; new MutationObserver(rs => rs.forEach(r => { window.__added +=
@@ -194,11 +196,22 @@ def test_the_views_redrawn_in_place_are_the_views_drawn_anew(base, browser):
     )
     for selector in [".nl-panel .nl-instruct-up"] * 4 + [".nl-panel .nl-evaluate[data-rating='-2']"] * 3:
         p.click_and_wait_plots(selector)
-    # arrows appeared or went: some pieces were built, not only their attributes set
+    # arrows appeared: some nodes were built, not only their attributes set; and some went (kept, hidden)
     assert p.page.evaluate("window.__added") > 0
+    assert p.page.locator('.nl-panel .nl-grid-view [display="none"]').count() > 0
+    assert p.page.locator('.nl-panel .nl-grid-view .nl-policy-arrow[display="none"]').count() == 0
     views = [".nl-grid-view", ".nl-weights", ".nl-metrics", ".nl-compare-gs", ".nl-compare-pv"]
     live, fresh, foreign = p.page.evaluate(
         """views => {
+            // what shows: hidden nodes left out, each element's attributes in one order
+            const shown = (el) => {
+                const c = el.cloneNode(true);
+                c.querySelectorAll('[display="none"]').forEach(e => e.remove());
+                const out = (n) => n.nodeType === 3 ? n.data : n.nodeType !== 1 ? '' :
+                    `<${n.localName}${[...n.attributes].map(a => ` ${a.name}="${a.value}"`).sort().join('')}>` +
+                    `${[...n.childNodes].map(out).join('')}</${n.localName}>`;
+                return [...c.childNodes].map(out).join('');
+            };
             const root = document.querySelector('.nl-panel');
             const div = document.createElement('div');
             const anew = new normlab.StaticPanel(div, {session: root.explorable.session.toDict(),
@@ -206,8 +219,8 @@ def test_the_views_redrawn_in_place_are_the_views_drawn_anew(base, browser):
             anew.drawPlots();
             const foreign = [...root.querySelectorAll('svg, svg *')]
                 .filter(e => e.namespaceURI !== 'http://www.w3.org/2000/svg').map(e => e.localName);
-            return [views.map(v => root.querySelector(v).innerHTML),
-                    views.map(v => div.querySelector(v).innerHTML), foreign];
+            return [views.map(v => shown(root.querySelector(v))),
+                    views.map(v => shown(div.querySelector(v))), foreign];
         }""",
         views,
     )

@@ -8,7 +8,7 @@
 
 import { arrowHead, arrowLength, arrowStay, policyOpacity, STYLE, textColourOn } from "./style.js";
 import { ACTION_DELTAS, FEATURE_NAMES, STAY } from "./worlds.js";
-import { setInner } from "../page/morph.js";
+import { parsedLike, setInner } from "../page/morph.js";
 
 export const esc = (s) =>
   String(s).replace(
@@ -19,12 +19,13 @@ export const esc = (s) =>
 const colour = (f, palette) => (f >= 0 && f < palette.length ? palette[f] : "#cccccc");
 
 /**
- * A line from (x, y) by (dx, dy) with a triangular head (STYLE.arrows, as normlab.views.render's
- * _arrow), in a group of the given opacity and class.
+ * The shape of an arrow from (x, y) by (dx, dy) with a triangular head (STYLE.arrows, as
+ * normlab.views.render's _arrow), as the strings its markup writes: the shaft's line (x1, y1) to
+ * (x2, y2) of ``width`` and the head's ``points``; null for an arrow of no length.
  */
-function arrow(x, y, dx, dy, width, col, opacity, cls, cell) {
+function arrowShape(x, y, dx, dy, width, cell) {
   const length = Math.hypot(dx, dy);
-  if (length < 1e-9) return "";
+  if (length < 1e-9) return null;
   const ux = dx / length;
   const uy = dy / length;
   const [headLength, headWidth] = arrowHead(length / cell, width / cell);
@@ -35,17 +36,71 @@ function arrow(x, y, dx, dy, width, col, opacity, cls, cell) {
   const px = (-uy * half) / 2;
   const py = (ux * half) / 2;
   const f = (v) => v.toFixed(1);
-  const line =
-    `<line x1="${f(x)}" y1="${f(y)}" x2="${f(bx)}" y2="${f(by)}" stroke="${col}" ` +
-    `stroke-width="${f(width)}" stroke-linecap="round"/>`;
-  const tip = `${f(x + dx)},${f(y + dy)} ${f(bx + px)},${f(by + py)} ${f(bx - px)},${f(by - py)}`;
+  return {
+    x1: f(x),
+    y1: f(y),
+    x2: f(bx),
+    y2: f(by),
+    width: f(width),
+    points: `${f(x + dx)},${f(y + dy)} ${f(bx + px)},${f(by + py)} ${f(bx - px)},${f(by - py)}`,
+  };
+}
+
+/** An arrowShape's markup: the line and its head in a group of the given opacity and class. */
+function arrowMarkup(shape, col, opacity, cls) {
+  if (shape === null) return "";
   return (
-    `<g class="${cls}" opacity="${opacity.toFixed(2)}">${line}<polygon points="${tip}" ` +
-    `fill="${col}"/></g>`
+    `<g class="${cls}" opacity="${opacity}"><line x1="${shape.x1}" y1="${shape.y1}" ` +
+    `x2="${shape.x2}" y2="${shape.y2}" stroke="${col}" stroke-width="${shape.width}" ` +
+    `stroke-linecap="round"/><polygon points="${shape.points}" fill="${col}"/></g>`
   );
 }
 
+/** A line from (x, y) by (dx, dy) with a triangular head, in a group of the given opacity and class. */
+function arrow(x, y, dx, dy, width, col, opacity, cls, cell) {
+  return arrowMarkup(arrowShape(x, y, dx, dy, width, cell), col, opacity.toFixed(2), cls);
+}
+
 const G = STYLE.arrows;
+
+/**
+ * The arrow of action ``a`` in state ``s`` of ``policy`` (S*A) as its markup's strings, or null where
+ * none is drawn (the goal, an action the state does not allow, a probability below
+ * STYLE.arrows.threshold): ``{stay: true, cx, cy, r, opacity}`` (the STAY dot) or
+ * ``{stay: false, shape: arrowShape, opacity}``. One definition for the markup (policyArrowMarkup)
+ * and for the panel's arrows redrawn in place (setGridSvg).
+ */
+function policyArrow(world, policy, s, a, cell, top) {
+  const A = world.nActions;
+  if (world.goalMask[s]) return null;
+  const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
+  if (p < G.threshold) return null;
+  const cols = world.cols;
+  const cx = 1 + (s % cols) * cell + cell / 2,
+    cy = 1 + top + Math.floor(s / cols) * cell + cell / 2;
+  const opacity = policyOpacity(p).toFixed(2);
+  if (a === STAY)
+    return {
+      stay: true,
+      cx: cx.toFixed(1),
+      cy: cy.toFixed(1),
+      r: (arrowStay(p) * cell).toFixed(1),
+      opacity,
+    };
+  const [dr, dc] = ACTION_DELTAS[a];
+  const L = arrowLength(p) * cell;
+  const shape = arrowShape(cx, cy, dc * L, dr * L, G.shaft_width * cell, cell);
+  return shape === null ? null : { stay: false, shape, opacity };
+}
+
+function policyArrowMarkup(p) {
+  if (p.stay)
+    return (
+      `<circle cx="${p.cx}" cy="${p.cy}" r="${p.r}" fill="${STYLE.policyColour}" ` +
+      `opacity="${p.opacity}" class="nl-policy-arrow" pointer-events="none"/>`
+    );
+  return arrowMarkup(p.shape, STYLE.policyColour, p.opacity, "nl-policy-arrow");
+}
 
 /**
  * The grid as SVG.
@@ -62,31 +117,42 @@ const BASES = new WeakMap(); // world -> Map(options key -> the base markup)
 
 /**
  * The grid in two parts: ``base`` (the opening tag, title and cells: what depends on the world,
- * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal), so that a
- * view redraws only the overlay when the base is unchanged (setGridSvg). ``overlay`` is the join
- * of ``pieces``: each state's policy arrows (one string per state, "" where none), then the robot
- * and its proposal, so that a view redraws only the states whose arrows changed.
+ * highlight and values) and ``overlay`` (the policy arrows, the robot and its proposal).
+ * ``overlay`` is the join of ``pieces``: each state's policy arrows (one string per state, "" where
+ * none), then the robot and its proposal. setGridSvg draws the same picture from the same parts
+ * (gridBase, policyArrow, robotMarkup), redrawing only the overlay while the base is unchanged.
  */
-export function gridParts(
+export function gridParts(world, opts = {}) {
+  const { policy = null, cell = 46 } = opts;
+  const { base, top } = gridBase(world, opts);
+  const pieces = [];
+  const out = [];
+  for (let s = 0; s < world.nStates; s++) {
+    // without the policy (the study protocol hides it), the same pieces, empty
+    out.length = 0;
+    if (policy) {
+      for (let a = 0; a < world.nActions; a++) {
+        const p = policyArrow(world, policy, s, a, cell, top);
+        if (p !== null) out.push(policyArrowMarkup(p));
+      }
+    }
+    pieces.push(out.join(""));
+  }
+  pieces.push(robotMarkup(world, opts, top));
+  return { base, overlay: pieces.join(""), pieces };
+}
+
+/** The grid's opening tag, title and cells (drawn once per world and options), and the title's height. */
+function gridBase(
   world,
-  {
-    state = null,
-    action = null,
-    policy = null,
-    values = null,
-    cell = 46,
-    title = "",
-    highlight = null,
-    clickable = false,
-  } = {},
+  { values = null, cell = 46, title = "", highlight = null, clickable = false } = {},
 ) {
   const { rows, cols } = world;
   const top = title ? 20 : 0;
   const width = Math.ceil(Math.max(cols * cell + 2, 0.6 * STYLE.fontPx * title.length + 4)),
     height = rows * cell + 2 + top;
   const bad = world.violationMask,
-    goal = world.goalMask,
-    A = world.nActions;
+    goal = world.goalMask;
   const fs = STYLE.fontPx;
   // the cells depend on the world and these options only: drawn once per key (a step redraws the
   // overlay; values change every time, so a grid of values is drawn anew)
@@ -153,54 +219,13 @@ export function gridParts(
       bases.set(key, base);
     }
   }
-  const pieces = [];
+  return { base, top };
+}
+
+/** The robot and its proposal (the overlay's last piece). */
+function robotMarkup(world, { state = null, action = null, cell = 46 }, top) {
+  const cols = world.cols;
   const out = [];
-  if (policy) {
-    for (let s = 0; s < world.nStates; s++) {
-      out.length = 0;
-      if (goal[s]) {
-        pieces.push("");
-        continue;
-      }
-      const r = Math.floor(s / cols),
-        c = s % cols;
-      const cx = 1 + c * cell + cell / 2,
-        cy = 1 + top + r * cell + cell / 2;
-      for (let a = 0; a < A; a++) {
-        const p = world.actionMask[s * A + a] ? policy[s * A + a] : 0.0;
-        if (p < G.threshold) continue;
-        if (a === STAY) {
-          out.push(
-            `<circle cx="${cx.toFixed(1)}" cy="${cy.toFixed(1)}" ` +
-              `r="${(arrowStay(p) * cell).toFixed(1)}" fill="${STYLE.policyColour}" ` +
-              `opacity="${policyOpacity(p).toFixed(2)}" class="nl-policy-arrow" ` +
-              `pointer-events="none"/>`,
-          );
-        } else {
-          const [dr, dc] = ACTION_DELTAS[a];
-          const L = arrowLength(p) * cell;
-          out.push(
-            arrow(
-              cx,
-              cy,
-              dc * L,
-              dr * L,
-              G.shaft_width * cell,
-              STYLE.policyColour,
-              policyOpacity(p),
-              "nl-policy-arrow",
-              cell,
-            ),
-          );
-        }
-      }
-      pieces.push(out.join(""));
-    }
-    out.length = 0;
-  } else {
-    // the same pieces, empty: hiding the policy (the study protocol) keeps the view's groups
-    for (let s = 0; s < world.nStates; s++) pieces.push("");
-  }
   if (state !== null && state >= 0) {
     const r = Math.floor(state / cols),
       c = state % cols;
@@ -238,8 +263,7 @@ export function gridParts(
       }
     }
   }
-  pieces.push(out.join(""));
-  return { base, overlay: pieces.join(""), pieces };
+  return out.join("");
 }
 
 /**
@@ -274,13 +298,89 @@ export function drawParts(el, frame, pieces) {
 }
 
 /**
- * gridSvg into ``el``, redrawing only the arrows and the robot when the cells are unchanged: each
- * state's arrows in a group of their own, so that an arrow that appears or goes rebuilds its
- * state's group, not the whole overlay (whose later arrows would otherwise all shift by one).
+ * gridSvg into ``el``, redrawn in place while the cells are unchanged: each state's arrows in a
+ * group of their own, each arrow a node of its own (made the first time it is drawn, then kept:
+ * hidden, with display="none" and no class, while it is not drawn), whose changed attributes are
+ * set directly from policyArrow's strings, the same strings gridSvg writes. So a step creates no
+ * node unless an arrow is drawn for the first time, and parses and compares no markup; the robot
+ * and its proposal (the last group) are morphed from their markup (morph.js). What shows is
+ * always gridSvg's picture for ``opts`` (tests/browser/test_static_explorables.py checks it).
  */
 export function setGridSvg(el, world, opts = {}) {
-  const { base, pieces } = gridParts(world, opts);
-  drawParts(el, base, pieces);
+  const { policy = null, cell = 46 } = opts;
+  const { base, top } = gridBase(world, opts);
+  const S = world.nStates,
+    A = world.nActions;
+  let view = el._nlGrid;
+  if (!view || view.base !== base || el.firstElementChild !== view.svg) {
+    el.innerHTML = base + '<g class="nl-part"></g>'.repeat(S + 1) + "</svg>";
+    const svg = el.firstElementChild;
+    view = el._nlGrid = {
+      base,
+      svg,
+      groups: Array.from(svg.children).filter((c) => c.getAttribute("class") === "nl-part"),
+      arrows: new Array(S * A).fill(null),
+      robot: "",
+    };
+  }
+  const arrows = view.arrows;
+  for (let s = 0; s < S; s++) {
+    for (let a = 0; a < A; a++) {
+      const p = policy ? policyArrow(world, policy, s, a, cell, top) : null;
+      const drawn = arrows[s * A + a];
+      if (p === null) {
+        if (drawn !== null && drawn.shown) hideArrow(drawn);
+      } else if (drawn === null) {
+        arrows[s * A + a] = newArrow(view.groups[s], arrows, s, a, A, p);
+      } else {
+        showArrow(drawn, p);
+      }
+    }
+  }
+  const robot = robotMarkup(world, opts, top);
+  if (robot !== view.robot) {
+    setInner(view.groups[S], robot);
+    view.robot = robot;
+  }
+}
+
+/** A policy arrow's node, made from its markup, in its state's group before the next action's. */
+function newArrow(group, arrows, s, a, A, p) {
+  const node = parsedLike(group, policyArrowMarkup(p)).firstChild;
+  let next = null;
+  for (let b = a + 1; b < A && next === null; b++)
+    if (arrows[s * A + b]) next = arrows[s * A + b].node;
+  group.insertBefore(node, next);
+  return { node, shown: true, p };
+}
+
+/** Bring a kept arrow to ``p``: only the attributes whose strings changed are set. */
+function showArrow(drawn, p) {
+  const node = drawn.node,
+    was = drawn.p;
+  if (!drawn.shown) {
+    node.removeAttribute("display");
+    node.setAttribute("class", "nl-policy-arrow");
+    drawn.shown = true;
+  }
+  if (p.opacity !== was.opacity) node.setAttribute("opacity", p.opacity);
+  if (p.stay) {
+    if (p.r !== was.r) node.setAttribute("r", p.r);
+  } else {
+    const q = p.shape,
+      w = was.shape,
+      line = node.firstChild;
+    if (q.x2 !== w.x2) line.setAttribute("x2", q.x2);
+    if (q.y2 !== w.y2) line.setAttribute("y2", q.y2);
+    if (q.points !== w.points) node.lastChild.setAttribute("points", q.points);
+  }
+  drawn.p = p;
+}
+
+function hideArrow(drawn) {
+  drawn.node.setAttribute("display", "none");
+  drawn.node.removeAttribute("class");
+  drawn.shown = false;
 }
 
 const LINES = new WeakMap(); // a frozen series' values -> {key: the plot's scale, markup: its lines}

@@ -1,11 +1,12 @@
 // Redraw a view in place: the markup a view wants is parsed off the page (in a detached element)
 // and the live nodes are brought to it one by one (an attribute that changed is set, a text that
 // changed is rewritten) instead of being thrown away and built anew. A step of the teaching
-// panel moves its arrows and appends a point to each curve: with this it changes a few hundred
-// attributes, creates no elements (the page then restyles no new nodes and reports no added or
-// removed nodes to the book's MutationObserver, whose answer is a whole-page scan), and nodes
-// keep their identity (focus, hover). Where the structure differs (an arrow appears), the
-// differing nodes are replaced, so the result is always exactly the markup asked for.
+// panel appends a point to each curve and rewrites its counters and table: with this it changes
+// attributes and texts and creates no elements (the page then restyles no new nodes and reports
+// no added or removed nodes to the book's MutationObserver, whose answer is a whole-page scan),
+// and nodes keep their identity (focus, hover). Where the structure differs (a curve appears),
+// the differing nodes are replaced, so the result is always exactly the markup asked for. (The
+// grid's arrows are kept by render.js's setGridSvg, which sets their attributes directly.)
 
 const TEXT = 3;
 const ELEMENT = 1;
@@ -179,6 +180,24 @@ function build(parent, nodes) {
   }
 }
 
+/** A detached element like ``el`` holding the nodes of ``html`` (``tree``: its parseMarkup). */
+function builtLike(el, tree, html) {
+  const want = scratch(el);
+  // the views' plain markup is built from its tree (no HTML parser in a click's redraw); anything
+  // else is parsed by the browser
+  if (tree !== null) build(want, tree);
+  else want.innerHTML = html;
+  return want;
+}
+
+/**
+ * The nodes of ``html`` as the children of a detached element like ``el`` (what el.innerHTML = html
+ * would make there).
+ */
+export function parsedLike(el, html) {
+  return builtLike(el, parseMarkup(html), html);
+}
+
 /**
  * Give ``el`` (an HTML or SVG element) the inner markup ``html``, as el.innerHTML = html would,
  * changing only the nodes that differ.
@@ -190,12 +209,8 @@ export function setInner(el, html) {
     morphList(el, tree);
     return;
   }
-  const want = scratch(el);
-  // another shape (an arrow appears): the views' plain markup is built from its tree (no HTML
-  // parser in a click's redraw); anything else is parsed by the browser
-  if (tree !== null) build(want, tree);
-  else want.innerHTML = html;
-  morphChildren(el, want);
+  // another shape (the proposal's arrow becomes its circle, a curve appears)
+  morphChildren(el, builtLike(el, tree, html));
 }
 
 /** Give ``el`` the text ``text`` (as el.textContent = text), rewriting its one text node in place. */
