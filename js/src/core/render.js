@@ -354,7 +354,11 @@ function newArrow(group, arrows, s, a, A, p) {
   return { node, shown: true, p };
 }
 
-/** Bring a kept arrow to ``p``: only the attributes whose strings changed are set. */
+/**
+ * Bring a kept arrow to ``p``: only the attributes whose strings changed are set. Its start (x1,
+ * y1; cx, cy), width and colour stay what they were made with: they depend on the state, the
+ * cell size and the title's height only, and a grid of another base is drawn anew (setGridSvg).
+ */
 function showArrow(drawn, p) {
   const node = drawn.node,
     was = drawn.p;
