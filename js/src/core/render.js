@@ -269,9 +269,9 @@ function robotMarkup(world, { state = null, action = null, cell = 46 }, top) {
 /**
  * Draw SVG ``parts`` into ``el``: ``frame`` (an SVG's opening tag and what does not change between
  * steps) and ``pieces`` (strings, each drawn in its own <g>). When the frame is the one drawn last,
- * only the pieces that changed are redrawn, in place (morph.js: the arrows and curves of a step
- * change their attributes; no element is created unless one appears); otherwise everything is
- * drawn anew.
+ * only the pieces that changed are redrawn, in place (morph.js: a plot's curves and changed axis
+ * labels change their attributes; no element is created unless one appears); otherwise everything
+ * is drawn anew. The line plots use it; the grid has setGridSvg.
  */
 export function drawParts(el, frame, pieces) {
   const last = el._nlParts;
