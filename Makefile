@@ -115,6 +115,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_click.py
 	$(BIN)/python benchmarks/bench_undo.py --out results/bench/undo.json
 	$(BIN)/python benchmarks/bench_static_click.py --out results/bench/static_click.json
+	$(BIN)/python benchmarks/bench_static_click_bounds.py --out results/bench/static_click_bounds.json
 	$(BIN)/python benchmarks/bench_scaling.py
 	$(BIN)/python benchmarks/bench_figure2.py --json results/bench/figure2.json
 	$(if $(BASELINE),$(BIN)/python benchmarks/bench_figure2.py --seeds 1 --episodes 5 --baseline $(BASELINE) --json results/bench/figure2_ab.json)

@@ -149,9 +149,18 @@ def serve(page, pattern: str, file: Path | None) -> None:
 
 
 def measure(
-    browser, url: str, n: int, bundle: Path | None, book_js: Path | None = None, pause_ms: int = 0
+    browser,
+    url: str,
+    n: int,
+    bundle: Path | None,
+    book_js: Path | None = None,
+    pause_ms: int = 0,
+    css: str = "",
 ) -> tuple[dict[str, list[float]], int]:
-    """A fresh page and 6x6 session: n instruct clicks, then n evaluate clicks; the times and the page's bytes."""
+    """A fresh page and 6x6 session: n instruct clicks, then n evaluate clicks; the times and the page's bytes.
+
+    ``css``: a style sheet added to the page once it is loaded (bench_static_click_bounds.py hides
+    parts of the panel with it)."""
     sizes: list[int] = []
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     serve(page, "**/_static/explorables/normlab.js", bundle)
@@ -160,6 +169,8 @@ def measure(
     page.goto(url, wait_until="networkidle")
     page.wait_for_selector(".nl-panel .nl-counters")
     weight = sum(sizes)
+    if css:
+        page.add_style_tag(content=css)
     page.select_option(".nl-panel .nl-world", "6x6")
     page.uncheck(".nl-panel .nl-rooms")
     page.click(".nl-panel .nl-new")
