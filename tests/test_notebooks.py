@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 
 import pytest
+from _alt_text import FILE_NAME_ALT
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
@@ -202,10 +203,6 @@ def test_figures_are_stored_as_the_figure_pipeline_stores_them(path):
             if colour_type != 3 or b"normlab:min_text_px" not in png or shown != expected:
                 stale.append((i, f"colour type {colour_type}", shown, expected))
     assert not stale, f"{path.name}: pictures not stored as notebook_png stores them (make execute): {stale}"
-
-
-#: An alt text that is only a file name, what myst-nb writes for a picture whose cell sets no alt.
-FILE_NAME_ALT = re.compile(r"^[\w.-]*\.(png|jpe?g|gif|svg|webp)$", re.I)
 
 
 def figure_alt(cell: dict) -> str:

@@ -56,6 +56,7 @@ import re
 from pathlib import Path
 
 import pytest
+from _alt_text import FILE_NAME_ALT
 from _chromium import ARTIFACTS, ROOT
 from _pages import (
     figure_text,
@@ -83,8 +84,6 @@ WIDGET_SCRIPTS = re.compile(r"require(\.min)?\.js|embed-amd\.js|html-manager", r
 FAILING_IMPACTS = ("serious", "critical")
 #: (CSS selector, reason) of third-party elements axe skips. None: every failure had a fix.
 EXCLUDED: list[tuple[str, str]] = []
-#: An alt text that is only a file name (what myst-nb writes when a cell gives none).
-FILE_NAME = re.compile(r"^[\w.-]*\.(png|jpe?g|gif|svg|webp)$", re.I)
 #: The theme's own controls, which work without a kernel.
 THEME_CONTROLS = '.copybtn, .toggle-button, .headerlink, [class*="theme-switch"]'
 
@@ -147,7 +146,7 @@ def pictures_without_alt(page) -> list[dict]:
     return [
         i
         for i in images
-        if not i["hidden"] and (not (i["alt"] or "").strip() or FILE_NAME.match((i["alt"] or "").strip()))
+        if not i["hidden"] and (not (i["alt"] or "").strip() or FILE_NAME_ALT.match((i["alt"] or "").strip()))
     ]
 
 
@@ -179,9 +178,9 @@ def test_serious_keeps_only_serious_and_critical_nodes():
 
 
 def test_file_name_alts_are_recognised():
-    assert FILE_NAME.match("8f3a2b.png") and FILE_NAME.match("figure2.PNG")
-    assert not FILE_NAME.match("Figure 2 reproduced by normlab, mean of 10 seeds")
-    assert not FILE_NAME.match("")
+    assert FILE_NAME_ALT.match("8f3a2b.png") and FILE_NAME_ALT.match("figure2.PNG")
+    assert not FILE_NAME_ALT.match("Figure 2 reproduced by normlab, mean of 10 seeds")
+    assert not FILE_NAME_ALT.match("")
 
 
 def test_the_toc_pages_were_built():
