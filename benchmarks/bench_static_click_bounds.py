@@ -26,8 +26,7 @@ import platform
 import threading
 from pathlib import Path
 
-import numpy as np
-from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, _Quiet, measure
+from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, _Quiet, measure, summary
 from playwright.sync_api import sync_playwright
 
 #: name -> the parts hidden (selectors; empty: the page as it is).
@@ -84,12 +83,9 @@ def main() -> None:
         browser.close()
     httpd.shutdown()
 
-    def stat(ms: list[float]) -> dict:
-        return {"median_ms": round(float(np.median(ms)), 2), "p90_ms": round(float(np.percentile(ms, 90)), 2)}
-
     print(f"{'hidden (ms to the painted frame)':34s}" + "".join(f"{k.replace('_', ' '):>16s}" for k in KEYS))
     for name in names:
-        row = "".join(f"{stat(v)['median_ms']:7.1f} / {stat(v)['p90_ms']:<6.1f}" for v in times[name].values())
+        row = "".join(f"{summary(v)['median_ms']:7.1f} / {summary(v)['p90_ms']:<6.1f}" for v in times[name].values())
         print(f"{name:34s}{row}")
     if args.out:
         result = {
@@ -105,8 +101,8 @@ def main() -> None:
             "hidden": {
                 name: {
                     "selectors": PARTS[name],
-                    **{f"{k}_to_painted_frame": stat(v) for k, v in times[name].items()},
-                    **{f"{k}_handler": stat(v) for k, v in handler[name].items()},
+                    **{f"{k}_to_painted_frame": summary(v) for k, v in times[name].items()},
+                    **{f"{k}_handler": summary(v) for k, v in handler[name].items()},
                 }
                 for name in names
             },
