@@ -43,6 +43,24 @@ def machine() -> dict:
     }
 
 
+def host() -> dict:
+    """The machine the numbers were measured on: its CPU model, architecture and CPU count."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "arch": platform.machine(), "cpus": os.cpu_count()}
+
+
+def load_average() -> list[float]:
+    """The machine's load averages over 1, 5 and 15 minutes, to 2 decimals (recorded beside the numbers)."""
+    return [round(x, 2) for x in os.getloadavg()]
+
+
 def report(out: dict, path=None) -> None:
     """Print ``out`` as JSON and, if ``path`` is given, write it there too (its folder created)."""
     text = json.dumps(out, indent=2)

@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import machine, report  # noqa: E402
+from _timing import load_average, machine, report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 KERNELS = (
@@ -144,7 +144,7 @@ def main() -> None:
         0, str(ROOT)
     )  # this checkout's normlab, whatever is installed (the children get theirs by PYTHONPATH)
     out = {"machine": machine(), "seeds": args.seeds, "episodes": args.episodes}
-    out["load_average_before"] = [round(x, 2) for x in os.getloadavg()]
+    out["load_average_before"] = load_average()
     if args.baseline is None:
         out.update(run_here(args.seeds, args.episodes, args.out, clock=True))
     else:
@@ -156,7 +156,7 @@ def main() -> None:
             key: round(res["baseline"][key] / res["this"][key], 2)
             for key in ("median_wall_seconds", "median_cpu_seconds")
         }
-    out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["load_average_after"] = load_average()
     report(out, args.json)
 
 

@@ -38,7 +38,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _timing import report
+from _timing import host, load_average, report
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ["reproduce", "--preset", "reference", "--worlds", "3x3", "--mixtures", "1", "--seeds", "1"]
@@ -162,16 +162,6 @@ def measure(checkouts: dict[str, Path], repeats: int, tmp: Path) -> dict:
     return res
 
 
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -187,14 +177,14 @@ def main() -> None:
         checkouts["baseline"] = args.baseline.resolve()
     out = {
         "command": "normlab " + " ".join(COMMAND) + " --out DIR",
-        "machine": {"cpu": _cpu_model(), "arch": platform.machine(), "cpus": os.cpu_count()},
+        "machine": host(),
         "python": platform.python_version(),
         "repeats": args.repeats,
-        "load_average_before": [round(x, 2) for x in os.getloadavg()],
+        "load_average_before": load_average(),
     }
     with tempfile.TemporaryDirectory() as tmp:
         out.update(measure(checkouts, args.repeats, Path(tmp)))
-    out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["load_average_after"] = load_average()
     this = out["this"]
     out["scripts_recorded_seconds"] = SCRIPTS_RECORDED_SECONDS
     out["scripts_recorded_over_this"] = {

@@ -37,11 +37,8 @@ FILE`` (one per ``--bundle``, in the same order) serves FILE as the page's norml
 from __future__ import annotations
 
 import argparse
-import functools
-import http.server
 import json
 import sys
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -52,13 +49,9 @@ HTML = ROOT / "_build" / "html"
 PAGE = "book/09_teach_the_robot.html"
 sys.path.insert(0, str(ROOT / "tests" / "browser"))
 from _chromium import CHROMIUM, CHROMIUM_ARGS  # noqa: E402, I001  (the browser tests' flags, one list)
+from _pages import serve as serve_directory  # noqa: E402  (the browser tests' server of the built book)
 
 ARGS = CHROMIUM_ARGS
-
-
-class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, *args):
-        pass
 
 
 def summary(ms: list[float]) -> dict:
@@ -230,12 +223,10 @@ def main() -> None:
         for b in files:
             if b is not None and not b.is_file():
                 raise SystemExit(f"{flag} {b}: no such file")
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    url = f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}"
     times: list[dict[str, list[float]]] = [{} for _ in bundles]
     weights = [0] * len(bundles)
-    with sync_playwright() as p:
+    with serve_directory(HTML) as base, sync_playwright() as p:
+        url = f"{base}/{PAGE}"
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         for _ in range(args.rounds):
             for i, b in enumerate(bundles):
@@ -249,7 +240,6 @@ def main() -> None:
                         times[i].setdefault(k, []).extend(v)
         version = browser.version
         browser.close()
-    httpd.shutdown()
     results = []
     for b, bj, t, weight in zip(bundles, book_js, times, weights):
         out = {

@@ -18,15 +18,11 @@ frame) and, with ``--out``, writes JSON. No asserts:
 from __future__ import annotations
 
 import argparse
-import functools
-import http.server
 import json
-import os
-import platform
-import threading
 from pathlib import Path
 
-from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, _Quiet, measure, summary
+from _timing import host, load_average
+from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, measure, serve_directory, summary
 from playwright.sync_api import sync_playwright
 
 #: name -> the parts hidden (selectors; empty: the page as it is).
@@ -63,14 +59,12 @@ def main() -> None:
         raise SystemExit(
             f"--clicks and --rounds must be >= 1 and --pause-ms >= 0, got {args.clicks}, {args.rounds}, {args.pause_ms}"
         )
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    url = f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}"
     names = list(PARTS)
     times: dict[str, dict[str, list[float]]] = {name: {k: [] for k in KEYS} for name in names}
     handler: dict[str, dict[str, list[float]]] = {name: {"instruct": [], "evaluate": []} for name in names}
-    load_before = [round(x, 2) for x in os.getloadavg()]
-    with sync_playwright() as p:
+    load_before = load_average()
+    with serve_directory(HTML) as base, sync_playwright() as p:
+        url = f"{base}/{PAGE}"
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         for r in range(args.rounds):
             for name in names if r % 2 == 0 else names[::-1]:
@@ -81,7 +75,6 @@ def main() -> None:
                     handler[name][k].extend(got[f"{k}_click"])
         version = browser.version
         browser.close()
-    httpd.shutdown()
 
     print(f"{'hidden (ms to the painted frame)':34s}" + "".join(f"{k.replace('_', ' '):>16s}" for k in KEYS))
     for name in names:
@@ -92,12 +85,12 @@ def main() -> None:
             "page": PAGE,
             "world": "6x6 cells, paper hyperparameters",
             "chromium": version,
-            "machine": {"arch": platform.machine(), "cpus": os.cpu_count()},
+            "machine": host(),
             "clicks": args.clicks,
             "rounds": args.rounds,
             "pause_ms": args.pause_ms,
             "load_average_before": load_before,
-            "load_average_after": [round(x, 2) for x in os.getloadavg()],
+            "load_average_after": load_average(),
             "hidden": {
                 name: {
                     "selectors": PARTS[name],

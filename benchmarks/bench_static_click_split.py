@@ -17,13 +17,11 @@ from __future__ import annotations
 
 import argparse
 import collections
-import functools
-import http.server
 import json
 import threading
 from pathlib import Path
 
-from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, _Quiet, clicks, serve
+from bench_static_click import ARGS, CHROMIUM, HTML, PAGE, clicks, serve, serve_directory
 from playwright.sync_api import sync_playwright
 
 PHASES = [
@@ -105,11 +103,9 @@ def main() -> None:
         for f in files:
             if f is not None and not f.is_file():
                 raise SystemExit(f"{flag} {f}: no such file")
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Quiet, directory=str(HTML)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    url = f"http://127.0.0.1:{httpd.server_address[1]}/{PAGE}"
     sums = [collections.defaultdict(float) for _ in bundles]
-    with sync_playwright() as p:
+    with serve_directory(HTML) as base, sync_playwright() as p:
+        url = f"{base}/{PAGE}"
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         for _ in range(args.rounds):
             for i, (b, bj) in enumerate(zip(bundles, book_js)):
@@ -117,7 +113,6 @@ def main() -> None:
                     for phase, ms in phases.items():
                         sums[i][f"{kind} {phase}"] += ms / args.rounds
         browser.close()
-    httpd.shutdown()
     names = ["built" if b is None else b.name for b in bundles]
     print(f"{'thread CPU ms per click':34s}" + "".join(f"{n[:16]:>18s}" for n in names))
     for key in sums[0]:
